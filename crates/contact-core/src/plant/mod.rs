@@ -1,0 +1,365 @@
+//! The plant: the single link of eq. (1) against the environment of eq. (2), with its sensors
+//! and actuator, integrated with fixed RK4 sub-steps inside each control period.
+//!
+//! Geometry: `θ` is positive toward the surface, the tip sits at `l θ` and the surface at 0, so
+//! the penetration is `x = l θ` (contact when `x >= 0`). A plant starts `gap` away from the
+//! surface moving toward it at `approach_speed`: `θ0 = -gap / l`, `θ0' = approach_speed / l`.
+//!
+//! Each [`Plant::step`] holds the command for one period `dt` (zero-order hold) and integrates
+//! `substeps` RK4 steps. Where a sub-step crosses `x = 0` the crossing is located (regula falsi
+//! on the RK4 step length) and the two sides are integrated separately, so contact onset and
+//! exit are timed accurately at any stiffness even though eq. (2) jumps there. Construction
+//! rejects a sub-step too long for RK4 to be stable on the linear contact mode.
+//!
+//! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear
+//! spring (peak force, duration, rebound speed) within 0.01 % from 1e3 to 1e7 N/m (see
+//! `tests/plant_closed_form.rs`); it stays stable for undamped Kelvin-Voigt contact up to
+//! `k_e l^2 / J` of about (2.8 / h)^2, i.e. 3e9 N/m with the default link.
+
+mod actuator;
+mod environment;
+mod integrate;
+mod link;
+mod sensors;
+
+pub use actuator::Actuator;
+pub use environment::{ContactModel, Environment};
+pub use link::Link;
+pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer};
+
+use crate::error::{check, Error};
+use crate::rng::Noise;
+use integrate::{Dynamics, X};
+use num_traits::Float;
+
+/// An `f64` constant in `T` (exact or nearest for `f32`).
+pub(crate) fn c<T: Float>(x: f64) -> T {
+    T::from(x).unwrap_or_else(T::zero)
+}
+
+/// Everything that defines a plant.
+///
+/// Defaults: see each part; `substeps` = 20, `gap` = 5e-3 m, `approach_speed` = 0.195 m/s (the
+/// paper's), `seed` = 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantConfig<T> {
+    /// The link of eq. (1).
+    pub link: Link<T>,
+    /// The surface of eq. (2).
+    pub environment: Environment<T>,
+    /// Sensor models.
+    pub sensors: Sensors<T>,
+    /// Amplifier and saturation.
+    pub actuator: Actuator<T>,
+    /// Fixed integration sub-steps per control period (>= 1).
+    pub substeps: u32,
+    /// Initial distance of the link tip from the surface, m (>= 0).
+    pub gap: T,
+    /// Initial tip speed toward the surface, m/s.
+    pub approach_speed: T,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+impl<T: Float> Default for PlantConfig<T> {
+    fn default() -> Self {
+        Self {
+            link: Link::default(),
+            environment: Environment::default(),
+            sensors: Sensors::default(),
+            actuator: Actuator::default(),
+            substeps: 20,
+            gap: c(5e-3),
+            approach_speed: c(0.195),
+            seed: 0,
+        }
+    }
+}
+
+/// What the controller sees after a period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement<T> {
+    /// Joint angle from the encoder, rad (quantised).
+    pub position: T,
+    /// Joint velocity from the tachometer.
+    pub velocity: T,
+    /// Joint acceleration from the tip accelerometer: `gain * a_tip / l` with `a_tip` band
+    /// limited, quantised and noisy.
+    pub acceleration: T,
+    /// Sensed force `f_f = k_s f_e + noise`, eq. (3).
+    pub force: T,
+}
+
+/// The true state of the plant at the end of the last period, with the energy terms of eq. (6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantState<T> {
+    /// Time, s.
+    pub time: T,
+    /// Joint angle `θ`, rad.
+    pub theta: T,
+    /// Joint velocity `θ'`, rad/s.
+    pub omega: T,
+    /// True joint acceleration `θ''`, rad/s^2.
+    pub alpha: T,
+    /// Tip penetration `x = l θ`, m (> 0 in contact).
+    pub x: T,
+    /// Penetration rate `l θ'`, m/s.
+    pub xdot: T,
+    /// True reaction force `f_e`, N.
+    pub f_e: T,
+    /// Applied torque after saturation, N m, held over the last period.
+    pub tau_a: T,
+    /// Whether the tip is on the contact side of the surface.
+    pub in_contact: bool,
+    /// Largest `f_e` over the last period (sub-step points and the located peak between them).
+    pub peak_f_e: T,
+    /// Time in contact during the last period, s (crossings located inside sub-steps).
+    pub contact_time: T,
+    /// Actuator work `E_a = ∫ τ_a θ' dt`, eq. (6), J, since the start.
+    pub work_actuator: T,
+    /// Work of the reaction force `E_c = ∫ l f_e θ' dt`, eq. (6), J.
+    pub work_contact: T,
+    /// Work dissipated by joint friction `∫ c θ'^2 dt`, J.
+    pub work_friction: T,
+    /// Work of the disturbance `∫ τ_n θ' dt`, J.
+    pub work_disturbance: T,
+}
+
+impl<T: Float> Default for Measurement<T> {
+    fn default() -> Self {
+        let z = T::zero();
+        Self {
+            position: z,
+            velocity: z,
+            acceleration: z,
+            force: z,
+        }
+    }
+}
+
+impl<T: Float> Default for PlantState<T> {
+    fn default() -> Self {
+        let z = T::zero();
+        Self {
+            time: z,
+            theta: z,
+            omega: z,
+            alpha: z,
+            x: z,
+            xdot: z,
+            f_e: z,
+            tau_a: z,
+            in_contact: false,
+            peak_f_e: z,
+            contact_time: z,
+            work_actuator: z,
+            work_contact: z,
+            work_friction: z,
+            work_disturbance: z,
+        }
+    }
+}
+
+/// The simulated link, environment, sensors and actuator.
+///
+/// Energy balance (eq. (5) with friction and disturbance):
+/// `E_i + E_a - E_c - E_friction - E_disturbance = E_r`.
+#[derive(Clone, Debug)]
+pub struct Plant<T> {
+    config: PlantConfig<T>,
+    dt: T,
+    h: T,
+    wc: T,
+    x: X<T>,
+    contact: bool,
+    periods: u64,
+    state: PlantState<T>,
+    measurement: Measurement<T>,
+    noise: Noise,
+}
+
+impl<T: Float> Plant<T> {
+    /// Validates `config` (naming the bad field: `"link.inertia"`, `"environment.k_e"`,
+    /// `"sensors.accelerometer.bandwidth_hz"`, `"actuator.torque_limit"`, `"substeps"`, `"gap"`,
+    /// `"approach_speed"`, `"dt"`, ...) and builds the plant at its initial state for control
+    /// period `dt` (s).
+    ///
+    /// `"substeps"` is also rejected (`OutOfRange`) when the sub-step is too long for RK4 to be
+    /// stable on the Kelvin-Voigt contact mode, the accelerometer filter or the friction mode.
+    pub fn new(config: &PlantConfig<T>, dt: T) -> Result<Self, Error> {
+        check::positive("dt", dt)?;
+        if config.substeps == 0 {
+            return Err(Error::NotPositive { param: "substeps" });
+        }
+        config.link.validate()?;
+        config.environment.validate()?;
+        let h = dt / c(config.substeps as f64);
+        config.sensors.validate(h)?;
+        config.actuator.validate()?;
+        check::non_negative("gap", config.gap)?;
+        check::finite("approach_speed", config.approach_speed)?;
+
+        let link = &config.link;
+        let wc = c::<T>(core::f64::consts::TAU) * config.sensors.accelerometer.bandwidth_hz;
+        let two = c::<T>(2.0);
+        // s^2 + 2 a s + b for each linear mode: contact, accelerometer, free with friction.
+        let (k, b) = config
+            .environment
+            .linear()
+            .unwrap_or((T::zero(), T::zero()));
+        let l2 = link.length * link.length;
+        let modes = [
+            (
+                (link.friction + b * l2) / (two * link.inertia),
+                k * l2 / link.inertia,
+            ),
+            (wc / two.sqrt(), wc * wc),
+        ];
+        if !modes
+            .iter()
+            .all(|&(a, b)| integrate::rk4_stable_quadratic(a, b, h))
+        {
+            return Err(Error::OutOfRange { param: "substeps" });
+        }
+
+        let theta0 = -config.gap / link.length;
+        let omega0 = config.approach_speed / link.length;
+        let mut x = [T::zero(); 8];
+        x[integrate::THETA] = theta0;
+        x[integrate::OMEGA] = omega0;
+        let contact = link.length * theta0 >= T::zero();
+        let mut plant = Self {
+            config: *config,
+            dt,
+            h,
+            wc,
+            x,
+            contact,
+            periods: 0,
+            state: PlantState::default(),
+            measurement: Measurement::default(),
+            noise: Noise::new(config.seed),
+        };
+        // Start the accelerometer filter at rest on the initial acceleration (no transient).
+        let (_, alpha0) = plant
+            .dynamics(T::zero(), T::zero())
+            .force_accel(&plant.x, contact);
+        plant.x[integrate::ACC] = link.length * alpha0;
+        plant.finish_period(T::zero(), T::zero(), T::zero(), T::zero());
+        Ok(plant)
+    }
+
+    fn dynamics(&self, tau_a: T, tau_n: T) -> Dynamics<T> {
+        let link = &self.config.link;
+        Dynamics {
+            inertia: link.inertia,
+            length: link.length,
+            friction: link.friction,
+            wc: self.wc,
+            env: self.config.environment,
+            tau_a,
+            tau_n,
+        }
+    }
+
+    /// Advances one control period `dt` with `command` held (zero-order hold) and the
+    /// disturbance torque `tau_n` (N m, eq. (1)): `τ_a = clamp(gain * command, ±torque_limit)`,
+    /// `J θ'' = τ_a - l f_e - τ_n - c θ'`. Returns the measurement at the end of the period.
+    ///
+    /// A NaN command or a non-finite `tau_n` is taken as zero, and a sub-step whose result is
+    /// not finite is discarded (the state holds), so the plant never produces NaN.
+    pub fn step(&mut self, command: T, tau_n: T) -> Measurement<T> {
+        let tau_a = self.config.actuator.torque(command);
+        let tau_n = if tau_n.is_finite() { tau_n } else { T::zero() };
+        let dynamics = self.dynamics(tau_a, tau_n);
+        let mut peak = self.state.f_e;
+        let mut contact_time = T::zero();
+        for _ in 0..self.config.substeps {
+            let (mut x, mut contact) = (self.x, self.contact);
+            let sub = dynamics.substep(&mut x, &mut contact, self.h);
+            if x.iter().all(|v| v.is_finite()) {
+                self.x = x;
+                self.contact = contact;
+                peak = peak.max(sub.peak);
+                contact_time = contact_time + sub.contact_time;
+            }
+        }
+        self.periods += 1;
+        self.finish_period(tau_a, tau_n, peak, contact_time);
+        self.measurement
+    }
+
+    /// Fills the state and the measurement from the continuous state.
+    fn finish_period(&mut self, tau_a: T, tau_n: T, peak: T, contact_time: T) {
+        let l = self.config.link.length;
+        let s = &self.x;
+        let theta = s[integrate::THETA];
+        let omega = s[integrate::OMEGA];
+        let x = l * theta;
+        let xdot = l * omega;
+        let f_e = self.config.environment.force(x, xdot);
+        let (_, alpha) = self.dynamics(tau_a, tau_n).force_accel(s, x >= T::zero());
+        self.state = PlantState {
+            time: c::<T>(self.periods as f64) * self.dt,
+            theta,
+            omega,
+            alpha,
+            x,
+            xdot,
+            f_e,
+            tau_a,
+            in_contact: x >= T::zero(),
+            peak_f_e: peak.max(f_e),
+            contact_time,
+            work_actuator: s[integrate::E_A],
+            work_contact: s[integrate::E_C],
+            work_friction: s[integrate::E_F],
+            work_disturbance: s[integrate::E_N],
+        };
+        let sn = &self.config.sensors;
+        // Fixed draw order (force, velocity, acceleration) keeps runs reproducible.
+        let force = sn.force.gain * f_e + self.noise.gaussian(sn.force.noise);
+        let velocity = sn.tachometer.gain * omega + self.noise.gaussian(sn.tachometer.noise);
+        let acc = &sn.accelerometer;
+        let a_tip =
+            sensors::quantise(s[integrate::ACC], acc.resolution) + self.noise.gaussian(acc.noise);
+        self.measurement = Measurement {
+            position: sn.encoder.read(theta),
+            velocity,
+            acceleration: acc.gain * a_tip / l,
+            force,
+        };
+    }
+
+    /// The last measurement (the initial one right after [`Plant::new`]).
+    pub fn measurement(&self) -> Measurement<T> {
+        self.measurement
+    }
+
+    /// The true state at the end of the last period.
+    pub fn state(&self) -> &PlantState<T> {
+        &self.state
+    }
+
+    /// Kinetic energy `E_r = J θ'^2 / 2`, eq. (6), J.
+    pub fn kinetic_energy(&self) -> T {
+        let w = self.x[integrate::OMEGA];
+        self.config.link.inertia * w * w / c(2.0)
+    }
+
+    /// Initial kinetic energy `E_i = J θ0'^2 / 2`, eq. (6), J.
+    pub fn initial_kinetic_energy(&self) -> T {
+        let w = self.config.approach_speed / self.config.link.length;
+        self.config.link.inertia * w * w / c(2.0)
+    }
+
+    /// The configuration the plant was built from.
+    pub fn config(&self) -> &PlantConfig<T> {
+        &self.config
+    }
+
+    /// The control period, s.
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+}
