@@ -1,0 +1,5 @@
+//! contact-rs: the umbrella crate of the workspace. It hosts the examples, benches and
+//! integration tests, and re-exports the member crates.
+#![forbid(unsafe_code)]
+
+pub use contact_core as core;
