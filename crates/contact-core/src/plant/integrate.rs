@@ -286,11 +286,12 @@ mod tests {
 
     #[test]
     fn hermite_finds_the_peak_of_a_sine() {
-        // sin on [1.3, 1.9] peaks at pi/2 = 1.0 exactly.
-        let (a, b) = (1.3f64, 1.9f64);
+        // sin on [1.4, 1.7] peaks at pi/2 = 1.0 exactly.
+        let (a, b) = (1.4f64, 1.7f64);
         let h = b - a;
         let p = hermite_max(a.sin(), h * a.cos(), b.sin(), h * b.cos());
-        assert!((p - 1.0).abs() < 1e-4, "{p}");
+        assert!((p - 1.0).abs() < 5e-5, "{p}");
+        assert!(1.0 - a.sin().max(b.sin()) > 5e-3);
         assert!(p > a.sin().max(b.sin()));
         // Monotone pieces have no interior maximum.
         assert_eq!(hermite_max(0.0, 1.0, 1.0, 1.0), f64::NEG_INFINITY);

@@ -363,3 +363,6 @@ impl<T: Float> Plant<T> {
         self.dt
     }
 }
+
+#[cfg(test)]
+mod tests;
