@@ -20,12 +20,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controller;
 pub mod error;
 pub mod filter;
-pub mod plant;
-pub mod controller;
-pub mod sim;
 pub mod metrics;
+pub mod plant;
 pub mod rng;
+pub mod scenario;
+pub mod sim;
 
 pub use error::Error;

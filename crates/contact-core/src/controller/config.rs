@@ -1,0 +1,151 @@
+//! Controller configuration: the laws, which feedbacks are connected, the mode thresholds, the
+//! approach speed and the command limits. Plain data, validated by [`ControllerConfig::validate`].
+
+use super::laws::Laws;
+use super::mode::ModeConfig;
+use crate::error::{check, Error};
+
+/// Which feedbacks are connected in contact (the paper's three experiments, Sec. IV A-C).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Feedback {
+    /// Integral force law only (Fig. 4): K3 opens at contact.
+    Integral,
+    /// Force law + joint velocity feedback, G_v connected directly to tau_ad (Figs. 5, 9).
+    Velocity,
+    /// Force law + joint acceleration and velocity feedback (Figs. 7, 10).
+    AccelVelocity,
+}
+
+impl Feedback {
+    /// All three, in the paper's order.
+    pub const ALL: [Feedback; 3] = [
+        Feedback::Integral,
+        Feedback::Velocity,
+        Feedback::AccelVelocity,
+    ];
+
+    /// The stable name used by the Python API ("integral", "velocity", "accel_velocity").
+    pub fn name(self) -> &'static str {
+        match self {
+            Feedback::Integral => "integral",
+            Feedback::Velocity => "velocity",
+            Feedback::AccelVelocity => "accel_velocity",
+        }
+    }
+
+    /// The configuration of a name, if known.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
+/// How G_a and G_v combine when both are connected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Topology {
+    /// Eq. (9): `G_a (theta'' + G_v theta')`, the velocity law feeding the acceleration law.
+    Cascade,
+    /// `G_a theta'' + G_v theta'`, the two laws side by side.
+    Parallel,
+}
+
+impl Topology {
+    /// A stable name ("cascade", "parallel").
+    pub fn name(self) -> &'static str {
+        match self {
+            Topology::Cascade => "cascade",
+            Topology::Parallel => "parallel",
+        }
+    }
+
+    /// The topology of a name, if known.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Topology::Cascade, Topology::Parallel]
+            .into_iter()
+            .find(|t| t.name() == name)
+    }
+}
+
+/// Everything the controller needs, in design (f64) precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerConfig {
+    /// G_f, G_a, G_v, G_p.
+    pub laws: Laws,
+    /// Which feedbacks are connected in contact.
+    pub feedback: Feedback,
+    /// How G_a and G_v combine.
+    pub topology: Topology,
+    /// Mode-machine thresholds.
+    pub mode: ModeConfig,
+    /// Free-motion approach speed at the link tip, m/s (paper: 0.195).
+    pub approach_speed: f64,
+    /// Lower command limit (actuator saturation, with anti-windup on G_f).
+    pub command_min: f64,
+    /// Upper command limit.
+    pub command_max: f64,
+    /// Tustin prewarp frequency applied to every law, Hz (`None`: plain bilinear).
+    pub prewarp_hz: Option<f64>,
+}
+
+impl ControllerConfig {
+    /// The paper's controller for a desired force `f_d`: eq. (24) laws, epsilon = 10 % of f_d,
+    /// 0.195 m/s approach, no command limit.
+    pub fn paper(feedback: Feedback, f_d: f64) -> Self {
+        Self {
+            laws: Laws::paper(),
+            feedback,
+            topology: Topology::Cascade,
+            mode: ModeConfig::for_force(f_d),
+            approach_speed: 0.195,
+            command_min: f64::NEG_INFINITY,
+            command_max: f64::INFINITY,
+            prewarp_hz: None,
+        }
+    }
+
+    /// Checks every field; errors name it. Law coefficients were checked when built.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.mode.validate()?;
+        check::non_negative("approach_speed", self.approach_speed)?;
+        if self.command_min.is_nan() {
+            return Err(Error::NonFinite {
+                param: "command_min",
+            });
+        }
+        if self.command_max.is_nan() {
+            return Err(Error::NonFinite {
+                param: "command_max",
+            });
+        }
+        if !(self.command_min < self.command_max)
+            || self.command_min == f64::INFINITY
+            || self.command_max == f64::NEG_INFINITY
+        {
+            return Err(Error::Unordered {
+                param: "command_limits",
+            });
+        }
+        if let Some(f) = self.prewarp_hz {
+            check::positive("prewarp_hz", f)?;
+        }
+        Ok(())
+    }
+}
+
+/// What the controller must know of the rig to turn the tip approach speed into its own
+/// position (rad) and velocity-sensor units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinematics {
+    /// Link length l, m (eq. (1): tau_e = l f_e).
+    pub link_length: f64,
+    /// Velocity-sensor output per rad/s.
+    pub tachometer_gain: f64,
+}
+
+impl Kinematics {
+    /// Checks both fields.
+    pub fn validate(&self) -> Result<(), Error> {
+        check::positive("link_length", self.link_length)?;
+        check::positive("tachometer_gain", self.tachometer_gain)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,253 @@
+//! The unified contact-transition controller of Fig. 2: force law G_f, acceleration and velocity
+//! feedback G_a, G_v, free-motion position law G_p, switches K1-K3 driven by the mode machine,
+//! bumpless switching, command limits with anti-windup, and a latched fault on non-finite input.
+//!
+//! The command is, with the switches of [`Switches::for_mode`],
+//! `u = K1 G_f (f_d - f_f) + K2 G_p (theta_ref - theta) + K3 feedback`, where `feedback` is
+//! `G_v (omega_ref - theta')` when only velocity feedback is used and, with both, eq. (9)'s
+//! `G_a (G_v (omega_ref - theta') - theta'')` (cascade) or `G_v (omega_ref - theta') - G_a theta''`
+//! (parallel). `omega_ref` is the approach speed in free motion and zero in contact.
+
+mod config;
+mod law;
+mod laws;
+mod mode;
+
+pub use config::{ControllerConfig, Feedback, Kinematics, Topology};
+pub use law::{DiscreteLaw, DiscreteLaws, LawState, LawStates, Switches, Terms};
+pub use laws::{Law, Laws, DEFAULT_K_P, LAW_LEN};
+pub use mode::{Cause, Mode, ModeConfig, ModeEvent, ModeMachine};
+
+use crate::error::Error;
+use crate::plant::Measurement;
+use law::{feedback_terms, Inputs};
+use num_traits::Float;
+
+/// One tick's result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output<T> {
+    /// The command to the actuator (after the command limits; zero in Fault).
+    pub command: T,
+    /// The mode this tick ran in.
+    pub mode: Mode,
+    /// The mode switch of this tick, if any.
+    pub event: Option<ModeEvent>,
+    /// The terms of the command.
+    pub terms: Terms<T>,
+}
+
+/// The controller: immutable designed laws plus a small mutable state.
+#[derive(Clone, Debug)]
+pub struct Controller<T> {
+    laws: DiscreteLaws<T>,
+    feedback: Feedback,
+    topology: Topology,
+    dt: T,
+    omega_app: T,
+    velocity_ref: T,
+    command_min: T,
+    command_max: T,
+    machine: ModeMachine<T>,
+    states: LawStates<T>,
+    theta_ref: Option<T>,
+    last_command: T,
+    last_u_f: T,
+    tick: u64,
+}
+
+fn cast<T: Float>(x: f64) -> T {
+    T::from(x).unwrap_or_else(T::zero)
+}
+
+impl<T: Float + Default> Controller<T> {
+    /// Design the laws and validate everything; `dt` is the control period, s.
+    pub fn new(config: &ControllerConfig, kinematics: &Kinematics, dt: f64) -> Result<Self, Error> {
+        config.validate()?;
+        kinematics.validate()?;
+        let laws = DiscreteLaws::design(config, dt)?;
+        let omega_app = config.approach_speed / kinematics.link_length;
+        Ok(Self {
+            laws,
+            feedback: config.feedback,
+            topology: config.topology,
+            dt: cast(dt),
+            omega_app: cast(omega_app),
+            velocity_ref: cast(omega_app * kinematics.tachometer_gain),
+            command_min: cast(config.command_min),
+            command_max: cast(config.command_max),
+            machine: ModeMachine::new(&config.mode, dt)?,
+            states: LawStates::default(),
+            theta_ref: None,
+            last_command: T::zero(),
+            last_u_f: T::zero(),
+            tick: 0,
+        })
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.machine.mode()
+    }
+
+    /// The designed discrete laws.
+    pub fn laws(&self) -> &DiscreteLaws<T> {
+        &self.laws
+    }
+
+    /// Ticks run since construction or reset.
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// Back to the initial state (Free, zero filter states), clearing a latched fault.
+    pub fn reset(&mut self) {
+        self.machine.reset();
+        self.states = LawStates::default();
+        self.theta_ref = None;
+        self.last_command = T::zero();
+        self.last_u_f = T::zero();
+        self.tick = 0;
+    }
+
+    fn fault(&mut self) -> Output<T> {
+        let event = self.machine.fault().map(|from| ModeEvent {
+            tick: self.tick,
+            from,
+            to: Mode::Fault,
+            cause: Cause::NonFiniteSensor,
+        });
+        self.last_command = T::zero();
+        self.tick += 1;
+        Output {
+            command: T::zero(),
+            mode: Mode::Fault,
+            event,
+            terms: Terms::default(),
+        }
+    }
+
+    /// One control period: read the state `m` and the desired force `f_d`, return the command.
+    /// Never panics and never returns a non-finite command.
+    #[inline]
+    pub fn update(&mut self, m: &Measurement<T>, f_d: T) -> Output<T> {
+        let finite = m.position.is_finite()
+            && m.velocity.is_finite()
+            && m.acceleration.is_finite()
+            && m.force.is_finite()
+            && f_d.is_finite();
+        if !finite || self.machine.mode() == Mode::Fault {
+            return self.fault();
+        }
+        let switched = self.machine.update(m.force, f_d);
+        let mode = self.machine.mode();
+        let event = switched.map(|(from, cause)| ModeEvent {
+            tick: self.tick,
+            from,
+            to: mode,
+            cause,
+        });
+        let sw = Switches::for_mode(mode == Mode::Free, self.feedback);
+        let entered_free = event.is_some() && mode == Mode::Free;
+        if entered_free && self.feedback == Feedback::Integral {
+            // K3 reconnects: start the feedback chain from rest.
+            self.states.a = LawState::default();
+            self.states.v = LawState::default();
+        }
+
+        // Free motion: the position reference advances at the approach speed.
+        let theta_ref = match self.theta_ref {
+            Some(r) if sw.k2 && !entered_free => r + self.omega_app * self.dt,
+            _ => m.position,
+        };
+        let input = Inputs {
+            force_error: f_d - m.force,
+            position_error: theta_ref - m.position,
+            velocity_error: if sw.k2 {
+                self.velocity_ref - m.velocity
+            } else {
+                -m.velocity
+            },
+            acceleration: m.acceleration,
+        };
+        let (u_v, u_a, u_fb) = if sw.k3 {
+            feedback_terms(
+                &self.laws,
+                &mut self.states,
+                self.feedback,
+                self.topology,
+                &input,
+            )
+        } else {
+            (T::zero(), T::zero(), T::zero())
+        };
+
+        let mut terms = Terms {
+            u_v,
+            u_a,
+            theta_ref,
+            ..Terms::default()
+        };
+        if sw.k1 {
+            let before = self.states.f;
+            terms.u_f = if event.is_some() {
+                // Bumpless: the integrator takes up whatever keeps the command continuous.
+                self.laws.g_f.bumpless(
+                    &mut self.states.f,
+                    input.force_error,
+                    self.last_command - u_fb,
+                );
+                self.laws.g_f.process(&mut self.states.f, input.force_error)
+            } else {
+                self.laws.g_f.process(&mut self.states.f, input.force_error)
+            };
+            // Anti-windup: do not let G_f move further into a saturated command.
+            let u = terms.u_f + u_fb;
+            let deeper = (u > self.command_max && terms.u_f > self.last_u_f)
+                || (u < self.command_min && terms.u_f < self.last_u_f);
+            if deeper && event.is_none() {
+                self.states.f = before;
+                terms.u_f = self.last_u_f;
+            }
+        }
+        if sw.k2 {
+            let mut ep = input.position_error;
+            if entered_free {
+                // Bumpless: shift the reference so the position law takes up the difference.
+                let needed = self.last_command - u_fb;
+                match self.laws.g_p.dc_gain() {
+                    Some(g) if g.abs() > T::epsilon() => {
+                        ep = needed / g;
+                        terms.theta_ref = m.position + ep;
+                        self.laws.g_p.init_steady(&mut self.states.p, ep, needed);
+                    }
+                    _ => self.laws.g_p.bumpless(&mut self.states.p, ep, needed),
+                }
+            }
+            terms.u_p = self.laws.g_p.process(&mut self.states.p, ep);
+        }
+        self.theta_ref = Some(terms.theta_ref);
+
+        terms.unsaturated = terms.u_f + terms.u_p + u_fb;
+        let command = terms
+            .unsaturated
+            .max(self.command_min)
+            .min(self.command_max);
+        terms.saturated = command != terms.unsaturated;
+        if terms.unsaturated.is_nan() || !command.is_finite() {
+            // A diverging loop overflowed: stop rather than emit inf or NaN.
+            return self.fault();
+        }
+        self.last_command = command;
+        self.last_u_f = terms.u_f;
+        self.tick += 1;
+        Output {
+            command,
+            mode,
+            event,
+            terms,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,344 @@
+//! The mode machine of the unified scheme: Free -> Transition (on `f_f >= epsilon`) ->
+//! Post-contact (once tracking has settled), with contact-loss detection (hysteresis + dwell)
+//! back to Free, and a latched Fault.
+
+use crate::error::{check, Error};
+use num_traits::Float;
+
+/// The phase of the task, which sets the switches K1-K3 of Fig. 2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Mode {
+    /// Free motion: K1 off, K2 and K3 on; the link approaches the surface at a set speed.
+    Free = 0,
+    /// Contact transition: K1 on, K2 off; K3 per the feedback configuration.
+    Transition = 1,
+    /// Post-contact force tracking: same switches as the transition, entered once settled.
+    PostContact = 2,
+    /// A sensor value was not finite: zero command, latched until reset.
+    Fault = 3,
+}
+
+impl Mode {
+    /// The numeric code used in traces and recordings.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The mode of a code, if valid.
+    pub fn from_code(code: u8) -> Option<Self> {
+        match code {
+            0 => Some(Mode::Free),
+            1 => Some(Mode::Transition),
+            2 => Some(Mode::PostContact),
+            3 => Some(Mode::Fault),
+            _ => None,
+        }
+    }
+
+    /// A stable lower-case name ("free", "transition", "post_contact", "fault").
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Free => "free",
+            Mode::Transition => "transition",
+            Mode::PostContact => "post_contact",
+            Mode::Fault => "fault",
+        }
+    }
+
+    /// True in the two contact modes (K1 on).
+    pub fn in_contact(self) -> bool {
+        matches!(self, Mode::Transition | Mode::PostContact)
+    }
+}
+
+/// Why the mode changed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cause {
+    /// The sensed force reached `epsilon`.
+    Contact,
+    /// The force error stayed inside the settle band for the settle dwell.
+    Settled,
+    /// The sensed force stayed below the loss threshold for the loss dwell.
+    ContactLost,
+    /// A sensor reading (or the desired force) was NaN or infinite.
+    NonFiniteSensor,
+}
+
+impl Cause {
+    /// A stable lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Cause::Contact => "contact",
+            Cause::Settled => "settled",
+            Cause::ContactLost => "contact_lost",
+            Cause::NonFiniteSensor => "non_finite_sensor",
+        }
+    }
+}
+
+/// A mode switch, reported on the tick it happened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ModeEvent {
+    /// Controller tick of the switch.
+    pub tick: u64,
+    /// Mode before.
+    pub from: Mode,
+    /// Mode after.
+    pub to: Mode,
+    /// Why.
+    pub cause: Cause,
+}
+
+/// Thresholds of the mode machine, in sensed-force units and seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeConfig {
+    /// Contact threshold epsilon: contact when `f_f >= epsilon` (paper: 10 % of f_d).
+    pub epsilon: f64,
+    /// Contact is lost when `f_f < loss_threshold` (hysteresis: `0 < loss_threshold <= epsilon`).
+    pub loss_threshold: f64,
+    /// ... for at least this long, s.
+    pub loss_dwell: f64,
+    /// Settled when `|f_d - f_f| <= settle_band * f_d` ...
+    pub settle_band: f64,
+    /// ... for at least this long, s.
+    pub settle_dwell: f64,
+}
+
+impl ModeConfig {
+    /// The defaults for a desired force `f_d`: epsilon = 10 % of f_d, loss below half of that for
+    /// 5 ms, settled within +-5 % for 20 ms.
+    pub fn for_force(f_d: f64) -> Self {
+        let epsilon = 0.1 * f_d;
+        Self {
+            epsilon,
+            loss_threshold: 0.5 * epsilon,
+            loss_dwell: 5e-3,
+            settle_band: 0.05,
+            settle_dwell: 20e-3,
+        }
+    }
+
+    /// Checks every field; errors name it.
+    pub fn validate(&self) -> Result<(), Error> {
+        check::positive("epsilon", self.epsilon)?;
+        check::positive("loss_threshold", self.loss_threshold)?;
+        if self.loss_threshold > self.epsilon {
+            return Err(Error::Unordered {
+                param: "loss_threshold",
+            });
+        }
+        check::non_negative("loss_dwell", self.loss_dwell)?;
+        check::positive("settle_band", self.settle_band)?;
+        if self.settle_band >= 1.0 {
+            return Err(Error::OutOfRange {
+                param: "settle_band",
+            });
+        }
+        check::non_negative("settle_dwell", self.settle_dwell)?;
+        Ok(())
+    }
+}
+
+/// The mode machine, with dwell counters in ticks (converted once at construction).
+#[derive(Clone, Copy, Debug)]
+pub struct ModeMachine<T> {
+    mode: Mode,
+    epsilon: T,
+    loss_threshold: T,
+    settle_band: T,
+    loss_ticks: u32,
+    settle_ticks: u32,
+    below: u32,
+    inside: u32,
+}
+
+fn ticks(seconds: f64, dt: f64) -> u32 {
+    // Round to the nearest tick; a zero dwell switches on the first qualifying tick.
+    let n = libm::round(seconds / dt);
+    if n >= u32::MAX as f64 {
+        u32::MAX
+    } else {
+        n as u32
+    }
+}
+
+impl<T: Float> ModeMachine<T> {
+    /// A machine in `Mode::Free`.
+    pub fn new(config: &ModeConfig, dt: f64) -> Result<Self, Error> {
+        config.validate()?;
+        check::positive("dt", dt)?;
+        let cast = |x: f64| T::from(x).unwrap_or_else(T::zero);
+        Ok(Self {
+            mode: Mode::Free,
+            epsilon: cast(config.epsilon),
+            loss_threshold: cast(config.loss_threshold),
+            settle_band: cast(config.settle_band),
+            loss_ticks: ticks(config.loss_dwell, dt),
+            settle_ticks: ticks(config.settle_dwell, dt),
+            below: 0,
+            inside: 0,
+        })
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Back to Free, counters cleared (also clears a latched fault).
+    pub fn reset(&mut self) {
+        self.mode = Mode::Free;
+        self.below = 0;
+        self.inside = 0;
+    }
+
+    /// Latch the fault mode; returns the previous mode if it changed.
+    pub fn fault(&mut self) -> Option<Mode> {
+        let from = self.mode;
+        self.mode = Mode::Fault;
+        (from != Mode::Fault).then_some(from)
+    }
+
+    /// Advance one tick with the sensed force `f_f` and the desired force `f_d` (both finite);
+    /// returns `(from, cause)` when the mode changed.
+    #[inline]
+    pub fn update(&mut self, f_f: T, f_d: T) -> Option<(Mode, Cause)> {
+        let from = self.mode;
+        let (to, cause) = match self.mode {
+            Mode::Fault => return None,
+            Mode::Free => {
+                if f_f >= self.epsilon {
+                    (Mode::Transition, Cause::Contact)
+                } else {
+                    return None;
+                }
+            }
+            Mode::Transition | Mode::PostContact => {
+                self.below = if f_f < self.loss_threshold {
+                    self.below.saturating_add(1)
+                } else {
+                    0
+                };
+                if self.below > self.loss_ticks {
+                    (Mode::Free, Cause::ContactLost)
+                } else if self.mode == Mode::Transition {
+                    let inside = (f_d - f_f).abs() <= self.settle_band * f_d.abs();
+                    self.inside = if inside {
+                        self.inside.saturating_add(1)
+                    } else {
+                        0
+                    };
+                    if self.inside > self.settle_ticks {
+                        (Mode::PostContact, Cause::Settled)
+                    } else {
+                        return None;
+                    }
+                } else {
+                    return None;
+                }
+            }
+        };
+        self.mode = to;
+        self.below = 0;
+        self.inside = 0;
+        Some((from, cause))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn machine() -> ModeMachine<f64> {
+        ModeMachine::new(&ModeConfig::for_force(2.9), 1e-3).unwrap()
+    }
+
+    #[test]
+    fn contact_at_epsilon() {
+        let mut m = machine();
+        assert_eq!(m.update(0.28, 2.9), None);
+        assert_eq!(m.update(0.30, 2.9), Some((Mode::Free, Cause::Contact)));
+        assert_eq!(m.mode(), Mode::Transition);
+    }
+
+    #[test]
+    fn settles_after_dwell_only() {
+        let mut m = machine();
+        m.update(1.0, 2.9);
+        for _ in 0..20 {
+            assert_eq!(m.update(2.9, 2.9), None);
+        }
+        // One tick outside the band restarts the dwell.
+        assert_eq!(m.update(2.0, 2.9), None);
+        for _ in 0..20 {
+            assert_eq!(m.update(2.95, 2.9), None);
+        }
+        assert_eq!(m.update(2.9, 2.9), Some((Mode::Transition, Cause::Settled)));
+        assert_eq!(m.mode(), Mode::PostContact);
+    }
+
+    #[test]
+    fn loss_needs_hysteresis_and_dwell() {
+        let mut m = machine();
+        m.update(1.0, 2.9);
+        // Below epsilon but above the loss threshold: still in contact, however long.
+        for _ in 0..100 {
+            assert_eq!(m.update(0.2, 2.9), None);
+        }
+        for _ in 0..5 {
+            assert_eq!(m.update(0.1, 2.9), None);
+        }
+        assert_eq!(
+            m.update(0.1, 2.9),
+            Some((Mode::Transition, Cause::ContactLost))
+        );
+        assert_eq!(m.mode(), Mode::Free);
+    }
+
+    #[test]
+    fn fault_latches() {
+        let mut m = machine();
+        assert_eq!(m.fault(), Some(Mode::Free));
+        assert_eq!(m.fault(), None);
+        assert_eq!(m.update(5.0, 2.9), None);
+        assert_eq!(m.mode(), Mode::Fault);
+        m.reset();
+        assert_eq!(m.mode(), Mode::Free);
+    }
+
+    #[test]
+    fn validation_names_fields() {
+        let mut c = ModeConfig::for_force(2.9);
+        c.epsilon = 0.0;
+        assert_eq!(c.validate(), Err(Error::NotPositive { param: "epsilon" }));
+        let mut c = ModeConfig::for_force(2.9);
+        c.loss_threshold = 0.5;
+        assert_eq!(
+            c.validate(),
+            Err(Error::Unordered {
+                param: "loss_threshold"
+            })
+        );
+        let mut c = ModeConfig::for_force(2.9);
+        c.settle_band = 1.5;
+        assert_eq!(
+            c.validate(),
+            Err(Error::OutOfRange {
+                param: "settle_band"
+            })
+        );
+        let mut c = ModeConfig::for_force(2.9);
+        c.loss_dwell = f64::NAN;
+        assert_eq!(
+            c.validate(),
+            Err(Error::NonFinite {
+                param: "loss_dwell"
+            })
+        );
+        for code in 0..4 {
+            assert_eq!(Mode::from_code(code).unwrap().code(), code);
+        }
+        assert_eq!(Mode::from_code(4), None);
+    }
+}

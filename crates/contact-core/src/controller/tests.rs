@@ -1,0 +1,331 @@
+use super::*;
+use crate::plant::Measurement;
+
+const DT: f64 = 1e-3;
+const F_D: f64 = 2.9;
+const KIN: Kinematics = Kinematics {
+    link_length: 0.31,
+    tachometer_gain: 1.0,
+};
+
+fn controller(feedback: Feedback) -> Controller<f64> {
+    Controller::new(&ControllerConfig::paper(feedback, F_D), &KIN, DT).unwrap()
+}
+
+fn m(position: f64, velocity: f64, acceleration: f64, force: f64) -> Measurement<f64> {
+    Measurement {
+        position,
+        velocity,
+        acceleration,
+        force,
+    }
+}
+
+#[test]
+fn switches_follow_the_paper() {
+    for fb in Feedback::ALL {
+        assert_eq!(
+            Switches::for_mode(true, fb),
+            Switches {
+                k1: false,
+                k2: true,
+                k3: true
+            }
+        );
+    }
+    assert_eq!(
+        Switches::for_mode(false, Feedback::Integral),
+        Switches {
+            k1: true,
+            k2: false,
+            k3: false
+        }
+    );
+    assert_eq!(
+        Switches::for_mode(false, Feedback::Velocity),
+        Switches {
+            k1: true,
+            k2: false,
+            k3: true
+        }
+    );
+    assert_eq!(
+        Switches::for_mode(false, Feedback::AccelVelocity),
+        Switches {
+            k1: true,
+            k2: false,
+            k3: true
+        }
+    );
+}
+
+#[test]
+fn free_motion_reference_advances_at_the_approach_speed() {
+    let mut c = controller(Feedback::Velocity);
+    let omega = 0.195 / KIN.link_length;
+    let mut theta = 0.0;
+    let mut last = None;
+    for _ in 0..100 {
+        let out = c.update(&m(theta, omega, 0.0, 0.0), F_D);
+        assert_eq!(out.mode, Mode::Free);
+        assert_eq!(out.terms.u_f, 0.0, "K1 is open in free motion");
+        last = Some(out);
+        theta += omega * DT;
+    }
+    let out = last.unwrap();
+    // Tracking the ramp exactly: zero position error, zero velocity error, no command.
+    assert!((out.terms.theta_ref - (theta - omega * DT)).abs() < 1e-12);
+    assert!(out.command.abs() < 1e-9, "command {}", out.command);
+    // Moving too slowly gives a command toward the surface.
+    let out = c.update(&m(theta, 0.5 * omega, 0.0, 0.0), F_D);
+    assert!(out.command > 0.0);
+}
+
+fn steady_command_then_contact(feedback: Feedback) -> (Controller<f64>, f64) {
+    let mut c = controller(feedback);
+    // Free motion lagging behind the reference builds a non-zero command.
+    let mut prev = 0.0;
+    for k in 0..50 {
+        prev = c
+            .update(&m(0.0, 0.3 * k as f64 / 50.0, 0.1, 0.0), F_D)
+            .command;
+    }
+    (c, prev)
+}
+
+#[test]
+fn contact_switch_is_bumpless_and_reported() {
+    for fb in Feedback::ALL {
+        let (mut c, prev) = steady_command_then_contact(fb);
+        assert!(
+            prev.abs() > 1.0,
+            "{fb:?}: test needs a non-trivial command, got {prev}"
+        );
+        let out = c.update(&m(0.0, 0.3, -50.0, 0.35), F_D);
+        let ev = out.event.expect("contact event");
+        assert_eq!(
+            (ev.from, ev.to, ev.cause),
+            (Mode::Free, Mode::Transition, Cause::Contact)
+        );
+        assert_eq!(ev.tick, 50);
+        assert!(
+            (out.command - prev).abs() < 1e-9 * prev.abs().max(1.0),
+            "{fb:?}: step {} -> {}",
+            prev,
+            out.command
+        );
+        // The next tick moves on smoothly from there (the force law is now in charge).
+        let next = c.update(&m(0.0, 0.2, -50.0, 0.5), F_D);
+        assert_eq!(next.mode, Mode::Transition);
+        assert!((next.command - out.command).abs() < 0.1 * prev.abs().max(1.0));
+    }
+}
+
+#[test]
+fn contact_loss_switch_is_bumpless_and_reapproaches() {
+    for fb in Feedback::ALL {
+        let (mut c, _) = steady_command_then_contact(fb);
+        let mut prev = c.update(&m(0.0, 0.1, 0.0, 1.0), F_D).command;
+        for _ in 0..5 {
+            prev = c.update(&m(0.0, 0.0, 0.0, 0.1), F_D).command;
+        }
+        let out = c.update(&m(0.0, 0.0, 0.0, 0.1), F_D);
+        let ev = out.event.expect("loss event");
+        assert_eq!(
+            (ev.from, ev.to, ev.cause),
+            (Mode::Transition, Mode::Free, Cause::ContactLost)
+        );
+        assert!(
+            (out.command - prev).abs() < 1e-9 * prev.abs().max(1.0),
+            "{fb:?}: step {} -> {}",
+            prev,
+            out.command
+        );
+        assert_eq!(out.terms.u_f, 0.0);
+    }
+}
+
+#[test]
+fn integral_only_opens_k3_in_contact() {
+    let (mut c, _) = steady_command_then_contact(Feedback::Integral);
+    c.update(&m(0.0, 0.3, 0.0, 0.35), F_D);
+    let out = c.update(&m(0.0, 5.0, 100.0, 0.5), F_D);
+    assert_eq!((out.terms.u_v, out.terms.u_a), (0.0, 0.0));
+    // With feedback connected the same state produces feedback terms.
+    let (mut c, _) = steady_command_then_contact(Feedback::AccelVelocity);
+    c.update(&m(0.0, 0.3, 0.0, 0.35), F_D);
+    let out = c.update(&m(0.0, 5.0, 100.0, 0.5), F_D);
+    assert!(out.terms.u_a != 0.0 && out.terms.u_v != 0.0);
+}
+
+#[test]
+fn post_contact_after_settling() {
+    let mut c = controller(Feedback::AccelVelocity);
+    c.update(&m(0.0, 0.0, 0.0, 1.0), F_D);
+    let mut event = None;
+    for _ in 0..30 {
+        let out = c.update(&m(0.0, 0.0, 0.0, F_D), F_D);
+        event = event.or(out.event);
+    }
+    let ev = event.expect("settled event");
+    assert_eq!(
+        (ev.from, ev.to, ev.cause),
+        (Mode::Transition, Mode::PostContact, Cause::Settled)
+    );
+    assert_eq!(c.mode(), Mode::PostContact);
+}
+
+#[test]
+fn non_finite_sensor_gives_zero_command_and_latched_fault() {
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for field in 0..5 {
+            let (mut c, _) = steady_command_then_contact(Feedback::AccelVelocity);
+            let mut meas = m(0.0, 0.1, 0.0, 1.0);
+            let mut f_d = F_D;
+            match field {
+                0 => meas.position = bad,
+                1 => meas.velocity = bad,
+                2 => meas.acceleration = bad,
+                3 => meas.force = bad,
+                _ => f_d = bad,
+            }
+            let out = c.update(&meas, f_d);
+            assert_eq!(out.command, 0.0);
+            assert_eq!(out.mode, Mode::Fault);
+            assert_eq!(out.event.map(|e| e.cause), Some(Cause::NonFiniteSensor));
+            // Latched: good data does not bring it back ...
+            let out = c.update(&m(0.0, 0.0, 0.0, 1.0), F_D);
+            assert_eq!((out.command, out.mode, out.event), (0.0, Mode::Fault, None));
+            // ... only a reset does.
+            c.reset();
+            assert_eq!(c.update(&m(0.0, 0.0, 0.0, 0.0), F_D).mode, Mode::Free);
+        }
+    }
+}
+
+#[test]
+fn saturation_with_anti_windup() {
+    let mut cfg = ControllerConfig::paper(Feedback::Integral, F_D);
+    cfg.command_min = -2.0;
+    cfg.command_max = 2.0;
+    let run = |cfg: &ControllerConfig| {
+        let mut c: Controller<f64> = Controller::new(cfg, &KIN, DT).unwrap();
+        c.update(&m(0.0, 0.0, 0.0, 0.35), F_D);
+        // A long time with a large positive error: the command sits at the limit.
+        for _ in 0..2000 {
+            let out = c.update(&m(0.0, 0.0, 0.0, 0.3), F_D);
+            assert!(out.command <= cfg.command_max && out.command >= cfg.command_min);
+        }
+        // Then the force overshoots: count the ticks until the command leaves the limit.
+        (1..)
+            .take(5000)
+            .find(|_| c.update(&m(0.0, 0.0, 0.0, 5.0), F_D).command < 2.0f64.min(cfg.command_max))
+            .unwrap_or(5000)
+    };
+    let with = run(&cfg);
+    assert!(
+        with <= 2,
+        "anti-windup: leaves saturation at once, took {with} ticks"
+    );
+    // Reference: an integrator that kept winding would need about 2000 * 2.6 / 2.1 ticks.
+    let mut wide = cfg;
+    wide.command_max = 1e9;
+    wide.command_min = -1e9;
+    assert!(run(&wide) > 100);
+}
+
+#[test]
+fn validation_names_the_parameter() {
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.command_min = 1.0;
+    cfg.command_max = -1.0;
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::Unordered {
+            param: "command_limits"
+        }
+    );
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.prewarp_hz = Some(500.0);
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::AboveNyquist {
+            param: "prewarp_hz"
+        }
+    );
+    let cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, 0.0).unwrap_err().param(),
+        "dt"
+    );
+    let bad = Kinematics {
+        link_length: 0.0,
+        ..KIN
+    };
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &bad, DT).unwrap_err(),
+        Error::NotPositive {
+            param: "link_length"
+        }
+    );
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.approach_speed = -0.1;
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::Negative {
+            param: "approach_speed"
+        }
+    );
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.mode.epsilon = -0.3;
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::NotPositive { param: "epsilon" }
+    );
+    assert_eq!(
+        Laws::analytic(f64::NAN, 1.0, 1.0, 1.0).unwrap_err(),
+        Error::NonFinite { param: "k_f" }
+    );
+    assert_eq!(
+        Laws::analytic(1.0, 1.0, -1.0, 1.0).unwrap_err(),
+        Error::Negative { param: "k_v" }
+    );
+}
+
+#[test]
+fn f32_and_f64_agree() {
+    let cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    let mut a: Controller<f64> = Controller::new(&cfg, &KIN, DT).unwrap();
+    let mut b: Controller<f32> = Controller::new(&cfg, &KIN, DT).unwrap();
+    for k in 0..300 {
+        let t = k as f64 * DT;
+        let f = if k < 20 {
+            0.0
+        } else {
+            F_D * (1.0 - (-(t - 0.02) * 30.0).exp())
+        };
+        let ma = m(0.6 * t, 0.6, 0.0, f);
+        let mb = Measurement {
+            position: ma.position as f32,
+            velocity: 0.6f32,
+            acceleration: 0.0f32,
+            force: f as f32,
+        };
+        let (oa, ob) = (a.update(&ma, F_D), b.update(&mb, F_D as f32));
+        assert_eq!(oa.mode, ob.mode);
+        assert!(
+            (oa.command - ob.command as f64).abs() <= 1e-3 * oa.command.abs().max(1.0),
+            "tick {k}"
+        );
+    }
+}
+
+#[test]
+fn laws_presets() {
+    let p = Laws::paper();
+    assert_eq!(p.g_a.den, [1.0, 249.0, 6570.0]);
+    assert_eq!(p.g_v.num, [0.0, 0.0, 4100.0]);
+    let a = Laws::paper_analytic();
+    assert_eq!(a.g_v.num[2], 4100.0 / 75.0);
+    assert_eq!(a.g_a.den, [0.0, 1.0, 0.0]);
+}

@@ -1,0 +1,283 @@
+//! Controller and plant stepped together: the closed loop of Fig. 2 around eq. (1)-(2).
+//! No allocation, and bit-for-bit deterministic for the same configuration and seed.
+
+use crate::controller::{Controller, ControllerConfig, Kinematics, Output};
+use crate::error::{check, Error};
+use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
+use crate::plant::{Measurement, Plant, PlantConfig};
+use num_traits::Float;
+
+/// A rectangular pulse added to a signal (the 50 ms f_d pulse of Figs. 9-10, or a torque
+/// disturbance tau_n).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pulse<T> {
+    /// Start time, s.
+    pub start: T,
+    /// Length, s.
+    pub duration: T,
+    /// Height, in the signal's units.
+    pub amplitude: T,
+}
+
+impl<T: Float> Pulse<T> {
+    /// The pulse's value at time `t` (half-open interval `[start, start + duration)`).
+    #[inline]
+    pub fn at(&self, t: T) -> T {
+        if t >= self.start && t < self.start + self.duration {
+            self.amplitude
+        } else {
+            T::zero()
+        }
+    }
+
+    fn validate(
+        &self,
+        start: &'static str,
+        duration: &'static str,
+        amplitude: &'static str,
+    ) -> Result<(), Error> {
+        check::non_negative(start, self.start)?;
+        check::non_negative(duration, self.duration)?;
+        check::finite(amplitude, self.amplitude)?;
+        Ok(())
+    }
+}
+
+/// The desired force f_d(t): a constant with an optional pulse.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceProfile<T> {
+    /// The constant desired force, N (paper: 2.9).
+    pub f_d: T,
+    /// An optional pulse on top (paper: 50 ms).
+    pub pulse: Option<Pulse<T>>,
+}
+
+impl<T: Float> ForceProfile<T> {
+    /// f_d at time `t`.
+    #[inline]
+    pub fn at(&self, t: T) -> T {
+        self.f_d + self.pulse.map_or(T::zero(), |p| p.at(t))
+    }
+}
+
+/// Everything a closed-loop run needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig<T> {
+    /// Control period, s (paper: 1e-3).
+    pub dt: f64,
+    /// Length of the run, s.
+    pub duration: f64,
+    /// The rig: link, environment, sensors, actuator, initial gap.
+    pub plant: PlantConfig<T>,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// The desired force.
+    pub force: ForceProfile<T>,
+    /// An optional torque disturbance tau_n of eq. (1), N m.
+    pub disturbance: Option<Pulse<T>>,
+}
+
+impl<T: Float> SimConfig<T> {
+    /// Number of control ticks in the run.
+    pub fn ticks(&self) -> u64 {
+        libm::round(self.duration / self.dt) as u64
+    }
+
+    /// Checks the run-level fields (the parts validate themselves when built).
+    pub fn validate(&self) -> Result<(), Error> {
+        check::positive("dt", self.dt)?;
+        check::positive("duration", self.duration)?;
+        check::non_negative("f_d", self.force.f_d)?;
+        if let Some(p) = &self.force.pulse {
+            p.validate("pulse.start", "pulse.duration", "pulse.amplitude")?;
+        }
+        if let Some(p) = &self.disturbance {
+            p.validate(
+                "disturbance.start",
+                "disturbance.duration",
+                "disturbance.amplitude",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// What the plant really did at a tick (not seen by the controller).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Truth<T> {
+    /// Joint angle, rad.
+    pub theta: T,
+    /// Joint velocity, rad/s.
+    pub omega: T,
+    /// Joint acceleration, rad/s^2.
+    pub alpha: T,
+    /// Tip penetration of the surface, m (negative: gap).
+    pub x: T,
+    /// Reaction force f_e of eq. (2), N.
+    pub f_e: T,
+    /// Applied torque after actuator saturation, N m.
+    pub tau_a: T,
+    /// Tip touching the surface.
+    pub in_contact: bool,
+}
+
+/// One tick of a run: what was read, what was commanded, what happened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TickRecord<T> {
+    /// Tick index.
+    pub tick: u64,
+    /// Time, s.
+    pub t: T,
+    /// The measurement the controller read.
+    pub measurement: Measurement<T>,
+    /// f_d(t).
+    pub force_desired: T,
+    /// Torque disturbance tau_n(t).
+    pub disturbance: T,
+    /// The controller's output.
+    pub output: Output<T>,
+    /// The plant's true state at `t`.
+    pub truth: Truth<T>,
+}
+
+/// Controller + plant + metrics.
+#[derive(Clone, Debug)]
+pub struct Simulation<T> {
+    config: SimConfig<T>,
+    plant: Plant<T>,
+    controller: Controller<T>,
+    metrics: Metrics<T>,
+    tick: u64,
+    ticks: u64,
+}
+
+impl<T: Float + Default> Simulation<T> {
+    /// Build and validate the whole loop.
+    pub fn new(config: &SimConfig<T>) -> Result<Self, Error> {
+        config.validate()?;
+        let dt_t = T::from(config.dt).ok_or(Error::NonFinite { param: "dt" })?;
+        let plant = Plant::new(&config.plant, dt_t)?;
+        let kinematics = Kinematics {
+            link_length: config.plant.link.length.to_f64().unwrap_or(f64::NAN),
+            tachometer_gain: config
+                .plant
+                .sensors
+                .tachometer
+                .gain
+                .to_f64()
+                .unwrap_or(f64::NAN),
+        };
+        let controller = Controller::new(&config.controller, &kinematics, config.dt)?;
+        let metrics = Metrics::new(MetricsConfig::new(config.force.f_d, dt_t))?;
+        Ok(Self {
+            config: *config,
+            plant,
+            controller,
+            metrics,
+            tick: 0,
+            ticks: config.ticks(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig<T> {
+        &self.config
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant<T> {
+        &self.plant
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller<T> {
+        &self.controller
+    }
+
+    /// Ticks run so far.
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// Ticks in the whole run.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// True once `duration` has been simulated.
+    pub fn is_done(&self) -> bool {
+        self.tick >= self.ticks
+    }
+
+    /// Time of the next tick, s.
+    pub fn time(&self) -> T {
+        T::from(self.tick as f64 * self.config.dt).unwrap_or_else(T::zero)
+    }
+
+    /// One control period: read, update, write, integrate. `None` once the run is complete.
+    #[inline]
+    pub fn step(&mut self) -> Option<TickRecord<T>> {
+        if self.is_done() {
+            return None;
+        }
+        let t = self.time();
+        let measurement = self.plant.measurement();
+        let force_desired = self.config.force.at(t);
+        let disturbance = self.config.disturbance.map_or(T::zero(), |p| p.at(t));
+        let s = *self.plant.state();
+        let truth = Truth {
+            theta: s.theta,
+            omega: s.omega,
+            alpha: s.alpha,
+            x: s.x,
+            f_e: s.f_e,
+            tau_a: s.tau_a,
+            in_contact: s.in_contact,
+        };
+        self.metrics.update(&Sample {
+            t,
+            force: measurement.force,
+            force_desired,
+            in_contact: s.in_contact,
+            energy: Some(self.energy()),
+        });
+        let output = self.controller.update(&measurement, force_desired);
+        self.plant.step(output.command, disturbance);
+        let record = TickRecord {
+            tick: self.tick,
+            t,
+            measurement,
+            force_desired,
+            disturbance,
+            output,
+            truth,
+        };
+        self.tick += 1;
+        Some(record)
+    }
+
+    /// Run to the end, handing every tick to `sink`; returns the metrics.
+    pub fn run(&mut self, mut sink: impl FnMut(&TickRecord<T>)) -> Report<T> {
+        while let Some(r) = self.step() {
+            sink(&r);
+        }
+        self.report()
+    }
+
+    /// The energy terms of eqs. (5)-(6) so far.
+    pub fn energy(&self) -> EnergyTerms<T> {
+        let s = self.plant.state();
+        EnergyTerms {
+            e_i: self.plant.initial_kinetic_energy(),
+            e_a: s.work_actuator,
+            e_c: s.work_contact,
+            e_r: self.plant.kinetic_energy(),
+            e_other: s.work_friction + s.work_disturbance,
+        }
+    }
+
+    /// The metrics of the run so far.
+    pub fn report(&self) -> Report<T> {
+        self.metrics.report()
+    }
+}
