@@ -121,9 +121,10 @@ impl<T: Float, const M: usize> Iir<T, M> {
     #[inline]
     pub fn process(&self, state: &mut IirState<T, M>, x: T) -> T {
         let y = self.output_with(state, x);
-        // s[i] <- b[i+1] x - a[i+1] y + s[i+1]; s[M-1] is never written and stays zero.
+        // s[i] <- s[i+1] + b[i+1] x - a[i+1] y, in scipy's lfilter operation order (so runs
+        // match it bit for bit); s[M-1] is never written and stays zero.
         for i in 0..M.saturating_sub(1) {
-            state.s[i] = self.b[i + 1] * x - self.a[i + 1] * y + state.s[i + 1];
+            state.s[i] = state.s[i + 1] + x * self.b[i + 1] - y * self.a[i + 1];
         }
         y
     }
