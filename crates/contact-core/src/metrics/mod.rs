@@ -301,7 +301,7 @@ impl<T: Float> Metrics<T> {
                 &self.extrema,
                 self.band,
                 self.prev_t,
-                self.config.tail,
+                (self.config.tail, self.config.dt),
             ),
             energy: self.energy.map(EnergyBalance::of),
             samples: self.samples,

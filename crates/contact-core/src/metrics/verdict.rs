@@ -30,12 +30,16 @@ const MIN_EXTREMA: usize = 5;
 /// Judges the tail.
 ///
 /// - [`Verdict::Settled`] when every tail sample is in contact and within `band` (N).
-/// - [`Verdict::Diverging`] when the oscillation grows. If the latest extremum is within the
-///   tail window, the evidence is the latest peak-to-peak swings (up to 15, from the ring of the
-///   last 16 extrema): the mean of the newer half exceeds `GROWTH` times the mean of the older
-///   half. A swing is offset-free and still grows when a bouncing contact clips the force at
-///   zero. Otherwise (no recent turning point: a drift) the peak `|e|` of the newer half of the
-///   tail exceeds `GROWTH` times that of the older half.
+/// - [`Verdict::Diverging`] when the oscillation or the error grows, by either of two tests:
+///   - extrema: the latest extremum lies within the tail window and the latest peak-to-peak
+///     swings (up to 15, from the ring of the last 16 extrema) grow: the mean of the newer half
+///     exceeds [`GROWTH`] times the mean of the older half, i.e. over four periods. A swing is
+///     offset-free and still grows when a bouncing contact clips the force at zero. This catches
+///     a growth faster than about 5.7 % per period (damping ratio below about -0.009).
+///   - tail: the peak `|e|` of the newer half of the tail window exceeds [`GROWTH`] times that
+///     of the older half. Used when each half spans at least one period of the latest
+///     oscillation (or there is no recent turning point at all: a drift), so that each half
+///     holds a peak; it catches a growth faster than `ln(1.25) / (tail / 2)` per second.
 /// - [`Verdict::SustainedOscillation`] otherwise.
 pub fn classify<T: Float>(
     contact: bool,
@@ -43,8 +47,9 @@ pub fn classify<T: Float>(
     extrema: &ExtremaTracker<T>,
     band: T,
     now: T,
-    tail_span: T,
+    config: (T, T),
 ) -> Verdict {
+    let (tail_span, dt) = config;
     let Some(tail) = tail.filter(|_| contact) else {
         return Verdict::NoContact;
     };
@@ -53,8 +58,8 @@ pub fn classify<T: Float>(
     }
     let growth = T::from(GROWTH).unwrap_or_else(T::one);
     let n = extrema.latest_len();
-    let recent = extrema.latest(0).is_some_and(|x| now - x.t <= tail_span);
-    if recent && n >= MIN_EXTREMA {
+    let newest = extrema.latest(0).filter(|x| now - x.t <= tail_span);
+    if newest.is_some() && n >= MIN_EXTREMA {
         // Swings oldest to newest: swing i is between latest(n-1-i) and latest(n-2-i).
         let swings = n - 1;
         let half = swings / 2;
@@ -74,9 +79,17 @@ pub fn classify<T: Float>(
         if late > growth * early {
             return Verdict::Diverging;
         }
-        return Verdict::SustainedOscillation;
     }
-    if tail.late.n > 0
+    // A period of the latest oscillation: two spacings of the newest extrema.
+    let period = match (newest, extrema.latest(2)) {
+        (Some(a), Some(c)) => Some(a.t - c.t),
+        (Some(_), None) => None,
+        (None, _) => Some(T::zero()),
+    };
+    let half_span = T::from(tail.early.n.min(tail.late.n)).unwrap_or_else(T::zero) * dt;
+    let tail_test_valid = period.is_some_and(|p| p <= half_span);
+    if tail_test_valid
+        && tail.late.n > 0
         && tail.early.n > 0
         && tail.late.max_abs_err > growth * tail.early.max_abs_err
     {
