@@ -12,9 +12,10 @@
 //! rejects a sub-step too long for RK4 to be stable on the linear contact mode.
 //!
 //! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear
-//! spring (peak force, duration, rebound speed) within 0.01 % from 1e3 to 1e7 N/m (see
-//! `tests/plant_closed_form.rs`); it stays stable for undamped Kelvin-Voigt contact up to
-//! `k_e l^2 / J` of about (2.8 / h)^2, i.e. 3e9 N/m with the default link.
+//! spring (peak force, duration, rebound speed) within 2e-5 relative from 1e3 to 1e7 N/m, and
+//! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 10 is the least that keeps
+//! 1e7 N/m within 0.5 %. RK4 stays stable for undamped Kelvin-Voigt contact up to
+//! `k_e l^2 / J` of about `(2.8 / h)^2`, i.e. about 1.6e9 N/m with the default link.
 
 mod actuator;
 mod environment;
@@ -164,6 +165,19 @@ impl<T: Float> Default for PlantState<T> {
 ///
 /// Energy balance (eq. (5) with friction and disturbance):
 /// `E_i + E_a - E_c - E_friction - E_disturbance = E_r`.
+///
+/// ```
+/// use contact_core::plant::{Environment, Plant, PlantConfig};
+///
+/// let config = PlantConfig { environment: Environment::kelvin_voigt(1e5, 20.0), ..PlantConfig::default() };
+/// let mut plant = Plant::new(&config, 1e-3).unwrap();
+/// let mut touched = false;
+/// for _ in 0..100 {
+///     let m = plant.step(0.5, 0.0); // hold 0.5 N m for 1 ms
+///     touched |= m.force > 0.0;
+/// }
+/// assert!(touched && plant.state().f_e >= 0.0);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Plant<T> {
     config: PlantConfig<T>,

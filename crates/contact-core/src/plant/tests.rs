@@ -505,9 +505,10 @@ proptest! {
             prop_assert!(m.force.is_finite() && m.acceleration.is_finite());
         }
         let (r, scale) = energy_residual(&p);
-        // RK4 at 20 sub-steps: 1e-6 up to 1e6 N/m; the clamp kink at exit is not located, which
-        // costs accuracy with strong damping at the stiff end (measured <= 2e-6 at 1e7 N/m).
-        let tol = if log_k <= 6.0 { 1e-6 } else { 5e-6 };
+        // RK4 at 20 sub-steps: 1e-6 up to 1e6 N/m (measured worst 2e-7 Kelvin-Voigt, 6e-7
+        // Hunt-Crossley). Near 1e7 N/m (omega h = 0.22) RK4's own dissipation of a sustained
+        // undamped ringing, (omega h)^6 / 144 per step, reaches 1.2e-4 (4e-6 at 40 sub-steps).
+        let tol = if log_k <= 6.0 { 1e-6 } else { 2e-4 };
         prop_assert!(r.abs() <= tol * scale, "residual {} of {}", r, scale);
         prop_assert!(p.state().f_e >= 0.0);
     }
