@@ -56,6 +56,7 @@ fn damped_sines_give_frequency_damping_and_settling() {
     let band = 0.05 * F_D;
     let (mut worst_f, mut worst_z, mut worst_ts) = (0.0f64, 0.0f64, 0.0f64);
     for (fr, zeta) in cases {
+        let (fr, zeta): (f64, f64) = (fr, zeta);
         let w = 2.0 * PI * fr;
         let wd = w * (1.0 - zeta * zeta).sqrt();
         let t_env = (amp / band).ln() / (zeta * w);
@@ -251,7 +252,7 @@ fn bouncing_limit_cycle_is_never_settled() {
         "{:?}",
         r.oscillation_hz
     );
-    let r = bouncing(2000, |k| F_D * (1.0 + 0.05 * k as f64));
+    let r = bouncing(2000, |k| F_D * 1.1f64.powi(k as i32));
     assert_eq!(r.verdict, Verdict::Diverging);
 }
 
@@ -368,8 +369,12 @@ fn growing_sine_diverges_and_constant_sine_is_sustained() {
         assert_eq!(r.settling_time, None);
         assert_eq!(r.rms_error, None);
     }
-    // A monotone drift away from f_d, without turning points.
-    let r = run(1000, |t| F_D * (1.0 + t * t), always);
+    // A monotone exponential drift away from f_d (5 /s), without turning points.
+    let r = run(
+        1000,
+        |t| F_D * (1.0 + 0.01 * ((5.0 * t).exp() - 1.0)),
+        always,
+    );
     assert_eq!(r.verdict, Verdict::Diverging);
 }
 
@@ -497,7 +502,7 @@ fn reset_and_report_midway() {
 }
 
 fn finite_report<T: num_traits::Float>(r: &Report<T>) -> bool {
-    let opt = |x: Option<T>| x.is_none_or(|v| v.is_finite());
+    let opt = |x: Option<T>| x.map_or(true, |v| v.is_finite());
     r.peak_force.is_finite()
         && opt(r.first_contact)
         && r.time_out_of_contact.is_finite()
@@ -508,7 +513,7 @@ fn finite_report<T: num_traits::Float>(r: &Report<T>) -> bool {
         && r.overshoot >= T::zero()
         && opt(r.steady_state_error)
         && opt(r.rms_error)
-        && r.energy.is_none_or(|e| {
+        && r.energy.map_or(true, |e| {
             e.closure_error.is_finite()
                 && e.relative_closure_error.is_finite()
                 && [
