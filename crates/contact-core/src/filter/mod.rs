@@ -20,6 +20,8 @@
 //! ```
 
 mod iir;
+#[cfg(test)]
+mod proptests;
 mod statespace;
 mod tf;
 mod tustin;

@@ -95,8 +95,9 @@ impl<const N: usize> StateSpace<N> {
     ///
     /// # Errors
     /// `"dt"`: [`Error::NonFinite`] / [`Error::NotPositive`]; `"prewarp_hz"`: the same, or
-    /// [`Error::AboveNyquist`]; [`Error::Singular`] (`"dt"`) when `E` is singular (an
-    /// eigenvalue of `A` at `2 / T`); [`Error::NonFinite`] (`"dt"`) if a result overflows `T`.
+    /// [`Error::AboveNyquist`]; [`Error::Singular`] (`"dt"`) when `E` is exactly singular (an
+    /// eigenvalue of `A` at `2 / T`); [`Error::NonFinite`] (`"dt"`) if a result is not
+    /// finite in `T` (a nearly singular `E`, or overflow of the sample type).
     pub fn tustin<T: Float>(
         &self,
         dt: f64,
@@ -144,14 +145,14 @@ struct Lu<const N: usize> {
 }
 
 impl<const N: usize> Lu<N> {
-    /// `None` when a pivot is within rounding of zero (numerically singular).
+    /// `None` when a pivot is exactly zero (as LAPACK reports singularity); a nearly
+    /// singular `E` shows up as non-finite results, which the caller rejects.
     fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
         let mut lu = *m;
         let mut perm: [usize; N] = core::array::from_fn(|i| i);
-        let scale = m.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
         for k in 0..N {
             let p = (k..N).max_by(|&i, &j| lu[(i, k)].abs().total_cmp(&lu[(j, k)].abs()))?;
-            if lu[(p, k)].abs() <= 16.0 * f64::EPSILON * scale {
+            if lu[(p, k)] == 0.0 {
                 return None;
             }
             lu.swap_rows(k, p);
