@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs what the tests need and runs every test: Rust (fmt, clippy, unit, property, golden,
+# integration, benches in test mode, the thumbv7em build) and Python (pytest, stubtest).
+# Usage: bash scripts/test_all.sh        (from anywhere; idempotent, reuses target/ and .venv)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=never
+
+step() { printf '\n=== %s ===\n' "$*"; }
+
+step "toolchain"
+rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || rustup target add thumbv7em-none-eabihf
+rustup component add clippy rustfmt >/dev/null 2>&1 || true
+
+step "python venv (.venv)"
+[ -x .venv/bin/python ] || python3 -m venv .venv
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet -r python/requirements-dev.txt
+export CONTACT_PYTHON="$PWD/.venv/bin/python"
+
+step "format"
+cargo fmt --all --check
+
+step "clippy (-D warnings)"
+cargo clippy --workspace --all-targets --release -- -D warnings
+
+step "contact-core for thumbv7em-none-eabihf (no_std, no alloc)"
+cargo build -p contact-core --release --target thumbv7em-none-eabihf
+
+step "cargo test (unit, property, golden, integration, benches in test mode)"
+cargo test --workspace --exclude contact-py --release --all-targets
+cargo test --workspace --exclude contact-py --release --doc
+
+step "python (build, pytest, stubtest)"
+bash scripts/test_python.sh
+
+step "all tests passed"
