@@ -62,7 +62,8 @@ impl<const M: usize> TransferFunction<M> {
         })
     }
 
-    /// A static gain `k` (the position law `G_p = k_p` of eq. (15)).
+    /// A static gain `k` (the position law `G_p = k_p` of eq. (15)). Not validated here; a
+    /// non-finite `k` is rejected by [`Iir::tustin`](super::Iir::tustin) (`"num"`).
     pub fn gain(k: f64) -> Self {
         const { assert!(M >= 1, "a transfer function needs M >= 1") };
         let mut num = [0.0; M];
