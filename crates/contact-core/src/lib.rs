@@ -13,6 +13,7 @@
 //! - [`controller`]: the unified scheme with switches K1-K3 and the mode machine.
 //! - [`sim`]: controller and plant stepped together, deterministic and allocation-free.
 //! - [`metrics`]: streaming figures of merit of a contact transition.
+//! - [`analysis`]: frequency responses and bandwidths of the discrete loops, Routh bounds.
 //!
 //! Everything is generic over the sample type (`f32` or `f64`). Design and validation happen at
 //! construction and return [`Error`]; the tick path never allocates, panics or returns NaN.
@@ -20,6 +21,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod controller;
 pub mod error;
 pub mod filter;
