@@ -5,4 +5,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod emulator;
 pub mod hal;
+pub mod serial;
+pub mod wire;

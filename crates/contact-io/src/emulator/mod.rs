@@ -1,0 +1,481 @@
+//! A rig device emulator that speaks the [`crate::wire`] protocol, so the serial path is
+//! tested for real on a pseudo-terminal (DESIGN.md, "contact-io / Backends").
+//!
+//! The emulator owns a contact-core [`Plant`] built from a [`SimConfig`] and plays the device:
+//! it answers [`HostMsg::Connect`] with a [`Hello`] and sensor frame 0, and then
+//!
+//! * in [`Pacing::Lockstep`] advances exactly one control period per command received: the
+//!   command answering frame `k` is applied with the configuration's torque disturbance
+//!   `tau_n(k dt)` and frame `k + 1` is sent. The frame for tick `k` carries
+//!   `plant.measurement()` and `time = k as f64 * dt`, exactly what
+//!   [`contact_core::sim::Simulation`] reads at tick `k`, and `f64`s cross the line bit for
+//!   bit, so a controller run over the serial line equals the in-process simulation bit for
+//!   bit;
+//! * in [`Pacing::FreeRunning`] streams a frame every `dt` of host time, holding the last
+//!   command received (zero before the first), like a real device.
+//!
+//! [`Faults`] injects link faults at chosen ticks: a dropped frame, a corrupted CRC, a NaN
+//! force, going silent (the sensor is gone), hanging up the line. A STOP command makes the
+//! device hold zero torque (and, with [`EmulatorConfig::exit_on_stop`], end the session).
+
+use crate::serial::Port;
+use crate::wire::{
+    self, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
+    WireError, CRC, MAX_FRAME, MAX_MESSAGE, VERSION,
+};
+use contact_core::plant::Plant;
+use contact_core::sim::SimConfig;
+use core::convert::Infallible;
+use std::io;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// How the emulated device advances time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pacing {
+    /// One control period per command received (deterministic; equals the simulation).
+    Lockstep,
+    /// A frame every period of host time, holding the last command.
+    FreeRunning,
+}
+
+/// Faults to inject, each at a tick (the frame of that tick is affected). `None`: never.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Faults {
+    /// Do not send this tick's frame (the host sees a timeout in lockstep, a sequence gap
+    /// when free-running).
+    pub drop_frame: Option<u64>,
+    /// Send this tick's frame with a wrong CRC (the host sees a checksum error).
+    pub corrupt_crc: Option<u64>,
+    /// Send NaN as this tick's force (the host sees a non-finite value).
+    pub nan_force: Option<u64>,
+    /// From this tick on send nothing, but keep listening (the sensor is gone).
+    pub go_silent: Option<u64>,
+    /// At this tick close the line (the host sees a disconnection).
+    pub hang_up: Option<u64>,
+}
+
+/// How the emulator behaves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EmulatorConfig {
+    /// Lockstep or free-running.
+    pub pacing: Pacing,
+    /// Faults to inject.
+    pub faults: Faults,
+    /// End the session when the host has said nothing for this long.
+    pub idle_timeout: Duration,
+    /// End the session when a STOP command arrives (after recording it).
+    pub exit_on_stop: bool,
+}
+
+impl EmulatorConfig {
+    /// Lockstep, no faults, 2 s idle timeout, exit on STOP.
+    pub fn lockstep() -> Self {
+        Self {
+            pacing: Pacing::Lockstep,
+            faults: Faults::default(),
+            idle_timeout: Duration::from_secs(2),
+            exit_on_stop: true,
+        }
+    }
+
+    /// Free-running, no faults, 2 s idle timeout, exit on STOP.
+    pub fn free_running() -> Self {
+        Self {
+            pacing: Pacing::FreeRunning,
+            ..Self::lockstep()
+        }
+    }
+
+    /// The same with `faults`.
+    pub fn with_faults(self, faults: Faults) -> Self {
+        Self { faults, ..self }
+    }
+}
+
+/// Why an emulator session ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EndReason {
+    /// A STOP command arrived ([`EmulatorConfig::exit_on_stop`]).
+    Stopped,
+    /// The host closed the line.
+    HostHungUp,
+    /// The host said nothing for [`EmulatorConfig::idle_timeout`].
+    Idle,
+    /// The emulator hung up ([`Faults::hang_up`]).
+    HungUp,
+    /// Another I/O error on the line.
+    Io(io::ErrorKind),
+}
+
+/// What the emulator saw in a session.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EmulatorReport {
+    /// Control periods simulated.
+    pub ticks: u64,
+    /// Sensor frames sent.
+    pub frames_sent: u64,
+    /// Commands received (STOPs included).
+    pub commands: u64,
+    /// The last command received.
+    pub last_command: Option<CommandFrame>,
+    /// A STOP arrived.
+    pub stop_received: bool,
+    /// Frames from the host rejected (framing, checksum).
+    pub wire_errors: u64,
+    /// Lockstep commands that did not answer the last frame sent (ignored).
+    pub sequence_errors: u64,
+    /// Non-finite commands (replaced by zero torque).
+    pub bad_commands: u64,
+    /// Why the session ended.
+    pub end: EndReason,
+}
+
+/// The emulated device (see the module docs).
+#[derive(Debug)]
+pub struct Emulator {
+    sim: SimConfig<f64>,
+    plant: Plant<f64>,
+    config: EmulatorConfig,
+    tick: u64,
+    command: f64,
+    stopped: bool,
+    connected: bool,
+    report: EmulatorReport,
+}
+
+/// A running emulator on a pseudo-terminal.
+#[derive(Debug)]
+pub struct EmulatorHandle {
+    path: String,
+    thread: JoinHandle<EmulatorReport>,
+}
+
+impl EmulatorHandle {
+    /// The path of the pseudo-terminal's slave side: open it with
+    /// [`crate::serial::SerialRig::open`].
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Wait for the session to end.
+    pub fn join(self) -> EmulatorReport {
+        match self.thread.join() {
+            Ok(r) => r,
+            Err(p) => std::panic::resume_unwind(p),
+        }
+    }
+}
+
+/// How a session step ends early.
+type End = EndReason;
+
+impl Emulator {
+    /// An emulator for the rig and disturbance of `sim` (its controller and force profile are
+    /// the host's business).
+    pub fn new(sim: &SimConfig<f64>, config: EmulatorConfig) -> Result<Self, contact_core::Error> {
+        sim.validate()?;
+        let plant = Plant::new(&sim.plant, sim.dt)?;
+        Ok(Self {
+            sim: *sim,
+            plant,
+            config,
+            tick: 0,
+            command: 0.0,
+            stopped: false,
+            connected: false,
+            report: EmulatorReport {
+                ticks: 0,
+                frames_sent: 0,
+                commands: 0,
+                last_command: None,
+                stop_received: false,
+                wire_errors: 0,
+                sequence_errors: 0,
+                bad_commands: 0,
+                end: EndReason::Idle,
+            },
+        })
+    }
+
+    /// The emulated plant.
+    pub fn plant(&self) -> &Plant<f64> {
+        &self.plant
+    }
+
+    /// Open a pseudo-terminal pair and run the session on its master side in a thread.
+    pub fn spawn_pty(self) -> io::Result<EmulatorHandle> {
+        let (master, slave) = serialport::TTYPort::pair().map_err(io::Error::from)?;
+        let path = serialport::SerialPort::name(&slave)
+            .ok_or_else(|| io::Error::other("pseudo-terminal without a name"))?;
+        let thread = std::thread::Builder::new()
+            .name("contact-emulator".into())
+            .spawn(move || {
+                let mut emulator = self;
+                emulator.run_holding(master, Some(slave))
+            })?;
+        Ok(EmulatorHandle { path, thread })
+    }
+
+    /// Run one session on `port` until STOP (with `exit_on_stop`), hang-up or idle timeout.
+    pub fn run<P: Port>(&mut self, port: P) -> EmulatorReport {
+        self.run_holding(port, None::<()>)
+    }
+
+    /// Run, keeping `keep` (the pty's own slave end) open until the host connects: a pty master
+    /// reads EIO while no slave is open, which would look like a hang-up.
+    fn run_holding<P: Port, K>(&mut self, mut port: P, mut keep: Option<K>) -> EmulatorReport {
+        let result = match self.config.pacing {
+            Pacing::Lockstep => self.lockstep(&mut port, &mut keep),
+            Pacing::FreeRunning => self.free_running(&mut port, &mut keep),
+        };
+        let end = match result {
+            Ok(never) => match never {},
+            Err(end) => end,
+        };
+        self.report.end = end;
+        self.report.ticks = self.tick;
+        self.report
+    }
+
+    fn lockstep<P: Port, K>(
+        &mut self,
+        port: &mut P,
+        keep: &mut Option<K>,
+    ) -> Result<Infallible, End> {
+        let mut decoder = Decoder::<HostMsg>::new();
+        let mut rx = [0u8; 256];
+        let mut pending = (0usize, 0usize);
+        loop {
+            let deadline = Instant::now() + self.config.idle_timeout;
+            let Some(message) =
+                self.next_message(port, &mut decoder, &mut rx, &mut pending, deadline)?
+            else {
+                return Err(EndReason::Idle);
+            };
+            match message {
+                HostMsg::Connect { .. } => {
+                    *keep = None;
+                    self.start(port)?;
+                }
+                HostMsg::Command(c) => {
+                    if !self.accept(&c)? {
+                        continue;
+                    }
+                    if c.seq != self.tick as u32 {
+                        self.report.sequence_errors += 1;
+                        continue;
+                    }
+                    self.step();
+                    self.send_frame(port)?;
+                }
+            }
+        }
+    }
+
+    fn free_running<P: Port, K>(
+        &mut self,
+        port: &mut P,
+        keep: &mut Option<K>,
+    ) -> Result<Infallible, End> {
+        let mut decoder = Decoder::<HostMsg>::new();
+        let mut rx = [0u8; 256];
+        let mut pending = (0usize, 0usize);
+        let mut start = Instant::now();
+        let mut heard = Instant::now();
+        loop {
+            let next = if self.connected {
+                start + Duration::from_secs_f64((self.tick + 1) as f64 * self.sim.dt)
+            } else {
+                heard + self.config.idle_timeout
+            };
+            match self.next_message(port, &mut decoder, &mut rx, &mut pending, next)? {
+                Some(HostMsg::Connect { .. }) => {
+                    *keep = None;
+                    heard = Instant::now();
+                    start = heard;
+                    self.start(port)?;
+                }
+                Some(HostMsg::Command(c)) => {
+                    heard = Instant::now();
+                    self.accept(&c)?;
+                }
+                None if !self.connected => return Err(EndReason::Idle),
+                None => {
+                    if heard.elapsed() > self.config.idle_timeout {
+                        return Err(EndReason::Idle);
+                    }
+                    self.step();
+                    self.send_frame(port)?;
+                }
+            }
+        }
+    }
+
+    /// (Re)start the run at t = 0: fresh plant, hello, frame 0.
+    fn start<P: Port>(&mut self, port: &mut P) -> Result<(), End> {
+        // Cannot fail: the same configuration was accepted by `new`.
+        if let Ok(p) = Plant::new(&self.sim.plant, self.sim.dt) {
+            self.plant = p;
+        }
+        self.tick = 0;
+        self.command = 0.0;
+        self.stopped = false;
+        self.connected = true;
+        let hello = DeviceMsg::Hello(Hello {
+            version: VERSION,
+            period: self.sim.dt,
+            status: self.status(),
+        });
+        let mut buf: FrameBuf = [0; MAX_FRAME];
+        let bytes =
+            wire::encode(&hello, &mut buf).map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+        write(port, bytes)?;
+        self.send_frame(port)
+    }
+
+    /// Record a command and hold it; `Ok(false)` if it does not drive the plant (not
+    /// connected yet, or a STOP without exit).
+    fn accept(&mut self, c: &CommandFrame) -> Result<bool, End> {
+        self.report.commands += 1;
+        self.report.last_command = Some(*c);
+        if c.is_stop() {
+            self.report.stop_received = true;
+            self.stopped = true;
+            self.command = 0.0;
+            if self.config.exit_on_stop {
+                return Err(EndReason::Stopped);
+            }
+        }
+        if !self.connected {
+            return Ok(false);
+        }
+        if self.stopped {
+            self.command = 0.0;
+        } else if c.command.is_finite() {
+            self.command = c.command;
+        } else {
+            self.report.bad_commands += 1;
+            self.command = 0.0;
+        }
+        Ok(!c.is_stop())
+    }
+
+    /// One control period with the held command and the disturbance tau_n(t), as
+    /// `Simulation::step` does.
+    fn step(&mut self) {
+        let t = self.time();
+        let disturbance = self.sim.disturbance.map_or(0.0, |p| p.at(t));
+        self.plant.step(self.command, disturbance);
+        self.tick += 1;
+    }
+
+    /// Time of the current tick, computed as `Simulation::time` does.
+    fn time(&self) -> f64 {
+        self.tick as f64 * self.sim.dt
+    }
+
+    fn status(&self) -> u8 {
+        let mut s = 0;
+        if self.config.pacing == Pacing::Lockstep {
+            s |= status::LOCKSTEP;
+        }
+        if self.stopped {
+            s |= status::STOPPED;
+        }
+        if self.report.bad_commands > 0 {
+            s |= status::BAD_COMMAND;
+        }
+        s
+    }
+
+    /// Send the current tick's sensor frame, with any fault due.
+    fn send_frame<P: Port>(&mut self, port: &mut P) -> Result<(), End> {
+        let f = self.config.faults;
+        let tick = self.tick;
+        let due = |at: Option<u64>| at == Some(tick);
+        if due(f.hang_up) {
+            return Err(EndReason::HungUp);
+        }
+        if due(f.drop_frame) || f.go_silent.is_some_and(|at| tick >= at) {
+            return Ok(());
+        }
+        let mut frame = SensorFrame::new(
+            tick as u32,
+            self.time(),
+            &self.plant.measurement(),
+            self.status(),
+        );
+        if due(f.nan_force) {
+            frame.force = f64::NAN;
+        }
+        let message = DeviceMsg::Sensor(frame);
+        let mut bytes = [0u8; MAX_MESSAGE];
+        let len = postcard::to_slice(&message, &mut bytes)
+            .map_err(|_| EndReason::Io(io::ErrorKind::Other))?
+            .len();
+        let mut crc = CRC.checksum(&bytes[..len]);
+        if due(f.corrupt_crc) {
+            crc ^= 0x0000_0100;
+        }
+        let mut buf: FrameBuf = [0; MAX_FRAME];
+        let out = wire::encode_raw(&bytes[..len], crc, &mut buf)
+            .map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+        write(port, out)?;
+        self.report.frames_sent += 1;
+        Ok(())
+    }
+
+    /// The next host message before `deadline` (`None` at the deadline); frame errors are
+    /// counted and skipped.
+    fn next_message<P: Port>(
+        &mut self,
+        port: &mut P,
+        decoder: &mut Decoder<HostMsg>,
+        rx: &mut [u8; 256],
+        pending: &mut (usize, usize),
+        deadline: Instant,
+    ) -> Result<Option<HostMsg>, End> {
+        loop {
+            while pending.0 < pending.1 {
+                let (r, rest) = decoder.push(&rx[pending.0..pending.1]);
+                pending.0 = pending.1 - rest.len();
+                match r {
+                    Some(Ok(m)) => return Ok(Some(m)),
+                    Some(Err(WireError::Sequence { .. })) => self.report.sequence_errors += 1,
+                    Some(Err(_)) => self.report.wire_errors += 1,
+                    None => {}
+                }
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return Ok(None);
+            }
+            port.set_read_timeout(deadline - now)
+                .map_err(|e| EndReason::Io(e.kind()))?;
+            match port.read(rx) {
+                Ok(0) => return Err(EndReason::HostHungUp),
+                Ok(n) => *pending = (0, n),
+                Err(e) => match classify(&e) {
+                    Some(end) => return Err(end),
+                    None => {}
+                },
+            }
+        }
+    }
+}
+
+/// `None` for errors that only mean "nothing yet".
+fn classify(e: &io::Error) -> Option<End> {
+    match e.kind() {
+        io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted => None,
+        io::ErrorKind::BrokenPipe | io::ErrorKind::UnexpectedEof => Some(EndReason::HostHungUp),
+        _ if e.raw_os_error() == Some(5) => Some(EndReason::HostHungUp),
+        k => Some(EndReason::Io(k)),
+    }
+}
+
+fn write<P: Port>(port: &mut P, bytes: &[u8]) -> Result<(), End> {
+    port.write_all(bytes)
+        .map_err(|e| classify(&e).unwrap_or(EndReason::Io(e.kind())))
+}
