@@ -1,0 +1,189 @@
+//! Link faults over a real pseudo-terminal: each surfaces as its typed `ErrorKind`, and the
+//! host's zero-torque STOP reaches the device (DESIGN.md, "contact-io / Runner": on any fault
+//! command zero torque and end with a clear reason).
+
+use contact_core::controller::Feedback;
+use contact_core::scenario::{self, Surface};
+use contact_core::sim::SimConfig;
+use contact_io::emulator::{
+    Emulator, EmulatorConfig, EmulatorHandle, EmulatorReport, EndReason, Faults,
+};
+use contact_io::hal::{Error as _, ErrorKind, Rig};
+use contact_io::serial::{SerialError, SerialRig};
+use contact_io::wire::WireError;
+use std::time::{Duration, Instant};
+
+const TIMEOUT: Duration = Duration::from_millis(40);
+
+fn cfg() -> SimConfig<f64> {
+    scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity)
+}
+
+fn start(config: EmulatorConfig) -> (EmulatorHandle, SerialRig) {
+    let emulator = Emulator::new(&cfg(), config).unwrap().spawn_pty().unwrap();
+    let rig = SerialRig::open_with_timeout(emulator.path(), 115_200, TIMEOUT).unwrap();
+    (emulator, rig)
+}
+
+/// A plain read -> write loop with a constant command until the first error; on it, STOP
+/// (as the runner does). Returns the tick of the error, the error, and the stop's result.
+fn run_until_fault(rig: &mut SerialRig, max: u64) -> (u64, SerialError, Result<(), SerialError>) {
+    for tick in 0..max {
+        match rig.read() {
+            Ok(_) => rig.write(0.01).unwrap(),
+            Err(e) => return (tick, e, rig.stop()),
+        }
+    }
+    panic!("no fault in {max} ticks");
+}
+
+fn stopped(report: &EmulatorReport) {
+    assert_eq!(report.end, EndReason::Stopped);
+    let last = report.last_command.unwrap();
+    assert!(last.is_stop());
+    assert_eq!(last.command, 0.0);
+}
+
+#[test]
+fn corrupted_crc_is_checksum_and_host_stops() {
+    let faults = Faults {
+        corrupt_crc: Some(5),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(tick, 5);
+    assert!(
+        matches!(e, SerialError::Wire(WireError::Checksum { .. })),
+        "{e:?}"
+    );
+    assert_eq!(e.kind(), ErrorKind::Checksum);
+    stop.unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!(
+        report.last_command.unwrap().seq,
+        4,
+        "STOP answers the last good frame"
+    );
+}
+
+#[test]
+fn silent_device_is_timeout_and_host_commands_zero() {
+    let faults = Faults {
+        go_silent: Some(10),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    for _ in 0..10 {
+        rig.read().unwrap();
+        rig.write(0.02).unwrap();
+    }
+    let t0 = Instant::now();
+    let e = rig.read().unwrap_err();
+    let waited = t0.elapsed();
+    assert_eq!(e, SerialError::Timeout);
+    assert_eq!(e.kind(), ErrorKind::Timeout);
+    assert!(
+        waited >= TIMEOUT && waited < 5 * TIMEOUT,
+        "waited {waited:?}"
+    );
+    rig.stop().unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!(report.ticks, 10);
+}
+
+#[test]
+fn nan_in_a_frame_is_non_finite() {
+    let faults = Faults {
+        nan_force: Some(3),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(
+        (tick, e.clone()),
+        (3, SerialError::NonFinite { field: "force" })
+    );
+    assert_eq!(e.kind(), ErrorKind::NonFinite);
+    stop.unwrap();
+    stopped(&emulator.join());
+}
+
+#[test]
+fn hang_up_is_disconnected() {
+    let faults = Faults {
+        hang_up: Some(7),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(tick, 7);
+    assert_eq!(e, SerialError::Disconnected);
+    assert_eq!(e.kind(), ErrorKind::Disconnected);
+    // Nobody is left to take the STOP.
+    assert_eq!(stop.unwrap_err().kind(), ErrorKind::Disconnected);
+    assert_eq!(emulator.join().end, EndReason::HungUp);
+}
+
+#[test]
+fn host_closing_the_line_ends_the_device_session() {
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep());
+    rig.read().unwrap();
+    rig.write(0.0).unwrap();
+    rig.read().unwrap();
+    drop(rig);
+    let report = emulator.join();
+    assert_eq!(report.end, EndReason::HostHungUp);
+    assert_eq!(report.ticks, 1);
+}
+
+#[test]
+fn free_running_dropped_frame_is_a_sequence_gap() {
+    let faults = Faults {
+        drop_frame: Some(20),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::free_running().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 1000);
+    assert_eq!(tick, 20);
+    assert_eq!(
+        e,
+        SerialError::Wire(WireError::Sequence {
+            expected: 20,
+            received: 21
+        })
+    );
+    assert_eq!(e.kind(), ErrorKind::Sequence);
+    stop.unwrap();
+    stopped(&emulator.join());
+}
+
+#[test]
+fn free_running_streams_at_the_period() {
+    let (emulator, mut rig) = start(EmulatorConfig::free_running());
+    let dt = rig.period();
+    let n = 300u32;
+    let t0 = Instant::now();
+    for k in 0..n {
+        rig.read().unwrap();
+        assert_eq!(
+            rig.time().unwrap(),
+            f64::from(k) * dt,
+            "device time is seq * dt"
+        );
+        // Answer only every other frame: a free-running device does not wait for commands.
+        if k % 2 == 0 {
+            rig.write(0.03).unwrap();
+        }
+    }
+    let rate = f64::from(n - 1) / t0.elapsed().as_secs_f64();
+    eprintln!("free-running: {rate:.0} frames/s at dt = {dt} s");
+    // Paced by the device: neither much faster nor much slower than 1/dt.
+    assert!(rate < 1.1 / dt && rate > 0.5 / dt, "rate {rate}");
+    rig.stop().unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert!(report.commands >= u64::from(n / 2));
+}
