@@ -43,7 +43,7 @@ pub struct ClosedLoop {
     c: RowSVector<f64, STATES>,
     dt: f64,
     /// An exact closed-loop eigenvector at z = 1 to deflate (the G_f / G_a integrator pair).
-    neutral: Option<SVector<f64, STATES>>,
+    pub(crate) neutral: Option<SVector<f64, STATES>>,
 }
 
 struct Wiring {
@@ -200,9 +200,13 @@ impl ClosedLoop {
         }
     }
 
-    /// The low-frequency gain `|response(1e-6 / dt)|`, the closed loop's DC gain to ~1e-10.
+    /// The DC gain `|T(1)|`, extrapolated from `f0 = 1e-6 / dt` and `2 f0` (`|T|^2` is even in
+    /// f, so `(4 |T(f0)|^2 - |T(2 f0)|^2) / 3` cancels its `f^2` term; error `O(f0^4)`).
     pub fn dc_gain(&self) -> f64 {
-        abs(self.response(0.0))
+        let f0 = F_MIN_DT / self.dt;
+        let g1 = abs(self.response(f0));
+        let g2 = abs(self.response(2.0 * f0));
+        libm::sqrt(((4.0 * g1 * g1 - g2 * g2) / 3.0).max(0.0))
     }
 
     /// The 3-dB bandwidth: the lowest frequency at which `|response|` falls to `dc_gain /

@@ -159,11 +159,49 @@ impl DiscretePlant {
     }
 }
 
-/// The matrix exponential by scaling and squaring: scale to a 1-norm below 1/2, a Taylor
-/// series to 24 terms (truncation below 1e-30), square back. (nalgebra's `exp` needs std.)
+/// The matrix exponential: balanced by an exact power-of-two diagonal similarity (the plant
+/// mixes rad with the accelerometer's m/s^2 at (2 pi 200 Hz)^2, which would otherwise force
+/// dozens of squarings), scaled to a 1-norm below 1/2, a Taylor series to 24 terms, squared
+/// back. (nalgebra's `exp` needs std.)
 pub(crate) fn expm<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    // Parlett-Reinsch balancing: d[i] scales state i; b = D^-1 m D.
+    let mut d = [1.0f64; N];
+    let mut b = *m;
+    for _ in 0..32 {
+        let mut done = true;
+        for i in 0..N {
+            let (mut c, mut r) = (0.0, 0.0);
+            for k in 0..N {
+                if k != i {
+                    c += b[(k, i)].abs();
+                    r += b[(i, k)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            while c * f < r / (2.0 * f) {
+                f *= 2.0;
+            }
+            while c * f > 2.0 * r / f {
+                f *= 0.5;
+            }
+            if f != 1.0 && (c * f + r / f) < 0.95 * (c + r) {
+                done = false;
+                d[i] *= f;
+                for k in 0..N {
+                    b[(i, k)] /= f;
+                    b[(k, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
     let norm = (0..N)
-        .map(|j| m.column(j).iter().map(|x| x.abs()).sum::<f64>())
+        .map(|j| b.column(j).iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0f64, f64::max);
     let mut squarings = 0u32;
     let mut scaled = norm;
@@ -171,7 +209,7 @@ pub(crate) fn expm<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N>
         scaled *= 0.5;
         squarings += 1;
     }
-    let a = m * libm::pow(0.5, squarings as f64);
+    let a = b * libm::pow(0.5, squarings as f64);
     let mut term = SMatrix::<f64, N, N>::identity();
     let mut sum = term;
     for k in 1..=24 {
@@ -180,6 +218,12 @@ pub(crate) fn expm<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N>
     }
     for _ in 0..squarings {
         sum = sum * sum;
+    }
+    // exp(m) = D exp(b) D^-1
+    for i in 0..N {
+        for k in 0..N {
+            sum[(i, k)] *= d[i] / d[k];
+        }
     }
     sum
 }

@@ -1,1 +1,319 @@
+use super::closed::abs;
+use super::*;
+use crate::controller::{ControllerConfig, Laws};
+use crate::filter::TransferFunction;
+use crate::plant::{Environment, PlantConfig};
+use crate::scenario::{paper, Surface};
+use nalgebra::Complex;
 
+fn close(a: Complex<f64>, b: Complex<f64>, tol: f64) -> bool {
+    abs(a - b) <= tol * abs(b).max(1e-300)
+}
+
+#[test]
+fn zoh_free_link_is_the_exact_double_integrator() {
+    // Velocity path of k_amp / (J s): k_t k_amp dt / (J (z - 1)), exactly.
+    let mut p = PlantConfig::<f64>::default();
+    p.sensors.tachometer.gain = 2.5;
+    p.actuator.gain = 0.7;
+    let dt = 1e-3;
+    let zoh = DiscretePlant::zoh(&p, false, dt).unwrap();
+    for f in [0.3, 5.0, 80.0, 410.0] {
+        let z = plant::unit(f, dt);
+        let want = Complex::new(2.5 * 0.7 * dt / p.link.inertia, 0.0) / (z - 1.0);
+        assert!(close(zoh.response(Signal::Velocity, f), want, 1e-12), "{f}");
+    }
+    // Acceleration path: the Butterworth band has unit DC gain, so k_acc k_amp / J at DC.
+    let dc = zoh.response(Signal::Acceleration, 1e-6).re;
+    assert!((dc - p.sensors.accelerometer.gain * 0.7 / p.link.inertia).abs() < 1e-9);
+    assert_eq!(zoh.response(Signal::Force, 3.0), Complex::new(0.0, 0.0));
+}
+
+#[test]
+fn zoh_contact_matches_the_continuous_contact_mode() {
+    // Undamped contact: the ZOH poles are e^{± j w dt}, w = sqrt(l^2 k_e / J).
+    let mut p = PlantConfig::<f64>::default();
+    p.environment = Environment::kelvin_voigt(2e5, 0.0);
+    let dt = 1e-3;
+    let zoh = DiscretePlant::zoh(&p, true, dt).unwrap();
+    let l = p.link.length;
+    let w = libm::sqrt(l * l * 2e5 / p.link.inertia);
+    let a = zoh.ad();
+    // The link block of A_d is the rotation [[cos, sin/w], [-w sin, cos]].
+    assert!((a[(0, 0)] - libm::cos(w * dt)).abs() < 1e-12);
+    assert!((a[(0, 1)] - libm::sin(w * dt) / w).abs() < 1e-14);
+    assert!((a[(1, 0)] + w * libm::sin(w * dt)).abs() < 1e-9);
+}
+
+#[test]
+fn first_order_velocity_loop_has_its_closed_form_bandwidth() {
+    // G_v = k: T(z) = K dt / (z - p), p = 1 - K dt, K = k k_t k_amp / J. |T| = 1/sqrt(2) at
+    // cos(w dt) = (1 + p^2 - 2 (K dt)^2) / (2 p).
+    for k in [5.0, 50.0, 300.0] {
+        let mut cfg = paper::<f64>(Surface::Sponge, Feedback::Velocity);
+        cfg.controller.laws.g_v = TransferFunction::gain(k);
+        let p = &cfg.plant;
+        let kk = k * p.sensors.tachometer.gain * p.actuator.gain / p.link.inertia;
+        let kd = kk * cfg.dt;
+        let pole = 1.0 - kd;
+        let c = (1.0 + pole * pole - 2.0 * kd * kd) / (2.0 * pole);
+        let want = libm::acos(c) / (core::f64::consts::TAU * cfg.dt);
+        let got = bandwidth_hz(&cfg, Loop::Velocity).unwrap().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-7, "k {k}: {got} vs {want}");
+        // and its continuous limit K / (2 pi) for K dt << 1
+        if kd < 0.01 {
+            assert!((got / (kk / core::f64::consts::TAU) - 1.0).abs() < 0.01);
+        }
+    }
+}
+
+#[test]
+fn closed_loops_equal_the_scalar_formulas() {
+    // State-space closed loop against T = N / (1 + L) from the plant's ZOH responses and the
+    // laws' own frequency responses.
+    for topology in [Topology::Cascade, Topology::Parallel] {
+        for fb in Feedback::ALL {
+            for s in Surface::ALL {
+                let mut cfg = paper::<f64>(s, fb);
+                cfg.controller.topology = topology;
+                let free = DiscretePlant::zoh(&cfg.plant, false, cfg.dt).unwrap();
+                let cont = DiscretePlant::zoh(&cfg.plant, true, cfg.dt).unwrap();
+                let laws = crate::controller::DiscreteLaws::<f64>::design(&cfg.controller, cfg.dt)
+                    .unwrap();
+                for f in [0.7, 12.0, 95.0, 333.0] {
+                    let g =
+                        |l: &crate::controller::DiscreteLaw<f64>| l.frequency_response(f, cfg.dt);
+                    let (g_f, g_v, g_a) = (g(&laws.g_f), g(&laws.g_v), g(&laws.g_a));
+                    for lp in Loop::ALL {
+                        let pl = if lp == Loop::Force { &cont } else { &free };
+                        let p_v = pl.response(Signal::Velocity, f);
+                        let p_f = pl.response(Signal::Force, f);
+                        let num = match lp {
+                            Loop::Velocity => g_v * p_v,
+                            Loop::Acceleration => g_a * pl.response(Signal::Acceleration, f),
+                            Loop::VelocityWithAcceleration => match topology {
+                                Topology::Cascade => g_a * g_v * p_v,
+                                Topology::Parallel => g_v * p_v,
+                            },
+                            Loop::Force => g_f * p_f,
+                        };
+                        let l = open_loop_response(&cfg, lp, f).unwrap();
+                        let want = num / (l + 1.0);
+                        let got = frequency_response(&cfg, lp, f).unwrap();
+                        assert!(
+                            close(got, want, 1e-8),
+                            "{lp:?} {fb:?} {topology:?} {f}: {got} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn force_loop_tracks_at_dc_and_velocity_loop_is_unity() {
+    let cfg = paper::<f64>(Surface::Cardboard, Feedback::Integral);
+    for lp in [Loop::Force, Loop::Velocity] {
+        let g = closed_loop(&cfg, lp).unwrap().dc_gain();
+        assert!((g - 1.0).abs() < 1e-9, "{lp:?} {g}");
+    }
+    // The acceleration loop's DC gain is L0 / (1 + L0), not 1: G_a has no integrator.
+    let c = closed_loop(&cfg, Loop::Acceleration).unwrap();
+    assert!(c.dc_gain() < 0.99 && c.dc_gain() > 0.5);
+}
+
+#[test]
+fn routh_known_polynomials() {
+    assert!(routh_stable(&[1.0, 6.0, 11.0, 6.0]));
+    assert!(routh_stable(&[-1.0, -6.0, -11.0, -6.0]));
+    assert!(routh_stable(&[0.0, 0.0, 2.0, 3.0])); // leading zeros
+    assert!(routh_stable(&[4.0])); // no roots
+    assert!(!routh_stable(&[0.0]));
+    assert!(!routh_stable(&[1.0, 1.0, 4.0, 6.0])); // a2 a1 = 4 < a0 = 6
+    assert!(!routh_stable(&[1.0, 1.0, 1.0, 1.0])); // (s + 1)(s^2 + 1): marginal
+    assert!(!routh_stable(&[1.0, -3.0, 2.0])); // (s - 1)(s - 2)
+    assert!(!routh_stable(&[1.0, 0.0, 4.0])); // s^2 + 4
+    assert!(!routh_stable(&[1.0, f64::NAN]));
+    // (s + 1)^8 stable; (s + 1)^7 (s - 0.1) not; (s + 1)^6 (s^2 - 0.02 s + 1) not.
+    let mut p = [0.0; 9];
+    for (k, c) in p.iter_mut().enumerate() {
+        *c = [1.0, 8.0, 28.0, 56.0, 70.0, 56.0, 28.0, 8.0, 1.0][k];
+    }
+    assert!(routh_stable(&p));
+    let mul = |a: &[f64], b: &[f64]| {
+        let mut out = [0.0; 13];
+        for (i, x) in a.iter().enumerate() {
+            for (j, y) in b.iter().enumerate() {
+                out[i + j] += x * y;
+            }
+        }
+        out
+    };
+    let s7 = [1.0, 7.0, 21.0, 35.0, 35.0, 21.0, 7.0, 1.0];
+    assert!(!routh_stable(&mul(&s7, &[1.0, -0.1])[..9]));
+    assert!(routh_stable(&mul(&s7, &[1.0, 0.1])[..9]));
+    let s6 = [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
+    assert!(!routh_stable(&mul(&s6, &[1.0, -0.02, 1.0])[..9]));
+    assert!(routh_stable(&mul(&s6, &[1.0, 0.02, 1.0])[..9]));
+    assert!(!routh_stable(&[1.0; 14])); // degree 13 > MAX_DEGREE
+}
+
+fn analytic(fb: Feedback, topology: Topology, k_v: f64, k_a: f64) -> SimConfig<f64> {
+    analytic_kf(48.0, fb, topology, k_v, k_a)
+}
+
+fn analytic_kf(k_f: f64, fb: Feedback, topology: Topology, k_v: f64, k_a: f64) -> SimConfig<f64> {
+    let mut cfg = paper::<f64>(Surface::Sponge, fb);
+    cfg.controller = ControllerConfig {
+        laws: Laws::analytic(k_f, 500.0, k_v, k_a).unwrap(),
+        topology,
+        ..cfg.controller
+    };
+    cfg
+}
+
+#[test]
+fn closed_form_bounds_are_eqs_19_and_23() {
+    let cfg = analytic(Feedback::Integral, Topology::Cascade, 0.0, 0.0);
+    let p = &cfg.plant;
+    let (l, j) = (p.link.length, p.link.inertia);
+    let kappa = p.actuator.gain * p.sensors.force.gain / l;
+    for s in Surface::ALL {
+        let env = s.environment::<f64>();
+        let (k_e, b_e) = env.linear().unwrap();
+        let (ke, be) = (l * l * k_e, l * l * b_e);
+        // eq. (23) in joint units
+        let want = ke * be / (j * ke - be * be) / kappa;
+        let got = routh_bound_kf(&cfg, &env).unwrap().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} {want}");
+        // eq. (19) with eq. (17)'s k_a = k_amp k_acc k_a, k_v k_a = k_amp k_t k_v k_a
+        let c = analytic(Feedback::AccelVelocity, Topology::Cascade, 3.0, 500.0);
+        let ka = p.actuator.gain * p.sensors.accelerometer.gain * 500.0;
+        let kvka = p.actuator.gain * p.sensors.tachometer.gain * 3.0 * 500.0;
+        let want = (kvka + ke) * (ka + be) / (j * ke - be * be - be * ka) / kappa;
+        let got = routh_bound_kf(&c, &env).unwrap().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} {want}");
+        // The characteristic polynomial is eq. (17)'s with those symbols.
+        let a = characteristic_polynomial(&c, &env).unwrap();
+        let kf = kappa * 48.0;
+        let want = [j, ka + be, kvka + kf * be + ke, kf * ke];
+        for (x, y) in a.iter().zip(want) {
+            assert!((x / y - 1.0).abs() < 1e-12);
+        }
+    }
+    // Unbounded when J k_e <= B_e (B_e + k_a): a heavily damped, soft surface.
+    let soft = Environment::kelvin_voigt(10.0, 50.0);
+    assert_eq!(routh_bound_kf(&cfg, &soft), Ok(None));
+    // Non-analytic laws are refused by name.
+    let c = paper::<f64>(Surface::Steel, Feedback::Velocity);
+    assert_eq!(
+        routh_bound_kf(&c, &c.plant.environment),
+        Err(Error::OutOfRange { param: "laws.g_v" })
+    );
+    let hc = Environment::hertz(1e6, 0.1);
+    assert_eq!(
+        routh_bound_kf(&cfg, &hc),
+        Err(Error::OutOfRange {
+            param: "environment.model"
+        })
+    );
+}
+
+#[test]
+fn numeric_continuous_bound_equals_the_closed_form() {
+    for (fb, top) in [
+        (Feedback::Integral, Topology::Cascade),
+        (Feedback::Velocity, Topology::Cascade),
+        (Feedback::AccelVelocity, Topology::Cascade),
+        (Feedback::AccelVelocity, Topology::Parallel),
+    ] {
+        let cfg = analytic(fb, top, 3.0, 500.0);
+        for s in Surface::ALL {
+            let env = s.environment::<f64>();
+            let want = routh_bound_kf(&cfg, &env).unwrap().unwrap();
+            let got = continuous_bound_kf(&cfg, &env, false).unwrap().unwrap();
+            assert!(
+                (got / want - 1.0).abs() < 1e-9,
+                "{fb:?} {top:?} {s:?}: {got} {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn discrete_bound_converges_to_the_continuous_one() {
+    let env = Surface::Sponge.environment::<f64>();
+    let mut cfg = analytic(Feedback::Velocity, Topology::Cascade, 20.0, 0.0);
+    // A fast accelerometer so the band plays no part at the smallest dt.
+    cfg.plant.sensors.accelerometer.bandwidth_hz = 2e4;
+    let cont = routh_bound_kf(&cfg, &env).unwrap().unwrap();
+    let err = |dt: f64| {
+        let mut c = cfg;
+        c.dt = dt;
+        let d = discrete_bound_kf(&c, &env).unwrap().unwrap();
+        (d / cont - 1.0, d)
+    };
+    let (e3, d3) = err(1e-3);
+    let (e4, _) = err(1e-4);
+    let (e5, _) = err(1e-5);
+    assert!(d3 <= cont, "{d3} {cont}");
+    assert!(
+        e3.abs() > 10.0 * e5.abs() && e4.abs() < e3.abs(),
+        "{e3} {e4} {e5}"
+    );
+    assert!(e5.abs() < 1e-3, "{e5}");
+}
+
+#[test]
+fn integrator_pair_is_deflated() {
+    // G_f = k_f / s with G_a = k_a / s: z = 1 is an exact, unreachable, unseen eigenvalue; the
+    // stability test must ignore it (moderate gains are stable, far too high ones are not).
+    let cfg = analytic_kf(10.0, Feedback::AccelVelocity, Topology::Cascade, 3.0, 100.0);
+    let c = closed_loop(&cfg, Loop::Force).unwrap();
+    let v = c.neutral.unwrap();
+    assert!((c.a() * v - v).norm() < 1e-12 * v.norm());
+    let r = c.spectral_radius().unwrap();
+    assert!(r < 1.0, "{r}");
+    // Without the pair (G_a of eq. (24)) nothing is deflated.
+    let c24 = closed_loop(
+        &paper::<f64>(Surface::Steel, Feedback::AccelVelocity),
+        Loop::Force,
+    );
+    assert!(c24.unwrap().neutral.is_none());
+    let hot = analytic_kf(10.0, Feedback::AccelVelocity, Topology::Cascade, 3.0, 1e6);
+    assert!(!closed_loop(&hot, Loop::Force).unwrap().is_stable());
+}
+
+#[test]
+fn loops_reject_a_mismatched_plant_and_bad_configs() {
+    let cfg = paper::<f64>(Surface::Steel, Feedback::Velocity);
+    let free = DiscretePlant::zoh(&cfg.plant, false, cfg.dt).unwrap();
+    let laws = crate::controller::DiscreteLaws::<f64>::design(&cfg.controller, cfg.dt).unwrap();
+    assert_eq!(
+        ClosedLoop::new(
+            &free,
+            &laws,
+            Feedback::Velocity,
+            Topology::Cascade,
+            Loop::Force
+        ),
+        Err(Error::OutOfRange { param: "loop" })
+    );
+    let mut bad = cfg;
+    bad.dt = 0.0;
+    assert_eq!(
+        bandwidth_hz(&bad, Loop::Velocity).unwrap_err().param(),
+        "dt"
+    );
+    let mut hc = cfg;
+    hc.plant.environment = Environment::hertz(1e6, 0.1);
+    assert_eq!(
+        bandwidth_hz(&hc, Loop::Force).unwrap_err().param(),
+        "environment.model"
+    );
+    assert!(bandwidth_hz(&hc, Loop::Velocity).is_ok());
+    for l in Loop::ALL {
+        assert_eq!(Loop::from_name(l.name()), Some(l));
+    }
+}
