@@ -456,10 +456,11 @@ impl Emulator {
             match port.read(rx) {
                 Ok(0) => return Err(EndReason::HostHungUp),
                 Ok(n) => *pending = (0, n),
-                Err(e) => match classify(&e) {
-                    Some(end) => return Err(end),
-                    None => {}
-                },
+                Err(e) => {
+                    if let Some(end) = classify(&e) {
+                        return Err(end);
+                    }
+                }
             }
         }
     }
