@@ -4,6 +4,7 @@
 //! The loop is read (state) -> update -> write (command): a [`Rig`] bundles the capabilities
 //! the runner needs; [`Bundle`] builds one from separate sensors and an actuator.
 
+use contact_core::metrics::EnergyTerms;
 use contact_core::plant::Measurement;
 use contact_core::sim::Truth;
 use core::convert::Infallible;
@@ -139,6 +140,11 @@ pub trait Rig: ErrorType {
     fn truth(&self) -> Option<Truth<f64>> {
         None
     }
+    /// The energy terms of eqs. (5)-(6) so far, when a backend knows them (simulation only),
+    /// for the metrics' energy balance.
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
+        None
+    }
 }
 
 macro_rules! forward_mut {
@@ -181,6 +187,9 @@ impl<T: Rig + ?Sized> Rig for &mut T {
     }
     fn truth(&self) -> Option<Truth<f64>> {
         T::truth(self)
+    }
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
+        T::energy(self)
     }
 }
 

@@ -1,11 +1,175 @@
 //! # contact-io
 //!
-//! The host side of contact-rs: small sensor/actuator traits in embedded-hal's style ([`hal`]),
-//! the loop read (state) -> update -> write (command) around the contact-core controller.
+//! The host side of contact-rs, around the contact-core controller of Xu, Han and Tso (2000):
+//!
+//! - [`hal`]: small sensor/actuator traits in embedded-hal's style, every method fallible, a
+//!   `#[non_exhaustive]` [`hal::ErrorKind`]; a [`hal::Rig`] bundles them. The loop is
+//!   read (state) -> update -> write (command).
+//! - [`sim`]: the contact-core plant behind the traits; a run through the runner equals
+//!   [`contact_core::sim::Simulation`] bit for bit.
+//! - [`runner`]: the real-time loop: host-clock pacing with absolute deadlines, or the
+//!   backend's clock; deadline, jitter and compute-time statistics; watchdog; stop request; on
+//!   every fault zero torque, a typed [`runner::EndReason`] and a finished recording.
+//! - [`recorder`]: every run to MCAP (zstd chunks, JSON Schema), written off the control
+//!   thread through a bounded queue; [`reader`] reads it back.
+//! - [`fault`]: fault injection for tests.
+//!
+//! [`run_simulation`] ties them together for examples and the Python bindings.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod config;
 pub mod emulator;
+pub mod fault;
 pub mod hal;
+pub mod reader;
+pub mod recorder;
+pub mod runner;
 pub mod serial;
+pub mod sim;
 pub mod wire;
+
+pub use config::config_json;
+pub use reader::{read_run, RecordedRun};
+pub use recorder::{Recorder, RecorderOptions};
+pub use runner::{EndReason, Pacing, RunSummary, Runner, RunnerConfig};
+pub use sim::SimRig;
+
+use contact_core::controller::{Controller, Kinematics, ModeEvent};
+use contact_core::metrics::Report;
+use contact_core::sim::{SimConfig, TickRecord};
+use std::fmt;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// An error of a contact-io operation.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum IoError {
+    /// The configuration is invalid (names the field).
+    Config(contact_core::Error),
+    /// The recording could not be started.
+    Record(recorder::RecordError),
+    /// A recording could not be read.
+    Read(reader::ReadError),
+    /// The Ctrl-C handler could not be installed.
+    Signal(String),
+}
+
+impl fmt::Display for IoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IoError::Config(e) => write!(f, "invalid configuration: {e}"),
+            IoError::Record(e) => e.fmt(f),
+            IoError::Read(e) => e.fmt(f),
+            IoError::Signal(e) => write!(f, "cannot install the Ctrl-C handler: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for IoError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            IoError::Config(e) => Some(e),
+            IoError::Record(e) => Some(e),
+            IoError::Read(e) => Some(e),
+            IoError::Signal(_) => None,
+        }
+    }
+}
+
+impl From<contact_core::Error> for IoError {
+    fn from(e: contact_core::Error) -> Self {
+        IoError::Config(e)
+    }
+}
+
+impl From<recorder::RecordError> for IoError {
+    fn from(e: recorder::RecordError) -> Self {
+        IoError::Record(e)
+    }
+}
+
+impl From<reader::ReadError> for IoError {
+    fn from(e: reader::ReadError) -> Self {
+        IoError::Read(e)
+    }
+}
+
+/// The outcome of [`run_simulation`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutput {
+    /// Every tick.
+    pub trace: Vec<TickRecord<f64>>,
+    /// The mode events, in order.
+    pub events: Vec<ModeEvent>,
+    /// How the run went (end reason, timing, recording).
+    pub summary: RunSummary,
+    /// The transition metrics (the same as `summary.report`).
+    pub report: Report<f64>,
+}
+
+/// The controller of a [`SimConfig`], as [`contact_core::sim::Simulation`] builds it.
+pub fn controller_for(config: &SimConfig<f64>) -> Result<Controller<f64>, contact_core::Error> {
+    let kinematics = Kinematics {
+        link_length: config.plant.link.length,
+        tachometer_gain: config.plant.sensors.tachometer.gain,
+    };
+    Controller::new(&config.controller, &kinematics, config.dt)
+}
+
+/// Simulate `config` through the traits and the runner (unpaced), optionally recording to
+/// `record`. A recording path that cannot be created fails before the run.
+pub fn run_simulation(
+    config: &SimConfig<f64>,
+    record: Option<&Path>,
+) -> Result<RunOutput, IoError> {
+    run_simulation_with(&RunnerConfig::from_sim(config), config, record)
+}
+
+/// [`run_simulation`] with explicit runner settings (pacing, watchdog, ...).
+pub fn run_simulation_with(
+    runner: &RunnerConfig,
+    config: &SimConfig<f64>,
+    record: Option<&Path>,
+) -> Result<RunOutput, IoError> {
+    let mut rig = SimRig::new(config)?;
+    let mut controller = controller_for(config)?;
+    let runner = Runner::new(*runner)?;
+    let recorder = match record {
+        Some(path) => Some(Recorder::create(
+            path,
+            &config_json(config),
+            &recorder::run_metadata(config.dt, &[]),
+            RecorderOptions::default(),
+        )?),
+        None => None,
+    };
+    // Preallocated, so the sink never allocates on the tick path.
+    let mut trace = Vec::with_capacity(usize::try_from(config.ticks()).unwrap_or(0));
+    let mut events = Vec::with_capacity(16);
+    let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
+        trace.push(*r);
+        if let Some(e) = r.output.event {
+            events.push(e);
+        }
+    });
+    let report = summary.report;
+    Ok(RunOutput {
+        trace,
+        events,
+        summary,
+        report,
+    })
+}
+
+/// A stop flag set by Ctrl-C (SIGINT/SIGTERM), for [`Runner::with_stop`]. Installs the
+/// process-wide handler, so call it once.
+pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>, IoError> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = Arc::clone(&stop);
+    ctrlc::set_handler(move || s.store(true, Ordering::SeqCst))
+        .map_err(|e| IoError::Signal(e.to_string()))?;
+    Ok(stop)
+}

@@ -1,0 +1,345 @@
+//! The recorder: every run to an MCAP file, written off the control thread.
+//!
+//! The loop hands each record to [`Recorder::try_record`], a non-blocking `try_send` into a
+//! bounded queue (preallocated, so the tick never allocates nor waits on I/O); a full queue
+//! counts the record as dropped, reported in diagnostics and in the run summary. A writer thread
+//! encodes JSON, writes zstd chunks and flushes every [`RecorderOptions::flush_every`], ending
+//! the chunk, so a killed process leaves a file readable up to the last flush.
+
+pub mod schema;
+mod writer;
+
+use crate::hal::ErrorKind;
+use crate::runner::stats::Timing;
+use crate::runner::EndReason;
+use contact_core::controller::ModeEvent;
+use contact_core::sim::TickRecord;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{self, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// One tick for `/contact/state`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateMsg {
+    /// The tick.
+    pub record: TickRecord<f64>,
+    /// Is `record.truth` real (simulation) or a placeholder?
+    pub has_truth: bool,
+}
+
+/// Why a diagnostics message was written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiagnosticsKind {
+    /// Every [`crate::runner::RunnerConfig::diagnostics_every`] ticks.
+    Periodic,
+    /// At a fault, before the final message.
+    Fault,
+    /// At the end of the run.
+    Final,
+}
+
+impl DiagnosticsKind {
+    /// A stable lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DiagnosticsKind::Periodic => "periodic",
+            DiagnosticsKind::Fault => "fault",
+            DiagnosticsKind::Final => "final",
+        }
+    }
+}
+
+/// A `/contact/diagnostics` message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Tick at which it was taken.
+    pub tick: u64,
+    /// Time, s.
+    pub t: f64,
+    /// Why.
+    pub kind: DiagnosticsKind,
+    /// The timing figures so far.
+    pub timing: Timing,
+    /// Records dropped so far because the queue was full.
+    pub dropped: u64,
+    /// How the run ended (fault and final messages).
+    pub end: Option<EndReason>,
+    /// The error of the final zero-torque command, if it failed.
+    pub stop_error: Option<ErrorKind>,
+}
+
+/// What crosses the queue: plain `Copy` data, no allocation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Msg {
+    State(StateMsg),
+    Event { t: f64, event: ModeEvent },
+    Diagnostics(Diagnostics),
+}
+
+/// Recorder settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecorderOptions {
+    /// Queue length, records (default 16384: 16 s at 1 kHz of writer stall).
+    pub queue: usize,
+    /// Flush period (ends the current chunk; default 200 ms).
+    pub flush_every: Duration,
+    /// zstd level (default 3).
+    pub zstd_level: u32,
+}
+
+impl Default for RecorderOptions {
+    fn default() -> Self {
+        Self {
+            queue: 16384,
+            flush_every: Duration::from_millis(200),
+            zstd_level: 3,
+        }
+    }
+}
+
+/// A recording error.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum RecordError {
+    /// The file could not be created.
+    Create {
+        /// The path.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Writing failed (disk full, device gone, ...).
+    Write(String),
+}
+
+impl fmt::Display for RecordError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RecordError::Create { path, source } => {
+                write!(f, "cannot create recording {}: {source}", path.display())
+            }
+            RecordError::Write(e) => write!(f, "recording failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RecordError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            RecordError::Create { source, .. } => Some(source),
+            RecordError::Write(_) => None,
+        }
+    }
+}
+
+impl From<mcap::McapError> for RecordError {
+    fn from(e: mcap::McapError) -> Self {
+        RecordError::Write(e.to_string())
+    }
+}
+
+/// Counters shared between the loop, the writer thread and any monitor.
+#[derive(Debug, Default)]
+pub(crate) struct Shared {
+    dropped: AtomicU64,
+    written: AtomicU64,
+    flushed: AtomicU64,
+    failed: AtomicBool,
+    error: Mutex<Option<String>>,
+}
+
+/// A live view of a recorder's progress (for monitors and tests).
+#[derive(Clone, Debug)]
+pub struct RecorderMonitor(Arc<Shared>);
+
+impl RecorderMonitor {
+    /// Messages written so far (all channels).
+    pub fn written(&self) -> u64 {
+        self.0.written.load(Ordering::Acquire)
+    }
+    /// Messages on disk as of the last flush.
+    pub fn flushed(&self) -> u64 {
+        self.0.flushed.load(Ordering::Acquire)
+    }
+    /// Records dropped because the queue was full.
+    pub fn dropped(&self) -> u64 {
+        self.0.dropped.load(Ordering::Acquire)
+    }
+    /// Has writing failed?
+    pub fn failed(&self) -> bool {
+        self.0.failed.load(Ordering::Acquire)
+    }
+}
+
+/// What the recorder did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RecorderSummary {
+    /// The file, when recording to a path.
+    pub path: Option<PathBuf>,
+    /// Messages written (all channels).
+    pub written: u64,
+    /// Records dropped because the queue was full (or writing had failed).
+    pub dropped: u64,
+    /// The write error, if writing failed.
+    pub error: Option<String>,
+}
+
+/// An MCAP recording in progress.
+pub struct Recorder {
+    tx: Option<SyncSender<Msg>>,
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    path: Option<PathBuf>,
+}
+
+impl fmt::Debug for Recorder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Recorder")
+            .field("path", &self.path)
+            .finish()
+    }
+}
+
+/// The run-level metadata every recording carries, plus caller-supplied entries.
+pub fn run_metadata(dt: f64, extra: &[(&str, String)]) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    m.insert("crate".into(), "contact-io".into());
+    m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+    m.insert("dt".into(), format!("{dt:?}"));
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    m.insert("started_unix_ns".into(), now.to_string());
+    for (k, v) in extra {
+        m.insert((*k).into(), v.clone());
+    }
+    m
+}
+
+impl Recorder {
+    /// Create `path` and start recording. `config_json` (see [`crate::config_json`]) and `run`
+    /// (see [`run_metadata`]) are written as metadata before any message. Fails before the run
+    /// if the file cannot be created.
+    pub fn create(
+        path: &Path,
+        config_json: &str,
+        run: &BTreeMap<String, String>,
+        options: RecorderOptions,
+    ) -> Result<Self, RecordError> {
+        let file = std::fs::File::create(path).map_err(|source| RecordError::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut r = Self::from_writer(std::io::BufWriter::new(file), config_json, run, options)?;
+        r.path = Some(path.to_path_buf());
+        Ok(r)
+    }
+
+    /// Record into any seekable writer (tests inject failing writers here).
+    pub fn from_writer<W: Write + Seek + Send + 'static>(
+        w: W,
+        config_json: &str,
+        run: &BTreeMap<String, String>,
+        options: RecorderOptions,
+    ) -> Result<Self, RecordError> {
+        let mcap = writer::open(w, config_json, run, options)?;
+        let (tx, rx) = mpsc::sync_channel(options.queue.max(1));
+        let shared = Arc::new(Shared::default());
+        let s = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("contact-recorder".into())
+            .spawn(move || writer::run(mcap, rx, &s, options.flush_every))
+            .map_err(|e| RecordError::Write(e.to_string()))?;
+        Ok(Self {
+            tx: Some(tx),
+            shared,
+            thread: Some(thread),
+            path: None,
+        })
+    }
+
+    /// A handle on the progress counters.
+    pub fn monitor(&self) -> RecorderMonitor {
+        RecorderMonitor(Arc::clone(&self.shared))
+    }
+
+    /// Queue a record without blocking; a full queue (or a failed writer) counts it as dropped.
+    #[inline]
+    pub(crate) fn try_record(&self, msg: Msg) -> bool {
+        let sent = match &self.tx {
+            Some(tx) => match tx.try_send(msg) {
+                Ok(()) => true,
+                Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => false,
+            },
+            None => false,
+        };
+        if !sent {
+            self.shared.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+        sent
+    }
+
+    /// Records dropped so far.
+    #[inline]
+    pub fn dropped(&self) -> u64 {
+        self.shared.dropped.load(Ordering::Relaxed)
+    }
+
+    /// Has writing failed?
+    #[inline]
+    pub fn failed(&self) -> bool {
+        self.shared.failed.load(Ordering::Acquire)
+    }
+
+    /// Queue `last` (blocking: the loop is over), then finish the file (summary, footer) and
+    /// join the writer thread.
+    pub(crate) fn finish_with(mut self, last: Option<Msg>) -> RecorderSummary {
+        if let (Some(tx), Some(m)) = (&self.tx, last) {
+            if tx.send(m).is_err() {
+                self.shared.dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        self.close()
+    }
+
+    /// Finish the file and join the writer thread.
+    pub fn finish(self) -> RecorderSummary {
+        self.finish_with(None)
+    }
+
+    fn close(&mut self) -> RecorderSummary {
+        self.tx = None; // hang up: the writer drains the queue, then finishes
+        if let Some(t) = self.thread.take() {
+            if t.join().is_err() {
+                self.shared.failed.store(true, Ordering::Release);
+                *self.shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
+                    Some("recorder thread panicked".into());
+            }
+        }
+        RecorderSummary {
+            path: self.path.clone(),
+            written: self.shared.written.load(Ordering::Acquire),
+            dropped: self.shared.dropped.load(Ordering::Acquire),
+            error: self
+                .shared
+                .error
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .clone(),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            self.close();
+        }
+    }
+}

@@ -1,0 +1,240 @@
+//! Timing statistics of the loop: deadline misses and preallocated log-linear histograms of
+//! period jitter and tick compute time, so recording a tick never allocates.
+
+use std::time::Duration;
+
+/// Sub-buckets per power of two: quantiles are exact below 64 ns and within 1/32 (3 %) above.
+const SUB: u32 = 32;
+const LINEAR: u64 = 64;
+const BINS: usize = LINEAR as usize + (64 - 6) * SUB as usize;
+
+/// A histogram of durations in nanoseconds, allocated once.
+#[derive(Clone, Debug)]
+pub struct Histogram {
+    counts: Box<[u64; BINS]>,
+    count: u64,
+    max: u64,
+}
+
+impl Default for Histogram {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn bin(v: u64) -> usize {
+    if v < LINEAR {
+        return v as usize;
+    }
+    let exp = 63 - v.leading_zeros(); // >= 6
+    let sub = (v >> (exp - 5)) & u64::from(SUB - 1);
+    LINEAR as usize + (exp as usize - 6) * SUB as usize + sub as usize
+}
+
+/// The largest value that falls in bin `i`.
+fn upper(i: usize) -> u64 {
+    if i < LINEAR as usize {
+        return i as u64;
+    }
+    let j = i - LINEAR as usize;
+    let exp = (j / SUB as usize) as u32 + 6;
+    let sub = (j % SUB as usize) as u64;
+    let width = 1u64 << (exp - 5);
+    ((u64::from(SUB) + sub) << (exp - 5)).saturating_add(width - 1)
+}
+
+impl Histogram {
+    /// An empty histogram (allocates its bins).
+    pub fn new() -> Self {
+        Self {
+            counts: Box::new([0; BINS]),
+            count: 0,
+            max: 0,
+        }
+    }
+
+    /// Add one value, ns. No allocation.
+    #[inline]
+    pub fn record(&mut self, ns: u64) {
+        self.counts[bin(ns)] += 1;
+        self.count += 1;
+        self.max = self.max.max(ns);
+    }
+
+    /// Add one duration.
+    #[inline]
+    pub fn record_duration(&mut self, d: Duration) {
+        self.record(u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+    }
+
+    /// Number of values.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// The `q`-quantile (0..=1), ns: the upper edge of its bin, never above the maximum.
+    pub fn quantile(&self, q: f64) -> u64 {
+        if self.count == 0 {
+            return 0;
+        }
+        let rank = ((q.clamp(0.0, 1.0) * self.count as f64).ceil() as u64).max(1);
+        let mut seen = 0;
+        for (i, c) in self.counts.iter().enumerate() {
+            seen += c;
+            if seen >= rank {
+                return upper(i).min(self.max);
+            }
+        }
+        self.max
+    }
+
+    /// p50, p99 and maximum.
+    pub fn quantiles(&self) -> Quantiles {
+        Quantiles {
+            count: self.count,
+            p50_ns: self.quantile(0.5),
+            p99_ns: self.quantile(0.99),
+            max_ns: self.max,
+        }
+    }
+}
+
+/// A distribution summarised: median, 99th percentile, maximum (nanoseconds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Quantiles {
+    /// Number of values.
+    pub count: u64,
+    /// Median, ns.
+    pub p50_ns: u64,
+    /// 99th percentile, ns.
+    pub p99_ns: u64,
+    /// Maximum, ns.
+    pub max_ns: u64,
+}
+
+/// The runner's timing figures at a point of the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Timing {
+    /// Ticks measured.
+    pub ticks: u64,
+    /// Ticks that finished after their deadline.
+    pub deadline_misses: u64,
+    /// Current run of consecutive misses.
+    pub consecutive_misses: u32,
+    /// Longest run of consecutive misses.
+    pub max_consecutive_misses: u32,
+    /// |actual period - dt| between consecutive tick starts.
+    pub period_jitter: Quantiles,
+    /// Time from a tick's start (release, or the backend's frame) to its command written and
+    /// its record queued.
+    pub compute: Quantiles,
+}
+
+/// Live timing statistics (owned by the loop).
+#[derive(Clone, Debug, Default)]
+pub struct TimingStats {
+    ticks: u64,
+    misses: u64,
+    consecutive: u32,
+    max_consecutive: u32,
+    jitter: Histogram,
+    compute: Histogram,
+}
+
+impl TimingStats {
+    /// Empty statistics (allocates the histograms).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Record one tick: its compute time and whether it missed its deadline; returns the
+    /// current run of consecutive misses.
+    #[inline]
+    pub fn tick(&mut self, compute: Duration, missed: bool) -> u32 {
+        self.ticks += 1;
+        self.compute.record_duration(compute);
+        if missed {
+            self.misses += 1;
+            self.consecutive += 1;
+            self.max_consecutive = self.max_consecutive.max(self.consecutive);
+        } else {
+            self.consecutive = 0;
+        }
+        self.consecutive
+    }
+
+    /// Record one period: `actual` between two tick starts against the nominal `period`.
+    #[inline]
+    pub fn period(&mut self, actual: Duration, period: Duration) {
+        let d = if actual > period {
+            actual - period
+        } else {
+            period - actual
+        };
+        self.jitter.record_duration(d);
+    }
+
+    /// The figures so far (scans the histograms; no allocation).
+    pub fn timing(&self) -> Timing {
+        Timing {
+            ticks: self.ticks,
+            deadline_misses: self.misses,
+            consecutive_misses: self.consecutive,
+            max_consecutive_misses: self.max_consecutive,
+            period_jitter: self.jitter.quantiles(),
+            compute: self.compute.quantiles(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bins_are_monotone_and_cover_their_values() {
+        let mut prev = 0;
+        for v in (0..200_000u64).chain([u64::MAX / 3, u64::MAX]) {
+            let b = bin(v);
+            assert!(b >= prev, "bin not monotone at {v}");
+            assert!(b < BINS);
+            assert!(upper(b) >= v, "upper({b}) = {} < {v}", upper(b));
+            // Relative resolution 1/32 above the linear range.
+            assert!(upper(b) - v <= v / 32 + 1, "coarse at {v}");
+            prev = b;
+        }
+    }
+
+    #[test]
+    fn quantiles_of_a_known_distribution() {
+        let mut h = Histogram::new();
+        for v in 1..=1000u64 {
+            h.record(v * 1000); // 1 us .. 1 ms
+        }
+        let q = h.quantiles();
+        assert_eq!(q.count, 1000);
+        assert_eq!(q.max_ns, 1_000_000);
+        let within = |got: u64, want: u64| got >= want && got <= want + want / 32;
+        assert!(within(q.p50_ns, 500_000), "p50 {}", q.p50_ns);
+        assert!(within(q.p99_ns, 990_000), "p99 {}", q.p99_ns);
+        assert_eq!(Histogram::new().quantile(0.5), 0);
+    }
+
+    #[test]
+    fn consecutive_misses_reset_on_a_met_deadline() {
+        let mut s = TimingStats::new();
+        let d = Duration::from_micros(10);
+        assert_eq!(s.tick(d, true), 1);
+        assert_eq!(s.tick(d, true), 2);
+        assert_eq!(s.tick(d, false), 0);
+        assert_eq!(s.tick(d, true), 1);
+        let t = s.timing();
+        assert_eq!(
+            (t.ticks, t.deadline_misses, t.max_consecutive_misses),
+            (4, 3, 2)
+        );
+        s.period(Duration::from_micros(1010), Duration::from_millis(1));
+        s.period(Duration::from_micros(990), Duration::from_millis(1));
+        assert_eq!(s.timing().period_jitter.max_ns, 10_000);
+    }
+}

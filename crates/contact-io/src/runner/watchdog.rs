@@ -1,0 +1,105 @@
+//! A watchdog thread: trips when the loop stops feeding it for longer than its timeout (a hung
+//! device read, a stalled tick), runs an optional hook at once (e.g. cut the amplifier), and the
+//! loop ends the run with [`super::EndReason::Watchdog`] as soon as it regains control.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Called from the watchdog thread when it trips.
+pub type WatchdogHook = Arc<dyn Fn() + Send + Sync>;
+
+#[derive(Default)]
+struct Shared {
+    heartbeat: AtomicU64,
+    tripped: AtomicBool,
+    done: AtomicBool,
+}
+
+/// A running watchdog; stops its thread on drop.
+pub struct Watchdog {
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Watchdog {
+    /// Start watching with `timeout`.
+    pub fn start(timeout: Duration, hook: Option<WatchdogHook>) -> std::io::Result<Self> {
+        let shared = Arc::new(Shared::default());
+        let s = Arc::clone(&shared);
+        let poll = (timeout / 4).max(Duration::from_micros(100));
+        let thread = std::thread::Builder::new()
+            .name("contact-watchdog".into())
+            .spawn(move || {
+                let mut seen = s.heartbeat.load(Ordering::Acquire);
+                let mut since = Instant::now();
+                while !s.done.load(Ordering::Acquire) {
+                    std::thread::park_timeout(poll);
+                    let beat = s.heartbeat.load(Ordering::Acquire);
+                    if beat != seen {
+                        seen = beat;
+                        since = Instant::now();
+                    } else if since.elapsed() > timeout && !s.done.load(Ordering::Acquire) {
+                        s.tripped.store(true, Ordering::Release);
+                        if let Some(h) = &hook {
+                            h();
+                        }
+                        return;
+                    }
+                }
+            })?;
+        Ok(Self {
+            shared,
+            thread: Some(thread),
+        })
+    }
+
+    /// The loop is alive (one atomic increment).
+    #[inline]
+    pub fn feed(&self) {
+        self.shared.heartbeat.fetch_add(1, Ordering::Release);
+    }
+
+    /// Has the watchdog tripped?
+    #[inline]
+    pub fn tripped(&self) -> bool {
+        self.shared.tripped.load(Ordering::Acquire)
+    }
+}
+
+impl Drop for Watchdog {
+    fn drop(&mut self) {
+        self.shared.done.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            t.thread().unpark();
+            let _ = t.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trips_when_not_fed_and_runs_the_hook() {
+        let hits = Arc::new(AtomicU64::new(0));
+        let h = Arc::clone(&hits);
+        let w = Watchdog::start(
+            Duration::from_millis(20),
+            Some(Arc::new(move || {
+                h.fetch_add(1, Ordering::SeqCst);
+            })),
+        )
+        .unwrap();
+        for _ in 0..10 {
+            w.feed();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(!w.tripped(), "tripped while fed");
+        std::thread::sleep(Duration::from_millis(80));
+        assert!(w.tripped());
+        assert_eq!(hits.load(Ordering::SeqCst), 1);
+    }
+}

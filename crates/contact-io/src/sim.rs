@@ -1,0 +1,116 @@
+//! The `sim` backend: the contact-core plant of eqs. (1)-(3) behind the [`Rig`] trait.
+//!
+//! A tick is `read` (the plant's measurement at `t_k`) then `write` (zero-order hold of the
+//! command over one period, with the disturbance tau_n(t_k)), exactly as
+//! [`contact_core::sim::Simulation::step`] does, so a run through the runner equals a
+//! `Simulation` bit for bit.
+
+use crate::hal::{ErrorType, Rig};
+use contact_core::metrics::EnergyTerms;
+use contact_core::plant::{Measurement, Plant};
+use contact_core::sim::{Pulse, SimConfig, Truth};
+use core::convert::Infallible;
+
+/// The simulated rig: a [`Plant`] built from a [`SimConfig`], with its disturbance pulse.
+#[derive(Clone, Debug)]
+pub struct SimRig {
+    plant: Plant<f64>,
+    dt: f64,
+    disturbance: Option<Pulse<f64>>,
+    tick: u64,
+    last_command: f64,
+}
+
+impl SimRig {
+    /// Build the plant of `config` (validated by contact-core).
+    pub fn new(config: &SimConfig<f64>) -> Result<Self, contact_core::Error> {
+        config.validate()?;
+        Ok(Self {
+            plant: Plant::new(&config.plant, config.dt)?,
+            dt: config.dt,
+            disturbance: config.disturbance,
+            tick: 0,
+            last_command: 0.0,
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant<f64> {
+        &self.plant
+    }
+
+    /// Ticks completed (commands written).
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// The last command applied (zero after [`Rig::stop`]).
+    pub fn last_command(&self) -> f64 {
+        self.last_command
+    }
+
+    /// Time of the current tick, s: computed as `Simulation::time` does, for bit equality.
+    fn t(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+}
+
+impl ErrorType for SimRig {
+    type Error = Infallible;
+}
+
+impl Rig for SimRig {
+    #[inline]
+    fn read(&mut self) -> Result<Measurement<f64>, Infallible> {
+        Ok(self.plant.measurement())
+    }
+
+    /// Hold `command` for one period and integrate the plant (advances time by `dt`).
+    #[inline]
+    fn write(&mut self, command: f64) -> Result<(), Infallible> {
+        let tau_n = self.disturbance.map_or(0.0, |p| p.at(self.t()));
+        self.plant.step(command, tau_n);
+        self.last_command = command;
+        self.tick += 1;
+        Ok(())
+    }
+
+    /// Zero torque from now on. The simulated plant is not advanced: time only moves with
+    /// [`Rig::write`].
+    fn stop(&mut self) -> Result<(), Infallible> {
+        self.last_command = 0.0;
+        Ok(())
+    }
+
+    fn time(&self) -> Option<f64> {
+        Some(self.t())
+    }
+
+    fn disturbance(&self) -> Option<f64> {
+        Some(self.disturbance.map_or(0.0, |p| p.at(self.t())))
+    }
+
+    fn truth(&self) -> Option<Truth<f64>> {
+        let s = self.plant.state();
+        Some(Truth {
+            theta: s.theta,
+            omega: s.omega,
+            alpha: s.alpha,
+            x: s.x,
+            f_e: s.f_e,
+            tau_a: s.tau_a,
+            in_contact: s.in_contact,
+        })
+    }
+
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
+        let s = self.plant.state();
+        Some(EnergyTerms {
+            e_i: self.plant.initial_kinetic_energy(),
+            e_a: s.work_actuator,
+            e_c: s.work_contact,
+            e_r: self.plant.kinetic_energy(),
+            e_other: s.work_friction + s.work_disturbance,
+        })
+    }
+}
