@@ -47,7 +47,7 @@ pub fn routh_stable(coeffs: &[f64]) -> bool {
     }
     let sign = c[0].signum();
     for _ in 0..n {
-        if !(r1[0] * sign > 0.0) {
+        if r1[0] * sign <= 0.0 || r1[0].is_nan() {
             return false;
         }
         let mut r2 = [0.0f64; W];
@@ -126,7 +126,7 @@ fn units(cfg: &SimConfig<f64>, env: &Environment<f64>) -> Result<Units, Error> {
     let k_amp = p.actuator.gain;
     let k_s = p.sensors.force.gain;
     let kappa = k_amp * k_s / l;
-    if !(kappa > 0.0) {
+    if kappa.is_nan() || kappa <= 0.0 {
         // A reversed amplifier or sensor makes every positive k_f destabilising.
         return Err(Error::OutOfRange {
             param: "actuator.gain",
@@ -216,7 +216,7 @@ pub fn routh_bound_kf(cfg: &SimConfig<f64>, env: &Environment<f64>) -> Result<Op
     let u = units(cfg, env)?;
     let (d2, d1) = feedback_terms(cfg, &u)?;
     let a2 = u.b + d2;
-    if !(u.k > 0.0) || !(a2 > 0.0) || !(u.k + d1 > 0.0) {
+    if u.k <= 0.0 || a2 <= 0.0 || u.k + d1 <= 0.0 {
         return Ok(Some(0.0));
     }
     let den = u.j * u.k - u.b * a2;

@@ -32,8 +32,10 @@ fn zoh_free_link_is_the_exact_double_integrator() {
 #[test]
 fn zoh_contact_matches_the_continuous_contact_mode() {
     // Undamped contact: the ZOH poles are e^{± j w dt}, w = sqrt(l^2 k_e / J).
-    let mut p = PlantConfig::<f64>::default();
-    p.environment = Environment::kelvin_voigt(2e5, 0.0);
+    let p = PlantConfig::<f64> {
+        environment: Environment::kelvin_voigt(2e5, 0.0),
+        ..Default::default()
+    };
     let dt = 1e-3;
     let zoh = DiscretePlant::zoh(&p, true, dt).unwrap();
     let l = p.link.length;
