@@ -140,7 +140,15 @@ impl std::error::Error for RecordError {
 
 impl From<mcap::McapError> for RecordError {
     fn from(e: mcap::McapError) -> Self {
-        RecordError::Write(e.to_string())
+        // Keep the cause chain ("...: disk full"): mcap's own message names only the stage.
+        let mut text = e.to_string();
+        let mut source = std::error::Error::source(&e);
+        while let Some(s) = source {
+            text.push_str(": ");
+            text.push_str(&s.to_string());
+            source = s.source();
+        }
+        RecordError::Write(text)
     }
 }
 

@@ -1,0 +1,144 @@
+//! Shared helpers of the contact-io runner/recorder tests.
+#![allow(dead_code)]
+
+use contact_core::sim::TickRecord;
+use std::path::PathBuf;
+use std::process::Command;
+
+/// Every f64 of a tick record with its name, for bit-for-bit comparison.
+pub fn fields(r: &TickRecord<f64>) -> [(&'static str, f64); 21] {
+    let m = &r.measurement;
+    let o = &r.output;
+    let s = &r.truth;
+    [
+        ("t", r.t),
+        ("position", m.position),
+        ("velocity", m.velocity),
+        ("acceleration", m.acceleration),
+        ("force", m.force),
+        ("force_desired", r.force_desired),
+        ("disturbance", r.disturbance),
+        ("command", o.command),
+        ("u_f", o.terms.u_f),
+        ("u_p", o.terms.u_p),
+        ("u_v", o.terms.u_v),
+        ("u_a", o.terms.u_a),
+        ("theta_ref", o.terms.theta_ref),
+        ("unsaturated", o.terms.unsaturated),
+        ("theta", s.theta),
+        ("omega", s.omega),
+        ("alpha", s.alpha),
+        ("x", s.x),
+        ("f_e", s.f_e),
+        ("tau_a", s.tau_a),
+        ("in_contact", if s.in_contact { 1.0 } else { 0.0 }),
+    ]
+}
+
+/// Assert two records are equal bit for bit (every f64 by its bits, the rest by value).
+pub fn assert_bits_eq(a: &TickRecord<f64>, b: &TickRecord<f64>, what: &str) {
+    assert_eq!(a.tick, b.tick, "{what}: tick");
+    for ((name, x), (_, y)) in fields(a).into_iter().zip(fields(b)) {
+        assert_eq!(
+            x.to_bits(),
+            y.to_bits(),
+            "{what}: `{name}` at tick {}: {x:e} vs {y:e}",
+            a.tick
+        );
+    }
+    assert_eq!(
+        a.output.mode, b.output.mode,
+        "{what}: mode at tick {}",
+        a.tick
+    );
+    assert_eq!(
+        a.output.event, b.output.event,
+        "{what}: event at tick {}",
+        a.tick
+    );
+    assert_eq!(
+        a.output.terms.saturated, b.output.terms.saturated,
+        "{what}: saturated at tick {}",
+        a.tick
+    );
+}
+
+/// A fresh temporary directory for this test.
+pub fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("contact-io-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The Python interpreter with the `mcap` package: `CONTACT_PYTHON` or `python3`. `None`
+/// (with a message saying why the test is skipped) when it or `mcap` is unavailable.
+pub fn python_with_mcap() -> Option<String> {
+    let py = std::env::var("CONTACT_PYTHON").unwrap_or_else(|_| "python3".into());
+    match Command::new(&py).args(["-c", "import mcap"]).output() {
+        Ok(o) if o.status.success() => Some(py),
+        Ok(o) => {
+            eprintln!(
+                "SKIPPED: `{py} -c 'import mcap'` failed ({}); set CONTACT_PYTHON to a python with the mcap package",
+                String::from_utf8_lossy(&o.stderr).trim()
+            );
+            None
+        }
+        Err(e) => {
+            eprintln!("SKIPPED: cannot run `{py}` ({e}); set CONTACT_PYTHON to a python with the mcap package");
+            None
+        }
+    }
+}
+
+/// Python (mcap package + json only, no project code) that reads a recording and prints a JSON
+/// summary: per-topic counts, the decoded messages of every topic, schema encodings, metadata.
+/// A file cut short (no footer) is streamed with `NonSeekingReader` up to its last complete
+/// chunk; `indexed` says which reader was used and `error` where streaming stopped.
+pub const PY_READ: &str = r#"
+import json, sys
+from mcap.reader import make_reader, NonSeekingReader
+out = {"counts": {}, "messages": {}, "schemas": {}, "metadata": {}, "error": None, "indexed": True}
+def open_reader(f):
+    try:
+        reader = make_reader(f)
+        reader.get_summary()  # raises on a file cut short (no footer)
+        return reader
+    except Exception as e:
+        # A killed or failed recording has no summary: stream it from the start.
+        out["indexed"] = False
+        out["fallback_reason"] = type(e).__name__
+        f.seek(0)
+        return NonSeekingReader(f)
+with open(sys.argv[1], "rb") as f:
+    try:
+        for schema, channel, message in open_reader(f).iter_messages(log_time_order=False):
+            t = channel.topic
+            out["counts"][t] = out["counts"].get(t, 0) + 1
+            out["schemas"][t] = [schema.encoding, channel.message_encoding, json.loads(schema.data)["title"]]
+            out["messages"].setdefault(t, []).append(json.loads(message.data))
+    except Exception as e:
+        out["error"] = type(e).__name__ + ": " + str(e)
+    try:
+        f.seek(0)
+        for m in open_reader(f).iter_metadata():
+            out["metadata"][m.name] = dict(m.metadata)
+    except Exception as e:
+        out["metadata_error"] = type(e).__name__ + ": " + str(e)
+print(json.dumps(out))
+"#;
+
+/// Run [`PY_READ`] on `path` with `py`; the parsed summary.
+pub fn python_read(py: &str, path: &std::path::Path) -> serde_json::Value {
+    let o = Command::new(py)
+        .args(["-c", PY_READ])
+        .arg(path)
+        .output()
+        .expect("run python");
+    assert!(
+        o.status.success(),
+        "python failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("python printed JSON")
+}

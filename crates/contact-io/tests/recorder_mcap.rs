@@ -1,0 +1,273 @@
+//! Issue 4, points 4, 5 and 7: every run to MCAP, read back by the Python `mcap` package (no
+//! project code) and by `read_run`; losses counted; a killed process and a full disk leave a
+//! readable file; an uncreatable path fails before the run.
+
+mod common;
+
+use contact_core::controller::Feedback;
+use contact_core::scenario::{paper, Surface};
+use contact_core::sim::{SimConfig, TickRecord};
+use contact_io::fault::{Fault, FaultRig};
+use contact_io::reader::read_bytes;
+use contact_io::recorder::{run_metadata, RecordError};
+use contact_io::{
+    config_json, controller_for, read_run, run_simulation, EndReason, IoError, Pacing, Recorder,
+    RecorderOptions, RunSummary, Runner, RunnerConfig, SimRig,
+};
+use serde_json::Value;
+use std::io::{self, Cursor, Seek, SeekFrom, Write};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+fn cfg() -> SimConfig<f64> {
+    paper::<f64>(Surface::Cardboard, Feedback::AccelVelocity)
+}
+
+fn run_with(
+    c: &SimConfig<f64>,
+    rc: RunnerConfig,
+    recorder: Recorder,
+) -> (RunSummary, Vec<TickRecord<f64>>, FaultRig<SimRig>) {
+    let mut rig = FaultRig::new(SimRig::new(c).unwrap(), Fault::None);
+    let mut ctl = controller_for(c).unwrap();
+    let mut trace = Vec::new();
+    let s = Runner::new(rc)
+        .unwrap()
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r));
+    (s, trace, rig)
+}
+
+#[test]
+fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
+    let c = cfg();
+    let dir = common::tmp_dir("readback");
+    let path = dir.join("run.mcap");
+    let out = run_simulation(&c, Some(&path)).unwrap();
+    let n = out.trace.len();
+    assert_eq!(out.summary.end, EndReason::Completed);
+    assert_eq!(out.summary.dropped_records, 0);
+    let rec = out.summary.recording.as_ref().unwrap();
+    assert_eq!(rec.error, None);
+    let periodic = n / 1000;
+    assert_eq!(rec.written as usize, n + out.events.len() + periodic + 1);
+
+    // Rust reader: the same records, bit for bit, events merged back.
+    let run = read_run(&path).unwrap();
+    assert!(run.complete && run.has_truth);
+    assert_eq!(run.ticks.len(), n);
+    for (a, b) in run.ticks.iter().zip(&out.trace) {
+        common::assert_bits_eq(a, b, "read_run");
+    }
+    assert_eq!(run.events.len(), out.events.len());
+    let fin = run.diagnostics.last().unwrap();
+    assert_eq!(fin.kind, "final");
+    assert_eq!(fin.end_reason.as_deref(), Some("completed"));
+    assert_eq!(fin.timing.ticks, n as u64);
+    assert_eq!(run.config_json.as_deref(), Some(config_json(&c).as_str()));
+    assert_eq!(run.metadata["version"], env!("CARGO_PKG_VERSION"));
+
+    // Python, with the mcap package and json only.
+    let Some(py) = common::python_with_mcap() else {
+        return;
+    };
+    let v = common::python_read(&py, &path);
+    assert_eq!(v["error"], Value::Null, "{}", v["error"]);
+    assert_eq!(v["indexed"], true, "a finished file has its summary");
+    assert_eq!(v["counts"]["/contact/state"], n as u64);
+    assert_eq!(v["counts"]["/contact/events"], out.events.len() as u64);
+    assert_eq!(v["counts"]["/contact/diagnostics"], (periodic + 1) as u64);
+    assert_eq!(
+        v["schemas"]["/contact/state"],
+        serde_json::json!(["jsonschema", "json", "contact_rs.State"])
+    );
+    let states = v["messages"]["/contact/state"].as_array().unwrap();
+    for k in [0, n / 3, n / 2, n - 1] {
+        let (py, r) = (&states[k], &out.trace[k]);
+        assert_eq!(py["tick"], r.tick);
+        for (name, want) in [
+            ("t", r.t),
+            ("force", r.measurement.force),
+            ("force_desired", r.force_desired),
+            ("command", r.output.command),
+            ("u_a", r.output.terms.u_a),
+            ("truth_f_e", r.truth.f_e),
+        ] {
+            let got = py[name].as_f64().unwrap();
+            assert_eq!(got.to_bits(), want.to_bits(), "python {name} at tick {k}");
+        }
+        assert_eq!(py["mode"], r.output.mode.code());
+        assert_eq!(py["mode_name"], r.output.mode.name());
+    }
+    let ev = &v["messages"]["/contact/events"][0];
+    assert_eq!(ev["cause"], "contact");
+    let diag = v["messages"]["/contact/diagnostics"].as_array().unwrap();
+    let last = diag.last().unwrap();
+    assert_eq!(last["kind"], "final");
+    assert_eq!(last["ticks"], n as u64);
+    assert!(last["period_jitter"]["p99_ns"].is_u64());
+    assert!(last["compute"]["max_ns"].as_u64().unwrap() > 0);
+    let meta = &v["metadata"];
+    assert_eq!(meta["contact_rs.run"]["version"], env!("CARGO_PKG_VERSION"));
+    let conf: Value =
+        serde_json::from_str(meta["contact_rs.config"]["json"].as_str().unwrap()).unwrap();
+    assert_eq!(conf["controller"]["feedback"], "accel_velocity");
+    assert_eq!(conf["dt"], c.dt);
+}
+
+#[test]
+fn an_uncreatable_recording_path_fails_before_the_run() {
+    let dir = common::tmp_dir("nopath");
+    let path = dir.join("no/such/dir/run.mcap");
+    match run_simulation(&cfg(), Some(&path)) {
+        Err(IoError::Record(RecordError::Create { path: p, source })) => {
+            assert_eq!(p, path);
+            assert_eq!(source.kind(), io::ErrorKind::NotFound);
+        }
+        other => panic!("expected a create error, got {other:?}"),
+    }
+    assert!(!path.exists());
+}
+
+/// An in-memory disk that fills up after `limit` bytes.
+#[derive(Clone)]
+struct Disk {
+    data: Arc<Mutex<Cursor<Vec<u8>>>>,
+    limit: u64,
+    /// Sleep per write call once past the header (a slow disk), for the first few calls.
+    slow: Duration,
+    slow_calls: Arc<std::sync::atomic::AtomicU32>,
+}
+
+impl Disk {
+    fn new(limit: u64, slow: Duration) -> Self {
+        Self {
+            data: Arc::default(),
+            limit,
+            slow,
+            slow_calls: Arc::new(5.into()),
+        }
+    }
+    fn bytes(&self) -> Vec<u8> {
+        self.data.lock().unwrap().get_ref().clone()
+    }
+}
+
+impl Write for Disk {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let mut d = self.data.lock().unwrap();
+        let pos = d.position();
+        use std::sync::atomic::Ordering::SeqCst;
+        if pos > 4096 && self.slow_calls.load(SeqCst) > 0 {
+            self.slow_calls.fetch_sub(1, SeqCst);
+            std::thread::sleep(self.slow);
+        }
+        let room = self.limit.saturating_sub(pos) as usize;
+        if room == 0 {
+            return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full"));
+        }
+        d.write(&buf[..buf.len().min(room)])
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for Disk {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        self.data.lock().unwrap().seek(pos)
+    }
+}
+
+fn recorder_on(disk: &Disk, c: &SimConfig<f64>, options: RecorderOptions) -> Recorder {
+    Recorder::from_writer(
+        disk.clone(),
+        &config_json(c),
+        &run_metadata(c.dt, &[("scenario", "cardboard/accel_velocity".into())]),
+        options,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_full_disk_ends_the_run_with_zero_torque_and_a_readable_file() {
+    let c = cfg();
+    let disk = Disk::new(24 * 1024, Duration::ZERO);
+    let options = RecorderOptions {
+        flush_every: Duration::from_millis(10),
+        ..RecorderOptions::default()
+    };
+    let mut rc = RunnerConfig::from_sim(&c);
+    rc.pacing = Pacing::HostClock;
+    rc.max_consecutive_misses = 0;
+    let (s, trace, rig) = run_with(&c, rc, recorder_on(&disk, &c, options));
+    assert!(
+        matches!(s.end, EndReason::Recorder { tick } if tick + 1 == s.ticks),
+        "{:?}",
+        s.end
+    );
+    assert!(s.ticks < c.ticks(), "ended mid-run");
+    assert_eq!((rig.stops, rig.last_command), (1, Some(0.0)));
+    let err = s.recording.as_ref().unwrap().error.as_deref().unwrap();
+    assert!(err.contains("disk full"), "{err}");
+
+    // What reached the disk is readable up to the last complete chunk, in Rust and Python.
+    let bytes = disk.bytes();
+    assert_eq!(bytes.len(), 24 * 1024);
+    let run = read_bytes(&bytes).unwrap();
+    assert!(!run.complete);
+    assert!(run.config_json.is_some());
+    assert!(!run.ticks.is_empty(), "nothing readable");
+    for (a, b) in run.ticks.iter().zip(&trace) {
+        common::assert_bits_eq(a, b, "after disk full");
+    }
+    let Some(py) = common::python_with_mcap() else {
+        return;
+    };
+    let dir = common::tmp_dir("diskfull");
+    let path = dir.join("full.mcap");
+    std::fs::write(&path, &bytes).unwrap();
+    let v = common::python_read(&py, &path);
+    assert_eq!(v["indexed"], false);
+    assert_eq!(
+        v["counts"]["/contact/state"].as_u64(),
+        Some(run.ticks.len() as u64),
+        "{v:#}"
+    );
+    assert!(v["metadata"]["contact_rs.config"]["json"].is_string());
+}
+
+#[test]
+fn a_full_queue_counts_every_lost_record() {
+    let c = cfg();
+    // A disk stalling 5 x 200 ms stalls the writer thread; the tick never waits for it.
+    let disk = Disk::new(u64::MAX, Duration::from_millis(200));
+    let options = RecorderOptions {
+        queue: 8,
+        flush_every: Duration::from_millis(1),
+        ..RecorderOptions::default()
+    };
+    let rc = RunnerConfig::from_sim(&c); // unpaced
+    let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, &c, options));
+    assert_eq!(s.end, EndReason::Completed);
+    let rec = s.recording.as_ref().unwrap();
+    assert!(s.dropped_records > 100, "dropped {}", s.dropped_records);
+    assert_eq!(rec.dropped, s.dropped_records);
+    let events = trace.iter().filter(|r| r.output.event.is_some()).count() as u64;
+    let attempted = s.ticks + events + s.ticks / 1000 + 1;
+    assert_eq!(
+        rec.written + rec.dropped,
+        attempted,
+        "every record written or counted"
+    );
+    // The loss is in the file's final diagnostics too.
+    let run = read_bytes(&disk.bytes()).unwrap();
+    assert!(run.complete);
+    let fin = run.diagnostics.last().unwrap();
+    assert_eq!(fin.kind, "final");
+    assert!(fin.dropped > 100 && fin.dropped <= s.dropped_records);
+    // Whole records are lost, never corrupted: what is in the file is the trace's.
+    assert!(run.ticks.len() < trace.len());
+    for r in &run.ticks {
+        common::assert_bits_eq(r, &trace[r.tick as usize], "after losses");
+    }
+}
