@@ -1,0 +1,32 @@
+//! The Python extension `contact_rs._contact_rs` (pyo3): thin wrappers over contact-core (and
+//! contact-io for recording). The public package is `python/contact_rs`, which re-exports this
+//! module; `_contact_rs.pyi` documents it.
+
+mod analysis;
+mod errors;
+mod fields;
+mod filters;
+mod record;
+mod run;
+mod scenario;
+mod sweep;
+
+use pyo3::prelude::*;
+
+/// Contact-transition force control after Xu, Han and Tso (2000), in Rust.
+#[pymodule]
+fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    scenario::register(m)?;
+    m.add_class::<run::PyRun>()?;
+    m.add_class::<sweep::PySweepResult>()?;
+    m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(filters::tustin, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::frequency_response, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::loop_bandwidth_hz, m)?)?;
+    m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("VERDICTS", run::VERDICTS.to_vec())?;
+    Ok(())
+}
