@@ -306,3 +306,105 @@ where
         self.write(0.0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A device that reads `value` until `fail` is set, then fails with `kind`.
+    struct Dev {
+        value: f64,
+        fail: Option<ErrorKind>,
+        written: Vec<f64>,
+    }
+    impl Dev {
+        fn new(value: f64) -> Self {
+            Self {
+                value,
+                fail: None,
+                written: Vec::new(),
+            }
+        }
+        fn get(&self) -> Result<f64, ErrorKind> {
+            self.fail.map_or(Ok(self.value), Err)
+        }
+    }
+    impl ErrorType for Dev {
+        type Error = ErrorKind;
+    }
+    impl ForceSensor for Dev {
+        fn read_force(&mut self) -> Result<f64, ErrorKind> {
+            self.get()
+        }
+    }
+    impl JointEncoder for Dev {
+        fn read_position(&mut self) -> Result<f64, ErrorKind> {
+            self.get()
+        }
+    }
+    impl Tachometer for Dev {
+        fn read_velocity(&mut self) -> Result<f64, ErrorKind> {
+            self.get()
+        }
+    }
+    impl Accelerometer for Dev {
+        fn read_acceleration(&mut self) -> Result<f64, ErrorKind> {
+            self.get()
+        }
+    }
+    impl TorqueActuator for Dev {
+        fn write_command(&mut self, c: f64) -> Result<(), ErrorKind> {
+            self.get()?;
+            self.written.push(c);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_bundle_reads_each_device_and_names_the_failing_one() {
+        let (mut f, mut e, mut v, mut a, mut q) = (
+            Dev::new(2.9),
+            Dev::new(0.1),
+            Dev::new(-0.5),
+            Dev::new(7.0),
+            Dev::new(0.0),
+        );
+        {
+            // `&mut` devices work through the blanket impls.
+            let mut rig = Bundle::new(&mut f, &mut e, &mut v, &mut a, &mut q);
+            let m = rig.read().unwrap();
+            assert_eq!(
+                (m.force, m.position, m.velocity, m.acceleration),
+                (2.9, 0.1, -0.5, 7.0)
+            );
+            rig.write(1.5).unwrap();
+            rig.stop().unwrap();
+            rig.accelerometer.fail = Some(ErrorKind::Timeout);
+            let err = rig.read().unwrap_err();
+            assert_eq!(err, BundleError::Accelerometer(ErrorKind::Timeout));
+            assert_eq!(err.kind(), ErrorKind::Timeout);
+            assert_eq!(err.to_string(), "accelerometer: timeout");
+            rig.actuator.fail = Some(ErrorKind::Disconnected);
+            assert_eq!(rig.write(1.0).unwrap_err().kind(), ErrorKind::Disconnected);
+            assert!(!rig.drives_clock() && rig.time().is_none() && rig.truth().is_none());
+        }
+        assert_eq!(q.written, [1.5, 0.0], "stop writes zero torque");
+    }
+
+    #[test]
+    fn error_kinds_have_distinct_names() {
+        let all = [
+            ErrorKind::Timeout,
+            ErrorKind::Framing,
+            ErrorKind::Checksum,
+            ErrorKind::Sequence,
+            ErrorKind::Disconnected,
+            ErrorKind::OutOfRange,
+            ErrorKind::NonFinite,
+            ErrorKind::Io,
+            ErrorKind::Other,
+        ];
+        let names: std::collections::HashSet<_> = all.iter().map(|k| k.name()).collect();
+        assert_eq!(names.len(), all.len());
+    }
+}
