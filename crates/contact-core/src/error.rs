@@ -148,17 +148,6 @@ pub(crate) mod check {
             Err(Error::NotPositive { param })
         }
     }
-
-    /// `low < high`, both finite.
-    pub fn ordered<T: Float>(param: &'static str, low: T, high: T) -> Result<(), Error> {
-        finite(param, low)?;
-        finite(param, high)?;
-        if low < high {
-            Ok(())
-        } else {
-            Err(Error::Unordered { param })
-        }
-    }
 }
 
 #[cfg(test)]
@@ -167,10 +156,18 @@ mod tests {
 
     #[test]
     fn checks_name_the_parameter() {
-        assert_eq!(check::finite("k_e", f64::NAN), Err(Error::NonFinite { param: "k_e" }));
-        assert_eq!(check::non_negative("b_e", -1.0), Err(Error::Negative { param: "b_e" }));
-        assert_eq!(check::positive("dt", 0.0), Err(Error::NotPositive { param: "dt" }));
-        assert_eq!(check::ordered("u_limit", 1.0, -1.0), Err(Error::Unordered { param: "u_limit" }));
+        assert_eq!(
+            check::finite("k_e", f64::NAN),
+            Err(Error::NonFinite { param: "k_e" })
+        );
+        assert_eq!(
+            check::non_negative("b_e", -1.0),
+            Err(Error::Negative { param: "b_e" })
+        );
+        assert_eq!(
+            check::positive("dt", 0.0),
+            Err(Error::NotPositive { param: "dt" })
+        );
         assert!(check::positive("dt", 1e-3).is_ok());
         assert_eq!(Error::Improper { param: "g_a" }.param(), "g_a");
     }

@@ -15,7 +15,10 @@ pub struct Noise {
 impl Noise {
     /// A source seeded with `seed`; equal seeds give bit-identical sequences.
     pub fn new(seed: u64) -> Self {
-        Self { rng: Xoshiro256PlusPlus::seed_from_u64(seed), spare: None }
+        Self {
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            spare: None,
+        }
     }
 
     /// A uniform deviate in `(0, 1]`, never zero (so `ln` below is finite).

@@ -7,7 +7,7 @@ use crate::plant::{Environment, PlantConfig};
 use crate::sim::{ForceProfile, Pulse, SimConfig};
 use num_traits::Float;
 
-/// Standard gravity, m/s^2 (the accelerometer reads in g).
+/// Standard gravity, m/s^2.
 pub const G0: f64 = 9.80665;
 
 /// The paper's sampling period, s (1 kHz).
@@ -16,15 +16,51 @@ pub const DT: f64 = 1e-3;
 pub const F_D: f64 = 2.9;
 /// Approach speed at the link tip, m/s (Sec. IV-A: 0.195 m/s = 36 deg/s).
 pub const APPROACH_SPEED: f64 = 0.195;
-/// Link length, m: 0.195 m/s at 36 deg/s gives l = 0.195 / (36 pi / 180).
+/// Link length, m: 0.195 m/s at 36 deg/s gives l = 0.195 / (36 pi / 180) = 0.310 m.
 pub const LINK_LENGTH: f64 = 0.195 / (36.0 * core::f64::consts::PI / 180.0);
-/// Link inertia about the joint, kg m^2 (third link of a direct-drive arm).
-pub const INERTIA: f64 = 0.05;
-/// Amplifier gain, N m per command unit, fitted so the velocity loop has the 12.5 Hz 3-dB
-/// bandwidth of Fig. 6 (`k_amp / J = 1.062 s^-2` per unit).
-pub const AMPLIFIER_GAIN: f64 = 1.0622 * INERTIA;
-/// Accelerometer output per rad/s^2 of joint acceleration: the tip accelerometer reads in g.
-pub const ACCELEROMETER_GAIN: f64 = LINK_LENGTH / G0;
+/// Link inertia about the joint, kg m^2: a light end link (effective tip mass J / l^2 = 21 g),
+/// the heaviest for which the paper's bounce-free contacts are physically possible at 0.195 m/s
+/// (see docs/calibration.md).
+pub const INERTIA: f64 = 0.002;
+/// Integral force-loop gain `k_amp k_s 48 / l`, 1/s: sets the amplifier gain.
+pub const FORCE_LOOP_GAIN: f64 = 15.0;
+/// Velocity-loop gain `k_amp k_t / J`, fitted so the velocity loop of Fig. 6 has its 12.5 Hz
+/// 3-dB bandwidth.
+pub const VELOCITY_LOOP_GAIN: f64 = 1.0622;
+/// Acceleration-loop gain `k_amp k_acc / J`, fitted so the acceleration loop of Fig. 8 has
+/// seven times the velocity loop's bandwidth.
+pub const ACCELERATION_LOOP_GAIN: f64 = 0.033;
+/// Amplifier gain, N m per volt of command.
+pub const AMPLIFIER_GAIN: f64 = FORCE_LOOP_GAIN * LINK_LENGTH / 48.0;
+/// Tachometer gain, V per rad/s.
+pub const TACHOMETER_GAIN: f64 = VELOCITY_LOOP_GAIN * INERTIA / AMPLIFIER_GAIN;
+/// Accelerometer gain, V per rad/s^2 of joint acceleration (about 21 mV/g at the tip).
+pub const ACCELEROMETER_GAIN: f64 = ACCELERATION_LOOP_GAIN * INERTIA / AMPLIFIER_GAIN;
+/// Corner of the accelerometer's second-order roll-off, Hz: flat within 0.1 dB over the
+/// paper's 0-200 Hz sensitive band.
+pub const ACCELEROMETER_CORNER_HZ: f64 = 1000.0;
+
+/// Environment of a surface as (closed-loop-calibrated natural frequency Hz, damping ratio) of
+/// the link tip mass on eq. (2): k_e = m (2 pi f)^2, B_e = 2 zeta sqrt(k_e m).
+pub const SPONGE: (f64, f64) = (14.0, 0.05);
+/// Cardboard: (natural frequency Hz, damping ratio).
+pub const CARDBOARD: (f64, f64) = (86.0, 0.08);
+/// Steel plate, with the sensor and link compliance in series: (natural frequency Hz, damping ratio).
+pub const STEEL: (f64, f64) = (120.0, 0.06);
+
+/// Effective tip mass J / l^2, kg.
+pub fn tip_mass() -> f64 {
+    INERTIA / (LINK_LENGTH * LINK_LENGTH)
+}
+
+/// The Kelvin-Voigt constants (k_e N/m, B_e N s/m) of a natural frequency and damping ratio for
+/// the calibrated tip mass.
+pub fn kelvin_voigt_constants(frequency_hz: f64, zeta: f64) -> (f64, f64) {
+    let m = tip_mass();
+    let w = 2.0 * core::f64::consts::PI * frequency_hz;
+    let k_e = m * w * w;
+    (k_e, 2.0 * zeta * libm::sqrt(k_e * m))
+}
 
 /// The three surfaces of the experiments.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -57,21 +93,15 @@ impl Surface {
 
     /// The calibrated Kelvin-Voigt environment (eq. (2)) of this surface.
     pub fn environment<T: Float>(self) -> Environment<T> {
-        let (k_e, b_e) = match self {
+        let (f, zeta) = match self {
             Surface::Sponge => SPONGE,
             Surface::Cardboard => CARDBOARD,
             Surface::Steel => STEEL,
         };
+        let (k_e, b_e) = kelvin_voigt_constants(f, zeta);
         Environment::kelvin_voigt(cast(k_e), cast(b_e))
     }
 }
-
-/// Sponge: (k_e N/m, B_e N s/m).
-pub const SPONGE: (f64, f64) = (4.556e3, 1.0);
-/// Cardboard: (k_e N/m, B_e N s/m).
-pub const CARDBOARD: (f64, f64) = (1.094e5, 28.0);
-/// Steel plate: (k_e N/m, B_e N s/m).
-pub const STEEL: (f64, f64) = (2.05e5, 39.0);
 
 fn cast<T: Float>(x: f64) -> T {
     T::from(x).unwrap_or_else(T::zero)
@@ -99,7 +129,9 @@ pub fn rig<T: Float>(surface: Surface) -> PlantConfig<T> {
     p.link.length = cast(LINK_LENGTH);
     p.environment = surface.environment();
     p.actuator.gain = cast(AMPLIFIER_GAIN);
+    p.sensors.tachometer.gain = cast(TACHOMETER_GAIN);
     p.sensors.accelerometer.gain = cast(ACCELEROMETER_GAIN);
+    p.sensors.accelerometer.bandwidth_hz = cast(ACCELEROMETER_CORNER_HZ);
     p.approach_speed = cast(APPROACH_SPEED);
     p
 }
@@ -122,7 +154,7 @@ pub fn paper<T: Float>(surface: Surface, feedback: Feedback) -> SimConfig<T> {
 /// The pulse experiment of Figs. 9-10: a 50 ms pulse on f_d in the post-contact phase.
 pub fn pulse<T: Float>(surface: Surface, feedback: Feedback) -> SimConfig<T> {
     let mut c = paper(surface, feedback);
-    c.duration = 1.2;
+    c.duration = 1.5;
     c.force.pulse = Some(Pulse {
         start: cast(0.6),
         duration: cast(0.05),

@@ -93,7 +93,8 @@ impl ControllerConfig {
         Self {
             laws: Laws::paper(),
             feedback,
-            topology: Topology::Cascade,
+            // Fig. 2: G_f in parallel with the state feedbacks G_a, G_v, G_p.
+            topology: Topology::Parallel,
             mode: ModeConfig::for_force(f_d),
             approach_speed: 0.195,
             command_min: f64::NEG_INFINITY,
@@ -116,7 +117,7 @@ impl ControllerConfig {
                 param: "command_max",
             });
         }
-        if !(self.command_min < self.command_max)
+        if self.command_min >= self.command_max
             || self.command_min == f64::INFINITY
             || self.command_max == f64::NEG_INFINITY
         {
