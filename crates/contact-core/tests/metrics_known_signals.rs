@@ -502,7 +502,7 @@ fn reset_and_report_midway() {
 }
 
 fn finite_report<T: num_traits::Float>(r: &Report<T>) -> bool {
-    let opt = |x: Option<T>| x.map_or(true, |v| v.is_finite());
+    let opt = |x: Option<T>| x.is_none_or(|v| v.is_finite());
     r.peak_force.is_finite()
         && opt(r.first_contact)
         && r.time_out_of_contact.is_finite()
@@ -513,7 +513,7 @@ fn finite_report<T: num_traits::Float>(r: &Report<T>) -> bool {
         && r.overshoot >= T::zero()
         && opt(r.steady_state_error)
         && opt(r.rms_error)
-        && r.energy.map_or(true, |e| {
+        && r.energy.is_none_or(|e| {
             e.closure_error.is_finite()
                 && e.relative_closure_error.is_finite()
                 && [
