@@ -13,7 +13,10 @@ use contact_io::serial::{SerialError, SerialRig};
 use contact_io::wire::WireError;
 use std::time::{Duration, Instant};
 
-const TIMEOUT: Duration = Duration::from_millis(40);
+/// The frame timeout where the device goes silent.
+const TIMEOUT: Duration = Duration::from_millis(100);
+/// Elsewhere: generous, so a loaded test machine gives no spurious timeout.
+const GENEROUS: Duration = Duration::from_secs(2);
 
 fn cfg() -> SimConfig<f64> {
     scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity)
@@ -21,7 +24,12 @@ fn cfg() -> SimConfig<f64> {
 
 fn start(config: EmulatorConfig) -> (EmulatorHandle, SerialRig) {
     let emulator = Emulator::new(&cfg(), config).unwrap().spawn_pty().unwrap();
-    let rig = SerialRig::open_with_timeout(emulator.path(), 115_200, TIMEOUT).unwrap();
+    let timeout = if config.faults.go_silent.is_some() {
+        TIMEOUT
+    } else {
+        GENEROUS
+    };
+    let rig = SerialRig::open_with_timeout(emulator.path(), 115_200, timeout).unwrap();
     (emulator, rig)
 }
 

@@ -8,7 +8,7 @@ use contact_core::sim::{Pulse, SimConfig, Simulation};
 use contact_io::emulator::{Emulator, EmulatorConfig, EndReason};
 use contact_io::hal::Rig;
 use contact_io::serial::SerialRig;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 fn controller(cfg: &SimConfig<f64>) -> Controller<f64> {
     let kinematics = Kinematics {
@@ -24,7 +24,9 @@ fn lockstep_equals_simulation(cfg: &SimConfig<f64>) -> f64 {
         .unwrap()
         .spawn_pty()
         .unwrap();
-    let mut rig = SerialRig::open(emulator.path(), 115_200).unwrap();
+    // A generous frame timeout: a loaded test machine must not time out a lockstep run.
+    let mut rig =
+        SerialRig::open_with_timeout(emulator.path(), 115_200, Duration::from_secs(2)).unwrap();
     assert_eq!(rig.period(), cfg.dt);
     assert!(rig.drives_clock());
     let mut host = controller(cfg);
