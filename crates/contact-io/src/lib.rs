@@ -148,7 +148,7 @@ pub fn run_simulation_with(
     };
     // Preallocated, so the sink never allocates on the tick path.
     let mut trace = Vec::with_capacity(usize::try_from(config.ticks()).unwrap_or(0));
-    let mut events = Vec::with_capacity(16);
+    let mut events = Vec::with_capacity(1024);
     let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
         trace.push(*r);
         if let Some(e) = r.output.event {

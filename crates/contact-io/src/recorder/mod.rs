@@ -1,6 +1,6 @@
 //! The recorder: every run to an MCAP file, written off the control thread.
 //!
-//! The loop hands each record to [`Recorder::try_record`], a non-blocking `try_send` into a
+//! The loop hands each record to the recorder with a non-blocking `try_send` into a
 //! bounded queue (preallocated, so the tick never allocates nor waits on I/O); a full queue
 //! counts the record as dropped, reported in diagnostics and in the run summary. A writer thread
 //! encodes JSON, writes zstd chunks and flushes every [`RecorderOptions::flush_every`], ending

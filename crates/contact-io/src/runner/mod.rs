@@ -279,6 +279,10 @@ impl Runner {
         let mut prev_start: Option<Instant> = None;
         let mut tick = 0u64;
         let mut t_last = 0.0;
+        let mut next_diagnostics = match cfg.diagnostics_every {
+            0 => u64::MAX,
+            n => n,
+        };
         let end = loop {
             if cfg.ticks.is_some_and(|n| tick >= n) {
                 break EndReason::Completed;
@@ -381,7 +385,8 @@ impl Runner {
                     consecutive,
                 };
             }
-            if cfg.diagnostics_every > 0 && tick % cfg.diagnostics_every == 0 {
+            if tick == next_diagnostics {
+                next_diagnostics = next_diagnostics.saturating_add(cfg.diagnostics_every);
                 if let Some(r) = &recorder {
                     r.try_record(Msg::Diagnostics(Diagnostics {
                         tick,

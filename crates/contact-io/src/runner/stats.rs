@@ -166,12 +166,7 @@ impl TimingStats {
     /// Record one period: `actual` between two tick starts against the nominal `period`.
     #[inline]
     pub fn period(&mut self, actual: Duration, period: Duration) {
-        let d = if actual > period {
-            actual - period
-        } else {
-            period - actual
-        };
-        self.jitter.record_duration(d);
+        self.jitter.record_duration(actual.abs_diff(period));
     }
 
     /// The figures so far (scans the histograms; no allocation).

@@ -87,7 +87,7 @@ mod tests {
         let hits = Arc::new(AtomicU64::new(0));
         let h = Arc::clone(&hits);
         let w = Watchdog::start(
-            Duration::from_millis(20),
+            Duration::from_millis(100),
             Some(Arc::new(move || {
                 h.fetch_add(1, Ordering::SeqCst);
             })),
@@ -98,8 +98,12 @@ mod tests {
             std::thread::sleep(Duration::from_millis(5));
         }
         assert!(!w.tripped(), "tripped while fed");
-        std::thread::sleep(Duration::from_millis(80));
+        let t0 = Instant::now();
+        while !w.tripped() && t0.elapsed() < Duration::from_secs(2) {
+            std::thread::sleep(Duration::from_millis(10));
+        }
         assert!(w.tripped());
+        assert!(t0.elapsed() >= Duration::from_millis(90), "tripped early");
         assert_eq!(hits.load(Ordering::SeqCst), 1);
     }
 }
