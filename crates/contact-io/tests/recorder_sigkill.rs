@@ -10,8 +10,8 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, read_run, Pacing, Recorder, RecorderOptions, Runner,
-    RunnerConfig, SimRig,
+    config_json, controller_for, read_run, Pacing, Recorder, RecorderOptions, Runner, RunnerConfig,
+    SimRig,
 };
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
@@ -68,7 +68,12 @@ fn a_killed_recording_stays_readable() {
     let dir = common::tmp_dir("sigkill");
     let path = dir.join("killed.mcap");
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["child_records_forever", "--exact", "--ignored", "--nocapture"])
+        .args([
+            "child_records_forever",
+            "--exact",
+            "--ignored",
+            "--nocapture",
+        ])
         .env(CHILD, &path)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -79,7 +84,10 @@ fn a_killed_recording_stays_readable() {
     let start = Instant::now();
     let mut flushed = 0u64;
     while start.elapsed() < Duration::from_millis(500) || flushed == 0 {
-        assert!(start.elapsed() < Duration::from_secs(20), "child never flushed");
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "child never flushed"
+        );
         let Some(Ok(line)) = lines.next() else {
             panic!("child ended early")
         };
@@ -95,7 +103,11 @@ fn a_killed_recording_stays_readable() {
     assert!(!run.complete, "a killed run has no footer");
     let in_file = (run.ticks.len() + run.events.len() + run.diagnostics.len()) as u64;
     assert!(in_file >= flushed, "{in_file} messages < {flushed} flushed");
-    assert!(run.ticks.iter().enumerate().all(|(i, r)| r.tick == i as u64));
+    assert!(run
+        .ticks
+        .iter()
+        .enumerate()
+        .all(|(i, r)| r.tick == i as u64));
     assert!(run.config_json.is_some());
 
     let Some(py) = common::python_with_mcap() else {
@@ -104,7 +116,14 @@ fn a_killed_recording_stays_readable() {
     let v = common::python_read(&py, &path);
     let counts = v["counts"].as_object().unwrap();
     let total: u64 = counts.values().map(|c| c.as_u64().unwrap()).sum();
-    assert!(total >= flushed, "python read {total} < {flushed} flushed: {}", v["error"]);
-    assert_eq!(counts["/contact/state"].as_u64(), Some(run.ticks.len() as u64));
+    assert!(
+        total >= flushed,
+        "python read {total} < {flushed} flushed: {}",
+        v["error"]
+    );
+    assert_eq!(
+        counts["/contact/state"].as_u64(),
+        Some(run.ticks.len() as u64)
+    );
     assert!(v["metadata"]["contact_rs.config"]["json"].is_string());
 }
