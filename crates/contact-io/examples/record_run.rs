@@ -2,9 +2,10 @@
 //!
 //! ```text
 //! cargo run -p contact-io --release --example record_run -- [steel|cardboard|sponge] \
-//!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever]
+//!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit]
 //! ```
-//! `--realtime` paces the loop at 1 kHz from the host clock; `--forever` runs until Ctrl-C.
+//! `--realtime` paces the loop at 1 kHz from the host clock; `--forever` runs until Ctrl-C;
+//! `--no-miss-limit` keeps running through any number of consecutive deadline misses.
 
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
@@ -33,6 +34,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if flag("--forever") {
         rc.ticks = None;
+    }
+    if flag("--no-miss-limit") {
+        rc.max_consecutive_misses = 0;
     }
     let scenario = format!("{}/{}", surface.name(), feedback.name());
     let recorder = Recorder::create(
