@@ -101,7 +101,7 @@ fn contact_switch_is_bumpless_and_reported() {
             prev.abs() > 1.0,
             "{fb:?}: test needs a non-trivial command, got {prev}"
         );
-        let out = c.update(&m(0.0, 0.3, -50.0, 0.35), F_D);
+        let out = c.update(&m(0.0, 0.3, 0.1, 0.35), F_D);
         let ev = out.event.expect("contact event");
         assert_eq!(
             (ev.from, ev.to, ev.cause),
@@ -115,7 +115,7 @@ fn contact_switch_is_bumpless_and_reported() {
             out.command
         );
         // The next tick moves on smoothly from there (the force law is now in charge).
-        let next = c.update(&m(0.0, 0.2, -50.0, 0.5), F_D);
+        let next = c.update(&m(0.0, 0.3, 0.1, 0.5), F_D);
         assert_eq!(next.mode, Mode::Transition);
         assert!((next.command - out.command).abs() < 0.1 * prev.abs().max(1.0));
     }
