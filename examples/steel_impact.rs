@@ -7,12 +7,20 @@ use contact_core::sim::Simulation;
 
 fn main() {
     println!("steel plate, f_d = 2.9 N, approach 0.195 m/s, 1 kHz, eq. (24) laws");
-    println!("{:<16} {:>12} {:>12}", "feedback", "peak f_f [N]", "final f_f [N]");
+    println!(
+        "{:<16} {:>12} {:>12}",
+        "feedback", "peak f_f [N]", "final f_f [N]"
+    );
     for feedback in Feedback::ALL {
         let config = paper::<f64>(Surface::Steel, feedback);
         let mut sim = Simulation::new(&config).expect("the paper's configuration is valid");
         let mut last = 0.0;
         let report = sim.run(|r| last = r.measurement.force);
-        println!("{:<16} {:>12.3} {:>12.3}", feedback.name(), report.peak_force, last);
+        println!(
+            "{:<16} {:>12.3} {:>12.3}",
+            feedback.name(),
+            report.peak_force,
+            last
+        );
     }
 }

@@ -3,3 +3,4 @@
 #![forbid(unsafe_code)]
 
 pub use contact_core as core;
+pub use contact_io as io;

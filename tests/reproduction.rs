@@ -7,7 +7,9 @@ use contact_core::scenario::{paper, pulse, Surface};
 use contact_core::sim::Simulation;
 
 fn run(surface: Surface, feedback: Feedback) -> Report<f64> {
-    Simulation::new(&paper::<f64>(surface, feedback)).unwrap().run(|_| {})
+    Simulation::new(&paper::<f64>(surface, feedback))
+        .unwrap()
+        .run(|_| {})
 }
 
 fn within(x: f64, target: f64, rel: f64) -> bool {
@@ -17,7 +19,13 @@ fn within(x: f64, target: f64, rel: f64) -> bool {
 #[test]
 fn fig4a_integral_only_sponge_is_unstable_near_14_9_hz() {
     let r = run(Surface::Sponge, Feedback::Integral);
-    assert!(matches!(r.verdict, Verdict::Diverging | Verdict::SustainedOscillation), "{r:?}");
+    assert!(
+        matches!(
+            r.verdict,
+            Verdict::Diverging | Verdict::SustainedOscillation
+        ),
+        "{r:?}"
+    );
     let f = r.oscillation_hz.expect("an oscillation");
     assert!(within(f, 14.9, 0.10), "oscillation {f} Hz");
 }
@@ -28,7 +36,10 @@ fn fig4bc_integral_only_cardboard_and_steel_settle_after_73_and_100_hz_oscillati
         let r = run(surface, Feedback::Integral);
         assert_eq!(r.verdict, Verdict::Settled, "{surface:?}: {r:?}");
         let f = r.oscillation_hz.expect("an initial oscillation");
-        assert!(within(f, hz, 0.10), "{surface:?}: oscillation {f} Hz, paper {hz} Hz");
+        assert!(
+            within(f, hz, 0.10),
+            "{surface:?}: oscillation {f} Hz, paper {hz} Hz"
+        );
     }
 }
 
@@ -50,16 +61,36 @@ fn fig7_acceleration_and_velocity_feedback_settle_everywhere_with_fewer_bounces(
         let both = run(surface, Feedback::AccelVelocity);
         let vel = run(surface, Feedback::Velocity);
         assert_ne!(both.verdict, Verdict::Diverging, "{surface:?}: {both:?}");
-        assert!(both.settling_time.is_some(), "{surface:?} settles: {both:?}");
-        assert!(both.bounces <= vel.bounces, "{surface:?}: {} vs {}", both.bounces, vel.bounces);
+        assert!(
+            both.settling_time.is_some(),
+            "{surface:?} settles: {both:?}"
+        );
+        assert!(
+            both.bounces <= vel.bounces,
+            "{surface:?}: {} vs {}",
+            both.bounces,
+            vel.bounces
+        );
     }
     // Sponge and cardboard: damped almost completely, no bounce at all.
     for surface in [Surface::Sponge, Surface::Cardboard] {
-        assert_eq!(run(surface, Feedback::AccelVelocity).bounces, 0, "{surface:?}");
+        assert_eq!(
+            run(surface, Feedback::AccelVelocity).bounces,
+            0,
+            "{surface:?}"
+        );
     }
     // Steel: substantially reduced.
-    let (both, vel) = (run(Surface::Steel, Feedback::AccelVelocity), run(Surface::Steel, Feedback::Velocity));
-    assert!(both.bounces * 2 <= vel.bounces, "steel {} vs {}", both.bounces, vel.bounces);
+    let (both, vel) = (
+        run(Surface::Steel, Feedback::AccelVelocity),
+        run(Surface::Steel, Feedback::Velocity),
+    );
+    assert!(
+        both.bounces * 2 <= vel.bounces,
+        "steel {} vs {}",
+        both.bounces,
+        vel.bounces
+    );
 }
 
 /// Peak deviation of f_f from f_d while the 50 ms pulse is on and 100 ms after.
@@ -85,11 +116,23 @@ fn figs9_10_pulse_passes_about_equally_with_and_without_acceleration_feedback() 
     for surface in [Surface::Steel, Surface::Sponge] {
         let both = pulse_response(surface, Feedback::AccelVelocity);
         let vel = pulse_response(surface, Feedback::Velocity);
-        assert!(vel > 0.3 * 2.9, "{surface:?}: the pulse shows in f_f: {vel} N");
-        assert!((both - vel).abs() < 0.25 * vel, "{surface:?}: both {both} N, velocity only {vel} N");
+        assert!(
+            vel > 0.3 * 2.9,
+            "{surface:?}: the pulse shows in f_f: {vel} N"
+        );
+        assert!(
+            (both - vel).abs() < 0.25 * vel,
+            "{surface:?}: both {both} N, velocity only {vel} N"
+        );
         for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
-            let r = Simulation::new(&pulse::<f64>(surface, feedback)).unwrap().run(|_| {});
-            assert_ne!(r.verdict, Verdict::Diverging, "{surface:?} {feedback:?}: {r:?}");
+            let r = Simulation::new(&pulse::<f64>(surface, feedback))
+                .unwrap()
+                .run(|_| {});
+            assert_ne!(
+                r.verdict,
+                Verdict::Diverging,
+                "{surface:?} {feedback:?}: {r:?}"
+            );
         }
     }
 }
