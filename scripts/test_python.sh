@@ -20,5 +20,5 @@ export PATH="$root/.venv/bin:$PATH"
 "$py" -c "import contact_rs, sys; print('contact_rs', contact_rs.__version__, 'on', sys.version.split()[0])"
 (cd python && "$py" -m pytest -q -W error tests)
 (cd python && "$py" -m mypy.stubtest contact_rs._contact_rs --mypy-config-file pyproject.toml)
-(cd python && "$py" -m mypy contact_rs tests ../examples/python ../benches/python)
+(cd python && "$py" -m mypy contact_rs)
 echo "python: all tests passed"

@@ -127,7 +127,7 @@ def sweep(
     bar: Any = None
     if progress is True:
         try:
-            from tqdm.auto import tqdm
+            from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
         except ImportError:
             callback = _text_bar()
         else:

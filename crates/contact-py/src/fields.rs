@@ -32,7 +32,7 @@ impl Model {
 }
 
 /// A Python-side scenario: a `SimConfig<f64>` with both contact models' parameters kept.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Config {
     /// Everything but the environment model, which [`Config::sim`] fills in.
     pub sim: SimConfig<f64>,
@@ -42,6 +42,17 @@ pub struct Config {
     pub kv: (f64, f64),
     /// Hunt-Crossley `(k, lambda, n)`.
     pub hc: (f64, f64, f64),
+}
+
+impl PartialEq for Config {
+    /// Equal when they run the same configuration and keep the same inactive-model parameters
+    /// (`sim.plant.environment` itself is only filled in by [`Config::sim`]).
+    fn eq(&self, other: &Self) -> bool {
+        self.sim() == other.sim()
+            && self.model == other.model
+            && self.kv == other.kv
+            && self.hc == other.hc
+    }
 }
 
 impl Config {

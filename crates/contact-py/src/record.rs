@@ -1,41 +1,120 @@
-//! MCAP recording and read-back through contact-io's recorder.
+//! MCAP recording and read-back through contact-io's recorder and reader.
 
 use crate::errors::{self, Exc};
-use crate::run::Trace;
-use contact_core::metrics::Report;
+use crate::run::{metrics_dict, PyRun, Trace};
+use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
+use contact_io::IoError;
 use pyo3::prelude::*;
-use std::path::Path;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
 
-/// Runs `sim` and records it to `path`.
-pub fn run_recorded(
-    py: Python<'_>,
-    _sim: &SimConfig<f64>,
-    path: &Path,
-) -> PyResult<(Trace, Report<f64>)> {
-    Err(errors::raise(
+fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> PyErr {
+    let shown = pyo3::types::PyString::new(py, &path.to_string_lossy())
+        .into_any()
+        .unbind();
+    errors::raise(
         py,
         Exc::Recording,
-        format!(
-            "cannot record to {}: the contact-io recorder is not available in this build",
-            path.display()
-        ),
-        None,
-        None,
-    ))
+        format!("{e} ({})", path.display()),
+        Some("record"),
+        Some(shown),
+    )
 }
 
-/// Reads an MCAP recording written by `simulate(..., record=path)` back into a `Run`.
+/// Runs a validated `sim` through contact-io's runner (unpaced), recording to `path`; the GIL
+/// is released while it runs.
+pub fn run_recorded(
+    py: Python<'_>,
+    sim: &SimConfig<f64>,
+    path: &Path,
+) -> PyResult<(Trace, Report<f64>)> {
+    let out = py
+        .detach(|| contact_io::run_simulation(sim, Some(path)))
+        .map_err(|e| match &e {
+            IoError::Config(c) => errors::core(py, c, None),
+            _ => recording_error(py, path, &e),
+        })?;
+    if let Some(err) = out
+        .summary
+        .recording
+        .as_ref()
+        .and_then(|r| r.error.as_ref())
+    {
+        return Err(recording_error(py, path, err));
+    }
+    let mut trace = Trace::with_capacity(out.trace.len());
+    for r in &out.trace {
+        trace.push(r);
+    }
+    Ok((trace, out.report))
+}
+
+/// Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
+/// back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
+/// recorded, so they are None); `info` holds the configuration JSON and whether the file was
+/// complete.
 #[pyfunction]
-pub fn read_run(py: Python<'_>, path: std::path::PathBuf) -> PyResult<crate::run::PyRun> {
-    Err(errors::raise(
-        py,
-        Exc::Recording,
-        format!(
-            "cannot read {}: the contact-io reader is not available in this build",
-            path.display()
-        ),
-        None,
-        None,
-    ))
+pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
+    let rec = py
+        .detach(|| contact_io::read_run(&path))
+        .map_err(|e| recording_error(py, &path, &e))?;
+    if !rec.complete && rec.ticks.is_empty() && rec.config_json.is_none() {
+        // contact-io reads leniently (a killed run's file is cut short); nothing at all means
+        // this is not a recording.
+        return Err(recording_error(
+            py,
+            &path,
+            &"not a contact_rs MCAP recording",
+        ));
+    }
+    let dt = rec
+        .metadata
+        .get("dt")
+        .and_then(|s| s.parse::<f64>().ok())
+        .or_else(|| (rec.ticks.len() > 1).then(|| rec.ticks[1].t - rec.ticks[0].t))
+        .unwrap_or(1e-3);
+    let f_d = rec.ticks.first().map_or(1.0, |r| r.force_desired);
+    let report = py.detach(|| {
+        let mut trace = Trace::with_capacity(rec.ticks.len());
+        let mut m = Metrics::new(MetricsConfig::new(f_d, dt)).ok();
+        for r in &rec.ticks {
+            trace.push(r);
+            if let Some(m) = m.as_mut() {
+                let in_contact = if rec.has_truth {
+                    r.truth.in_contact
+                } else {
+                    r.output.mode.in_contact()
+                };
+                m.update(&Sample {
+                    t: r.t,
+                    force: r.measurement.force,
+                    force_desired: r.force_desired,
+                    in_contact,
+                    energy: None,
+                });
+            }
+        }
+        (trace, m.map(|m| m.report()))
+    });
+    let (mut trace, report) = report;
+    // The reader merges events back into the ticks; keep the recorded list as the source.
+    trace.events = rec.events.iter().map(|e| (e.event, e.t)).collect();
+    let metrics = match report {
+        Some(r) => metrics_dict(py, &r)?,
+        None => PyDict::new(py),
+    };
+    let info = PyDict::new(py);
+    info.set_item("path", path.to_string_lossy())?;
+    info.set_item("config_json", rec.config_json.as_deref())?;
+    info.set_item("complete", rec.complete)?;
+    info.set_item("has_truth", rec.has_truth)?;
+    let meta = PyDict::new(py);
+    for (k, v) in &rec.metadata {
+        meta.set_item(k, v)?;
+    }
+    info.set_item("metadata", meta)?;
+    let mut run = PyRun::new(py, trace, metrics, None)?;
+    run.info = info.unbind();
+    Ok(run)
 }

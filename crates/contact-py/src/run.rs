@@ -249,9 +249,13 @@ pub struct PyRun {
     /// Mode switches: dicts with tick, t, from, to, cause.
     #[pyo3(get)]
     events: Py<PyList>,
-    /// The scenario that produced the run (None when read from a file without one).
+    /// The scenario that produced the run (None when read back from a file).
     #[pyo3(get)]
     scenario: Option<Py<PyScenario>>,
+    /// Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
+    /// configuration JSON, `complete` and `has_truth`, and the run metadata.
+    #[pyo3(get)]
+    pub info: Py<PyDict>,
 }
 
 impl PyRun {
@@ -292,6 +296,7 @@ impl PyRun {
             metrics: metrics.unbind(),
             events: events.unbind(),
             scenario: scenario.map(|s| Py::new(py, s)).transpose()?,
+            info: PyDict::new(py).unbind(),
         })
     }
 }

@@ -492,8 +492,22 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
                 to_py(py, &(field.get)(&s.config))
             },
         )?;
+        let setter = pyo3::types::PyCFunction::new_closure(
+            py,
+            None,
+            None,
+            move |args, _kw| -> PyResult<()> {
+                let py = args.py();
+                let this = args.get_item(0)?;
+                let value = args.get_item(1)?;
+                let mut s = this.cast::<PyScenario>()?.borrow_mut();
+                let field = fields::field(name).expect("field of the table");
+                let v = from_py(field, &value)?;
+                set_value(py, &mut s.config, field, v)
+            },
+        )?;
         let doc = format!("{} ({}; Rust `{}`)", f.doc, f.kind.annotation(), f.rust);
-        let prop = property.call1((getter, py.None(), py.None(), doc))?;
+        let prop = property.call1((getter, setter, py.None(), doc))?;
         cls.setattr(name, prop)?;
     }
     Ok(())

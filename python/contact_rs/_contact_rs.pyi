@@ -1,0 +1,384 @@
+"""Contact-transition force control after Xu, Han and Tso (2000), in Rust (pyo3 extension).
+
+Use the package ``contact_rs``, which re-exports everything here.
+"""
+
+from collections.abc import Callable, Mapping, Sequence
+from os import PathLike
+from typing import Any, ClassVar, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "AboveNyquistError",
+    "ArrayError",
+    "ConfigError",
+    "ContactError",
+    "DtypeError",
+    "FieldTypeError",
+    "ImproperError",
+    "NegativeError",
+    "NonFiniteError",
+    "NotPositiveError",
+    "OrderTooHighError",
+    "OutOfRangeError",
+    "RecordingError",
+    "Run",
+    "Scenario",
+    "ShapeError",
+    "SingularError",
+    "SweepResult",
+    "UnknownFieldError",
+    "UnknownNameError",
+    "UnorderedError",
+    "VERDICTS",
+    "__version__",
+    "frequency_response",
+    "loop_bandwidth_hz",
+    "read_run",
+    "simulate",
+    "sweep",
+    "tustin",
+]
+
+__version__: str
+VERDICTS: list[str]
+
+_F64 = npt.NDArray[np.float64]
+_TF = tuple[tuple[float, ...], tuple[float, ...]]
+
+class ContactError(Exception):
+    """Base class of every contact_rs error."""
+
+    field: str | None
+    value: Any
+
+class ConfigError(ContactError, ValueError):
+    """An invalid configuration or argument; `field` names it and `value` is the bad value."""
+
+class NonFiniteError(ConfigError):
+    """A value is NaN or infinite."""
+
+class NegativeError(ConfigError):
+    """A value must not be negative."""
+
+class NotPositiveError(ConfigError):
+    """A value must be positive (a period, a mass, a threshold)."""
+
+class ImproperError(ConfigError):
+    """A transfer function is not proper (numerator order above the denominator's, or a zero denominator)."""
+
+class OrderTooHighError(ConfigError):
+    """A transfer function has more coefficients than allowed."""
+
+class AboveNyquistError(ConfigError):
+    """A frequency at or above the Nyquist frequency 1/(2 dt)."""
+
+class UnorderedError(ConfigError):
+    """A pair of limits is not ordered (need low < high)."""
+
+class OutOfRangeError(ConfigError):
+    """A value outside its admissible range."""
+
+class SingularError(ConfigError):
+    """The bilinear transform is singular at this sample period."""
+
+class UnknownNameError(ConfigError):
+    """An unknown environment, feedback, topology, contact-model, loop or field name."""
+
+class UnknownFieldError(UnknownNameError, AttributeError):
+    """An unknown Scenario field (also an AttributeError, so getattr(s, name, default) works)."""
+
+class FieldTypeError(ConfigError, TypeError):
+    """A value of the wrong Python type for its field."""
+
+class ArrayError(ConfigError):
+    """An array argument of the wrong dtype or shape."""
+
+class DtypeError(ArrayError):
+    """An array argument of the wrong dtype (need real numbers)."""
+
+class ShapeError(ArrayError):
+    """An array argument of the wrong shape (need one dimension)."""
+
+class RecordingError(ContactError, OSError):
+    """An MCAP recording could not be written or read."""
+
+@final
+class Scenario:
+    """A complete configuration of one closed-loop run: the rig (link, sensors, actuator), the
+    environment, the controller (laws, feedback, thresholds) and the desired-force profile.
+
+    Every field is an attribute, readable and settable by its flat name (``Scenario.fields()``;
+    ``Scenario.field_docs()`` gives the Rust path, type and meaning of each). Scenarios are
+    plain values: ``==`` compares every field, ``copy()`` / ``replace(**fields)`` copy, and they
+    pickle. Setting a field checks its type at once (``FieldTypeError``); its value is checked
+    by ``validate()`` and ``simulate`` (a ``ConfigError`` subclass naming the field).
+    """
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+    # Run.
+    dt: float
+    """Control period, s (paper: 1e-3)."""
+    duration: float
+    """Length of the run, s."""
+    f_d: float
+    """Desired force f_d, N (paper: 2.9)."""
+    pulse_start: float | None
+    """Start of the f_d pulse (Figs. 9-10), s; None: no pulse."""
+    pulse_duration: float | None
+    """Length of the f_d pulse, s; None: no pulse."""
+    pulse_amplitude: float | None
+    """Height of the f_d pulse, N; None: no pulse."""
+    disturbance_start: float | None
+    """Start of the torque disturbance pulse tau_n of eq. (1), s; None: none."""
+    disturbance_duration: float | None
+    """Length of the torque disturbance pulse, s; None: none."""
+    disturbance_amplitude: float | None
+    """Height of the torque disturbance pulse, N m; None: none."""
+    # Controller.
+    feedback: str
+    """'integral' (Fig. 4), 'velocity' (Fig. 5) or 'accel_velocity' (Fig. 7)."""
+    topology: str
+    """How G_a and G_v combine: 'cascade' (eq. (9)) or 'parallel'."""
+    g_f: _TF
+    """Force law G_f (num, den), descending powers of s (eq. (24): 48/s)."""
+    g_a: _TF
+    """Acceleration law G_a (eq. (24): 3.96e6/((s+30)(s+219)))."""
+    g_v: _TF
+    """Velocity law G_v (eq. (24): 4100/(s+75))."""
+    g_p: _TF
+    """Free-motion position law G_p (not in the paper: 500)."""
+    epsilon: float
+    """Contact threshold: contact when f_f >= epsilon, N (paper: 10 % of f_d)."""
+    loss_threshold: float
+    """Contact lost when f_f < loss_threshold (<= epsilon), N."""
+    loss_dwell: float
+    """... for at least this long, s."""
+    settle_band: float
+    """Settled when |f_d - f_f| <= settle_band * f_d (fraction, < 1) ..."""
+    settle_dwell: float
+    """... for at least this long, s."""
+    approach_speed: float
+    """Free-motion reference speed of the tip, m/s (paper: 0.195)."""
+    command_min: float
+    """Lower command limit (anti-windup on G_f); -inf: none."""
+    command_max: float
+    """Upper command limit; inf: none."""
+    prewarp_hz: float | None
+    """Tustin prewarp frequency of every law, Hz; None: plain bilinear."""
+    # Plant.
+    inertia: float
+    """Link inertia J about the joint, kg m^2 (eq. (1))."""
+    link_length: float
+    """Link length l, joint to tip, m."""
+    friction: float
+    """Viscous joint friction, N m s/rad."""
+    environment: str
+    """'sponge', 'cardboard', 'steel' (sets k_e, b_e), or 'custom' once edited."""
+    contact_model: str
+    """'kelvin_voigt' (eq. (2): k_e, b_e) or 'hunt_crossley' (hc_k, hc_lambda, hc_n)."""
+    k_e: float
+    """Kelvin-Voigt stiffness k_e, N/m (eq. (2))."""
+    b_e: float
+    """Kelvin-Voigt damping B_e, N s/m (eq. (2))."""
+    hc_k: float
+    """Hunt-Crossley stiffness k, N/m^n."""
+    hc_lambda: float
+    """Hunt-Crossley damping lambda, s/m."""
+    hc_n: float
+    """Hunt-Crossley exponent n (>= 1)."""
+    unilateral: bool
+    """True: the surface pushes but never pulls; False: eq. (2) literally."""
+    force_gain: float
+    """Force sensor gain k_s (eq. (3))."""
+    force_noise: float
+    """Force sensor noise standard deviation."""
+    tachometer_gain: float
+    """Tachometer output per rad/s."""
+    tachometer_noise: float
+    """Tachometer noise standard deviation."""
+    accelerometer_gain: float
+    """Accelerometer output per rad/s^2 of joint acceleration."""
+    accelerometer_bandwidth_hz: float
+    """Accelerometer -3 dB bandwidth, Hz (paper: 200)."""
+    accelerometer_resolution: float
+    """Accelerometer quantisation, m/s^2 (paper: 1e-5 g)."""
+    accelerometer_noise: float
+    """Accelerometer noise standard deviation, m/s^2."""
+    encoder_counts_per_rev: float
+    """Encoder counts per revolution; 0: ideal."""
+    amplifier_gain: float
+    """Amplifier gain, N m per command unit."""
+    torque_limit: float
+    """Torque saturation |tau_a|, N m; inf: none."""
+    substeps: int
+    """RK4 sub-steps per control period (>= 1)."""
+    gap: float
+    """Initial tip distance from the surface, m."""
+    initial_speed: float
+    """Initial tip speed toward the surface, m/s (Rust plant.approach_speed)."""
+    seed: int
+    """Seed of the sensor noise."""
+
+    @classmethod
+    def paper(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
+        """One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields."""
+    @classmethod
+    def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
+        """The f_d pulse run of Figs. 9-10 (50 ms pulse at 0.6 s, 1.2 s long)."""
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
+        """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
+        of `Scenario.paper("steel", "accel_velocity")`."""
+    @staticmethod
+    def fields() -> list[str]:
+        """The names of every field, in the order they are applied."""
+    @staticmethod
+    def field_docs() -> list[tuple[str, str, str, str]]:
+        """`(field, rust_path, python_type, description)` for every field."""
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as a plain dict (round-trips through `from_dict`)."""
+    def copy(self) -> Scenario:
+        """A copy."""
+    def __copy__(self) -> Scenario: ...
+    def __deepcopy__(self, memo: Any, /) -> Scenario: ...
+    def replace(self, **fields: Any) -> Scenario:
+        """A copy with some fields changed."""
+    def validate(self) -> None:
+        """Raises the `ConfigError` that `simulate` would raise, naming the field and its value."""
+    def __setattr__(self, name: str, value: Any, /) -> None: ...
+    def __delattr__(self, name: str, /) -> None: ...
+    def __dir__(self) -> list[str]: ...
+    def __reduce__(self) -> tuple[Callable[[dict[str, Any]], Scenario], tuple[dict[str, Any]]]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class Run:
+    """The result of one closed-loop run: per-tick numpy arrays (one row per control period),
+    the metrics and the mode events."""
+
+    @property
+    def t(self) -> _F64:
+        """Time of each tick, s."""
+    @property
+    def force(self) -> _F64:
+        """Sensed force f_f, N."""
+    @property
+    def force_desired(self) -> _F64:
+        """Desired force f_d(t), N."""
+    @property
+    def command(self) -> _F64:
+        """Actuator command."""
+    @property
+    def position(self) -> _F64:
+        """Measured joint angle, rad."""
+    @property
+    def velocity(self) -> _F64:
+        """Measured joint velocity (tachometer units)."""
+    @property
+    def acceleration(self) -> _F64:
+        """Measured joint acceleration (accelerometer units)."""
+    @property
+    def mode(self) -> npt.NDArray[np.uint8]:
+        """Mode code per tick (0 free, 1 transition, 2 post_contact, 3 fault)."""
+    @property
+    def f_e(self) -> _F64:
+        """True reaction force f_e of eq. (2), N."""
+    @property
+    def theta(self) -> _F64:
+        """True joint angle, rad."""
+    @property
+    def omega(self) -> _F64:
+        """True joint velocity, rad/s."""
+    @property
+    def u_f(self) -> _F64:
+        """Force-law term G_f (f_d - f_f)."""
+    @property
+    def u_p(self) -> _F64:
+        """Position-law term (free motion)."""
+    @property
+    def u_v(self) -> _F64:
+        """Velocity-law term."""
+    @property
+    def u_a(self) -> _F64:
+        """Acceleration-law term."""
+    @property
+    def error(self) -> _F64:
+        """Force error f_d - f_f, N (the third panel of the paper's figures)."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """Figures of merit (`contact_core::metrics::Report`)."""
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Mode switches: dicts with tick, t, from, to, cause."""
+    @property
+    def scenario(self) -> Scenario | None:
+        """The scenario that produced the run (None when read back from a file)."""
+    @property
+    def info(self) -> dict[str, Any]:
+        """Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
+        configuration JSON, `complete` and `has_truth`, and the run metadata."""
+    @staticmethod
+    def channels() -> list[str]:
+        """Names of the per-tick array attributes."""
+    def __len__(self) -> int: ...
+
+@final
+class SweepResult:
+    """The results of a sweep: one row per run, in the order of the cartesian product of the grid
+    (last axis fastest)."""
+
+    @property
+    def columns(self) -> dict[str, npt.NDArray[Any]]:
+        """`{name: numpy array}`: the swept fields, then every metric (`verdict` as strings,
+        `verdict_code` as uint8; undefined figures are NaN)."""
+    @property
+    def axes(self) -> list[str]:
+        """The swept field names, in grid order."""
+    @property
+    def traces(self) -> list[Run] | None:
+        """One `Run` per row when `traces=True`, else None."""
+    def scenario(self, i: int) -> Scenario:
+        """The scenario of row `i`."""
+    def to_pandas(self) -> Any:
+        """The columns as a pandas DataFrame (needs pandas)."""
+    def __len__(self) -> int: ...
+
+def simulate(scenario: Scenario, record: str | PathLike[str] | None = None) -> Run:
+    """Runs `scenario` (the GIL released while it runs); with `record`, also writes an MCAP file."""
+
+def sweep(
+    scenario: Scenario,
+    grid: Mapping[str, Sequence[Any]],
+    *,
+    traces: bool = False,
+    threads: int | None = None,
+    progress: Callable[[int, int], object] | None = None,
+) -> SweepResult:
+    """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values)."""
+
+def tustin(
+    num: npt.ArrayLike, den: npt.ArrayLike, dt: float, prewarp_hz: float | None = None
+) -> tuple[_F64, _F64]:
+    """Tustin (bilinear) discretisation of `num(s)/den(s)` (descending powers of s) at period `dt`,
+    optionally prewarped at `prewarp_hz`; returns `(b, a)` in powers of z^-1 with `a[0] == 1`."""
+
+def frequency_response(
+    scenario: Scenario, loop: str, f_hz: npt.ArrayLike | None = None
+) -> tuple[_F64, _F64, _F64]:
+    """The frequency response of a discrete closed loop of `scenario`: `(f_hz, magnitude_db,
+    phase_deg)` (phase unwrapped)."""
+
+def loop_bandwidth_hz(scenario: Scenario, loop: str) -> float | None:
+    """The 3-dB bandwidth of a closed loop of `scenario`, Hz (the lowest frequency where the gain
+    falls to 1/sqrt(2) of its DC value), or None if it does not below Nyquist."""
+
+def read_run(path: str | PathLike[str]) -> Run:
+    """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
+    back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
+    recorded, so they are None); `info` holds the configuration JSON and whether the file was
+    complete."""
