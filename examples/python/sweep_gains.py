@@ -58,8 +58,7 @@ def main() -> None:
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), sharey=True, constrained_layout=True)
     for i, (ax, env) in enumerate(zip(axes, ENVIRONMENTS)):
         data = np.ma.masked_invalid(settle[i])
-        cmap = plt.get_cmap("viridis").copy()
-        cmap.set_bad("0.8")
+        cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
         im = ax.pcolormesh(k_a, k_f, data, shading="nearest", cmap=cmap, vmin=0, vmax=vmax)
         for r in range(args.n):
             for c in range(args.n):
