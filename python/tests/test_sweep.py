@@ -168,3 +168,25 @@ def test_invalid_grid_values_name_the_row(short: cr.Scenario) -> None:
 def test_empty_axis_gives_empty_columns(short: cr.Scenario) -> None:
     res = cr.sweep(short, {"seed": []})
     assert len(res) == 0 and res.columns["peak_force"].shape == (0,)
+
+
+def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
+    ticks = 0
+    stop = threading.Event()
+
+    def count() -> None:
+        nonlocal ticks
+        while not stop.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    start = time.monotonic()
+    cr.sweep(short.replace(duration=1.0), {"seed": list(range(60))}, threads=1)
+    elapsed = time.monotonic() - start
+    stop.set()
+    t.join()
+    # A Python thread holding the GIL-free interval runs about once per ms; with the GIL held
+    # throughout it would barely run at all.
+    assert elapsed > 0.05 and ticks > 0.3 * elapsed * 1000, (ticks, elapsed)
