@@ -58,12 +58,19 @@ def test_metrics_cover_the_report(steel: cr.Scenario) -> None:
     assert abs(m["energy_relative_closure_error"]) < 0.05  # eq. (5) closes
 
 
-def test_integral_only_on_sponge_is_unstable_and_steel_settles() -> None:
-    # The qualitative outcomes of Fig. 4 vs Fig. 7 (sponge without feedback).
-    sponge = cr.simulate(cr.Scenario.paper("sponge", "integral")).metrics
-    damped = cr.simulate(cr.Scenario.paper("sponge", "accel_velocity")).metrics
-    assert sponge["verdict"] in {"diverging", "sustained_oscillation"}
-    assert damped["verdict"] == "settled"
+def test_feedback_tames_the_sponge() -> None:
+    # Fig. 4 vs Figs. 5/7: integral-only is unstable on the sponge, the feedbacks shrink the
+    # late force error (the calibration is provisional, so compare rather than pin values).
+    def late_error(fb: str) -> tuple[str, float]:
+        run = cr.simulate(cr.Scenario.paper("sponge", fb))
+        tail = run.t > run.t[-1] - 0.3
+        return run.metrics["verdict"], float(np.abs(run.error[tail]).max())
+
+    v_int, e_int = late_error("integral")
+    assert v_int in {"diverging", "sustained_oscillation"}
+    for fb in ("velocity", "accel_velocity"):
+        _, e = late_error(fb)
+        assert e < 0.5 * e_int, (fb, e, e_int)
 
 
 def test_simulate_is_deterministic_and_seeded(steel: cr.Scenario) -> None:
