@@ -2,5 +2,7 @@
 //! integration tests, and re-exports the member crates.
 #![forbid(unsafe_code)]
 
+pub mod calibration;
+
 pub use contact_core as core;
 pub use contact_io as io;

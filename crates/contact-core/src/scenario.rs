@@ -26,10 +26,10 @@ pub const INERTIA: f64 = 0.002;
 pub const FORCE_LOOP_GAIN: f64 = 15.0;
 /// Velocity-loop gain `k_amp k_t / J`, fitted so the velocity loop of Fig. 6 has its 12.5 Hz
 /// 3-dB bandwidth.
-pub const VELOCITY_LOOP_GAIN: f64 = 1.0622;
+pub const VELOCITY_LOOP_GAIN: f64 = 1.040_213_613_5;
 /// Acceleration-loop gain `k_amp k_acc / J`, fitted so the acceleration loop of Fig. 8 has
 /// seven times the velocity loop's bandwidth.
-pub const ACCELERATION_LOOP_GAIN: f64 = 0.033;
+pub const ACCELERATION_LOOP_GAIN: f64 = 0.034_870_949_65;
 /// Amplifier gain, N m per volt of command.
 pub const AMPLIFIER_GAIN: f64 = FORCE_LOOP_GAIN * LINK_LENGTH / 48.0;
 /// Tachometer gain, V per rad/s.
@@ -44,9 +44,9 @@ pub const ACCELEROMETER_CORNER_HZ: f64 = 1000.0;
 /// the link tip mass on eq. (2): k_e = m (2 pi f)^2, B_e = 2 zeta sqrt(k_e m).
 pub const SPONGE: (f64, f64) = (14.0, 0.05);
 /// Cardboard: (natural frequency Hz, damping ratio).
-pub const CARDBOARD: (f64, f64) = (86.0, 0.08);
+pub const CARDBOARD: (f64, f64) = (87.0, 0.08);
 /// Steel plate, with the sensor and link compliance in series: (natural frequency Hz, damping ratio).
-pub const STEEL: (f64, f64) = (120.0, 0.06);
+pub const STEEL: (f64, f64) = (121.0, 0.06);
 
 /// Effective tip mass J / l^2, kg.
 pub fn tip_mass() -> f64 {

@@ -1,0 +1,58 @@
+//! Reproduce the calibration fit of docs/calibration.md and compare it with the presets.
+//!
+//! `cargo run --release --example calibrate`
+use contact_core::scenario::{self, Surface};
+use contact_rs::calibration::{self, fit};
+
+fn main() {
+    let f = fit();
+    println!("fitted to                          fit        preset");
+    println!(
+        "velocity-loop gain (12.5 Hz)   {:>14.10} {:>14.10}",
+        f.velocity_loop_gain,
+        scenario::VELOCITY_LOOP_GAIN
+    );
+    println!(
+        "acceleration-loop gain (7x)    {:>14.10} {:>14.10}",
+        f.acceleration_loop_gain,
+        scenario::ACCELERATION_LOOP_GAIN
+    );
+    println!(
+        "  bandwidths: velocity {:.2} Hz, acceleration {:.2} Hz, ratio {:.2}",
+        f.bandwidths_hz.0,
+        f.bandwidths_hz.1,
+        f.bandwidths_hz.1 / f.bandwidths_hz.0
+    );
+    let presets = [scenario::SPONGE.0, scenario::CARDBOARD.0, scenario::STEEL.0];
+    for (i, s) in Surface::ALL.into_iter().enumerate() {
+        println!(
+            "{:<9} natural frequency   {:>8.1} Hz {:>9.1} Hz   (integral-law oscillation {:.1} Hz, paper {:.1} Hz)",
+            s.name(),
+            f.surface_hz[i],
+            presets[i],
+            f.integral_oscillation_hz[i],
+            calibration::INTEGRAL_OSCILLATION_HZ[i]
+        );
+    }
+    for (i, s) in Surface::ALL.into_iter().enumerate() {
+        let (k_e, b_e) = scenario::kelvin_voigt_constants(
+            f.surface_hz[i],
+            [scenario::SPONGE.1, scenario::CARDBOARD.1, scenario::STEEL.1][i],
+        );
+        println!(
+            "{:<9} k_e = {:>9.1} N/m, B_e = {:>6.3} N s/m",
+            s.name(),
+            k_e,
+            b_e
+        );
+    }
+    println!(
+        "rig: J = {} kg m^2, l = {:.4} m, tip mass {:.4} kg, k_amp = {:.5} N m/V, k_t = {:.5} V/(rad/s), k_acc = {:.3e} V/(rad/s^2)",
+        scenario::INERTIA,
+        scenario::LINK_LENGTH,
+        scenario::tip_mass(),
+        scenario::AMPLIFIER_GAIN,
+        scenario::TACHOMETER_GAIN,
+        scenario::ACCELEROMETER_GAIN
+    );
+}
