@@ -1,7 +1,9 @@
 //! Reproduce the calibration fit of docs/calibration.md and compare it with the presets.
 //!
 //! `cargo run --release --example calibrate`
-use contact_core::scenario::{self, Surface};
+use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
+use contact_core::controller::Feedback;
+use contact_core::scenario::{self, paper, Surface};
 use contact_rs::calibration::{self, fit};
 
 fn main() {
@@ -55,4 +57,20 @@ fn main() {
         scenario::TACHOMETER_GAIN,
         scenario::ACCELEROMETER_GAIN
     );
+    println!("\nstability bound on k_f of the post-contact loop (the paper's k_f = 48):");
+    println!("{:<9} {:<15} {:>14} {:>16} {:>12}", "surface", "feedback", "continuous", "eq.(19)/(23)*", "discrete");
+    let show = |b: Option<f64>| b.map_or("none".to_string(), |x| format!("{x:.1}"));
+    for s in Surface::ALL {
+        for fb in Feedback::ALL {
+            let c = paper::<f64>(s, fb);
+            let env = c.plant.environment;
+            let cont = continuous_bound_kf(&c, &env, true).ok().flatten();
+            let mut analytic = c;
+            analytic.controller.laws = contact_core::controller::Laws::paper_analytic();
+            let routh = routh_bound_kf(&analytic, &env).ok().flatten();
+            let disc = discrete_bound_kf(&c, &env).ok().flatten();
+            println!("{:<9} {:<15} {:>14} {:>16} {:>12}", s.name(), fb.name(), show(cont), show(routh), show(disc));
+        }
+    }
+    println!("* closed form for the eq. (15) laws with the eq. (24) mid-band gains (Laws::paper_analytic)");
 }
