@@ -23,7 +23,7 @@ pub const INTEGRAL_OSCILLATION_HZ: [f64; 3] = [14.9, 73.0, 100.0];
 /// What the fit found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fit {
-    /// `k_amp k_t / J`, 1/s^2 per V... (the velocity-loop gain).
+    /// `k_amp k_t / J`, 1/s (the velocity-loop gain).
     pub velocity_loop_gain: f64,
     /// `k_amp k_acc / J`.
     pub acceleration_loop_gain: f64,
