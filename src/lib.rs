@@ -1,5 +1,4 @@
-//! contact-rs: the umbrella crate of the workspace. It hosts the examples, benches and
-//! integration tests, and re-exports the member crates.
+#![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 
 pub mod calibration;
