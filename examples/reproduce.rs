@@ -1,0 +1,328 @@
+//! The data behind `docs/reproduction.md` and `docs/figures/`: the nine runs of Figs. 4, 5 and
+//! 7, the closed-loop frequency responses of Figs. 6 and 8, the f_d pulse of Figs. 9-10, and the
+//! variants the report uses to explain its disagreements (a 200 Hz accelerometer corner, the
+//! cascade of eq. (9), the analytic laws of eq. (15)). Writes CSV files that
+//! `scripts/make_figures.py` plots, and prints the metric table.
+//!
+//! `cargo run --release --example reproduce -- --out target/figdata`
+//! (`--search` also prints a small sweep of eq. (15) gains on the steel contact.)
+
+use contact_core::analysis::{self, Loop};
+use contact_core::controller::{Feedback, Laws, Mode, Topology};
+use contact_core::metrics::{Report, Verdict};
+use contact_core::scenario::{paper, pulse, Surface};
+use contact_core::sim::{SimConfig, Simulation};
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The eq. (15) setting the report shows damping the steel contact (found with `--search`):
+/// parallel topology, `k_f` = 48 (as eq. (24)), `k_v` = G_v(0), `k_a` = 3.96e6 / 219 (the
+/// mid-band asymptote of the eq. (24) G_a), i.e. [`Laws::paper_analytic`].
+fn analytic_config(surface: Surface) -> SimConfig<f64> {
+    let mut cfg = paper::<f64>(surface, Feedback::AccelVelocity);
+    cfg.controller.laws = Laws::paper_analytic();
+    cfg.controller.topology = Topology::Parallel;
+    cfg
+}
+
+/// One run: its metrics, the time from first contact to the post-contact switch, and a trace.
+struct Run {
+    report: Report<f64>,
+    post_contact_after: Option<f64>,
+    /// `t, f_d, f_f, mode, in_contact` per tick.
+    trace: Vec<(f64, f64, f64, u8, bool)>,
+}
+
+fn simulate(cfg: &SimConfig<f64>) -> Run {
+    let mut sim = Simulation::new(cfg).expect("a valid configuration");
+    let mut trace = Vec::with_capacity(cfg.ticks() as usize);
+    let mut post = None;
+    let report = sim.run(|r| {
+        trace.push((
+            r.t,
+            r.force_desired,
+            r.measurement.force,
+            r.output.mode.code(),
+            r.truth.in_contact,
+        ));
+        if let Some(e) = r.output.event {
+            if e.to == Mode::PostContact && post.is_none() {
+                post = Some(r.t);
+            }
+        }
+    });
+    let post_contact_after = post.zip(report.first_contact).map(|(p, c)| p - c);
+    Run {
+        report,
+        post_contact_after,
+        trace,
+    }
+}
+
+fn verdict_name(v: Verdict) -> &'static str {
+    match v {
+        Verdict::NoContact => "no_contact",
+        Verdict::Settled => "settled",
+        Verdict::SustainedOscillation => "sustained",
+        Verdict::Diverging => "diverging",
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(String::new, |v| format!("{v:.6}"))
+}
+
+fn write(path: &Path, text: &str) {
+    fs::write(path, text).unwrap_or_else(|e| panic!("writing {}: {e}", path.display()));
+}
+
+fn write_trace(dir: &Path, name: &str, run: &Run) {
+    let mut s = String::from("t,f_d,f_f,error,mode,in_contact\n");
+    for &(t, fd, ff, mode, c) in &run.trace {
+        let _ = writeln!(
+            s,
+            "{t:.4},{fd:.6},{ff:.6},{:.6},{mode},{}",
+            fd - ff,
+            c as u8
+        );
+    }
+    write(&dir.join(format!("trace_{name}.csv")), &s);
+}
+
+const SUMMARY_HEADER: &str = "case,surface,feedback,peak_force,first_contact,bounces,time_out_of_contact,oscillation_hz,damping_ratio,settling_time,overshoot,steady_state_error,rms_error,verdict,post_contact_after\n";
+
+fn summary_row(s: &mut String, case: &str, surface: Surface, feedback: Feedback, run: &Run) {
+    let r = &run.report;
+    let _ = writeln!(
+        s,
+        "{case},{},{},{:.6},{},{},{:.6},{},{},{},{:.6},{},{},{},{}",
+        surface.name(),
+        feedback.name(),
+        r.peak_force.min(1e9),
+        opt(r.first_contact),
+        r.bounces,
+        r.time_out_of_contact,
+        opt(r.oscillation_hz),
+        opt(r.damping_ratio),
+        opt(r.settling_time),
+        r.overshoot.min(1e9),
+        opt(r.steady_state_error),
+        opt(r.rms_error),
+        verdict_name(r.verdict),
+        opt(run.post_contact_after),
+    );
+    let f = |x: Option<f64>, d: usize| x.map_or_else(|| "-".into(), |v| format!("{v:.d$}"));
+    println!(
+        "{case:<10} {:<9} {:<14} peak {:>8.2} N  bounces {:>2}  osc {:>6} Hz  zeta {:>7}  settle {:>6} s  post {:>6} s  {}",
+        surface.name(),
+        feedback.name(),
+        r.peak_force.min(1e9),
+        r.bounces,
+        f(r.oscillation_hz, 1),
+        f(r.damping_ratio, 3),
+        f(r.settling_time, 3),
+        f(run.post_contact_after, 3),
+        verdict_name(r.verdict),
+    );
+}
+
+/// Log grid of `n` points from `lo` to `hi`.
+fn log_grid(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f64> {
+    (0..n).map(move |i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+}
+
+fn bode(dir: &Path, cfg: &SimConfig<f64>, loops: &[(Loop, &str)], bw: &mut String) {
+    for &(lp, name) in loops {
+        let cl = analysis::closed_loop(cfg, lp).expect("a valid loop");
+        let dc = cl.dc_gain();
+        let mut s = String::from("f_hz,mag_db,phase_deg\n");
+        let mut unwrap = 0.0f64;
+        let mut prev: Option<f64> = None;
+        for f in log_grid(0.1, 499.0, 600) {
+            let h = cl.response(f);
+            let mut ph = h.im.atan2(h.re).to_degrees();
+            if let Some(p) = prev {
+                while ph + unwrap - p > 180.0 {
+                    unwrap -= 360.0;
+                }
+                while ph + unwrap - p < -180.0 {
+                    unwrap += 360.0;
+                }
+            }
+            ph += unwrap;
+            prev = Some(ph);
+            let _ = writeln!(s, "{f:.6},{:.6},{ph:.6}", 20.0 * h.re.hypot(h.im).log10());
+        }
+        write(&dir.join(format!("bode_{name}.csv")), &s);
+        let b = cl.bandwidth_hz();
+        let _ = writeln!(
+            bw,
+            "{name},{},{:.6},{}",
+            opt(b),
+            20.0 * dc.log10(),
+            opt(cl.spectral_radius())
+        );
+        println!(
+            "loop {name:<28} 3-dB bandwidth {:>8} Hz  DC gain {:>7.2} dB  spectral radius {}",
+            b.map_or_else(|| "-".into(), |v| format!("{v:.2}")),
+            20.0 * dc.log10(),
+            opt(cl.spectral_radius()),
+        );
+    }
+}
+
+/// A small sweep of eq. (15) gains on the steel contact, both topologies.
+fn search() {
+    println!(
+        "\neq. (15) laws on steel (accel_velocity): scale of (k_v, k_a) around paper_analytic"
+    );
+    let base = (48.0, 4100.0 / 75.0, 3.96e6 / 219.0);
+    for topology in [Topology::Parallel, Topology::Cascade] {
+        for kv_scale in [0.0, 1.0] {
+            for ka_scale in [0.0, 0.25, 0.5, 1.0, 2.0] {
+                let mut cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+                cfg.controller.topology = topology;
+                cfg.controller.laws = Laws::analytic(
+                    base.0,
+                    contact_core::controller::DEFAULT_K_P,
+                    base.1 * kv_scale,
+                    base.2 * ka_scale,
+                )
+                .expect("valid gains");
+                let run = simulate(&cfg);
+                let r = &run.report;
+                let rho = analysis::closed_loop(&cfg, Loop::Force)
+                    .ok()
+                    .and_then(|c| c.spectral_radius());
+                println!(
+                    "  {:<8} k_v x{kv_scale:<4} k_a x{ka_scale:<4}: peak {:>7.2} N bounces {:>2} osc {:>6} zeta {:>7} settle {:>6} {:<10} rho {}",
+                    topology.name(),
+                    r.peak_force.min(1e9),
+                    r.bounces,
+                    opt(r.oscillation_hz),
+                    opt(r.damping_ratio),
+                    opt(r.settling_time),
+                    verdict_name(r.verdict),
+                    opt(rho),
+                );
+            }
+        }
+    }
+}
+
+fn main() {
+    let mut out = PathBuf::from("target/figdata");
+    let mut do_search = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => out = PathBuf::from(args.next().expect("--out DIR")),
+            "--search" => do_search = true,
+            "-h" | "--help" => {
+                println!("usage: reproduce [--out DIR] [--search]");
+                return;
+            }
+            other => panic!("unknown argument {other:?} (try --help)"),
+        }
+    }
+    fs::create_dir_all(&out).expect("creating the output directory");
+    let mut summary = String::from(SUMMARY_HEADER);
+
+    // Figs. 4, 5, 7: the nine runs.
+    println!("nine runs (eq. (24) laws, parallel, 1 kHz accelerometer corner)");
+    for feedback in Feedback::ALL {
+        for surface in Surface::ALL {
+            let run = simulate(&paper(surface, feedback));
+            write_trace(
+                &out,
+                &format!("paper_{}_{}", surface.name(), feedback.name()),
+                &run,
+            );
+            summary_row(&mut summary, "paper", surface, feedback, &run);
+        }
+    }
+
+    // Figs. 9-10: the 50 ms f_d pulse.
+    println!("\nf_d pulse of Figs. 9-10 (50 ms, +f_d, at 0.6 s)");
+    for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
+        for surface in [Surface::Sponge, Surface::Steel] {
+            let run = simulate(&pulse(surface, feedback));
+            write_trace(
+                &out,
+                &format!("pulse_{}_{}", surface.name(), feedback.name()),
+                &run,
+            );
+            summary_row(&mut summary, "pulse", surface, feedback, &run);
+        }
+    }
+
+    // Variants: the accelerometer at its 200 Hz datasheet corner; the cascade of eq. (9);
+    // the analytic laws of eq. (15).
+    println!("\nvariants (accel_velocity)");
+    for surface in Surface::ALL {
+        let mut acc200 = paper::<f64>(surface, Feedback::AccelVelocity);
+        acc200.plant.sensors.accelerometer.bandwidth_hz = 200.0;
+        let mut cascade = paper::<f64>(surface, Feedback::AccelVelocity);
+        cascade.controller.topology = Topology::Cascade;
+        for (case, cfg) in [
+            ("acc200", acc200),
+            ("cascade", cascade),
+            ("analytic", analytic_config(surface)),
+        ] {
+            let run = simulate(&cfg);
+            write_trace(
+                &out,
+                &format!("{case}_{}_accel_velocity", surface.name()),
+                &run,
+            );
+            summary_row(&mut summary, case, surface, Feedback::AccelVelocity, &run);
+            let rho = analysis::closed_loop(&cfg, Loop::Force)
+                .ok()
+                .and_then(|c| c.spectral_radius());
+            println!(
+                "{:>10} discrete force-loop spectral radius {}",
+                "",
+                opt(rho)
+            );
+        }
+    }
+    write(&out.join("summary.csv"), &summary);
+
+    // Figs. 6 and 8: the free-link joint loops (analysis module documentation).
+    println!("\nclosed-loop frequency responses (free link)");
+    let mut bw = String::from("loop,bandwidth_hz,dc_gain_db,spectral_radius\n");
+    let cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    bode(
+        &out,
+        &cfg,
+        &[
+            (Loop::Velocity, "velocity"),
+            (Loop::Acceleration, "acceleration"),
+            (Loop::VelocityWithAcceleration, "velocity_with_acceleration"),
+        ],
+        &mut bw,
+    );
+    let mut acc200 = cfg;
+    acc200.plant.sensors.accelerometer.bandwidth_hz = 200.0;
+    bode(
+        &out,
+        &acc200,
+        &[(Loop::Acceleration, "acceleration_acc200")],
+        &mut bw,
+    );
+    // The force loop of eq. (16) on each surface, per feedback.
+    for surface in Surface::ALL {
+        for feedback in Feedback::ALL {
+            let c = paper::<f64>(surface, feedback);
+            let name = format!("force_{}_{}", surface.name(), feedback.name());
+            bode(&out, &c, &[(Loop::Force, name.as_str())], &mut bw);
+        }
+    }
+    write(&out.join("bandwidths.csv"), &bw);
+
+    if do_search {
+        search();
+    }
+    println!("\nwrote {}", out.display());
+}

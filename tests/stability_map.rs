@@ -1,0 +1,119 @@
+//! The headline claims of the stability map (docs/reproduction.md, "Beyond the paper"), pinned
+//! at a few grid points of `examples/stability_map.rs`: the eq. (24) filters and the calibrated
+//! rig unchanged, only the environment (k_e, damping ratio zeta = B_e / (2 sqrt(k_e m))) varies.
+
+use contact_core::analysis::{self, Loop};
+use contact_core::controller::Feedback;
+use contact_core::metrics::{Report, Verdict};
+use contact_core::plant::Environment;
+use contact_core::scenario::{paper, tip_mass, Surface};
+use contact_core::sim::{SimConfig, Simulation};
+
+/// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
+fn substeps_for(w_n: f64, dt: f64) -> u32 {
+    let mut n = 20u32;
+    while w_n * dt / f64::from(n) > 0.1 {
+        n *= 2;
+    }
+    n
+}
+
+fn config(feedback: Feedback, k_e: f64, zeta: f64) -> SimConfig<f64> {
+    let mut cfg = paper::<f64>(Surface::Steel, feedback);
+    cfg.plant.environment = Environment::kelvin_voigt(k_e, 2.0 * zeta * (k_e * tip_mass()).sqrt());
+    cfg.plant.substeps = substeps_for((k_e / tip_mass()).sqrt(), cfg.dt);
+    cfg
+}
+
+fn run(feedback: Feedback, k_e: f64, zeta: f64) -> Report<f64> {
+    Simulation::new(&config(feedback, k_e, zeta))
+        .unwrap()
+        .run(|_| {})
+}
+
+fn linear_radius(feedback: Feedback, k_e: f64, zeta: f64) -> f64 {
+    analysis::closed_loop(&config(feedback, k_e, zeta), Loop::Force)
+        .unwrap()
+        .spectral_radius()
+        .unwrap()
+}
+
+/// Holds: on soft, lightly damped surfaces (contact mode 35-47 Hz, zeta = 0.01) acceleration
+/// plus velocity feedback settles without a bounce where the integral law and velocity feedback
+/// alone do not settle.
+#[test]
+fn accel_velocity_holds_on_soft_lightly_damped_surfaces_where_the_others_fail() {
+    for k_e in [1e3, 1.778e3] {
+        let both = run(Feedback::AccelVelocity, k_e, 0.01);
+        assert_eq!(both.verdict, Verdict::Settled, "k_e {k_e}: {both:?}");
+        assert_eq!(both.bounces, 0, "k_e {k_e}");
+        for feedback in [Feedback::Integral, Feedback::Velocity] {
+            let r = run(feedback, k_e, 0.01);
+            assert_ne!(r.verdict, Verdict::Settled, "{feedback:?} k_e {k_e}: {r:?}");
+            assert!(
+                r.bounces >= 5,
+                "{feedback:?} k_e {k_e}: {} bounces",
+                r.bounces
+            );
+        }
+    }
+}
+
+/// Breaks: lightly damped contacts with modes of 110-200 Hz (k_e 1e4-3.2e4 N/m, zeta = 0.01)
+/// diverge under acceleration plus velocity feedback, and the discrete linear force loop agrees
+/// (a pole outside the unit circle); velocity feedback alone is linearly stable there at
+/// 1.8e4 N/m.
+#[test]
+fn accel_velocity_breaks_on_lightly_damped_contacts_of_100_to_200_hz() {
+    for k_e in [1e4, 1.778e4, 3.162e4] {
+        let r = run(Feedback::AccelVelocity, k_e, 0.01);
+        assert_eq!(r.verdict, Verdict::Diverging, "k_e {k_e}: {r:?}");
+        assert!(r.bounces > 50, "k_e {k_e}: {} bounces", r.bounces);
+        let rho = linear_radius(Feedback::AccelVelocity, k_e, 0.01);
+        assert!(rho > 1.0, "k_e {k_e}: spectral radius {rho}");
+    }
+    assert!(linear_radius(Feedback::Velocity, 1.778e4, 0.01) < 1.0);
+    // A little more environment damping restores it (zeta 0.01 -> 0.07 at 3.2e4 N/m).
+    let r = run(Feedback::AccelVelocity, 3.162e4, 0.0707);
+    assert_eq!(r.verdict, Verdict::Settled, "{r:?}");
+}
+
+/// Holds for every configuration once the environment itself is well damped (zeta = 0.5), from
+/// 1e3 to 1e7 N/m, with at most a few bounces.
+#[test]
+fn every_configuration_settles_on_well_damped_surfaces_across_four_decades() {
+    for feedback in Feedback::ALL {
+        for k_e in [1e3, 1e5, 1e7] {
+            let r = run(feedback, k_e, 0.5);
+            assert_eq!(r.verdict, Verdict::Settled, "{feedback:?} k_e {k_e}: {r:?}");
+            assert!(
+                r.bounces <= 3,
+                "{feedback:?} k_e {k_e}: {} bounces",
+                r.bounces
+            );
+        }
+    }
+}
+
+/// The stiffest corner of the map needs more than the plant's default sub-steps for accuracy:
+/// with the map's rule (320 RK4 steps per tick at 1e7 N/m) doubling the sub-steps changes
+/// neither the verdict nor the bounce count and moves the impact peak by under 2 %.
+#[test]
+fn the_stiffest_point_is_converged_at_the_maps_substeps() {
+    for (feedback, zeta) in [(Feedback::AccelVelocity, 0.5), (Feedback::Velocity, 0.0707)] {
+        let mut cfg = config(feedback, 1e7, zeta);
+        assert_eq!(cfg.plant.substeps, 320);
+        let base = Simulation::new(&cfg).unwrap().run(|_| {});
+        cfg.plant.substeps = 640;
+        let fine = Simulation::new(&cfg).unwrap().run(|_| {});
+        assert_eq!(base.verdict, fine.verdict, "{feedback:?}");
+        assert_eq!(base.bounces, fine.bounces, "{feedback:?}");
+        let rel = (base.peak_force - fine.peak_force).abs() / fine.peak_force;
+        assert!(
+            rel < 0.02,
+            "{feedback:?}: peak {} vs {}",
+            base.peak_force,
+            fine.peak_force
+        );
+    }
+}
