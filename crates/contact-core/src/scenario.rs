@@ -162,3 +162,79 @@ pub fn pulse<T: Float>(surface: Surface, feedback: Feedback) -> SimConfig<T> {
     });
     c
 }
+
+/// The named scenarios: the nine runs of Figs. 4, 5 and 7 (`"<surface>_<feedback>"`, e.g.
+/// `"steel_accel_velocity"`) and the four pulse runs of Figs. 9-10
+/// (`"pulse_<surface>_<feedback>"` for sponge and steel, velocity and accel_velocity).
+pub const NAMES: [&str; 13] = [
+    "sponge_integral",
+    "sponge_velocity",
+    "sponge_accel_velocity",
+    "cardboard_integral",
+    "cardboard_velocity",
+    "cardboard_accel_velocity",
+    "steel_integral",
+    "steel_velocity",
+    "steel_accel_velocity",
+    "pulse_sponge_velocity",
+    "pulse_sponge_accel_velocity",
+    "pulse_steel_velocity",
+    "pulse_steel_accel_velocity",
+];
+
+/// The scenario of a name in [`NAMES`].
+pub fn named<T: Float>(name: &str) -> Option<SimConfig<T>> {
+    let (is_pulse, rest) = match name.strip_prefix("pulse_") {
+        Some(rest) => (true, rest),
+        None => (false, name),
+    };
+    let (surface, feedback) = rest.split_once('_')?;
+    let (surface, feedback) = (Surface::from_name(surface)?, Feedback::from_name(feedback)?);
+    if is_pulse {
+        (surface != Surface::Cardboard && feedback != Feedback::Integral)
+            .then(|| pulse(surface, feedback))
+    } else {
+        Some(paper(surface, feedback))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_resolves_and_nothing_else_does() {
+        for name in NAMES {
+            let c = named::<f64>(name).unwrap_or_else(|| panic!("{name}"));
+            assert_eq!(
+                c.force.pulse.is_some(),
+                name.starts_with("pulse_"),
+                "{name}"
+            );
+        }
+        for bad in [
+            "steel",
+            "steel_bogus",
+            "pulse_cardboard_velocity",
+            "pulse_steel_integral",
+            "wood_velocity",
+        ] {
+            assert!(named::<f64>(bad).is_none(), "{bad}");
+        }
+        assert_eq!(
+            named::<f64>("steel_accel_velocity"),
+            Some(paper(Surface::Steel, Feedback::AccelVelocity))
+        );
+    }
+
+    #[test]
+    fn presets_build() {
+        for name in NAMES {
+            crate::sim::Simulation::new(&named::<f64>(name).unwrap()).unwrap();
+            crate::sim::Simulation::new(&named::<f32>(name).unwrap()).unwrap();
+        }
+        let (k, b) = kelvin_voigt_constants(STEEL.0, STEEL.1);
+        assert!(k > 0.0 && b > 0.0);
+        assert_eq!(Environment::<f64>::steel(), Surface::Steel.environment());
+    }
+}
