@@ -58,7 +58,10 @@ fn main() {
         scenario::ACCELEROMETER_GAIN
     );
     println!("\nstability bound on k_f of the post-contact loop (the paper's k_f = 48):");
-    println!("{:<9} {:<15} {:>14} {:>16} {:>12}", "surface", "feedback", "continuous", "eq.(19)/(23)*", "discrete");
+    println!(
+        "{:<9} {:<15} {:>14} {:>16} {:>12}",
+        "surface", "feedback", "continuous", "eq.(19)/(23)*", "discrete"
+    );
     let show = |b: Option<f64>| b.map_or("none".to_string(), |x| format!("{x:.1}"));
     for s in Surface::ALL {
         for fb in Feedback::ALL {
@@ -69,7 +72,14 @@ fn main() {
             analytic.controller.laws = contact_core::controller::Laws::paper_analytic();
             let routh = routh_bound_kf(&analytic, &env).ok().flatten();
             let disc = discrete_bound_kf(&c, &env).ok().flatten();
-            println!("{:<9} {:<15} {:>14} {:>16} {:>12}", s.name(), fb.name(), show(cont), show(routh), show(disc));
+            println!(
+                "{:<9} {:<15} {:>14} {:>16} {:>12}",
+                s.name(),
+                fb.name(),
+                show(cont),
+                show(routh),
+                show(disc)
+            );
         }
     }
     println!("* closed form for the eq. (15) laws with the eq. (24) mid-band gains (Laws::paper_analytic)");
