@@ -4,7 +4,7 @@
 use crate::controller::{Controller, ControllerConfig, Kinematics, Output};
 use crate::error::{check, Error};
 use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
-use crate::plant::{Measurement, Plant, PlantConfig};
+use crate::plant::{Measurement, Plant, PlantConfig, PlantState};
 use num_traits::Float;
 
 /// A rectangular pulse added to a signal (the 50 ms f_d pulse of Figs. 9-10, or a torque
@@ -121,6 +121,33 @@ pub struct Truth<T> {
     pub in_contact: bool,
 }
 
+impl<T: Copy> Truth<T> {
+    /// The truth of a plant state.
+    pub fn of(s: &PlantState<T>) -> Self {
+        Self {
+            theta: s.theta,
+            omega: s.omega,
+            alpha: s.alpha,
+            x: s.x,
+            f_e: s.f_e,
+            tau_a: s.tau_a,
+            in_contact: s.in_contact,
+        }
+    }
+}
+
+/// The energy terms of eqs. (5)-(6) of a plant so far.
+pub fn energy_terms<T: Float>(plant: &Plant<T>) -> EnergyTerms<T> {
+    let s = plant.state();
+    EnergyTerms {
+        e_i: plant.initial_kinetic_energy(),
+        e_a: s.work_actuator,
+        e_c: s.work_contact,
+        e_r: plant.kinetic_energy(),
+        e_other: s.work_friction + s.work_disturbance,
+    }
+}
+
 /// One tick of a run: what was read, what was commanded, what happened.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TickRecord<T> {
@@ -224,21 +251,12 @@ impl<T: Float + Default> Simulation<T> {
         let measurement = self.plant.measurement();
         let force_desired = self.config.force.at(t);
         let disturbance = self.config.disturbance.map_or(T::zero(), |p| p.at(t));
-        let s = *self.plant.state();
-        let truth = Truth {
-            theta: s.theta,
-            omega: s.omega,
-            alpha: s.alpha,
-            x: s.x,
-            f_e: s.f_e,
-            tau_a: s.tau_a,
-            in_contact: s.in_contact,
-        };
+        let truth = Truth::of(self.plant.state());
         self.metrics.update(&Sample {
             t,
             force: measurement.force,
             force_desired,
-            in_contact: s.in_contact,
+            in_contact: truth.in_contact,
             energy: Some(self.energy()),
         });
         let output = self.controller.update(&measurement, force_desired);
@@ -266,14 +284,7 @@ impl<T: Float + Default> Simulation<T> {
 
     /// The energy terms of eqs. (5)-(6) so far.
     pub fn energy(&self) -> EnergyTerms<T> {
-        let s = self.plant.state();
-        EnergyTerms {
-            e_i: self.plant.initial_kinetic_energy(),
-            e_a: s.work_actuator,
-            e_c: s.work_contact,
-            e_r: self.plant.kinetic_energy(),
-            e_other: s.work_friction + s.work_disturbance,
-        }
+        energy_terms(&self.plant)
     }
 
     /// The metrics of the run so far.

@@ -91,26 +91,10 @@ impl Rig for SimRig {
     }
 
     fn truth(&self) -> Option<Truth<f64>> {
-        let s = self.plant.state();
-        Some(Truth {
-            theta: s.theta,
-            omega: s.omega,
-            alpha: s.alpha,
-            x: s.x,
-            f_e: s.f_e,
-            tau_a: s.tau_a,
-            in_contact: s.in_contact,
-        })
+        Some(Truth::of(self.plant.state()))
     }
 
     fn energy(&self) -> Option<EnergyTerms<f64>> {
-        let s = self.plant.state();
-        Some(EnergyTerms {
-            e_i: self.plant.initial_kinetic_energy(),
-            e_a: s.work_actuator,
-            e_c: s.work_contact,
-            e_r: self.plant.kinetic_energy(),
-            e_other: s.work_friction + s.work_disturbance,
-        })
+        Some(contact_core::sim::energy_terms(&self.plant))
     }
 }
