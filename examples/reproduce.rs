@@ -60,6 +60,23 @@ fn simulate(cfg: &SimConfig<f64>) -> Run {
     }
 }
 
+/// Peak `|f_f - f_d|` (nominal f_d) while the pulse is on and 100 ms after (as
+/// tests/reproduction.rs measures it), and 100-250 ms after the pulse ends.
+fn pulse_deviation(cfg: &SimConfig<f64>, run: &Run) -> (f64, f64) {
+    let p = cfg.force.pulse.expect("a pulse run");
+    let end = p.start + p.duration;
+    let (mut dev, mut late) = (0.0f64, 0.0f64);
+    for &(t, _, ff, _, _) in &run.trace {
+        let e = (ff - cfg.force.f_d).abs();
+        if t >= p.start && t < end + 0.1 {
+            dev = dev.max(e);
+        } else if t >= end + 0.1 && t < end + 0.25 {
+            late = late.max(e);
+        }
+    }
+    (dev, late)
+}
+
 fn verdict_name(v: Verdict) -> &'static str {
     match v {
         Verdict::NoContact => "no_contact",
@@ -179,7 +196,7 @@ fn search() {
     );
     let base = (48.0, 4100.0 / 75.0, 3.96e6 / 219.0);
     for topology in [Topology::Parallel, Topology::Cascade] {
-        for kv_scale in [0.0, 1.0] {
+        for kv_scale in [0.0, 0.1, 1.0] {
             for ka_scale in [0.0, 0.25, 0.5, 1.0, 2.0] {
                 let mut cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
                 cfg.controller.topology = topology;
@@ -228,6 +245,24 @@ fn main() {
     }
     fs::create_dir_all(&out).expect("creating the output directory");
     let mut summary = String::from(SUMMARY_HEADER);
+    let mut surfaces = String::from("surface,k_e,b_e,zeta,natural_hz\n");
+    for surface in Surface::ALL {
+        let (f, zeta) = match surface {
+            Surface::Sponge => contact_core::scenario::SPONGE,
+            Surface::Cardboard => contact_core::scenario::CARDBOARD,
+            Surface::Steel => contact_core::scenario::STEEL,
+        };
+        let (k_e, b_e) = contact_core::scenario::kelvin_voigt_constants(f, zeta);
+        let m = contact_core::scenario::tip_mass();
+        let _ = writeln!(
+            surfaces,
+            "{},{k_e:.6},{b_e:.6},{:.6},{:.3}",
+            surface.name(),
+            b_e / (2.0 * (k_e * m).sqrt()),
+            (k_e / m).sqrt() / std::f64::consts::TAU
+        );
+    }
+    write(&out.join("surfaces.csv"), &surfaces);
 
     // Figs. 4, 5, 7: the nine runs.
     println!("nine runs (eq. (24) laws, parallel, 1 kHz accelerometer corner)");
@@ -244,18 +279,34 @@ fn main() {
     }
 
     // Figs. 9-10: the 50 ms f_d pulse.
+    let mut pulses = String::from("surface,feedback,peak_deviation,late_deviation\n");
     println!("\nf_d pulse of Figs. 9-10 (50 ms, +f_d, at 0.6 s)");
     for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
         for surface in [Surface::Sponge, Surface::Steel] {
-            let run = simulate(&pulse(surface, feedback));
+            let cfg = pulse::<f64>(surface, feedback);
+            let run = simulate(&cfg);
             write_trace(
                 &out,
                 &format!("pulse_{}_{}", surface.name(), feedback.name()),
                 &run,
             );
             summary_row(&mut summary, "pulse", surface, feedback, &run);
+            let (dev, after) = pulse_deviation(&cfg, &run);
+            let _ = writeln!(
+                pulses,
+                "{},{},{dev:.6},{after:.6}",
+                surface.name(),
+                feedback.name()
+            );
+            println!(
+                "{:>10} pulse: peak |f_f - f_d| {dev:.3} N while on and 100 ms after ({:.0} % of the pulse); 100-250 ms after it ends {after:.3} N",
+                "",
+                100.0 * dev / cfg.force.pulse.map_or(1.0, |p| p.amplitude),
+            );
         }
     }
+
+    write(&out.join("pulse.csv"), &pulses);
 
     // Variants: the accelerometer at its 200 Hz datasheet corner; the cascade of eq. (9);
     // the analytic laws of eq. (15).

@@ -117,3 +117,77 @@ fn the_stiffest_point_is_converged_at_the_maps_substeps() {
         );
     }
 }
+
+// The variants docs/reproduction.md uses to explain where the paper's filters fall short
+// (examples/reproduce.rs writes the same runs for the figures).
+
+fn accel_velocity(surface: Surface) -> SimConfig<f64> {
+    paper::<f64>(surface, Feedback::AccelVelocity)
+}
+
+/// With the accelerometer rolled off at its 200 Hz datasheet corner (instead of the calibrated
+/// 1 kHz) the acceleration loop's phase lag at the 87-121 Hz contact modes destabilises the
+/// cardboard and steel contacts under acceleration + velocity feedback; the sponge still settles.
+#[test]
+fn a_200_hz_accelerometer_destabilises_the_hard_contacts() {
+    for surface in [Surface::Cardboard, Surface::Steel] {
+        let mut cfg = accel_velocity(surface);
+        cfg.plant.sensors.accelerometer.bandwidth_hz = 200.0;
+        let r = Simulation::new(&cfg).unwrap().run(|_| {});
+        assert_eq!(r.verdict, Verdict::Diverging, "{surface:?}: {r:?}");
+        let rho = analysis::closed_loop(&cfg, Loop::Force)
+            .unwrap()
+            .spectral_radius()
+            .unwrap();
+        assert!(rho > 1.0, "{surface:?}: spectral radius {rho}");
+    }
+    let mut cfg = accel_velocity(Surface::Sponge);
+    cfg.plant.sensors.accelerometer.bandwidth_hz = 200.0;
+    let r = Simulation::new(&cfg).unwrap().run(|_| {});
+    assert_ne!(r.verdict, Verdict::Diverging, "{r:?}");
+}
+
+/// The cascade of eq. (9) with the eq. (24) filters: the sponge contact diverges (linear loop
+/// unstable too), and the steel contact bounces as much as with velocity feedback alone.
+#[test]
+fn the_eq9_cascade_with_eq24_filters_fails_in_contact() {
+    let mut cfg = accel_velocity(Surface::Sponge);
+    cfg.controller.topology = contact_core::controller::Topology::Cascade;
+    let r = Simulation::new(&cfg).unwrap().run(|_| {});
+    assert_eq!(r.verdict, Verdict::Diverging, "{r:?}");
+    let rho = analysis::closed_loop(&cfg, Loop::Force)
+        .unwrap()
+        .spectral_radius()
+        .unwrap();
+    assert!(rho > 1.0, "spectral radius {rho}");
+    let mut steel = accel_velocity(Surface::Steel);
+    steel.controller.topology = contact_core::controller::Topology::Cascade;
+    let cascade = Simulation::new(&steel).unwrap().run(|_| {});
+    let vel = Simulation::new(&paper::<f64>(Surface::Steel, Feedback::Velocity))
+        .unwrap()
+        .run(|_| {});
+    assert!(
+        cascade.bounces * 2 > vel.bounces,
+        "{} vs {}",
+        cascade.bounces,
+        vel.bounces
+    );
+}
+
+/// What does damp the steel contact: the analytic laws of eq. (15) with the eq. (24) mid-band
+/// gains (`Laws::paper_analytic`, G_a = k_a / s acts as a wide-band damper), in parallel:
+/// no bounce, within the 5 % band within 50 ms of impact, peak under 10 % over f_d; cardboard
+/// likewise bounce-free.
+#[test]
+fn eq15_laws_in_parallel_damp_the_hard_contacts() {
+    for surface in [Surface::Cardboard, Surface::Steel] {
+        let mut cfg = accel_velocity(surface);
+        cfg.controller.laws = contact_core::controller::Laws::paper_analytic();
+        cfg.controller.topology = contact_core::controller::Topology::Parallel;
+        let r = Simulation::new(&cfg).unwrap().run(|_| {});
+        assert_eq!(r.verdict, Verdict::Settled, "{surface:?}: {r:?}");
+        assert_eq!(r.bounces, 0, "{surface:?}");
+        assert!(r.settling_time.unwrap() < 0.08, "{surface:?}: {r:?}");
+        assert!(r.peak_force < 1.12 * 2.9, "{surface:?}: {r:?}");
+    }
+}
