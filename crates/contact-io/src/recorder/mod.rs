@@ -293,6 +293,14 @@ impl Recorder {
         sent
     }
 
+    /// Queue one `/contact/state` record without blocking, as the runner does every tick;
+    /// `false` when it was dropped (full queue or failed writer). For loops other than
+    /// [`crate::Runner`] and for the benches.
+    #[inline]
+    pub fn record_state(&self, state: StateMsg) -> bool {
+        self.try_record(Msg::State(state))
+    }
+
     /// Records dropped so far.
     #[inline]
     pub fn dropped(&self) -> u64 {
