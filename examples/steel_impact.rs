@@ -117,17 +117,8 @@ fn main() -> ExitCode {
         o.duration
     );
     println!(
-        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} {}",
-        "feedback",
-        "peak N",
-        "bnc",
-        "osc Hz",
-        "zeta",
-        "settle ms",
-        "post ms",
-        "final N",
-        "verdict",
-        "paper"
+        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} paper",
+        "feedback", "peak N", "bnc", "osc Hz", "zeta", "settle ms", "post ms", "final N", "verdict",
     );
     let mut recorded = Vec::new();
     for &feedback in &o.feedback {
