@@ -5,8 +5,10 @@ use super::environment::Environment;
 use num_traits::Float;
 
 /// Continuous state: `θ, θ', y, y'` (tip accelerometer low-pass output and its rate), then the
-/// work integrals `E_a, E_c, E_friction, E_disturbance` of eq. (6), integrated with the same
-/// scheme so the energy balance closes to the integrator's accuracy.
+/// work integrals `E_a, E_c, E_friction, E_disturbance` of eq. (6). The integrals are
+/// accumulated from the same RK4 stages as the motion (the RK4 quadrature of their integrands),
+/// so the energy balance closes to the integrator's accuracy; they are not state variables of
+/// the dynamics, so the stages only advance the first four entries.
 pub(crate) type X<T> = [T; 8];
 
 pub(crate) const THETA: usize = 0;
@@ -24,17 +26,130 @@ const MAX_CROSSINGS: usize = 4;
 /// Iteration bound of the crossing search (Illinois regula falsi with bisection fallback).
 const MAX_ROOT_ITERS: usize = 60;
 
-/// The right-hand side for one control period: parameters plus the held inputs.
+/// A force law in joint coordinates: the contact-side force at `θ, θ'` and its rate.
+pub(crate) trait ForceLaw<T: Float>: Copy {
+    /// The force law extended past `x = 0` (the contact side), clamped when unilateral.
+    fn force(&self, theta: T, omega: T) -> T;
+    /// `d f / dt` at `θ, θ'` with joint acceleration `alpha`, given the force `f` there.
+    fn rate(&self, theta: T, omega: T, alpha: T, f: T) -> T;
+}
+
+/// Kelvin-Voigt, eq. (2), with its constants folded: `f = k_e l θ + b_e l θ'`, clamped at
+/// `>= 0` when `UNILATERAL`.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Dynamics<T> {
-    pub inertia: T,
-    pub length: T,
-    pub friction: T,
-    /// Accelerometer low-pass corner, rad/s.
-    pub wc: T,
-    pub env: Environment<T>,
-    pub tau_a: T,
-    pub tau_n: T,
+pub(crate) struct Linear<T, const UNILATERAL: bool> {
+    pub kl: T,
+    pub bl: T,
+}
+
+impl<T: Float, const UNILATERAL: bool> ForceLaw<T> for Linear<T, UNILATERAL> {
+    #[inline(always)]
+    fn force(&self, theta: T, omega: T) -> T {
+        let f = self.kl * theta + self.bl * omega;
+        if UNILATERAL {
+            f.max(T::zero())
+        } else {
+            f
+        }
+    }
+
+    #[inline(always)]
+    fn rate(&self, _theta: T, omega: T, alpha: T, f: T) -> T {
+        if UNILATERAL && f <= T::zero() {
+            T::zero()
+        } else {
+            self.kl * omega + self.bl * alpha
+        }
+    }
+}
+
+/// Any force law, through [`Environment::contact_force`] at `x = l θ`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct General<T> {
+    env: Environment<T>,
+    length: T,
+}
+
+impl<T: Float> ForceLaw<T> for General<T> {
+    #[inline]
+    fn force(&self, theta: T, omega: T) -> T {
+        let l = self.length;
+        self.env.contact_force(l * theta, l * omega)
+    }
+
+    #[inline]
+    fn rate(&self, theta: T, omega: T, alpha: T, _f: T) -> T {
+        let l = self.length;
+        self.env.contact_force_rate(l * theta, l * omega, l * alpha)
+    }
+}
+
+/// The force law of a plant, chosen once at construction.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Law<T> {
+    /// Unilateral Kelvin-Voigt.
+    Clamped(Linear<T, true>),
+    /// Literal Kelvin-Voigt (may pull).
+    Literal(Linear<T, false>),
+    /// Hunt-Crossley (or any other).
+    General(General<T>),
+}
+
+impl<T: Float> ForceLaw<T> for Law<T> {
+    #[inline]
+    fn force(&self, theta: T, omega: T) -> T {
+        match self {
+            Law::Clamped(l) => l.force(theta, omega),
+            Law::Literal(l) => l.force(theta, omega),
+            Law::General(l) => l.force(theta, omega),
+        }
+    }
+
+    #[inline]
+    fn rate(&self, theta: T, omega: T, alpha: T, f: T) -> T {
+        match self {
+            Law::Clamped(l) => l.rate(theta, omega, alpha, f),
+            Law::Literal(l) => l.rate(theta, omega, alpha, f),
+            Law::General(l) => l.rate(theta, omega, alpha, f),
+        }
+    }
+}
+
+/// The right-hand side for one control period: parameters folded into the constants the
+/// derivative needs (computed once per plant), plus the held inputs (once per period).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Dynamics<T, F = Law<T>> {
+    pub law: F,
+    length: T,
+    /// `l / J`, `c / J`.
+    l_j: T,
+    c_j: T,
+    /// `l wc^2`, `wc^2`, `sqrt(2) wc` of the accelerometer's Butterworth low-pass.
+    l_wc2: T,
+    wc2: T,
+    sqrt2_wc: T,
+    /// Joint friction `c`, for its work integral.
+    friction: T,
+    inertia: T,
+    /// Held inputs and `(τ_a - τ_n) / J`.
+    tau_a: T,
+    tau_n: T,
+    a0: T,
+}
+
+/// The derivative of the motion `θ', θ'', y', y''` at a state on one side, with the force.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Eval<T> {
+    d: [T; 4],
+    pub f: T,
+}
+
+impl<T: Float> Eval<T> {
+    /// Joint acceleration `θ''`.
+    #[inline]
+    pub fn alpha(&self) -> T {
+        self.d[1]
+    }
 }
 
 /// What one sub-step saw: time in contact and the largest force.
@@ -45,83 +160,181 @@ pub(crate) struct SubStep<T> {
 }
 
 impl<T: Float> Dynamics<T> {
-    /// Force and joint acceleration on the given side of the boundary.
+    /// The dynamics of a link (`inertia` J, `length` l, `friction` c) on `env`, with the
+    /// accelerometer corner `wc` (rad/s); inputs zero until [`Self::set_inputs`].
+    pub fn new(inertia: T, length: T, friction: T, wc: T, env: Environment<T>) -> Self {
+        let law = match (env.linear(), env.unilateral) {
+            (Some((k, b)), true) => Law::Clamped(Linear {
+                kl: k * length,
+                bl: b * length,
+            }),
+            (Some((k, b)), false) => Law::Literal(Linear {
+                kl: k * length,
+                bl: b * length,
+            }),
+            (None, _) => Law::General(General { env, length }),
+        };
+        let two = T::one() + T::one();
+        let mut d = Self {
+            law,
+            length,
+            l_j: length / inertia,
+            c_j: friction / inertia,
+            l_wc2: length * wc * wc,
+            wc2: wc * wc,
+            sqrt2_wc: two.sqrt() * wc,
+            friction,
+            inertia,
+            tau_a: T::zero(),
+            tau_n: T::zero(),
+            a0: T::zero(),
+        };
+        d.set_inputs(T::zero(), T::zero());
+        d
+    }
+
+    /// The same dynamics with the force law `law` (a specialisation of `self.law`).
     #[inline]
-    pub fn force_accel(&self, s: &X<T>, contact: bool) -> (T, T) {
-        let x = self.length * s[THETA];
-        let xdot = self.length * s[OMEGA];
+    pub fn with_law<F: ForceLaw<T>>(&self, law: F) -> Dynamics<T, F> {
+        Dynamics {
+            law,
+            length: self.length,
+            l_j: self.l_j,
+            c_j: self.c_j,
+            l_wc2: self.l_wc2,
+            wc2: self.wc2,
+            sqrt2_wc: self.sqrt2_wc,
+            friction: self.friction,
+            inertia: self.inertia,
+            tau_a: self.tau_a,
+            tau_n: self.tau_n,
+            a0: self.a0,
+        }
+    }
+
+    /// Holds the applied torque `tau_a` and the disturbance `tau_n` (N m) for a period.
+    #[inline]
+    pub fn set_inputs(&mut self, tau_a: T, tau_n: T) {
+        self.tau_a = tau_a;
+        self.tau_n = tau_n;
+        self.a0 = (tau_a - tau_n) / self.inertia;
+    }
+}
+
+impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
+    /// `(τ_a - τ_n) / J` of the held inputs.
+    #[inline]
+    pub fn a0(&self) -> T {
+        self.a0
+    }
+
+    /// Link length `l`.
+    pub fn length(&self) -> T {
+        self.length
+    }
+
+    /// `l / J`.
+    pub fn l_j(&self) -> T {
+        self.l_j
+    }
+
+    /// `c / J`.
+    pub fn c_j(&self) -> T {
+        self.c_j
+    }
+
+    /// Held torques `(τ_a, τ_n)`.
+    #[inline]
+    pub fn inputs(&self) -> (T, T) {
+        (self.tau_a, self.tau_n)
+    }
+
+    /// Holds zero torques but the joint-acceleration input `a0` (for building propagators).
+    pub fn set_a0(&mut self, a0: T) {
+        self.tau_a = T::zero();
+        self.tau_n = T::zero();
+        self.a0 = a0;
+    }
+
+    /// The force rate at `s` on the contact side, where the derivative is `e`.
+    #[inline]
+    pub fn rate_at(&self, s: &X<T>, e: &Eval<T>) -> T {
+        self.force_rate(s, e)
+    }
+}
+
+impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
+    /// The derivative at `s` on the given side of the boundary: eq. (1) with `τ_e = l f_e` and
+    /// viscous joint friction, `J θ'' = τ_a - l f_e - τ_n - c θ'`, and the 2nd-order Butterworth
+    /// low-pass of the tip acceleration `l θ''`.
+    #[inline(always)]
+    pub fn eval(&self, s: &X<T>, contact: bool) -> Eval<T> {
+        self.eval4(&[s[THETA], s[OMEGA], s[ACC], s[ACC_RATE]], contact)
+    }
+
+    /// [`Self::eval`] on the motion part `θ, θ', y, y'` only.
+    #[inline(always)]
+    fn eval4(&self, s: &[T; 4], contact: bool) -> Eval<T> {
+        let w = s[OMEGA];
         let f = if contact {
-            self.env.contact_force(x, xdot)
+            self.law.force(s[THETA], w)
         } else {
             T::zero()
         };
-        // eq. (1) with tau_e = l f_e and viscous joint friction.
-        let alpha =
-            (self.tau_a - self.length * f - self.tau_n - self.friction * s[OMEGA]) / self.inertia;
-        (f, alpha)
+        let alpha = self.a0 - self.l_j * f - self.c_j * w;
+        let y_dd = self.l_wc2 * alpha - self.wc2 * s[ACC] - self.sqrt2_wc * s[ACC_RATE];
+        Eval {
+            d: [w, alpha, s[ACC_RATE], y_dd],
+            f,
+        }
     }
 
-    #[inline]
-    fn deriv(&self, s: &X<T>, contact: bool) -> X<T> {
-        let (f, alpha) = self.force_accel(s, contact);
-        let w = s[OMEGA];
-        let sqrt2 = T::one() + T::one();
-        let sqrt2 = sqrt2.sqrt();
-        // 2nd-order Butterworth low-pass on the tip acceleration l θ''.
-        let y_dd =
-            self.wc * self.wc * (self.length * alpha - s[ACC]) - sqrt2 * self.wc * s[ACC_RATE];
-        [
-            w,
-            alpha,
-            s[ACC_RATE],
-            y_dd,
-            self.tau_a * w,
-            self.length * f * w,
-            self.friction * w * w,
-            self.tau_n * w,
-        ]
-    }
-
-    /// One classical RK4 step of length `h` on one side of the boundary.
-    pub fn rk4(&self, s: &X<T>, h: T, contact: bool) -> X<T> {
+    /// One classical RK4 step of length `h` on one side of the boundary, from `s` where the
+    /// derivative is `k1`; the work integrals get the RK4 quadrature of their integrands.
+    #[inline(always)]
+    pub fn rk4(&self, s: &X<T>, k1: &Eval<T>, h: T, contact: bool) -> X<T> {
         let two = T::one() + T::one();
         let half = h / two;
-        let k1 = self.deriv(s, contact);
-        let k2 = self.deriv(&axpy(s, half, &k1), contact);
-        let k3 = self.deriv(&axpy(s, half, &k2), contact);
-        let k4 = self.deriv(&axpy(s, h, &k3), contact);
+        let k2 = self.eval4(&axpy(s, half, &k1.d), contact);
+        let k3 = self.eval4(&axpy(s, half, &k2.d), contact);
+        let k4 = self.eval4(&axpy(s, h, &k3.d), contact);
         let sixth = h / (two + two + two);
         let mut out = *s;
-        for i in 0..8 {
-            out[i] = s[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        for i in 0..4 {
+            out[i] = s[i] + sixth * (k1.d[i] + two * (k2.d[i] + k3.d[i]) + k4.d[i]);
         }
+        // θ' is the first derivative, so its quadrature is the θ increment itself.
+        let dtheta = out[THETA] - s[THETA];
+        let (w1, w2, w3, w4) = (k1.d[0], k2.d[0], k3.d[0], k4.d[0]);
+        let fw = k1.f * w1 + two * (k2.f * w2 + k3.f * w3) + k4.f * w4;
+        let ww = w1 * w1 + two * (w2 * w2 + w3 * w3) + w4 * w4;
+        out[E_A] = s[E_A] + self.tau_a * dtheta;
+        out[E_C] = s[E_C] + sixth * self.length * fw;
+        out[E_F] = s[E_F] + sixth * self.friction * ww;
+        out[E_N] = s[E_N] + self.tau_n * dtheta;
         out
     }
 
-    /// Signed distance to the boundary, positive on the side `contact` says.
+    /// Signed distance to the boundary (in angle), positive on the side `contact` says.
     #[inline]
     fn side(&self, s: &X<T>, contact: bool) -> T {
-        let x = self.length * s[THETA];
         if contact {
-            x
+            s[THETA]
         } else {
-            -x
+            -s[THETA]
         }
     }
 
-    /// The force and its rate at `s` on the contact side.
-    fn force_and_rate(&self, s: &X<T>) -> (T, T) {
-        let (f, alpha) = self.force_accel(s, true);
-        let l = self.length;
-        (
-            f,
-            self.env
-                .contact_force_rate(l * s[THETA], l * s[OMEGA], l * alpha),
-        )
+    /// The force rate `d f / dt` at `s` on the contact side, where the derivative is `e`.
+    #[inline]
+    fn force_rate(&self, s: &X<T>, e: &Eval<T>) -> T {
+        self.law.rate(s[THETA], s[OMEGA], e.alpha(), e.f)
     }
 
-    /// Advances `s` by `h`, switching side (`contact`) at every located crossing.
-    pub fn substep(&self, s: &mut X<T>, contact: &mut bool, h: T) -> SubStep<T> {
+    /// Advances `s` by `h`, switching side (`contact`) at every located crossing. `k1` is the
+    /// derivative at `s` on the side `contact` and is left as the derivative at the result.
+    #[inline(always)]
+    pub fn substep(&self, s: &mut X<T>, contact: &mut bool, k1: &mut Eval<T>, h: T) -> SubStep<T> {
         let mut out = SubStep {
             contact_time: T::zero(),
             peak: T::neg_infinity(),
@@ -129,25 +342,35 @@ impl<T: Float> Dynamics<T> {
         let mut rem = h;
         let mut crossings = 0;
         while rem > T::zero() {
-            let trial = self.rk4(s, rem, *contact);
+            let trial = self.rk4(s, k1, rem, *contact);
             if crossings >= MAX_CROSSINGS || self.side(&trial, *contact) >= T::zero() {
-                self.segment(&mut out, s, &trial, rem, *contact);
+                let k_end = self.eval(&trial, *contact);
+                self.segment(&mut out, s, k1, &trial, &k_end, rem, *contact);
                 *s = trial;
+                *k1 = k_end;
                 break;
             }
-            let (tau, at) = self.locate(s, &trial, rem, *contact);
-            self.segment(&mut out, s, &at, tau, *contact);
+            let (tau, at) = self.locate(s, k1, &trial, rem, *contact);
+            if *contact {
+                let k_end = self.eval(&at, true);
+                self.segment(&mut out, s, k1, &at, &k_end, tau, true);
+            } else {
+                out.peak = out.peak.max(T::zero());
+            }
             *s = at;
             rem = rem - tau;
             *contact = !*contact;
+            *k1 = self.eval(s, *contact);
             crossings += 1;
         }
         out
     }
 
-    /// Finds the first time `tau` in `(0, h]` at which the trajectory from `s0` leaves the
-    /// side `contact`; returns it with the state there (already just across the boundary).
-    fn locate(&self, s0: &X<T>, s_h: &X<T>, h: T, contact: bool) -> (T, X<T>) {
+    /// Finds the first time `tau` in `(0, h]` at which the trajectory from `s0` (derivative
+    /// `k1`) leaves the side `contact`; returns it with the state there (already just across
+    /// the boundary).
+    #[inline(never)]
+    fn locate(&self, s0: &X<T>, k1: &Eval<T>, s_h: &X<T>, h: T, contact: bool) -> (T, X<T>) {
         let (mut lo, mut hi) = (T::zero(), h);
         // d(lo) >= 0 by construction; a tiny negative start (a previous crossing's tolerance)
         // is treated as on the boundary.
@@ -165,7 +388,7 @@ impl<T: Float> Dynamics<T> {
             if !(t > lo && t < hi) {
                 t = (lo + hi) / two;
             }
-            let st = self.rk4(s0, t, contact);
+            let st = self.rk4(s0, k1, t, contact);
             let d = self.side(&st, contact);
             if d <= T::zero() {
                 hi = t;
@@ -187,16 +410,34 @@ impl<T: Float> Dynamics<T> {
         (hi, s_hi)
     }
 
-    /// Books a piece of trajectory from `a` to `b` of duration `dt` on one side.
-    fn segment(&self, out: &mut SubStep<T>, a: &X<T>, b: &X<T>, dt: T, contact: bool) {
+    /// Books a piece of trajectory from `a` to `b` (derivatives `ka`, `kb`) of duration `dt`
+    /// on one side.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn segment(
+        &self,
+        out: &mut SubStep<T>,
+        a: &X<T>,
+        ka: &Eval<T>,
+        b: &X<T>,
+        kb: &Eval<T>,
+        dt: T,
+        contact: bool,
+    ) {
         if !contact {
             out.peak = out.peak.max(T::zero());
             return;
         }
         out.contact_time = out.contact_time + dt;
-        let (f0, r0) = self.force_and_rate(a);
-        let (f1, r1) = self.force_and_rate(b);
+        let (f0, f1) = (ka.f, kb.f);
         out.peak = out.peak.max(f0).max(f1);
+        // The interior peak needs the force to rise at `a` and fall at `b`.
+        let r0 = self.force_rate(a, ka);
+        let rising = r0 > T::zero();
+        if !rising {
+            return;
+        }
+        let r1 = self.force_rate(b, kb);
         let interior = hermite_max(f0, dt * r0, f1, dt * r1);
         if interior.is_finite() {
             out.peak = out.peak.max(interior);
@@ -204,12 +445,14 @@ impl<T: Float> Dynamics<T> {
     }
 }
 
-fn axpy<T: Float>(s: &X<T>, a: T, k: &X<T>) -> X<T> {
-    let mut out = *s;
-    for i in 0..8 {
-        out[i] = s[i] + a * k[i];
-    }
-    out
+#[inline(always)]
+fn axpy<T: Float>(s: &X<T>, a: T, k: &[T; 4]) -> [T; 4] {
+    [
+        s[0] + a * k[0],
+        s[1] + a * k[1],
+        s[2] + a * k[2],
+        s[3] + a * k[3],
+    ]
 }
 
 /// The interior maximum of the cubic Hermite interpolant on `[0, 1]` through values `p0, p1`

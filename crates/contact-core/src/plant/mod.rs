@@ -11,6 +11,12 @@
 //! exit are timed accurately at any stiffness even though eq. (2) jumps there. Construction
 //! rejects a sub-step too long for RK4 to be stable on the linear contact mode.
 //!
+//! Cost: a quiet period (free motion clear of the surface, or Kelvin-Voigt contact clear of
+//! the clamp with no force maximum inside) is taken as one precomputed affine map that equals
+//! the `substeps` RK4 sub-steps up to rounding (the `period` module; bounds on the motion decide,
+//! else the sub-step loop runs). Within a period the derivative at the end of a sub-step is
+//! reused as the first stage of the next, and the work integrals reuse the RK4 stages.
+//!
 //! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear
 //! spring (peak force, duration, rebound speed) within 2e-5 relative from 1e3 to 1e7 N/m, and
 //! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 10 is the least that keeps
@@ -21,6 +27,7 @@ mod actuator;
 mod environment;
 mod integrate;
 mod link;
+mod period;
 mod sensors;
 
 pub use actuator::Actuator;
@@ -30,8 +37,9 @@ pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer};
 
 use crate::error::{check, Error};
 use crate::rng::Noise;
-use integrate::{Dynamics, X};
+use integrate::{Dynamics, Eval, ForceLaw, Law, X};
 use num_traits::Float;
+use period::Period;
 
 /// An `f64` constant in `T` (exact or nearest for `f32`).
 pub(crate) fn c<T: Float>(x: f64) -> T {
@@ -183,7 +191,13 @@ pub struct Plant<T> {
     config: PlantConfig<T>,
     dt: T,
     h: T,
-    wc: T,
+    dynamics: Dynamics<T>,
+    period: Period<T>,
+    /// Tests: whether quiet periods take the one-map path, and how many did.
+    #[cfg(test)]
+    quiet_enabled: bool,
+    #[cfg(test)]
+    quiet_periods: u64,
     x: X<T>,
     contact: bool,
     periods: u64,
@@ -242,11 +256,30 @@ impl<T: Float> Plant<T> {
         x[integrate::THETA] = theta0;
         x[integrate::OMEGA] = omega0;
         let contact = link.length * theta0 >= T::zero();
+        let dynamics = Dynamics::new(
+            link.inertia,
+            link.length,
+            link.friction,
+            wc,
+            config.environment,
+        );
+        let linear = config.environment.linear().map(|(k, b)| {
+            (
+                k * link.length,
+                b * link.length,
+                config.environment.unilateral,
+            )
+        });
         let mut plant = Self {
             config: *config,
             dt,
             h,
-            wc,
+            dynamics,
+            period: Period::new(&dynamics, linear, h, config.substeps),
+            #[cfg(test)]
+            quiet_enabled: true,
+            #[cfg(test)]
+            quiet_periods: 0,
             x,
             contact,
             periods: 0,
@@ -255,25 +288,10 @@ impl<T: Float> Plant<T> {
             noise: Noise::new(config.seed),
         };
         // Start the accelerometer filter at rest on the initial acceleration (no transient).
-        let (_, alpha0) = plant
-            .dynamics(T::zero(), T::zero())
-            .force_accel(&plant.x, contact);
+        let alpha0 = plant.dynamics.eval(&plant.x, contact).alpha();
         plant.x[integrate::ACC] = link.length * alpha0;
-        plant.finish_period(T::zero(), T::zero(), T::zero(), T::zero());
+        plant.finish_period(T::zero(), T::zero(), T::zero());
         Ok(plant)
-    }
-
-    fn dynamics(&self, tau_a: T, tau_n: T) -> Dynamics<T> {
-        let link = &self.config.link;
-        Dynamics {
-            inertia: link.inertia,
-            length: link.length,
-            friction: link.friction,
-            wc: self.wc,
-            env: self.config.environment,
-            tau_a,
-            tau_n,
-        }
     }
 
     /// Advances one control period `dt` with `command` held (zero-order hold) and the
@@ -285,26 +303,77 @@ impl<T: Float> Plant<T> {
     pub fn step(&mut self, command: T, tau_n: T) -> Measurement<T> {
         let tau_a = self.config.actuator.torque(command);
         let tau_n = if tau_n.is_finite() { tau_n } else { T::zero() };
-        let dynamics = self.dynamics(tau_a, tau_n);
-        let mut peak = self.state.f_e;
-        let mut contact_time = T::zero();
-        for _ in 0..self.config.substeps {
-            let (mut x, mut contact) = (self.x, self.contact);
-            let sub = dynamics.substep(&mut x, &mut contact, self.h);
-            if x.iter().all(|v| v.is_finite()) {
-                self.x = x;
-                self.contact = contact;
-                peak = peak.max(sub.peak);
-                contact_time = contact_time + sub.contact_time;
-            }
-        }
+        self.dynamics.set_inputs(tau_a, tau_n);
+        // One monomorphised loop per force law keeps the sub-step free of dispatch.
+        let (peak, contact_time) = match self.dynamics.law {
+            Law::Clamped(law) => self.advance(&self.dynamics.with_law(law)),
+            Law::Literal(law) => self.advance(&self.dynamics.with_law(law)),
+            Law::General(law) => self.advance(&self.dynamics.with_law(law)),
+        };
         self.periods += 1;
-        self.finish_period(tau_a, tau_n, peak, contact_time);
+        self.finish_period(tau_a, peak, contact_time);
         self.measurement
     }
 
+    /// Integrates the `substeps` sub-steps of one period with the inputs already held;
+    /// returns the peak force and the time in contact over the period.
+    #[inline]
+    fn advance<F: ForceLaw<T>>(&mut self, dynamics: &Dynamics<T, F>) -> (T, T) {
+        let h = self.h;
+        // The derivative at the current state, carried from each sub-step to the next.
+        let k1: Eval<T> = dynamics.eval(&self.x, self.contact);
+        #[cfg(test)]
+        let quiet_enabled = self.quiet_enabled;
+        #[cfg(not(test))]
+        let quiet_enabled = true;
+        if let Some(q) = self
+            .period
+            .quiet(dynamics, &self.x, &k1, self.contact, self.state.f_e)
+            .filter(|_| quiet_enabled)
+        {
+            if all_finite(&q.x) {
+                #[cfg(test)]
+                {
+                    self.quiet_periods += 1;
+                }
+                self.x = q.x;
+                return (q.peak, q.contact_time);
+            }
+        }
+        let (mut x, mut contact, mut k) = (self.x, self.contact, k1);
+        let mut peak = self.state.f_e;
+        let mut contact_time = T::zero();
+        for _ in 0..self.config.substeps {
+            let sub = dynamics.substep(&mut x, &mut contact, &mut k, h);
+            peak = peak.max(sub.peak);
+            contact_time = contact_time + sub.contact_time;
+        }
+        // Every entry is updated as `old + increment`, so a state that went non-finite stays
+        // non-finite: checking the end of the period is checking every sub-step. Only then
+        // is the period redone, discarding each non-finite sub-step (the state holds).
+        if all_finite(&x) {
+            self.x = x;
+            self.contact = contact;
+        } else {
+            (peak, contact_time) = (self.state.f_e, T::zero());
+            let mut k1 = k1;
+            for _ in 0..self.config.substeps {
+                let (mut x, mut contact, mut k) = (self.x, self.contact, k1);
+                let sub = dynamics.substep(&mut x, &mut contact, &mut k, h);
+                if all_finite(&x) {
+                    self.x = x;
+                    self.contact = contact;
+                    k1 = k;
+                    peak = peak.max(sub.peak);
+                    contact_time = contact_time + sub.contact_time;
+                }
+            }
+        }
+        (peak, contact_time)
+    }
+
     /// Fills the state and the measurement from the continuous state.
-    fn finish_period(&mut self, tau_a: T, tau_n: T, peak: T, contact_time: T) {
+    fn finish_period(&mut self, tau_a: T, peak: T, contact_time: T) {
         let l = self.config.link.length;
         let s = &self.x;
         let theta = s[integrate::THETA];
@@ -312,7 +381,7 @@ impl<T: Float> Plant<T> {
         let x = l * theta;
         let xdot = l * omega;
         let f_e = self.config.environment.force(x, xdot);
-        let (_, alpha) = self.dynamics(tau_a, tau_n).force_accel(s, x >= T::zero());
+        let alpha = self.dynamics.eval(s, x >= T::zero()).alpha();
         self.state = PlantState {
             time: c::<T>(self.periods as f64) * self.dt,
             theta,
@@ -376,6 +445,12 @@ impl<T: Float> Plant<T> {
     pub fn dt(&self) -> T {
         self.dt
     }
+}
+
+/// Whether every entry is finite (`v * 0` is 0 for finite `v`, NaN otherwise).
+#[inline]
+fn all_finite<T: Float>(x: &X<T>) -> bool {
+    x.iter().fold(T::zero(), |acc, &v| acc + v * T::zero()) == T::zero()
 }
 
 #[cfg(test)]

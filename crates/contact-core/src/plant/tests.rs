@@ -513,3 +513,132 @@ proptest! {
         prop_assert!(p.state().f_e >= 0.0);
     }
 }
+
+/// Steps `cfg` through `commands` twice, with and without the one-map quiet periods, and
+/// returns the worst relative deviation of the state (and readings) between the two, and the
+/// number of quiet periods.
+fn quiet_against_loop(cfg: &PlantConfig<f64>, commands: &[(f64, f64)]) -> (f64, u64) {
+    let mut fast = Plant::new(cfg, DT).unwrap();
+    let mut slow = Plant::new(cfg, DT).unwrap();
+    slow.quiet_enabled = false;
+    let mut worst = 0.0f64;
+    let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale.max(f64::MIN_POSITIVE);
+    let (mut f_scale, mut e_scale) = (1e-9f64, 1e-12f64);
+    for &(u, n) in commands {
+        let (mf, ms) = (fast.step(u, n), slow.step(u, n));
+        let (a, b) = (*fast.state(), *slow.state());
+        assert_eq!(a.in_contact, b.in_contact, "side differs at t = {}", a.time);
+        f_scale = f_scale.max(b.f_e.abs()).max(b.peak_f_e.abs());
+        e_scale = e_scale.max(b.work_actuator.abs()).max(b.work_contact.abs());
+        let th_scale = b.theta.abs().max(1e-3);
+        for d in [
+            rel(a.theta, b.theta, th_scale),
+            rel(a.omega, b.omega, b.omega.abs().max(1e-2)),
+            rel(a.f_e, b.f_e, f_scale),
+            rel(a.peak_f_e, b.peak_f_e, f_scale),
+            rel(a.contact_time, b.contact_time, DT),
+            rel(a.work_actuator, b.work_actuator, e_scale),
+            rel(a.work_contact, b.work_contact, e_scale),
+            rel(a.work_friction, b.work_friction, e_scale),
+            rel(a.work_disturbance, b.work_disturbance, e_scale),
+            rel(
+                mf.acceleration,
+                ms.acceleration,
+                ms.acceleration.abs().max(1.0),
+            ),
+        ] {
+            worst = worst.max(d);
+        }
+    }
+    assert_eq!(slow.quiet_periods, 0);
+    (worst, fast.quiet_periods)
+}
+
+#[test]
+fn quiet_periods_reproduce_the_substep_loop_on_the_paper_runs() {
+    use crate::controller::Feedback;
+    use crate::scenario::{paper, Surface};
+    use crate::sim::Simulation;
+    for surface in Surface::ALL {
+        for feedback in [
+            Feedback::Integral,
+            Feedback::Velocity,
+            Feedback::AccelVelocity,
+        ] {
+            let cfg = paper::<f64>(surface, feedback);
+            let mut commands = std::vec::Vec::new();
+            Simulation::new(&cfg)
+                .unwrap()
+                .run(|r| commands.push((r.output.command, 0.0)));
+            let (worst, quiet) = quiet_against_loop(&cfg.plant, &commands);
+            let share = quiet as f64 / commands.len() as f64;
+            std::println!("{surface:?} {feedback:?}: {share:.3} quiet, worst {worst:e}");
+            assert!(
+                worst < 1e-9,
+                "{surface:?} {feedback:?}: deviates by {worst:e}"
+            );
+            // The point of it: almost every period of a paper run is quiet.
+            assert!(share > 0.8, "{surface:?} {feedback:?}: only {share} quiet");
+        }
+    }
+}
+
+#[test]
+fn quiet_periods_never_cross_clamp_or_hide_a_peak() {
+    // Bounces, a pull-off, friction and a disturbance: the loop sees crossings, clamped
+    // exits and interior peaks, and the quiet path must step aside for each of them.
+    let mut cfg = kv(5e4, 20.0);
+    cfg.link.friction = 0.02;
+    let commands: std::vec::Vec<(f64, f64)> = (0..1500)
+        .map(|i| {
+            let t = i as f64 * DT;
+            let u = if (600..700).contains(&i) {
+                -3.0
+            } else {
+                0.8 + 2.0 * (40.0 * t).sin()
+            };
+            (u, 0.1 * (13.0 * t).cos())
+        })
+        .collect();
+    let (worst, quiet) = quiet_against_loop(&cfg, &commands);
+    assert!(worst < 1e-9, "deviates by {worst:e}");
+    assert!(quiet > 500, "{quiet} quiet periods");
+    // Literal (pulling) surface and Hunt-Crossley (free flight only).
+    for env in [
+        Environment::kelvin_voigt(1e5, 30.0).literal(),
+        Environment::hertz(3e6, 0.5),
+    ] {
+        let cfg = PlantConfig {
+            environment: env,
+            ..PlantConfig::default()
+        };
+        let (worst, quiet) = quiet_against_loop(&cfg, &commands);
+        assert!(worst < 1e-9, "{env:?}: deviates by {worst:e}");
+        assert!(quiet > 0, "{env:?}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Quiet periods agree with the sub-step loop across stiffness, damping, friction and
+    /// inputs.
+    #[test]
+    fn quiet_periods_match_the_loop_everywhere(
+        log_k in 3.0f64..7.0,
+        b in 0.0f64..200.0,
+        c in 0.0f64..0.05,
+        u in -2.0f64..3.0,
+        n in -0.5f64..0.5,
+        substeps in 1u32..40,
+    ) {
+        let mut cfg = kv(10f64.powf(log_k), b);
+        cfg.link.friction = c;
+        cfg.substeps = substeps;
+        prop_assume!(Plant::new(&cfg, DT).is_ok());
+        let commands: std::vec::Vec<(f64, f64)> =
+            (0..300).map(|i| (if i % 100 < 70 { u } else { -u }, n)).collect();
+        let (worst, _) = quiet_against_loop(&cfg, &commands);
+        prop_assert!(worst < 1e-8, "deviates by {:e}", worst);
+    }
+}
