@@ -12,9 +12,9 @@
 //! rejects a sub-step too long for RK4 to be stable on the linear contact mode.
 //!
 //! Cost: a quiet period (free motion clear of the surface, or Kelvin-Voigt contact clear of
-//! the clamp with no force maximum inside) is taken as one precomputed affine map that equals
-//! the `substeps` RK4 sub-steps up to rounding (the `period` module; bounds on the motion decide,
-//! else the sub-step loop runs). Within a period the derivative at the end of a sub-step is
+//! the clamp) is taken as one precomputed affine map that equals the `substeps` RK4 sub-steps
+//! up to rounding, peak force included (the `period` module; bounds on the motion decide, else
+//! the sub-step loop runs; tests compare the two within 1e-10 on the paper runs). Within a period the derivative at the end of a sub-step is
 //! reused as the first stage of the next, and the work integrals reuse the RK4 stages.
 //!
 //! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear

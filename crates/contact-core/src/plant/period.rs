@@ -1,19 +1,23 @@
 //! A whole control period of RK4 sub-steps in one affine map, for the periods where nothing
-//! happens inside: no boundary crossing, no unilateral clamp, no force peak.
+//! happens inside: no boundary crossing and no unilateral clamp.
 //!
 //! On one side of the boundary with Kelvin-Voigt contact (or in free motion with any law) the
 //! plant is linear time-invariant with the held input `a0 = (τ_a - τ_n) / J`, so `n` RK4
 //! sub-steps of it are exactly (in exact arithmetic) `z_n = P z_0 + g a0` on the motion
 //! `z = (θ, θ', y, y')`, and the RK4 quadratures of the work integrals `E_c`, `E_friction` are
-//! quadratic forms in `(θ, θ', a0)`. Both are built at construction by running the sub-steps
-//! themselves on basis vectors, so the map reproduces the sub-step loop up to rounding: the
-//! physics (step size, scheme, fidelity) is unchanged, only the cost of a quiet period drops
-//! from `n` RK4 steps to one 4x4 product. A period is taken this way only when bounds on the
-//! motion prove the sub-step loop would have seen no crossing, no clamp and no interior force
-//! maximum (the only events that loop treats specially); otherwise the loop runs.
+//! quadratic forms of the start (see [`ContactBound`] for the centred form used in contact).
+//! Both are built at construction by running the sub-steps themselves on basis vectors, so the
+//! map reproduces the sub-step loop up to rounding: the physics (step size, scheme, fidelity)
+//! is unchanged, only the cost of a quiet period drops from `n` RK4 steps to one 4x4 product.
+//! A period is taken this way only when bounds on the motion prove the sub-step loop would see
+//! no crossing and no clamp. The loop's located force peak is reproduced too: at an end of the
+//! period when the force cannot have a maximum inside, else by stepping the link's 2x2 motion
+//! through the sub-step points with the loop's Hermite search.
 
 use super::integrate::X;
-use super::integrate::{Dynamics, Eval, ForceLaw, Linear, E_A, E_C, E_F, E_N, OMEGA, THETA};
+use super::integrate::{
+    hermite_max, Dynamics, Eval, ForceLaw, Linear, E_A, E_C, E_F, E_N, OMEGA, THETA,
+};
 use num_traits::Float;
 
 /// The `n`-sub-step map of one side.
@@ -144,6 +148,14 @@ impl<T: Float> Propagator<T> {
 struct ContactBound<T> {
     /// Motion map without input.
     p: [[T; 4]; 4],
+    /// One sub-step of the link's own motion `(u, θ')` (autonomous in centred coordinates).
+    m1: [[T; 2]; 2],
+    /// Whether `sqrt(K - D^2 / 4) dt < 3` (below pi): the force, a damped sinusoid about
+    /// `f_eq`, then has at most one extremum per period, so a period that does not rise then
+    /// fall has its peak at an end.
+    one_extremum: bool,
+    h: T,
+    n: u32,
     /// `Q_c`, `Q_f` as `q0 u^2 + q1 θ'^2 + q2 u θ'`.
     qc: [T; 3],
     qf: [T; 3],
@@ -175,6 +187,35 @@ impl<T: Float> ContactBound<T> {
         out[E_F] = s[E_F] + form(&self.qf);
         out[E_N] = s[E_N] + tau_n * dtheta;
         out
+    }
+}
+
+impl<T: Float> ContactBound<T> {
+    /// The peak the sub-step loop would book inside the period from `(u, θ')`: the force at
+    /// every sub-step point and the Hermite maximum of each sub-step that rises then falls.
+    /// Only the link's own motion is stepped, one 2x2 product per sub-step.
+    fn peak_inside<F: ForceLaw<T>>(&self, dynamics: &Dynamics<T, F>, u: T, w: T, theta_eq: T) -> T {
+        let at = |u: T, w: T| {
+            let o = T::zero();
+            let s = [theta_eq + u, w, o, o, o, o, o, o];
+            let e = dynamics.eval(&s, true);
+            (e.f, dynamics.rate_at(&s, &e))
+        };
+        let (mut u, mut w) = (u, w);
+        let (mut f0, mut r0) = at(u, w);
+        let mut peak = f0;
+        let m = &self.m1;
+        for _ in 0..self.n {
+            (u, w) = (m[0][0] * u + m[0][1] * w, m[1][0] * u + m[1][1] * w);
+            let (f1, r1) = at(u, w);
+            peak = peak.max(f1);
+            let interior = hermite_max(f0, self.h * r0, f1, self.h * r1);
+            if interior.is_finite() {
+                peak = peak.max(interior);
+            }
+            (f0, r0) = (f1, r1);
+        }
+        peak
     }
 }
 
@@ -213,12 +254,12 @@ impl<T: Float> Period<T> {
             let sk = k.sqrt();
             let two = T::one() + T::one();
             let three = two + T::one();
-            // At most one force extremum per period needs sqrt(K) dt < pi; RK4 stages move at
-            // most (1 + 2 h |A|) away, |A| <= sqrt(K) + D in the energy norm.
-            let usable = k > T::zero() && sk * dt < three;
-            if !usable {
+            if k <= T::zero() {
                 return None;
             }
+            // RK4 stages move at most (1 + 2 h |A|) away, |A| <= sqrt(K) + D in the energy norm.
+            let wd2 = k - d * d / (two * two);
+            let one_extremum = wd2 <= T::zero() || wd2.sqrt() * dt < three;
             let m = (T::one() + two * h * (sk + d)) * T::from(1.01).unwrap_or_else(T::one);
             let margin2 = m * m;
             let c = kl / sk + bl;
@@ -228,8 +269,17 @@ impl<T: Float> Period<T> {
             };
             let (o, i) = (T::zero(), T::one());
             let (uu, ww, uw) = (q(i, o), q(o, i), q(i, i));
+            let one = |u: T, w: T| {
+                let s = run(&lin, true, h, 1, [u, w, o, o], o);
+                [s[THETA], s[OMEGA]]
+            };
+            let (cu, cw) = (one(i, o), one(o, i));
             Some(ContactBound {
                 p: motion_map(&lin, true, h, n),
+                m1: [[cu[0], cw[0]], [cu[1], cw[1]]],
+                one_extremum,
+                h,
+                n,
                 qc: [uu.0, ww.0, uw.0 - uu.0 - ww.0],
                 qf: [uu.1, ww.1, uw.1 - uu.1 - ww.1],
                 length: dynamics.length(),
@@ -307,14 +357,15 @@ impl<T: Float> Period<T> {
         }
         let x = b.apply(s, theta_eq, tau_a, tau_n);
         let k_end = dynamics.eval(&x, true);
-        // One extremum at most per period: a maximum inside (rising, then falling) is left to
-        // the loop, which locates it; otherwise the peak is at an end.
-        if dynamics.rate_at(s, k1) > T::zero() && dynamics.rate_at(&x, &k_end) < T::zero() {
-            return None;
+        let mut peak = peak.max(k1.f).max(k_end.f);
+        let rise_fall =
+            dynamics.rate_at(s, k1) > T::zero() && dynamics.rate_at(&x, &k_end) < T::zero();
+        if rise_fall || !b.one_extremum {
+            peak = peak.max(b.peak_inside(dynamics, u, omega, theta_eq));
         }
         Some(Quiet {
             x,
-            peak: peak.max(k1.f).max(k_end.f),
+            peak,
             contact_time: self.contact_time,
         })
     }

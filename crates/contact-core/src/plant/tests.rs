@@ -642,3 +642,27 @@ proptest! {
         prop_assert!(worst < 1e-8, "deviates by {:e}", worst);
     }
 }
+
+#[test]
+fn quiet_periods_reproduce_the_loop_on_stiff_contacts() {
+    // The benchmark grid's corners (benches/python/sweep_vs_numpy.py): at 2e5 N/m the contact
+    // rings at 490 Hz, so a 1 ms period can hold a force maximum and a minimum and every peak
+    // is stepped out sub-step by sub-step; at 1e5 N/m, 40 N s/m the controller's chatter puts
+    // a tiny maximum inside most periods.
+    use crate::controller::Feedback;
+    use crate::scenario::{paper, Surface};
+    use crate::sim::Simulation;
+    for k in [5e4, 1e5, 2e5] {
+        for b in [10.0, 40.0] {
+            let mut cfg = paper::<f64>(Surface::Cardboard, Feedback::AccelVelocity);
+            cfg.plant.environment = Environment::kelvin_voigt(k, b);
+            let mut commands = std::vec::Vec::new();
+            Simulation::new(&cfg)
+                .unwrap()
+                .run(|r| commands.push((r.output.command, 0.0)));
+            let (worst, quiet) = quiet_against_loop(&cfg.plant, &commands);
+            assert!(worst < 1e-10, "k_e {k}, b_e {b}: deviates by {worst:e}");
+            assert!(quiet > 900, "k_e {k}, b_e {b}: {quiet} quiet periods");
+        }
+    }
+}
