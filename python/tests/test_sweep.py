@@ -183,7 +183,8 @@ def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
     t = threading.Thread(target=count)
     t.start()
     start = time.monotonic()
-    cr.sweep(short.replace(duration=1.0), {"seed": list(range(60))}, threads=1)
+    # Enough runs to last well over 50 ms however fast the plant gets.
+    cr.sweep(short.replace(duration=1.0), {"seed": list(range(1000))}, threads=1)
     elapsed = time.monotonic() - start
     stop.set()
     t.join()
