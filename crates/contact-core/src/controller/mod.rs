@@ -59,6 +59,14 @@ fn cast<T: Float>(x: f64) -> T {
     T::from(x).unwrap_or_else(T::zero)
 }
 
+/// Zero for finite `x`, NaN for NaN or infinity: a sum of probes is zero exactly when every
+/// term is finite.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the point: IEEE 754 makes it NaN exactly for non-finite x.
+fn finite_probe<T: Float>(x: T) -> T {
+    x - x
+}
+
 impl<T: Float + Default> Controller<T> {
     /// Design the laws and validate everything; `dt` is the control period, s.
     pub fn new(config: &ControllerConfig, kinematics: &Kinematics, dt: f64) -> Result<Self, Error> {
@@ -109,6 +117,10 @@ impl<T: Float + Default> Controller<T> {
         self.tick = 0;
     }
 
+    /// Latch the fault: zero command, empty terms. Out of line: a tick never gets here unless
+    /// a sensor failed or the loop diverged.
+    #[cold]
+    #[inline(never)]
     fn fault(&mut self) -> Output<T> {
         let event = self.machine.fault().map(|from| ModeEvent {
             tick: self.tick,
@@ -130,22 +142,49 @@ impl<T: Float + Default> Controller<T> {
     /// Never panics and never returns a non-finite command.
     #[inline]
     pub fn update(&mut self, m: &Measurement<T>, f_d: T) -> Output<T> {
-        let finite = m.position.is_finite()
-            && m.velocity.is_finite()
-            && m.acceleration.is_finite()
-            && m.force.is_finite()
-            && f_d.is_finite();
-        if !finite || self.machine.mode() == Mode::Fault {
+        // `x - x` is zero for finite `x` and NaN for NaN or infinity, so one comparison checks
+        // all five inputs.
+        let probe = finite_probe(m.position)
+            + finite_probe(m.velocity)
+            + finite_probe(m.acceleration)
+            + finite_probe(m.force)
+            + finite_probe(f_d);
+        if probe != T::zero() || self.machine.mode() == Mode::Fault {
             return self.fault();
         }
-        let switched = self.machine.update(m.force, f_d);
+        match self.machine.update(m.force, f_d) {
+            None => {
+                let mode = self.machine.mode();
+                self.run(m, f_d, mode, None)
+            }
+            Some((from, cause)) => self.switched(m, f_d, from, cause),
+        }
+    }
+
+    /// The tick of a mode switch, kept out of line: it happens a few times per task.
+    #[cold]
+    #[inline(never)]
+    fn switched(&mut self, m: &Measurement<T>, f_d: T, from: Mode, cause: Cause) -> Output<T> {
         let mode = self.machine.mode();
-        let event = switched.map(|(from, cause)| ModeEvent {
+        let event = ModeEvent {
             tick: self.tick,
             from,
             to: mode,
             cause,
-        });
+        };
+        self.run(m, f_d, mode, Some(event))
+    }
+
+    /// The laws, switches and limits of one tick in `mode` (after the mode machine). Inlined
+    /// into both callers, so the common no-event tick compiles without the bumpless code.
+    #[inline(always)]
+    fn run(
+        &mut self,
+        m: &Measurement<T>,
+        f_d: T,
+        mode: Mode,
+        event: Option<ModeEvent>,
+    ) -> Output<T> {
         let sw = Switches::for_mode(mode == Mode::Free, self.feedback);
         let entered_free = event.is_some() && mode == Mode::Free;
         if entered_free && self.feedback == Feedback::Integral {
@@ -155,7 +194,7 @@ impl<T: Float + Default> Controller<T> {
         }
 
         // Free motion: the position reference advances at the approach speed.
-        let theta_ref = match self.theta_ref {
+        let mut theta_ref = match self.theta_ref {
             Some(r) if sw.k2 && !entered_free => r + self.omega_app * self.dt,
             _ => m.position,
         };
@@ -181,34 +220,28 @@ impl<T: Float + Default> Controller<T> {
             (T::zero(), T::zero(), T::zero())
         };
 
-        let mut terms = Terms {
-            u_v,
-            u_a,
-            theta_ref,
-            ..Terms::default()
-        };
+        let mut u_f = T::zero();
         if sw.k1 {
-            let before = self.states.f;
-            terms.u_f = if event.is_some() {
+            // Work on a copy so anti-windup can drop the step without saving the old state.
+            let mut next = self.states.f;
+            if event.is_some() {
                 // Bumpless: the integrator takes up whatever keeps the command continuous.
-                self.laws.g_f.bumpless(
-                    &mut self.states.f,
-                    input.force_error,
-                    self.last_command - u_fb,
-                );
-                self.laws.g_f.process(&mut self.states.f, input.force_error)
-            } else {
-                self.laws.g_f.process(&mut self.states.f, input.force_error)
-            };
+                self.laws
+                    .g_f
+                    .bumpless(&mut next, input.force_error, self.last_command - u_fb);
+            }
+            u_f = self.laws.g_f.process(&mut next, input.force_error);
             // Anti-windup: do not let G_f move further into a saturated command.
-            let u = terms.u_f + u_fb;
-            let deeper = (u > self.command_max && terms.u_f > self.last_u_f)
-                || (u < self.command_min && terms.u_f < self.last_u_f);
+            let u = u_f + u_fb;
+            let deeper = (u > self.command_max && u_f > self.last_u_f)
+                || (u < self.command_min && u_f < self.last_u_f);
             if deeper && event.is_none() {
-                self.states.f = before;
-                terms.u_f = self.last_u_f;
+                u_f = self.last_u_f;
+            } else {
+                self.states.f = next;
             }
         }
+        let mut u_p = T::zero();
         if sw.k2 {
             let mut ep = input.position_error;
             if entered_free {
@@ -217,34 +250,50 @@ impl<T: Float + Default> Controller<T> {
                 match self.laws.g_p.dc_gain() {
                     Some(g) if g.abs() > T::epsilon() => {
                         ep = needed / g;
-                        terms.theta_ref = m.position + ep;
+                        theta_ref = m.position + ep;
                         self.laws.g_p.init_steady(&mut self.states.p, ep, needed);
                     }
                     _ => self.laws.g_p.bumpless(&mut self.states.p, ep, needed),
                 }
             }
-            terms.u_p = self.laws.g_p.process(&mut self.states.p, ep);
+            u_p = self.laws.g_p.process(&mut self.states.p, ep);
         }
-        self.theta_ref = Some(terms.theta_ref);
+        self.theta_ref = Some(theta_ref);
 
-        terms.unsaturated = terms.u_f + terms.u_p + u_fb;
-        let command = terms
-            .unsaturated
-            .max(self.command_min)
-            .min(self.command_max);
-        terms.saturated = command != terms.unsaturated;
-        if terms.unsaturated.is_nan() || !command.is_finite() {
+        let unsaturated = u_f + u_p + u_fb;
+        // The clamp written as compares: for a non-NaN sum it is `max(min).min(max)` bit for
+        // bit, and a NaN sum gives a NaN command, which the finite test below turns into a
+        // fault, so no NaN handling is needed.
+        let low = if self.command_min > unsaturated {
+            self.command_min
+        } else {
+            unsaturated
+        };
+        let command = if self.command_max < low {
+            self.command_max
+        } else {
+            low
+        };
+        if !command.is_finite() {
             // A diverging loop overflowed: stop rather than emit inf or NaN.
             return self.fault();
         }
         self.last_command = command;
-        self.last_u_f = terms.u_f;
+        self.last_u_f = u_f;
         self.tick += 1;
         Output {
             command,
             mode,
             event,
-            terms,
+            terms: Terms {
+                u_f,
+                u_p,
+                u_v,
+                u_a,
+                theta_ref,
+                unsaturated,
+                saturated: command != unsaturated,
+            },
         }
     }
 }
