@@ -77,15 +77,6 @@ fn pulse_deviation(cfg: &SimConfig<f64>, run: &Run) -> (f64, f64) {
     (dev, late)
 }
 
-fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::NoContact => "no_contact",
-        Verdict::Settled => "settled",
-        Verdict::SustainedOscillation => "sustained",
-        Verdict::Diverging => "diverging",
-    }
-}
-
 fn opt(x: Option<f64>) -> String {
     x.map_or_else(String::new, |v| format!("{v:.6}"))
 }
@@ -126,7 +117,7 @@ fn summary_row(s: &mut String, case: &str, surface: Surface, feedback: Feedback,
         r.overshoot.min(1e9),
         opt(r.steady_state_error),
         opt(r.rms_error),
-        verdict_name(r.verdict),
+        short_verdict(r.verdict),
         opt(run.post_contact_after),
     );
     let f = |x: Option<f64>, d: usize| x.map_or_else(|| "-".into(), |v| format!("{v:.d$}"));
@@ -140,7 +131,7 @@ fn summary_row(s: &mut String, case: &str, surface: Surface, feedback: Feedback,
         f(r.damping_ratio, 3),
         f(r.settling_time, 3),
         f(run.post_contact_after, 3),
-        verdict_name(r.verdict),
+        short_verdict(r.verdict),
     );
 }
 
@@ -220,7 +211,7 @@ fn search() {
                     opt(r.oscillation_hz),
                     opt(r.damping_ratio),
                     opt(r.settling_time),
-                    verdict_name(r.verdict),
+                    short_verdict(r.verdict),
                     opt(rho),
                 );
             }
@@ -280,7 +271,7 @@ fn main() {
 
     // Figs. 9-10: the 50 ms f_d pulse.
     let mut pulses = String::from("surface,feedback,peak_deviation,late_deviation\n");
-    println!("\nf_d pulse of Figs. 9-10 (50 ms, +f_d, at 0.6 s)");
+    println!("\nf_d pulse of Figs. 9-10 (50 ms, +f_d, at 1.0 s)");
     for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
         for surface in [Surface::Sponge, Surface::Steel] {
             let cfg = pulse::<f64>(surface, feedback);
@@ -376,4 +367,12 @@ fn main() {
         search();
     }
     println!("\nwrote {}", out.display());
+}
+
+/// The verdict's name as the figure script reads it ("sustained" for short).
+fn short_verdict(v: Verdict) -> &'static str {
+    match v {
+        Verdict::SustainedOscillation => "sustained",
+        other => other.name(),
+    }
 }

@@ -80,15 +80,6 @@ fn evaluate(feedback: Feedback, k_e: f64, zeta: f64) -> Cell {
     }
 }
 
-fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::NoContact => "no_contact",
-        Verdict::Settled => "settled",
-        Verdict::SustainedOscillation => "sustained",
-        Verdict::Diverging => "diverging",
-    }
-}
-
 fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|i| lo * (hi / lo).powf(i as f64 / (n.max(2) - 1) as f64))
@@ -166,7 +157,7 @@ fn main() {
             c.zeta,
             c.b_e,
             c.substeps,
-            verdict_name(r.verdict),
+            short_verdict(r.verdict),
             r.bounces,
             r.peak_force.min(1e9),
             opt(r.oscillation_hz),
@@ -216,4 +207,12 @@ fn main() {
     let max_sub = cells.iter().map(|(_, c)| c.substeps).max().unwrap_or(0);
     println!("\nsub-steps: 20 (default) up to {max_sub} per 1 ms tick at the stiffest points");
     println!("wrote {}", path.display());
+}
+
+/// The verdict's name as the figure script reads it ("sustained" for short).
+fn short_verdict(v: Verdict) -> &'static str {
+    match v {
+        Verdict::SustainedOscillation => "sustained",
+        other => other.name(),
+    }
 }

@@ -11,12 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 /// Stable name of a verdict.
 pub fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::NoContact => "no_contact",
-        Verdict::Settled => "settled",
-        Verdict::SustainedOscillation => "sustained_oscillation",
-        Verdict::Diverging => "diverging",
-    }
+    v.name()
 }
 
 /// Numeric code of a verdict (the index in [`VERDICTS`]).

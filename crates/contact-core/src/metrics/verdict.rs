@@ -21,6 +21,18 @@ pub enum Verdict {
     Diverging,
 }
 
+impl Verdict {
+    /// A stable lower-case name ("no_contact", "settled", "sustained_oscillation", "diverging").
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::NoContact => "no_contact",
+            Verdict::Settled => "settled",
+            Verdict::SustainedOscillation => "sustained_oscillation",
+            Verdict::Diverging => "diverging",
+        }
+    }
+}
+
 /// Growth factor between the newer and the older half of the evidence that counts as diverging.
 pub const GROWTH: f64 = 1.25;
 
