@@ -289,6 +289,29 @@ impl PyScenario {
     }
 }
 
+impl PyScenario {
+    /// A paper preset (`pulse`: the Figs. 9-10 variant) with keyword overrides.
+    fn preset(
+        py: Python<'_>,
+        environment: &str,
+        feedback: &str,
+        pulse: bool,
+        fields: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut s = Self {
+            config: fields::preset(
+                surface(py, environment)?,
+                self::feedback(py, feedback)?,
+                pulse,
+            ),
+        };
+        if let Some(f) = fields {
+            s.apply(py, f)?;
+        }
+        Ok(s)
+    }
+}
+
 #[pymethods]
 impl PyScenario {
     /// One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields.
@@ -301,20 +324,10 @@ impl PyScenario {
         feedback: &str,
         fields: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let mut s = Self {
-            config: fields::preset(
-                surface(py, environment)?,
-                self::feedback(py, feedback)?,
-                false,
-            ),
-        };
-        if let Some(f) = fields {
-            s.apply(py, f)?;
-        }
-        Ok(s)
+        Self::preset(py, environment, feedback, false, fields)
     }
 
-    /// The f_d pulse run of Figs. 9-10 (50 ms pulse at 0.6 s, 1.2 s long).
+    /// The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long).
     #[classmethod]
     #[pyo3(signature = (environment, feedback, **fields))]
     fn pulse(
@@ -324,17 +337,7 @@ impl PyScenario {
         feedback: &str,
         fields: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let mut s = Self {
-            config: fields::preset(
-                surface(py, environment)?,
-                self::feedback(py, feedback)?,
-                true,
-            ),
-        };
-        if let Some(f) = fields {
-            s.apply(py, f)?;
-        }
-        Ok(s)
+        Self::preset(py, environment, feedback, true, fields)
     }
 
     /// A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
