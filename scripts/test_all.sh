@@ -5,6 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
+# Property tests draw from a fixed seed so that every run of this script is reproducible;
+# set PROPTEST_RNG_SEED to another u64 to explore further cases.
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2000}"
 
 step() { printf '\n=== %s ===\n' "$*"; }
 

@@ -529,7 +529,13 @@ fn quiet_against_loop(cfg: &PlantConfig<f64>, commands: &[(f64, f64)]) -> (f64, 
         let (a, b) = (*fast.state(), *slow.state());
         assert_eq!(a.in_contact, b.in_contact, "side differs at t = {}", a.time);
         f_scale = f_scale.max(b.f_e.abs()).max(b.peak_f_e.abs());
-        e_scale = e_scale.max(b.work_actuator.abs()).max(b.work_contact.abs());
+        // Every work term sets the scale: with no command and no contact yet, the disturbance's
+        // work is the only non-zero one, and rounding must be judged against it.
+        e_scale = e_scale
+            .max(b.work_actuator.abs())
+            .max(b.work_contact.abs())
+            .max(b.work_friction.abs())
+            .max(b.work_disturbance.abs());
         let th_scale = b.theta.abs().max(1e-3);
         for d in [
             rel(a.theta, b.theta, th_scale),
@@ -616,6 +622,18 @@ fn quiet_periods_never_cross_clamp_or_hide_a_peak() {
         assert!(worst < 1e-9, "{env:?}: deviates by {worst:e}");
         assert!(quiet > 0, "{env:?}");
     }
+}
+
+#[test]
+fn quiet_periods_match_the_loop_with_coarse_sub_steps_of_a_stiff_contact() {
+    // A case proptest found: 7.9e6 N/m, undamped, two sub-steps, no command, only a
+    // disturbance (whose work was once judged against a scale that left it out).
+    let mut cfg = kv(10f64.powf(6.895883624853114), 0.0);
+    cfg.substeps = 2;
+    let commands: std::vec::Vec<(f64, f64)> =
+        (0..300).map(|_| (0.0, -0.2948473934616721)).collect();
+    let (worst, _) = quiet_against_loop(&cfg, &commands);
+    assert!(worst < 1e-8, "deviates by {worst:e}");
 }
 
 proptest! {
