@@ -1,10 +1,10 @@
 //! Controller and plant stepped together: the closed loop of Fig. 2 around eq. (1)-(2).
 //! No allocation, and bit-for-bit deterministic for the same configuration and seed.
 
-use crate::controller::{Controller, ControllerConfig, Kinematics, Output};
+use crate::controller::{Controller, ControllerConfig, Kinematics, Measurement, Output};
 use crate::error::{check, Error};
 use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
-use crate::plant::{Measurement, Plant, PlantConfig, PlantState};
+use crate::plant::{Plant, PlantConfig, PlantState};
 use num_traits::Float;
 
 /// A rectangular pulse added to a signal (the 50 ms f_d pulse of Figs. 9-10, or a torque

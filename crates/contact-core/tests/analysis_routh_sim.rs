@@ -6,9 +6,10 @@
 //! 10 % below the bound settles, 10 % above grows.
 
 use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
+use contact_core::controller::Measurement;
 use contact_core::controller::{Controller, Kinematics};
 use contact_core::controller::{ControllerConfig, Feedback, Laws, ModeConfig, Topology};
-use contact_core::plant::{ContactModel, Environment, Measurement, PlantConfig};
+use contact_core::plant::{ContactModel, Environment, PlantConfig};
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::SimConfig;
 

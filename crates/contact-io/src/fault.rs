@@ -3,7 +3,7 @@
 
 use crate::hal::{Error, ErrorKind, ErrorType, Rig};
 use contact_core::metrics::EnergyTerms;
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use contact_core::sim::Truth;
 use core::fmt;
 use std::time::Duration;

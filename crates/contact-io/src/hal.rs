@@ -5,7 +5,7 @@
 //! the runner needs; [`Bundle`] builds one from separate sensors and an actuator.
 
 use contact_core::metrics::EnergyTerms;
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use contact_core::sim::Truth;
 use core::convert::Infallible;
 use core::fmt;

@@ -7,7 +7,7 @@ use crate::recorder::schema::{
 };
 use crate::runner::stats::{Quantiles, Timing};
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use contact_core::sim::{TickRecord, Truth};
 use mcap::read::{LinearReader, MessageStream, Options};
 use mcap::records::Record;

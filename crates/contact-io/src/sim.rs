@@ -6,8 +6,9 @@
 //! `Simulation` bit for bit.
 
 use crate::hal::{ErrorType, Rig};
+use contact_core::controller::Measurement;
 use contact_core::metrics::EnergyTerms;
-use contact_core::plant::{Measurement, Plant};
+use contact_core::plant::Plant;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use core::convert::Infallible;
 

@@ -159,7 +159,7 @@ impl ErrorType for Slow {
     type Error = core::convert::Infallible;
 }
 impl Rig for Slow {
-    fn read(&mut self) -> Result<contact_core::plant::Measurement<f64>, Self::Error> {
+    fn read(&mut self) -> Result<contact_core::controller::Measurement<f64>, Self::Error> {
         std::thread::sleep(Duration::from_millis(3));
         self.0.read()
     }

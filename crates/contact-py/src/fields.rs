@@ -6,7 +6,7 @@
 //! nothing). Each [`Field`] names one flat attribute, the Rust path it maps to, and a getter and
 //! setter on plain Rust [`Value`]s, so a sweep can apply grid values without the GIL.
 
-use contact_core::controller::{Feedback, Law, Topology};
+use contact_core::controller::{ContinuousLaw, Feedback, Topology};
 use contact_core::filter::TransferFunction;
 use contact_core::plant::ContactModel;
 use contact_core::scenario::{self, Surface};
@@ -229,7 +229,7 @@ fn s(v: &Value) -> &str {
     }
 }
 
-fn tf_value(tf: &Law) -> Value {
+fn tf_value(tf: &ContinuousLaw) -> Value {
     let trim = |c: &[f64]| -> Vec<f64> {
         let first = c.iter().position(|&x| x != 0.0).unwrap_or(c.len() - 1);
         c[first..].to_vec()
@@ -237,7 +237,7 @@ fn tf_value(tf: &Law) -> Value {
     Value::Tf(trim(&tf.num), trim(&tf.den))
 }
 
-fn tf_set(num: &'static str, den: &'static str, v: Value) -> Result<Law, SetError> {
+fn tf_set(num: &'static str, den: &'static str, v: Value) -> Result<ContinuousLaw, SetError> {
     match v {
         Value::Tf(n, d) => Ok(TransferFunction::named(num, den, &n, &d)?),
         _ => Err(Error::Improper { param: den }.into()),

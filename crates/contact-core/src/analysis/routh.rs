@@ -5,7 +5,7 @@
 use super::closed::ClosedLoop;
 use super::plant::DiscretePlant;
 use super::Loop;
-use crate::controller::{DiscreteLaws, Feedback, Law, Laws, Topology};
+use crate::controller::{DiscreteLaws, Feedback, ContinuousLaw, Laws, Topology};
 use crate::error::Error;
 use crate::plant::Environment;
 use crate::sim::SimConfig;
@@ -73,13 +73,13 @@ pub struct AnalyticGains {
 }
 
 /// `k` if `law == k / s`.
-fn integral_gain(law: &Law) -> Option<f64> {
+fn integral_gain(law: &ContinuousLaw) -> Option<f64> {
     let (n, d) = (&law.num, &law.den);
     (n[0] == 0.0 && n[1] == 0.0 && d[0] == 0.0 && d[1] != 0.0 && d[2] == 0.0).then(|| n[2] / d[1])
 }
 
 /// `k` if `law == k`.
-fn static_gain(law: &Law) -> Option<f64> {
+fn static_gain(law: &ContinuousLaw) -> Option<f64> {
     let (n, d) = (&law.num, &law.den);
     (n[0] == 0.0 && n[1] == 0.0 && d[0] == 0.0 && d[1] == 0.0 && d[2] != 0.0).then(|| n[2] / d[2])
 }
@@ -262,7 +262,7 @@ fn scale(a: &Poly, k: f64) -> Poly {
 }
 
 /// A law's numerator and denominator, ascending.
-fn parts(law: &Law) -> (Poly, Poly) {
+fn parts(law: &ContinuousLaw) -> (Poly, Poly) {
     let asc = |d: &[f64; 3]| poly(&[d[2], d[1], d[0]]);
     (asc(&law.num), asc(&law.den))
 }
@@ -395,7 +395,7 @@ pub fn discrete_bound_kf(
     ctrl.validate()?;
     let design = |k: f64| -> Result<ClosedLoop, Error> {
         let mut ctrl = ctrl;
-        ctrl.laws.g_f = Law::named("g_f.num", "g_f.den", &[k], &[1.0, 0.0])?;
+        ctrl.laws.g_f = ContinuousLaw::named("g_f.num", "g_f.den", &[k], &[1.0, 0.0])?;
         let laws = DiscreteLaws::<f64>::design(&ctrl, cfg.dt)?;
         ClosedLoop::new(&plant, &laws, ctrl.feedback, ctrl.topology, Loop::Force)
     };

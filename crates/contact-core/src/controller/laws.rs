@@ -8,7 +8,7 @@ use crate::filter::TransferFunction;
 pub const LAW_LEN: usize = 3;
 
 /// A continuous law of at most second order.
-pub type Law = TransferFunction<LAW_LEN>;
+pub type ContinuousLaw = TransferFunction<LAW_LEN>;
 
 /// The laws of the unified scheme (Fig. 2), as continuous transfer functions.
 ///
@@ -17,13 +17,13 @@ pub type Law = TransferFunction<LAW_LEN>;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Laws {
     /// G_f: the force law on the force error `f_d - f_f` (switch K1).
-    pub g_f: Law,
+    pub g_f: ContinuousLaw,
     /// G_a: the joint acceleration feedback law (part of switch K3).
-    pub g_a: Law,
+    pub g_a: ContinuousLaw,
     /// G_v: the joint velocity feedback law (part of switch K3).
-    pub g_v: Law,
+    pub g_v: ContinuousLaw,
     /// G_p: the position law of free motion (switch K2).
-    pub g_p: Law,
+    pub g_p: ContinuousLaw,
 }
 
 /// Default position gain of free motion. The paper gives none: 500 command units per rad puts

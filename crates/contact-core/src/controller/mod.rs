@@ -9,32 +9,24 @@
 //! (parallel). `omega_ref` is the approach speed in free motion and zero in contact.
 
 mod config;
-mod law;
+mod discrete;
 mod laws;
+mod measurement;
 mod mode;
+mod output;
+mod switches;
 
 pub use config::{ControllerConfig, Feedback, Kinematics, Topology};
-pub use law::{DiscreteLaw, DiscreteLaws, LawState, LawStates, Switches, Terms};
-pub use laws::{Law, Laws, DEFAULT_K_P, LAW_LEN};
+pub use discrete::{DiscreteLaw, DiscreteLaws, LawState, LawStates};
+pub use laws::{ContinuousLaw, Laws, DEFAULT_K_P, LAW_LEN};
+pub use measurement::Measurement;
 pub use mode::{Cause, Mode, ModeConfig, ModeEvent, ModeMachine};
+pub use output::{Output, Terms};
+pub use switches::Switches;
 
 use crate::error::Error;
-use crate::plant::Measurement;
-use law::{feedback_terms, Inputs};
+use discrete::{feedback_terms, Inputs};
 use num_traits::Float;
-
-/// One tick's result.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output<T> {
-    /// The command to the actuator (after the command limits; zero in Fault).
-    pub command: T,
-    /// The mode this tick ran in.
-    pub mode: Mode,
-    /// The mode switch of this tick, if any.
-    pub event: Option<ModeEvent>,
-    /// The terms of the command.
-    pub terms: Terms<T>,
-}
 
 /// The controller: immutable designed laws plus a small mutable state.
 #[derive(Clone, Debug)]

@@ -1,5 +1,4 @@
 use super::*;
-use crate::plant::Measurement;
 
 const DT: f64 = 1e-3;
 const F_D: f64 = 2.9;

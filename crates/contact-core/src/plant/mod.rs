@@ -35,6 +35,7 @@ pub use environment::{ContactModel, Environment};
 pub use link::Link;
 pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer};
 
+use crate::controller::Measurement;
 use crate::error::{check, Error};
 use crate::rng::Noise;
 use integrate::{Dynamics, Eval, ForceLaw, Law, X};
@@ -85,20 +86,6 @@ impl<T: Float> Default for PlantConfig<T> {
     }
 }
 
-/// What the controller sees after a period.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement<T> {
-    /// Joint angle from the encoder, rad (quantised).
-    pub position: T,
-    /// Joint velocity from the tachometer.
-    pub velocity: T,
-    /// Joint acceleration from the tip accelerometer: `gain * a_tip / l` with `a_tip` band
-    /// limited, quantised and noisy.
-    pub acceleration: T,
-    /// Sensed force `f_f = k_s f_e + noise`, eq. (3).
-    pub force: T,
-}
-
 /// The true state of the plant at the end of the last period, with the energy terms of eq. (6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantState<T> {
@@ -132,18 +119,6 @@ pub struct PlantState<T> {
     pub work_friction: T,
     /// Work of the disturbance `∫ τ_n θ' dt`, J.
     pub work_disturbance: T,
-}
-
-impl<T: Float> Default for Measurement<T> {
-    fn default() -> Self {
-        let z = T::zero();
-        Self {
-            position: z,
-            velocity: z,
-            acceleration: z,
-            force: z,
-        }
-    }
 }
 
 impl<T: Float> Default for PlantState<T> {

@@ -33,7 +33,7 @@ use crate::wire::{
     self, flags, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
     SequenceCheck, WireError, MAX_FRAME, VERSION,
 };
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use core::fmt;
 use std::io;
 use std::time::{Duration, Instant};

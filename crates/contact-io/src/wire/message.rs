@@ -1,6 +1,6 @@
 //! The messages of the protocol (serialised with postcard; see the module docs).
 
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use serde::{Deserialize, Serialize};
 
 /// Protocol version carried in [`Hello`] and [`HostMsg::Connect`]; both sides must agree.

@@ -1,5 +1,5 @@
-//! The discrete unified law of Fig. 2: the four laws designed by Tustin, their states, and one
-//! evaluation per tick with the switches K1-K3 set by the mode.
+//! The four laws of Fig. 2 discretised by Tustin for the sample type, their states, and the
+//! evaluation of the feedback chain (K3) of one tick.
 
 use super::config::{ControllerConfig, Feedback, Topology};
 use super::laws::LAW_LEN;
@@ -59,56 +59,6 @@ impl<T: Copy + Default> Default for LawStates<T> {
             a: LawState::default(),
             v: LawState::default(),
             p: LawState::default(),
-        }
-    }
-}
-
-/// Every term of one tick's command, for recording and analysis.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Terms<T> {
-    /// Force-law output G_f (f_d - f_f) (K1).
-    pub u_f: T,
-    /// Position-law output G_p (theta_ref - theta) (K2).
-    pub u_p: T,
-    /// Velocity-law output.
-    pub u_v: T,
-    /// Acceleration-law output (in cascade it already contains the velocity law).
-    pub u_a: T,
-    /// The free-motion position reference, rad.
-    pub theta_ref: T,
-    /// Sum of the connected terms before the command limits.
-    pub unsaturated: T,
-    /// True when the command limits cut the command.
-    pub saturated: bool,
-}
-
-/// The switches of Fig. 2 for one tick.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Switches {
-    /// K1: force law connected.
-    pub k1: bool,
-    /// K2: free-motion position law (and the velocity reference) connected.
-    pub k2: bool,
-    /// K3: velocity / acceleration feedback connected.
-    pub k3: bool,
-}
-
-impl Switches {
-    /// The switch settings of the paper (Sec. II-B, IV-A): free motion K1 off, K2 and K3 on;
-    /// in contact K1 on, K2 off, K3 on unless only the integral law is used.
-    pub fn for_mode(free: bool, feedback: Feedback) -> Self {
-        if free {
-            Self {
-                k1: false,
-                k2: true,
-                k3: true,
-            }
-        } else {
-            Self {
-                k1: true,
-                k2: false,
-                k3: feedback != Feedback::Integral,
-            }
         }
     }
 }
