@@ -1,4 +1,4 @@
-//! Beyond the paper (issue 3, point 9): where does "robust without retuning" hold? The three
+//! Beyond the paper: where does "robust without retuning" hold? The three
 //! feedback configurations with the eq. (24) filters and the calibrated rig unchanged, over a
 //! log grid of environment stiffness `k_e` (1e3-1e7 N/m) and damping ratio
 //! `zeta = B_e / (2 sqrt(k_e m))` (m = J / l^2, the tip mass), each judged by a 1 s simulated

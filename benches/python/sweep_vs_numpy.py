@@ -1,4 +1,4 @@
-"""Benchmark (issue 5, point 10): a parameter sweep with `contact_rs.sweep` against the same
+"""Benchmark: a parameter sweep with `contact_rs.sweep` against the same
 closed loop hand-vectorised in numpy over the batch - what a user would write instead.
 
 The numpy loop is the model of contact-core, written out for a batch of runs:

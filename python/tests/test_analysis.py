@@ -1,4 +1,4 @@
-"""Point 5: tustin against scipy, closed-loop frequency responses and bandwidths."""
+"""Tustin against scipy, closed-loop frequency responses and bandwidths."""
 
 from __future__ import annotations
 

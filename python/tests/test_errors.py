@@ -1,4 +1,4 @@
-"""Point 8: the ContactError hierarchy, one class per Rust error variant, messages naming the
+"""The ContactError hierarchy, one class per Rust error variant, messages naming the
 field and the bad value."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Point 9: the sweep_gains example runs and writes its heat map."""
+"""The sweep_gains example runs and writes its heat map."""
 
 from __future__ import annotations
 

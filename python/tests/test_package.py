@@ -1,4 +1,4 @@
-"""Point 1 and 9: the installed layout, the explicit __all__, typing marker, stubs, docstrings."""
+"""The installed layout, the explicit __all__, typing marker, stubs, docstrings."""
 
 from __future__ import annotations
 

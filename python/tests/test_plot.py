@@ -1,4 +1,4 @@
-"""Point 7: the paper's figure layouts (Agg backend)."""
+"""The paper's figure layouts (Agg backend)."""
 
 from __future__ import annotations
 

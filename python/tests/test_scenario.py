@@ -1,4 +1,4 @@
-"""Point 2: Scenario presets, flat fields by Rust name, pickling, repr, dicts, equality."""
+"""Scenario presets, flat fields by Rust name, pickling, repr, dicts, equality."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Points 3 and 6: simulate -> Run (numpy arrays, metrics, events), MCAP recording, read_run."""
+"""Simulate -> Run (numpy arrays, metrics, events), MCAP recording, read_run."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Point 4: sweeps - cartesian product, parallel and deterministic, columns, pandas, traces,
+"""Sweeps - cartesian product, parallel and deterministic, columns, pandas, traces,
 progress, Ctrl-C."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-//! Criterion-free timing of the plant and of a whole closed-loop run (issue 5 point 10):
+//! Criterion-free timing of the plant and of a whole closed-loop run:
 //! `cargo run -p contact-core --release --example plant_timing [runs]`. Prints ns per plant
 //! step (one 1 ms period) and per simulated second for the calibrated steel and cardboard
 //! rigs under AccelVelocity feedback. Stable instruction counts under load:

@@ -1,4 +1,4 @@
-//! How the nine paper runs move with the plant's sub-step count (issue 5 point 10): peak force
+//! How the nine paper runs move with the plant's sub-step count: peak force
 //! and contact oscillation frequency at 10, 20 (the rig's) and 80 sub-steps, the last as the
 //! reference. `cargo run -p contact-core --release --example substeps_error`.
 

@@ -1,4 +1,4 @@
-//! Instruction-count driver for `Controller::update` (issue 6 point 2): replays the 256-tick
+//! Instruction-count driver for `Controller::update`: replays the 256-tick
 //! free and contact windows of the `controller` bench (closed-loop paper steel run, 6 cm gap)
 //! `n` times and prints a hash of every output, then a hash of all the paper runs (f64 and
 //! f32, every surface and feedback), so a change can be checked to be bit-identical.

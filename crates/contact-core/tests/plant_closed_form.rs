@@ -1,4 +1,4 @@
-//! Issue acceptance for the plant: a free link hitting a linear spring (command 0, no friction,
+//! Acceptance of the plant: a free link hitting a linear spring (command 0, no friction,
 //! `b_e = 0`, unilateral) makes a half-sine impulse with peak force `v sqrt(k m)`, duration
 //! `pi / omega` (`m = J / l^2`, `omega = sqrt(k / m)`) and rebound speed equal to the impact
 //! speed, within 0.5 %, for k from 1e3 to 1e7 N/m at the 1 ms period with the default 20

@@ -1,4 +1,4 @@
-//! Issue 4, point 6: the Foxglove layout in `docs/` plots force, desired force and command, and
+//! The Foxglove layout in `docs/` plots force, desired force and command, and
 //! every field it names exists in the recorded schema.
 
 use contact_io::recorder::schema::{

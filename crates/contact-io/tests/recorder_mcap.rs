@@ -1,4 +1,4 @@
-//! Issue 4, points 4, 5 and 7: every run to MCAP, read back by the Python `mcap` package (no
+//! Every run to MCAP, read back by the Python `mcap` package (no
 //! project code) and by `read_run`; losses counted; a killed process and a full disk leave a
 //! readable file; an uncreatable path fails before the run.
 

@@ -1,4 +1,4 @@
-//! Issue 4, point 5: a process SIGKILLed mid-run leaves an MCAP file that the Python `mcap`
+//! A process SIGKILLed mid-run leaves an MCAP file that the Python `mcap`
 //! reader opens, holding at least everything up to the last flush.
 //!
 //! The child is this test binary itself, re-run on the ignored `child_records_forever` test with

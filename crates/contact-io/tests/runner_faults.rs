@@ -1,4 +1,4 @@
-//! Issue 4, points 3 and 7: the runner's timing figures, deadline-miss limit, watchdog and stop
+//! The runner's timing figures, deadline-miss limit, watchdog and stop
 //! request, and every backend fault ending in zero torque with a typed reason.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Issue 4, point 2: a run through the traits and the runner over `SimRig` equals
+//! A run through the traits and the runner over `SimRig` equals
 //! `contact_core::sim::Simulation` bit for bit, for the nine paper scenarios.
 
 mod common;

@@ -1,6 +1,6 @@
 //! Link faults over a real pseudo-terminal: each surfaces as its typed `ErrorKind`, and the
-//! host's zero-torque STOP reaches the device (DESIGN.md, "contact-io / Runner": on any fault
-//! command zero torque and end with a clear reason).
+//! host's zero-torque STOP reaches the device (on any fault the runner commands zero torque and
+//! ends with a clear reason).
 
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};

@@ -1,6 +1,5 @@
 //! The serial path for real: a controller on the host drives the device emulator over a
-//! pseudo-terminal in lockstep, and every tick equals the in-process `Simulation` bit for bit
-//! (DESIGN.md, "contact-io / Backends").
+//! pseudo-terminal in lockstep, and every tick equals the in-process `Simulation` bit for bit.
 
 use contact_core::controller::{Controller, Feedback, Kinematics, Mode};
 use contact_core::scenario::{self, Surface};

@@ -1,6 +1,5 @@
 //! The loop runner over the serial backend: lockstep runs equal the in-process `Simulation`
-//! bit for bit, and link faults end the run with a typed reason after a zero-torque STOP
-//! (DESIGN.md, "contact-io / Runner").
+//! bit for bit, and link faults end the run with a typed reason after a zero-torque STOP.
 
 use contact_core::controller::{Controller, Feedback, Kinematics};
 use contact_core::scenario::{self, Surface};

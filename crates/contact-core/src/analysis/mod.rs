@@ -1,4 +1,4 @@
-//! Linear analysis of the controller and rig (issue 3): frequency responses and 3-dB
+//! Linear analysis of the controller and rig: frequency responses and 3-dB
 //! bandwidths of the discrete closed loops of Figs. 6 and 8 and of the force loop of
 //! eqs. (16)-(17), and the stability bounds on k_f of eqs. (19) and (23), continuous and
 //! discrete.

@@ -1,5 +1,5 @@
-//! The frame protocol between the host and a rig device (DESIGN.md, "contact-io / Backends":
-//! a serial line that is *framed, CRC-checked, sequence numbered*).
+//! The frame protocol between the host and a rig device: a serial line that is *framed,
+//! CRC-checked, sequence numbered*.
 //!
 //! One frame on the wire is
 //!
