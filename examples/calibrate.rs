@@ -1,12 +1,19 @@
 //! Reproduce the calibration fit of docs/calibration.md and compare it with the presets.
 //!
 //! `cargo run --release --example calibrate`
+use clap::Parser;
 use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, paper, Surface};
 use contact_rs::calibration::{self, fit};
 
+/// Re-runs the calibration fit and prints each value beside its committed preset.
+#[derive(Parser, Debug)]
+#[command(name = "calibrate", version)]
+struct Args {}
+
 fn main() {
+    Args::parse();
     let f = fit();
     println!("fitted to                          fit        preset");
     println!(

@@ -7,6 +7,7 @@
 //! `cargo run --release --example reproduce -- --out target/figdata`
 //! (`--search` also prints a small sweep of eq. (15) gains on the steel contact.)
 
+use clap::Parser;
 use contact_core::analysis::{self, Loop};
 use contact_core::controller::{Feedback, Laws, Mode, Topology};
 use contact_core::metrics::{Report, Verdict};
@@ -219,21 +220,24 @@ fn search() {
     }
 }
 
+/// Runs every figure of the paper (Figs. 4-10) and the variants, writing the CSV data that
+/// `scripts/make_figures.py` plots and printing the metric tables of docs/reproduction.md.
+#[derive(Parser, Debug)]
+#[command(name = "reproduce", version)]
+struct Args {
+    /// Directory for the CSV data (created if missing).
+    #[arg(long, default_value = "target/figdata")]
+    out: PathBuf,
+    /// Also search the acceleration-loop gain for the fastest bounce-free steel contact.
+    #[arg(long)]
+    search: bool,
+}
+
 fn main() {
-    let mut out = PathBuf::from("target/figdata");
-    let mut do_search = false;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--out" => out = PathBuf::from(args.next().expect("--out DIR")),
-            "--search" => do_search = true,
-            "-h" | "--help" => {
-                println!("usage: reproduce [--out DIR] [--search]");
-                return;
-            }
-            other => panic!("unknown argument {other:?} (try --help)"),
-        }
-    }
+    let Args {
+        out,
+        search: do_search,
+    } = Args::parse();
     fs::create_dir_all(&out).expect("creating the output directory");
     let mut summary = String::from(SUMMARY_HEADER);
     let mut surfaces = String::from("surface,k_e,b_e,zeta,natural_hz\n");
@@ -271,7 +275,14 @@ fn main() {
 
     // Figs. 9-10: the 50 ms f_d pulse.
     let mut pulses = String::from("surface,feedback,peak_deviation,late_deviation\n");
-    println!("\nf_d pulse of Figs. 9-10 (50 ms, +f_d, at 1.0 s)");
+    if let Some(p) = pulse::<f64>(Surface::Steel, Feedback::Velocity).force.pulse {
+        println!(
+            "\nf_d pulse of Figs. 9-10 ({:.0} ms, {:+.1} N, at {:.1} s)",
+            p.duration * 1e3,
+            p.amplitude,
+            p.start
+        );
+    }
     for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
         for surface in [Surface::Sponge, Surface::Steel] {
             let cfg = pulse::<f64>(surface, feedback);

@@ -13,6 +13,7 @@
 //! writes `stability_map.csv` and prints a table (one row per damping ratio, one column per
 //! stiffness) for each configuration.
 
+use clap::Parser;
 use contact_core::analysis::{self, Loop};
 use contact_core::controller::Feedback;
 use contact_core::error::Error;
@@ -90,26 +91,27 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(String::new, |v| format!("{v:.6}"))
 }
 
+/// The stability map: the three feedback configurations over a log grid of contact stiffness
+/// and damping ratio, by simulation and by the discrete closed loop's spectral radius.
+#[derive(Parser, Debug)]
+#[command(name = "stability_map", version)]
+struct Args {
+    /// Directory for the CSV data (created if missing).
+    #[arg(long, default_value = "target/figdata")]
+    out: PathBuf,
+    /// Stiffness points, log-spaced over 1e3-1e7 N/m.
+    #[arg(long, default_value_t = 17, value_parser = clap::value_parser!(u16).range(2..=1000))]
+    nk: u16,
+    /// Damping-ratio points, log-spaced over 0.01-0.5.
+    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(2..=1000))]
+    nz: u16,
+}
+
 fn main() {
-    let mut out = PathBuf::from("target/figdata");
-    let (mut nk, mut nz) = (17usize, 9usize);
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = || args.next().unwrap_or_else(|| panic!("{a} needs a value"));
-        match a.as_str() {
-            "--out" => out = PathBuf::from(value()),
-            "--nk" => nk = value().parse().expect("--nk N"),
-            "--nz" => nz = value().parse().expect("--nz N"),
-            "-h" | "--help" => {
-                println!("usage: stability_map [--out DIR] [--nk N] [--nz N]");
-                return;
-            }
-            other => panic!("unknown argument {other:?} (try --help)"),
-        }
-    }
+    let Args { out, nk, nz } = Args::parse();
     std::fs::create_dir_all(&out).expect("creating the output directory");
-    let ks = log_grid(1e3, 1e7, nk);
-    let zs = log_grid(0.01, 0.5, nz);
+    let ks = log_grid(1e3, 1e7, usize::from(nk));
+    let zs = log_grid(0.01, 0.5, usize::from(nz));
     let points: Vec<(Feedback, f64, f64)> = Feedback::ALL
         .into_iter()
         .flat_map(|f| {

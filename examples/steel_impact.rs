@@ -6,64 +6,54 @@
 //! cargo run --release --example steel_impact
 //! cargo run --release --example steel_impact -- --environment sponge --feedback all --duration 1.0 --out runs
 //! ```
+use clap::builder::PossibleValuesParser;
+use clap::Parser;
 use contact_core::controller::{Feedback, Mode};
-use contact_core::metrics::Report;
+use contact_core::metrics::{Report, Verdict};
 use contact_core::scenario::{paper, Surface};
+use contact_core::sim::Simulation;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// A steel (or other) impact under the paper's feedback configurations, each run recorded to MCAP.
+#[derive(Parser, Debug)]
+#[command(name = "steel_impact", version, allow_negative_numbers = true)]
 struct Options {
+    /// The environment the link strikes.
+    #[arg(long, default_value = "steel", value_parser = PossibleValuesParser::new(Surface::ALL.map(|s| s.name())))]
+    environment: String,
+    /// The feedback configuration, or `all` for the three of Figs. 4, 5 and 7.
+    #[arg(long, default_value = "all", value_parser = PossibleValuesParser::new(["all", "integral", "velocity", "accel_velocity"]))]
+    feedback: String,
+    /// Simulated seconds per run.
+    #[arg(long, default_value_t = 1.0, value_parser = positive_seconds)]
+    duration: f64,
+    /// Directory for the MCAP recordings (created if missing).
+    #[arg(long, default_value = "runs", conflicts_with = "no_record")]
+    out: PathBuf,
+    /// Do not record.
+    #[arg(long)]
+    no_record: bool,
+}
+
+fn positive_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .ok_or_else(|| format!("`{v}` is not a positive, finite number of seconds"))
+}
+
+/// What one invocation runs.
+struct Run {
     surface: Surface,
     feedback: Vec<Feedback>,
     duration: f64,
     out: Option<PathBuf>,
 }
 
-const USAGE: &str = "usage: steel_impact [--environment sponge|cardboard|steel] \
-[--feedback integral|velocity|accel_velocity|all] [--duration SECONDS] [--out DIR | --no-record]";
-
-fn parse() -> Result<Options, String> {
-    let mut o = Options {
-        surface: Surface::Steel,
-        feedback: Feedback::ALL.to_vec(),
-        duration: 1.0,
-        out: Some("runs".into()),
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or(format!("{a} needs a value\n{USAGE}"));
-        match a.as_str() {
-            "--environment" => {
-                let v = value()?;
-                o.surface =
-                    Surface::from_name(&v).ok_or(format!("unknown environment `{v}`\n{USAGE}"))?;
-            }
-            "--feedback" => {
-                let v = value()?;
-                o.feedback = match v.as_str() {
-                    "all" => Feedback::ALL.to_vec(),
-                    name => vec![Feedback::from_name(name)
-                        .ok_or(format!("unknown feedback `{v}`\n{USAGE}"))?],
-                };
-            }
-            "--duration" => {
-                let v = value()?;
-                o.duration = v
-                    .parse()
-                    .ok()
-                    .filter(|d: &f64| d.is_finite() && *d > 0.0)
-                    .ok_or(format!("bad duration `{v}`"))?;
-            }
-            "--out" => o.out = Some(value()?.into()),
-            "--no-record" => o.out = None,
-            "-h" | "--help" => return Err(USAGE.to_string()),
-            _ => return Err(format!("unknown option `{a}`\n{USAGE}")),
-        }
-    }
-    Ok(o)
-}
-
-/// What the paper reports for each run (Sec. IV, Figs. 4, 5, 7).
+/// What the paper reports for each run (Sec. IV, Figs. 4, 5, 7), and whether this run agrees:
+/// `reference` is the velocity-only run on the same surface, which the paper's "substantially
+/// reduced" is measured against.
 fn claim(surface: Surface, feedback: Feedback) -> &'static str {
     use {Feedback::*, Surface::*};
     match (surface, feedback) {
@@ -77,13 +67,41 @@ fn claim(surface: Surface, feedback: Feedback) -> &'static str {
     }
 }
 
+/// Whether `r` agrees with [`claim`]: frequencies within 10 % of the paper's, "stabilised" and
+/// "damped" as settled (damped: also without a bounce), "little effect" as still bouncing,
+/// "substantially reduced" as at most half the bounces of velocity only (`reference`).
+fn agrees(surface: Surface, feedback: Feedback, r: &Report<f64>, reference: &Report<f64>) -> bool {
+    use {Feedback::*, Surface::*};
+    let near = |hz: f64| {
+        r.oscillation_hz
+            .is_some_and(|f| (f / hz - 1.0).abs() <= 0.1)
+    };
+    let settled = r.verdict == Verdict::Settled;
+    match (surface, feedback) {
+        (Sponge, Integral) => !settled && near(14.9),
+        (Cardboard, Integral) => settled && near(73.0),
+        (Steel, Integral) => settled && near(100.0),
+        (Sponge, Velocity) => settled,
+        (_, Velocity) => r.bounces > 0,
+        (Steel, AccelVelocity) => settled && 2 * r.bounces <= reference.bounces,
+        (_, AccelVelocity) => settled && r.bounces == 0,
+    }
+}
+
 fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
     x.map_or("-".into(), |v| format!("{:.*}", digits, v * scale))
 }
 
-fn row(feedback: Feedback, r: &Report<f64>, post: Option<f64>, last: f64, claim: &str) -> String {
+fn row(
+    feedback: Feedback,
+    r: &Report<f64>,
+    post: Option<f64>,
+    last: f64,
+    claim: &str,
+    agree: bool,
+) -> String {
     format!(
-        "{:<15} {:>8.2} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8.3}  {:<21} {}",
+        "{:<15} {:>8.2} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8.3}  {:<21} {:<8} {}",
         feedback.name(),
         r.peak_force,
         r.bounces,
@@ -92,18 +110,44 @@ fn row(feedback: Feedback, r: &Report<f64>, post: Option<f64>, last: f64, claim:
         opt(r.settling_time, 1e3, 0),
         opt(post, 1e3, 0),
         last,
-        format!("{:?}", r.verdict),
+        r.verdict.name(),
+        if agree { "agree" } else { "disagree" },
         claim
     )
 }
 
+/// What the table's columns mean.
+const LEGEND: &str = "\
+peak N: largest contact force; bnc: bounces (contact lost after first contact); osc Hz: contact
+oscillation from the spacing of force extrema; zeta: its damping ratio by logarithmic decrement
+(- where bounces clip the force); settle ms: from first contact until the force stays within
++-5 % of f_d; post ms: from first contact to the switch to post-contact mode; final N: the force
+at the end; verdict: judged on the last 0.2 s; agree/disagree: this run against the paper's claim
+(frequencies within 10 %, damped = settled without a bounce, substantially reduced = at most half
+the bounces of velocity only).";
+
+/// The velocity-only run on `surface`, which the steel claim of Fig. 7 is measured against.
+fn velocity_only(surface: Surface, duration: f64) -> Report<f64> {
+    let mut config = paper::<f64>(surface, Feedback::Velocity);
+    config.duration = duration;
+    match Simulation::new(&config) {
+        Ok(mut sim) => sim.run(|_| ()),
+        Err(_) => unreachable!("the paper presets are valid"),
+    }
+}
+
 fn main() -> ExitCode {
-    let o = match parse() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
+    let args = Options::parse();
+    let surface = Surface::from_name(&args.environment).unwrap_or(Surface::Steel);
+    let feedback = match args.feedback.as_str() {
+        "all" => Feedback::ALL.to_vec(),
+        name => Feedback::from_name(name).into_iter().collect(),
+    };
+    let o = Run {
+        surface,
+        feedback,
+        duration: args.duration,
+        out: (!args.no_record).then_some(args.out),
     };
     if let Some(dir) = &o.out {
         if let Err(e) = std::fs::create_dir_all(dir) {
@@ -117,8 +161,17 @@ fn main() -> ExitCode {
         o.duration
     );
     println!(
-        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} paper",
-        "feedback", "peak N", "bnc", "osc Hz", "zeta", "settle ms", "post ms", "final N", "verdict",
+        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} {:<8} paper's claim",
+        "feedback",
+        "peak N",
+        "bnc",
+        "osc Hz",
+        "zeta",
+        "settle ms",
+        "post ms",
+        "final N",
+        "verdict",
+        "",
     );
     let mut recorded = Vec::new();
     for &feedback in &o.feedback {
@@ -142,6 +195,12 @@ fn main() -> ExitCode {
             .find(|e| e.to == Mode::PostContact)
             .map(|e| e.tick as f64 * config.dt - impact);
         let last = run.trace.last().map_or(0.0, |r| r.measurement.force);
+        let reference = if feedback == Feedback::Velocity {
+            run.report
+        } else {
+            velocity_only(o.surface, o.duration)
+        };
+        let agree = agrees(o.surface, feedback, &run.report, &reference);
         println!(
             "{}",
             row(
@@ -149,14 +208,15 @@ fn main() -> ExitCode {
                 &run.report,
                 post,
                 last,
-                claim(o.surface, feedback)
+                claim(o.surface, feedback),
+                agree
             )
         );
         if let (Some(p), Some(rec)) = (path, run.summary.recording) {
             recorded.push((p, rec.written, rec.dropped));
         }
     }
-    println!("\nsettle: from first contact into +-5 % of f_d for good; post: post-contact mode entered after impact");
+    println!("\n{LEGEND}");
     if o.out.is_none() {
         println!("not recording (--no-record)");
     }

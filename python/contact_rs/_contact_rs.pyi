@@ -228,7 +228,7 @@ class Scenario:
         """One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields."""
     @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
-        """The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long)."""
+        """The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values

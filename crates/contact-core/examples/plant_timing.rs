@@ -4,6 +4,7 @@
 //! rigs under AccelVelocity feedback. Stable instruction counts under load:
 //! `valgrind --tool=callgrind --dump-instr=no target/release/examples/plant_timing 1`.
 
+use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::plant::Plant;
 use contact_core::scenario::{paper, Surface};
@@ -11,11 +12,17 @@ use contact_core::sim::Simulation;
 use std::hint::black_box;
 use std::time::Instant;
 
+/// Times the plant alone (commands replayed) and whole closed-loop runs.
+#[derive(Parser, Debug)]
+#[command(name = "plant_timing", version)]
+struct Args {
+    /// Repetitions of each 1 s run.
+    #[arg(default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    runs: u32,
+}
+
 fn main() {
-    let runs: u32 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(20);
+    let Args { runs } = Args::parse();
     for surface in [Surface::Steel, Surface::Cardboard] {
         let cfg = paper::<f64>(surface, Feedback::AccelVelocity);
         let ticks = (cfg.duration / cfg.dt).round() as u64;

@@ -2,11 +2,18 @@
 //! and contact oscillation frequency at 10, 20 (the rig's) and 80 sub-steps, the last as the
 //! reference. `cargo run -p contact-core --release --example substeps_error`.
 
+use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::Simulation;
 
+/// Compares the nine paper runs at 10, 20 and 80 plant sub-steps.
+#[derive(Parser, Debug)]
+#[command(name = "substeps_error", version)]
+struct Args {}
+
 fn main() {
+    Args::parse();
     for surface in Surface::ALL {
         for feedback in [
             Feedback::Integral,

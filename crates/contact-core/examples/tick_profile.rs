@@ -5,6 +5,7 @@
 //! `cargo build --release -p contact-core --example tick_profile`, then
 //! `valgrind --tool=callgrind --toggle-collect='*replay*' target/release/examples/tick_profile
 //! 100000 accel_velocity/contact` and divide the inclusive `Controller::update` cost by 100 000.
+use clap::Parser;
 use contact_core::controller::{Controller, Feedback, Mode, Output};
 use contact_core::plant::Measurement;
 use contact_core::scenario::{paper, Surface};
@@ -71,12 +72,19 @@ fn replay(w: &W<f64>, c: &mut Controller<f64>, n: usize) -> u64 {
     h
 }
 
+/// Replays recorded controller inputs through `Controller::update` for instruction counting.
+#[derive(Parser, Debug)]
+#[command(name = "tick_profile", version)]
+struct Args {
+    /// Ticks to replay per window.
+    #[arg(default_value_t = 100_000)]
+    n: usize,
+    /// Only this window, `<feedback>/<free|contact>` (for example `accel_velocity/contact`).
+    which: Option<String>,
+}
+
 fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(100_000);
-    let which: Option<String> = std::env::args().nth(2);
+    let Args { n, which } = Args::parse();
     for fb in Feedback::ALL {
         for contact in [false, true] {
             let name = format!("{}/{}", fb.name(), if contact { "contact" } else { "free" });

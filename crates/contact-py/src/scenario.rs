@@ -327,7 +327,7 @@ impl PyScenario {
         Self::preset(py, environment, feedback, false, fields)
     }
 
-    /// The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long).
+    /// The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long).
     #[classmethod]
     #[pyo3(signature = (environment, feedback, **fields))]
     fn pulse(

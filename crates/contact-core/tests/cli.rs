@@ -1,0 +1,31 @@
+//! The contact-core examples' command lines: `--help` exits 0 with usage, unknown flags and bad
+//! values are errors (exit 2).
+use std::path::PathBuf;
+use std::process::Command;
+
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target profile dir");
+    dir.join("examples").join(name)
+}
+
+#[test]
+fn help_and_errors() {
+    for name in ["plant_timing", "tick_profile", "substeps_error"] {
+        let path = example(name);
+        assert!(path.exists(), "{} not built", path.display());
+        let help = Command::new(&path).arg("--help").output().expect("runs");
+        assert!(help.status.success(), "{name} --help");
+        assert!(String::from_utf8_lossy(&help.stdout).contains("Usage:"));
+        let bad = Command::new(&path).arg("--bogus").output().expect("runs");
+        assert_eq!(bad.status.code(), Some(2), "{name} --bogus");
+    }
+    let bad = Command::new(example("plant_timing"))
+        .arg("0")
+        .output()
+        .expect("runs");
+    assert_eq!(bad.status.code(), Some(2), "plant_timing 0 runs");
+}
