@@ -227,6 +227,12 @@ class Scenario:
     def paper(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields."""
     @classmethod
+    def paper_analytic(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
+        """One of the nine runs of Figs. 4, 5 and 7 with the analytic laws of eq. (15) in place of
+        the filters of eq. (24): G_f = k_f/s, G_v = k_v, G_a = k_a/s with k_f = 48,
+        k_v = 4100/75 and k_a = 3.96e6/219 (the mid-band asymptotes of eq. (24)); G_p unchanged.
+        Keyword arguments override fields."""
+    @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long)."""
     @classmethod

@@ -3,7 +3,7 @@
 
 use crate::errors::{self, Exc};
 use crate::fields::{self, Config, Field, Kind, SetError, Value, FIELDS};
-use contact_core::controller::Feedback;
+use contact_core::controller::{Feedback, Laws};
 use contact_core::filter::Iir;
 use contact_core::scenario::Surface;
 use contact_core::sim::{SimConfig, Simulation};
@@ -355,6 +355,27 @@ impl PyScenario {
         Ok(s)
     }
 
+    /// One of the nine runs of Figs. 4, 5 and 7 with the analytic laws of eq. (15) in place of
+    /// the filters of eq. (24): G_f = k_f/s, G_v = k_v, G_a = k_a/s with k_f = 48,
+    /// k_v = 4100/75 and k_a = 3.96e6/219 (the mid-band asymptotes of eq. (24)); G_p unchanged.
+    /// Keyword arguments override fields.
+    #[classmethod]
+    #[pyo3(signature = (environment, feedback, **fields))]
+    fn paper_analytic(
+        _cls: &Bound<'_, PyType>,
+        py: Python<'_>,
+        environment: &str,
+        feedback: &str,
+        fields: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut s = Self::preset(py, environment, feedback, false, None)?;
+        s.config.sim.controller.laws = Laws::paper_analytic();
+        if let Some(f) = fields {
+            s.apply(py, f)?;
+        }
+        Ok(s)
+    }
+
     /// The names of every field, in the order they are applied.
     #[staticmethod]
     fn fields() -> Vec<&'static str> {
@@ -439,6 +460,7 @@ impl PyScenario {
             "fields",
             "from_dict",
             "paper",
+            "paper_analytic",
             "pulse",
             "replace",
             "to_dict",
