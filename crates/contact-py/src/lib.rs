@@ -10,6 +10,7 @@ mod record;
 mod run;
 mod scenario;
 mod sweep;
+mod trace;
 
 use pyo3::prelude::*;
 

@@ -1,7 +1,7 @@
 //! MCAP recording and read-back through contact-io's recorder and reader.
 
 use crate::errors::{self, Exc};
-use crate::run::{metrics_dict, PyRun, Trace};
+use crate::trace::{metrics_dict, PyRun, Trace};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
 use contact_io::IoError;

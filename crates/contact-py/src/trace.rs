@@ -1,0 +1,349 @@
+//! The result of a run, whichever way it was made (simulated, or read back from a recording):
+//! the per-tick channels ([`Trace`]), the metrics as Python values and the Python `Run` class.
+//! `run` (simulate) and `record` (MCAP) both build on it; it depends on neither.
+
+use crate::scenario::PyScenario;
+use contact_core::controller::ModeEvent;
+use contact_core::metrics::{Report, Verdict};
+use contact_core::sim::TickRecord;
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// Stable name of a verdict.
+pub fn verdict_name(v: Verdict) -> &'static str {
+    v.name()
+}
+
+/// Numeric code of a verdict (the index in [`VERDICTS`]).
+pub fn verdict_code(v: Verdict) -> u8 {
+    match v {
+        Verdict::NoContact => 0,
+        Verdict::Settled => 1,
+        Verdict::SustainedOscillation => 2,
+        Verdict::Diverging => 3,
+    }
+}
+
+/// Verdict names by code.
+pub const VERDICTS: [&str; 4] = [
+    "no_contact",
+    "settled",
+    "sustained_oscillation",
+    "diverging",
+];
+
+/// One metric of a report.
+#[derive(Clone, Copy, Debug)]
+pub enum Metric {
+    /// A figure, `None` when undefined.
+    F(Option<f64>),
+    /// A count.
+    U(u64),
+    /// The verdict.
+    V(Verdict),
+}
+
+/// Names of the metrics, in column order (energy terms flattened with an `energy_` prefix).
+pub const METRICS: [&str; 19] = [
+    "peak_force",
+    "first_contact",
+    "bounces",
+    "time_out_of_contact",
+    "oscillation_hz",
+    "damping_ratio",
+    "settling_time",
+    "overshoot",
+    "steady_state_error",
+    "rms_error",
+    "verdict",
+    "energy_e_i",
+    "energy_e_a",
+    "energy_e_c",
+    "energy_e_r",
+    "energy_e_other",
+    "energy_closure_error",
+    "energy_relative_closure_error",
+    "samples",
+];
+
+/// The metrics of a report, in [`METRICS`] order.
+pub fn metrics(r: &Report<f64>) -> [Metric; 19] {
+    let e = r.energy;
+    let en =
+        |g: fn(&contact_core::metrics::EnergyBalance<f64>) -> f64| Metric::F(e.as_ref().map(g));
+    [
+        Metric::F(Some(r.peak_force)),
+        Metric::F(r.first_contact),
+        Metric::U(u64::from(r.bounces)),
+        Metric::F(Some(r.time_out_of_contact)),
+        Metric::F(r.oscillation_hz),
+        Metric::F(r.damping_ratio),
+        Metric::F(r.settling_time),
+        Metric::F(Some(r.overshoot)),
+        Metric::F(r.steady_state_error),
+        Metric::F(r.rms_error),
+        Metric::V(r.verdict),
+        en(|b| b.terms.e_i),
+        en(|b| b.terms.e_a),
+        en(|b| b.terms.e_c),
+        en(|b| b.terms.e_r),
+        en(|b| b.terms.e_other),
+        en(|b| b.closure_error),
+        en(|b| b.relative_closure_error),
+        Metric::U(r.samples),
+    ]
+}
+
+/// The metrics as a Python dict (`None` where undefined, the verdict as its name).
+pub fn metrics_dict<'py>(py: Python<'py>, r: &Report<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, m) in METRICS.iter().zip(metrics(r)) {
+        match m {
+            Metric::F(x) => d.set_item(name, x)?,
+            Metric::U(x) => d.set_item(name, x)?,
+            Metric::V(v) => d.set_item(name, verdict_name(v))?,
+        }
+    }
+    Ok(d)
+}
+
+/// The per-tick channels of a run.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    pub force: Vec<f64>,
+    pub force_desired: Vec<f64>,
+    pub command: Vec<f64>,
+    pub position: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub acceleration: Vec<f64>,
+    pub mode: Vec<u8>,
+    pub f_e: Vec<f64>,
+    pub theta: Vec<f64>,
+    pub omega: Vec<f64>,
+    pub u_f: Vec<f64>,
+    pub u_p: Vec<f64>,
+    pub u_v: Vec<f64>,
+    pub u_a: Vec<f64>,
+    pub events: Vec<(ModeEvent, f64)>,
+}
+
+impl Trace {
+    /// Room for `n` ticks.
+    pub fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Self {
+            t: v(),
+            force: v(),
+            force_desired: v(),
+            command: v(),
+            position: v(),
+            velocity: v(),
+            acceleration: v(),
+            mode: Vec::with_capacity(n),
+            f_e: v(),
+            theta: v(),
+            omega: v(),
+            u_f: v(),
+            u_p: v(),
+            u_v: v(),
+            u_a: v(),
+            events: Vec::new(),
+        }
+    }
+
+    /// Appends one tick.
+    pub fn push(&mut self, r: &TickRecord<f64>) {
+        self.t.push(r.t);
+        self.force.push(r.measurement.force);
+        self.force_desired.push(r.force_desired);
+        self.command.push(r.output.command);
+        self.position.push(r.measurement.position);
+        self.velocity.push(r.measurement.velocity);
+        self.acceleration.push(r.measurement.acceleration);
+        self.mode.push(r.output.mode.code());
+        self.f_e.push(r.truth.f_e);
+        self.theta.push(r.truth.theta);
+        self.omega.push(r.truth.omega);
+        self.u_f.push(r.output.terms.u_f);
+        self.u_p.push(r.output.terms.u_p);
+        self.u_v.push(r.output.terms.u_v);
+        self.u_a.push(r.output.terms.u_a);
+        if let Some(e) = r.output.event {
+            self.events.push((e, r.t));
+        }
+    }
+}
+
+/// The result of one closed-loop run: per-tick numpy arrays (one row per 1 ms control period),
+/// the metrics and the mode events.
+#[pyclass(module = "contact_rs._contact_rs", name = "Run", frozen)]
+pub struct PyRun {
+    /// Time of each tick, s.
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// Sensed force f_f, N.
+    #[pyo3(get)]
+    force: Py<PyArray1<f64>>,
+    /// Desired force f_d(t), N.
+    #[pyo3(get)]
+    force_desired: Py<PyArray1<f64>>,
+    /// Actuator command.
+    #[pyo3(get)]
+    command: Py<PyArray1<f64>>,
+    /// Measured joint angle, rad.
+    #[pyo3(get)]
+    position: Py<PyArray1<f64>>,
+    /// Measured joint velocity (tachometer units).
+    #[pyo3(get)]
+    velocity: Py<PyArray1<f64>>,
+    /// Measured joint acceleration (accelerometer units).
+    #[pyo3(get)]
+    acceleration: Py<PyArray1<f64>>,
+    /// Mode code per tick (0 free, 1 transition, 2 post_contact, 3 fault).
+    #[pyo3(get)]
+    mode: Py<PyArray1<u8>>,
+    /// True reaction force f_e of eq. (2), N.
+    #[pyo3(get)]
+    f_e: Py<PyArray1<f64>>,
+    /// True joint angle, rad.
+    #[pyo3(get)]
+    theta: Py<PyArray1<f64>>,
+    /// True joint velocity, rad/s.
+    #[pyo3(get)]
+    omega: Py<PyArray1<f64>>,
+    /// Force-law term G_f (f_d - f_f).
+    #[pyo3(get)]
+    u_f: Py<PyArray1<f64>>,
+    /// Position-law term (free motion).
+    #[pyo3(get)]
+    u_p: Py<PyArray1<f64>>,
+    /// Velocity-law term.
+    #[pyo3(get)]
+    u_v: Py<PyArray1<f64>>,
+    /// Acceleration-law term.
+    #[pyo3(get)]
+    u_a: Py<PyArray1<f64>>,
+    /// Figures of merit (`contact_core::metrics::Report`).
+    #[pyo3(get)]
+    metrics: Py<PyDict>,
+    /// Mode switches: dicts with tick, t, from, to, cause.
+    #[pyo3(get)]
+    events: Py<PyList>,
+    /// The scenario that produced the run (None when read back from a file).
+    #[pyo3(get)]
+    scenario: Option<Py<PyScenario>>,
+    /// Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
+    /// configuration JSON, `complete` and `has_truth`, and the run metadata.
+    #[pyo3(get)]
+    pub info: Py<PyDict>,
+}
+
+impl PyRun {
+    /// Moves a trace into numpy arrays (no copy of the data, no per-element objects).
+    pub fn new(
+        py: Python<'_>,
+        trace: Trace,
+        metrics: Bound<'_, PyDict>,
+        scenario: Option<PyScenario>,
+    ) -> PyResult<Self> {
+        let events = PyList::empty(py);
+        for (e, t) in &trace.events {
+            let d = PyDict::new(py);
+            d.set_item("tick", e.tick)?;
+            d.set_item("t", *t)?;
+            d.set_item("from", e.from.name())?;
+            d.set_item("to", e.to.name())?;
+            d.set_item("cause", e.cause.name())?;
+            events.append(d)?;
+        }
+        let a = |v: Vec<f64>| v.into_pyarray(py).unbind();
+        Ok(Self {
+            t: a(trace.t),
+            force: a(trace.force),
+            force_desired: a(trace.force_desired),
+            command: a(trace.command),
+            position: a(trace.position),
+            velocity: a(trace.velocity),
+            acceleration: a(trace.acceleration),
+            mode: trace.mode.into_pyarray(py).unbind(),
+            f_e: a(trace.f_e),
+            theta: a(trace.theta),
+            omega: a(trace.omega),
+            u_f: a(trace.u_f),
+            u_p: a(trace.u_p),
+            u_v: a(trace.u_v),
+            u_a: a(trace.u_a),
+            metrics: metrics.unbind(),
+            events: events.unbind(),
+            scenario: scenario.map(|s| Py::new(py, s)).transpose()?,
+            info: PyDict::new(py).unbind(),
+        })
+    }
+}
+
+#[pymethods]
+impl PyRun {
+    /// Force error f_d - f_f, N (the third panel of the paper's figures).
+    #[getter]
+    fn error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let fd = self.force_desired.bind(py).readonly();
+        let f = self.force.bind(py).readonly();
+        let v: Vec<f64> = fd
+            .as_slice()?
+            .iter()
+            .zip(f.as_slice()?)
+            .map(|(a, b)| a - b)
+            .collect();
+        Ok(v.into_pyarray(py))
+    }
+
+    /// Names of the per-tick array attributes.
+    #[staticmethod]
+    fn channels() -> Vec<&'static str> {
+        CHANNELS.to_vec()
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let m = self.metrics.bind(py);
+        let get = |k: &str| -> String {
+            m.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.repr().ok().map(|r| r.to_string()))
+                .unwrap_or_else(|| "None".into())
+        };
+        Ok(format!(
+            "Run(ticks={}, verdict={}, peak_force={}, settling_time={}, events={})",
+            self.t.bind(py).len(),
+            get("verdict"),
+            get("peak_force"),
+            get("settling_time"),
+            self.events.bind(py).len()
+        ))
+    }
+}
+
+/// The array attributes of a `Run`.
+pub const CHANNELS: [&str; 15] = [
+    "t",
+    "force",
+    "force_desired",
+    "command",
+    "position",
+    "velocity",
+    "acceleration",
+    "mode",
+    "f_e",
+    "theta",
+    "omega",
+    "u_f",
+    "u_p",
+    "u_v",
+    "u_a",
+];
