@@ -195,6 +195,7 @@ fn main() {
                     Verdict::SustainedOscillation => 'O',
                     Verdict::Diverging => 'D',
                     Verdict::NoContact => '-',
+                    Verdict::Fault => 'F',
                 };
                 let star = if c.spectral_radius.is_none_or(|r| r >= 1.0) {
                     "*"

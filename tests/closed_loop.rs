@@ -2,6 +2,7 @@
 //! validation of the run, f32 against f64.
 
 use contact_core::controller::{Cause, Feedback, Mode};
+use contact_core::metrics::{Metrics, MetricsConfig};
 use contact_core::scenario::{paper, pulse, Surface};
 use contact_core::sim::{Pulse, Simulation};
 use contact_core::Error;
@@ -103,11 +104,36 @@ fn run_validation_names_the_field() {
         Simulation::new(&c).unwrap_err(),
         Error::NonFinite { param: "duration" }
     );
+    // One rule for f_d, the same as the metrics': positive, and readable by the force sensor.
+    for f_d in [-1.0, 0.0] {
+        let mut c = base;
+        c.force.f_d = f_d;
+        assert_eq!(
+            Simulation::new(&c).unwrap_err(),
+            Error::NotPositive { param: "f_d" }
+        );
+        assert_eq!(
+            Metrics::new(MetricsConfig::new(f_d, c.dt)).unwrap_err(),
+            Error::NotPositive { param: "f_d" }
+        );
+    }
     let mut c = base;
-    c.force.f_d = -1.0;
+    c.force.f_d = 1e300;
     assert_eq!(
         Simulation::new(&c).unwrap_err(),
-        Error::Negative { param: "f_d" }
+        Error::OutOfRange { param: "f_d" }
+    );
+    let mut c = base;
+    c.force.pulse = Some(Pulse {
+        start: 0.5,
+        duration: 0.05,
+        amplitude: 2e6,
+    });
+    assert_eq!(
+        Simulation::new(&c).unwrap_err(),
+        Error::OutOfRange {
+            param: "pulse.amplitude"
+        }
     );
     let mut c = base;
     c.force.pulse = Some(Pulse {

@@ -18,6 +18,17 @@ fn substeps_for(w_n: f64, dt: f64) -> u32 {
     n
 }
 
+/// Unstable: the oscillation grows (diverging), or grows until a reading leaves the force
+/// sensor's valid range and the controller faults (the verdict `fault`, after first contact).
+fn unstable(r: &Report<f64>) -> bool {
+    r.verdict == Verdict::Diverging
+        || (r.verdict == Verdict::Fault
+            && r.fault_time
+                .zip(r.first_contact)
+                .is_some_and(|(f, c)| f > c)
+            && r.peak_force > 1e5)
+}
+
 fn config(feedback: Feedback, k_e: f64, zeta: f64) -> SimConfig<f64> {
     let mut cfg = paper::<f64>(Surface::Steel, feedback);
     cfg.plant.environment = Environment::kelvin_voigt(k_e, 2.0 * zeta * (k_e * tip_mass()).sqrt());
@@ -67,7 +78,7 @@ fn accel_velocity_holds_on_soft_lightly_damped_surfaces_where_the_others_fail() 
 fn accel_velocity_breaks_on_lightly_damped_contacts_of_100_to_200_hz() {
     for k_e in [1e4, 1.778e4, 3.162e4] {
         let r = run(Feedback::AccelVelocity, k_e, 0.01);
-        assert_eq!(r.verdict, Verdict::Diverging, "k_e {k_e}: {r:?}");
+        assert!(unstable(&r), "k_e {k_e}: {r:?}");
         assert!(r.bounces > 50, "k_e {k_e}: {} bounces", r.bounces);
         let rho = linear_radius(Feedback::AccelVelocity, k_e, 0.01);
         assert!(rho > 1.0, "k_e {k_e}: spectral radius {rho}");
@@ -134,7 +145,7 @@ fn a_200_hz_accelerometer_destabilises_the_hard_contacts() {
         let mut cfg = accel_velocity(surface);
         cfg.plant.sensors.accelerometer.bandwidth_hz = 200.0;
         let r = Simulation::new(&cfg).unwrap().run(|_| {});
-        assert_eq!(r.verdict, Verdict::Diverging, "{surface:?}: {r:?}");
+        assert!(unstable(&r), "{surface:?}: {r:?}");
         let rho = analysis::closed_loop(&cfg, Loop::Force)
             .unwrap()
             .spectral_radius()
@@ -144,7 +155,7 @@ fn a_200_hz_accelerometer_destabilises_the_hard_contacts() {
     let mut cfg = accel_velocity(Surface::Sponge);
     cfg.plant.sensors.accelerometer.bandwidth_hz = 200.0;
     let r = Simulation::new(&cfg).unwrap().run(|_| {});
-    assert_ne!(r.verdict, Verdict::Diverging, "{r:?}");
+    assert!(!unstable(&r), "{r:?}");
 }
 
 /// The cascade of eq. (9) with the eq. (24) filters: the sponge contact diverges (linear loop
@@ -154,7 +165,7 @@ fn the_eq9_cascade_with_eq24_filters_fails_in_contact() {
     let mut cfg = accel_velocity(Surface::Sponge);
     cfg.controller.topology = contact_core::controller::Topology::Cascade;
     let r = Simulation::new(&cfg).unwrap().run(|_| {});
-    assert_eq!(r.verdict, Verdict::Diverging, "{r:?}");
+    assert!(unstable(&r), "{r:?}");
     let rho = analysis::closed_loop(&cfg, Loop::Force)
         .unwrap()
         .spectral_radius()

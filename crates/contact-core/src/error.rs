@@ -73,6 +73,22 @@ impl Error {
         }
     }
 
+    /// The same kind of error, naming `param` instead (a caller that knows which field it
+    /// passed down, for example `"g_a.num"` for a transfer function's `"num"`).
+    pub fn with_param(self, param: &'static str) -> Self {
+        match self {
+            Error::NonFinite { .. } => Error::NonFinite { param },
+            Error::Negative { .. } => Error::Negative { param },
+            Error::NotPositive { .. } => Error::NotPositive { param },
+            Error::Improper { .. } => Error::Improper { param },
+            Error::OrderTooHigh { .. } => Error::OrderTooHigh { param },
+            Error::AboveNyquist { .. } => Error::AboveNyquist { param },
+            Error::Unordered { .. } => Error::Unordered { param },
+            Error::OutOfRange { .. } => Error::OutOfRange { param },
+            Error::Singular { .. } => Error::Singular { param },
+        }
+    }
+
     /// A short, stable name for the kind of error (used by the Python exception mapping).
     pub fn kind_name(&self) -> &'static str {
         match self {
@@ -170,5 +186,9 @@ mod tests {
         );
         assert!(check::positive("dt", 1e-3).is_ok());
         assert_eq!(Error::Improper { param: "g_a" }.param(), "g_a");
+        assert_eq!(
+            Error::Singular { param: "dt" }.with_param("g_f.den"),
+            Error::Singular { param: "g_f.den" }
+        );
     }
 }

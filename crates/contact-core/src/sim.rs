@@ -83,13 +83,28 @@ impl<T: Float> SimConfig<T> {
         libm::round(self.duration / self.dt) as u64
     }
 
-    /// Checks the run-level fields (the parts validate themselves when built).
+    /// Checks the run-level fields (the parts validate themselves when built). The desired
+    /// force `f_d` must be positive (the metrics measure against it, the mode thresholds are
+    /// fractions of it), and `f_d` and `f_d` plus the pulse must lie within the force sensor's
+    /// valid range (`controller.sensor_range.force`): a force that cannot be read cannot be
+    /// tracked.
     pub fn validate(&self) -> Result<(), Error> {
         check::positive("dt", self.dt)?;
         check::positive("duration", self.duration)?;
-        check::non_negative("f_d", self.force.f_d)?;
+        check::positive("f_d", self.force.f_d)?;
+        let range = self.controller.sensor_range.force;
+        let f_d = self.force.f_d.to_f64().unwrap_or(f64::NAN);
+        if f_d > range {
+            return Err(Error::OutOfRange { param: "f_d" });
+        }
         if let Some(p) = &self.force.pulse {
             p.validate("pulse.start", "pulse.duration", "pulse.amplitude")?;
+            let peak = f_d + p.amplitude.to_f64().unwrap_or(f64::NAN);
+            if peak.abs() > range {
+                return Err(Error::OutOfRange {
+                    param: "pulse.amplitude",
+                });
+            }
         }
         if let Some(p) = &self.disturbance {
             p.validate(
@@ -287,8 +302,16 @@ impl<T: Float + Default> Simulation<T> {
         energy_terms(&self.plant)
     }
 
-    /// The metrics of the run so far.
+    /// The metrics of the run so far; after a controller fault its verdict is
+    /// [`Verdict::Fault`](crate::metrics::Verdict::Fault) ([`Report::with_fault`]).
     pub fn report(&self) -> Report<T> {
-        self.metrics.report()
+        let report = self.metrics.report();
+        match self.controller.fault() {
+            Some(e) => {
+                let at = T::from(e.tick as f64 * self.config.dt).unwrap_or_else(T::zero);
+                report.with_fault(at)
+            }
+            None => report,
+        }
     }
 }

@@ -6,9 +6,9 @@
 //! 10 % below the bound settles, 10 % above grows.
 
 use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
-use contact_core::controller::Measurement;
 use contact_core::controller::{Controller, Kinematics};
 use contact_core::controller::{ControllerConfig, Feedback, Laws, ModeConfig, Topology};
+use contact_core::controller::{Measurement, SensorRange};
 use contact_core::plant::{ContactModel, Environment, PlantConfig};
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::SimConfig;
@@ -113,7 +113,16 @@ fn growth(cfg: &SimConfig<f64>) -> f64 {
         link_length: p.link.length,
         tachometer_gain: p.sensors.tachometer.gain,
     };
-    let mut ctl = Controller::<f64>::new(&cfg.controller, &kin, cfg.dt).unwrap();
+    // The unstable side of a bound grows without limit: let the readings grow past the default
+    // sensor range rather than fault, so the growth itself is measured.
+    let mut controller = cfg.controller;
+    controller.sensor_range = SensorRange {
+        position: 1e300,
+        velocity: 1e300,
+        acceleration: 1e300,
+        force: 1e300,
+    };
+    let mut ctl = Controller::<f64>::new(&controller, &kin, cfg.dt).unwrap();
     let n = cfg.ticks();
     let h = cfg.dt / p.substeps as f64;
     let (mut early, mut late) = (0.0f64, 0.0f64);

@@ -3,7 +3,7 @@
 //! contact-core fails to compile here until it is recorded too. Non-finite numbers (e.g. an
 //! unlimited command, `inf`) are written as the strings `"inf"`, `"-inf"`, `"nan"`.
 
-use contact_core::controller::{ControllerConfig, Laws, ModeConfig};
+use contact_core::controller::{ControllerConfig, Laws, ModeConfig, SensorRange};
 use contact_core::filter::TransferFunction;
 use contact_core::plant::{
     Accelerometer, Actuator, ContactModel, Encoder, Environment, ForceSensor, Link, PlantConfig,
@@ -125,6 +125,13 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         command_min,
         command_max,
         prewarp_hz,
+        sensor_range:
+            SensorRange {
+                position,
+                velocity,
+                acceleration,
+                force,
+            },
     } = c;
     json!({
         "laws": {"g_f": tf(g_f), "g_a": tf(g_a), "g_v": tf(g_v), "g_p": tf(g_p)},
@@ -137,6 +144,8 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         "command_min": number(*command_min),
         "command_max": number(*command_max),
         "prewarp_hz": prewarp_hz.map_or(Value::Null, number),
+        "sensor_range": {"position": number(*position), "velocity": number(*velocity),
+            "acceleration": number(*acceleration), "force": number(*force)},
     })
 }
 
@@ -207,7 +216,8 @@ mod tests {
         }
         // link 3, environment 4, sensors 9, actuator 2, substeps/gap/approach/seed 4.
         assert_eq!(leaves(&v["plant"]), 22);
-        assert_eq!(leaves(&v["controller"]), 4 * 6 + 11);
+        // laws 4 x 6, mode 5, feedback, topology, approach, limits 2, prewarp, sensor range 4.
+        assert_eq!(leaves(&v["controller"]), 4 * 6 + 15);
         assert!(v["force"].get("pulse").is_some());
     }
 

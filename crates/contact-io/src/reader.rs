@@ -122,14 +122,7 @@ fn mode(code: u64, topic: &str) -> Result<Mode, ReadError> {
 }
 
 fn cause(name: &str) -> Option<Cause> {
-    [
-        Cause::Contact,
-        Cause::Settled,
-        Cause::ContactLost,
-        Cause::NonFiniteSensor,
-    ]
-    .into_iter()
-    .find(|c| c.name() == name)
+    Cause::from_name(name)
 }
 
 fn state(v: &Value) -> Result<(TickRecord<f64>, bool), ReadError> {

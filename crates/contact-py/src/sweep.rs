@@ -45,6 +45,8 @@ fn row_config(py: Python<'_>, base: &Config, axes: &[Axis], i: usize) -> PyResul
     Ok(c)
 }
 
+// One value per run, moved once into its row: boxing the report would cost an allocation per run.
+#[allow(clippy::large_enum_variant)]
 enum Out {
     Metrics(Report<f64>),
     Traced(Box<(Trace, Report<f64>)>),

@@ -22,15 +22,17 @@ pub fn verdict_code(v: Verdict) -> u8 {
         Verdict::Settled => 1,
         Verdict::SustainedOscillation => 2,
         Verdict::Diverging => 3,
+        Verdict::Fault => 4,
     }
 }
 
 /// Verdict names by code.
-pub const VERDICTS: [&str; 4] = [
+pub const VERDICTS: [&str; 5] = [
     "no_contact",
     "settled",
     "sustained_oscillation",
     "diverging",
+    "fault",
 ];
 
 /// One metric of a report.

@@ -84,6 +84,55 @@ pub struct ControllerConfig {
     pub command_max: f64,
     /// Tustin prewarp frequency applied to every law, Hz (`None`: plain bilinear).
     pub prewarp_hz: Option<f64>,
+    /// The valid range of each sensor reading: a reading outside it latches
+    /// [`Cause::SensorOutOfRange`](super::Cause::SensorOutOfRange), as a NaN latches
+    /// `NonFiniteSensor`.
+    pub sensor_range: SensorRange,
+}
+
+/// The valid range of each sensor reading, in the sensor's units: a reading `r` is valid when
+/// `|r| <= limit`. A reading outside it is a failed sensor (a broken wire, a bad frame, an
+/// overflowed model), so the controller faults rather than act on it. The desired force is held
+/// to the force range too: a force the sensor cannot read cannot be tracked.
+///
+/// The default, [`SensorRange::WIDE`], is `1e6` for every sensor: far outside any reading of the
+/// paper's rig (forces of tens of newtons, sensor voltages below 10 V) and far inside the range
+/// where a law's output could overflow. A rig should set its sensors' full scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorRange {
+    /// Largest valid `|position|`, rad.
+    pub position: f64,
+    /// Largest valid `|velocity|`, velocity-sensor units.
+    pub velocity: f64,
+    /// Largest valid `|acceleration|`, accelerometer units.
+    pub acceleration: f64,
+    /// Largest valid `|force|` (and `|f_d|`), force-sensor units.
+    pub force: f64,
+}
+
+impl SensorRange {
+    /// `1e6` for every sensor.
+    pub const WIDE: SensorRange = SensorRange {
+        position: 1e6,
+        velocity: 1e6,
+        acceleration: 1e6,
+        force: 1e6,
+    };
+
+    /// Checks every limit is finite and positive (`"sensor_range.force"`, ...).
+    pub fn validate(&self) -> Result<(), Error> {
+        check::positive("sensor_range.position", self.position)?;
+        check::positive("sensor_range.velocity", self.velocity)?;
+        check::positive("sensor_range.acceleration", self.acceleration)?;
+        check::positive("sensor_range.force", self.force)?;
+        Ok(())
+    }
+}
+
+impl Default for SensorRange {
+    fn default() -> Self {
+        Self::WIDE
+    }
 }
 
 impl ControllerConfig {
@@ -100,6 +149,7 @@ impl ControllerConfig {
             command_min: f64::NEG_INFINITY,
             command_max: f64::INFINITY,
             prewarp_hz: None,
+            sensor_range: SensorRange::WIDE,
         }
     }
 
@@ -117,10 +167,18 @@ impl ControllerConfig {
                 param: "command_max",
             });
         }
-        if self.command_min >= self.command_max
-            || self.command_min == f64::INFINITY
-            || self.command_max == f64::NEG_INFINITY
-        {
+        // An infinite limit on the wrong side leaves no admissible command: name that limit.
+        if self.command_min == f64::INFINITY {
+            return Err(Error::OutOfRange {
+                param: "command_min",
+            });
+        }
+        if self.command_max == f64::NEG_INFINITY {
+            return Err(Error::OutOfRange {
+                param: "command_max",
+            });
+        }
+        if self.command_min >= self.command_max {
             return Err(Error::Unordered {
                 param: "command_limits",
             });
@@ -128,6 +186,7 @@ impl ControllerConfig {
         if let Some(f) = self.prewarp_hz {
             check::positive("prewarp_hz", f)?;
         }
+        self.sensor_range.validate()?;
         Ok(())
     }
 }

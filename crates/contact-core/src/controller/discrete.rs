@@ -26,15 +26,31 @@ pub struct DiscreteLaws<T> {
 }
 
 impl<T: Float> DiscreteLaws<T> {
-    /// Tustin design of every law at period `dt` (prewarped if the configuration says so).
+    /// Tustin design (eq. (24)'s laws, or any others) of every law at period `dt`, prewarped if
+    /// the configuration says so, then converted to `T`.
+    ///
+    /// # Errors
+    /// As [`Iir::tustin`], with the coefficient errors naming the law (`"g_a.num"`,
+    /// `"g_f.den"`, ...), and [`Error::NonFinite`] naming the law when a designed coefficient
+    /// does not fit `T` (an f64 design beyond `f32`'s range), so no law can become a runtime
+    /// fault. `"dt"` and `"prewarp_hz"` keep their own names.
     pub fn design(config: &ControllerConfig, dt: f64) -> Result<Self, Error> {
         let l = &config.laws;
-        let d = |tf| Iir::tustin(tf, dt, config.prewarp_hz).map(|f| f.cast::<T>());
+        let d = |tf, num: &'static str, den: &'static str| {
+            let rename = |e: Error| match e.param() {
+                "num" | "b" => e.with_param(num),
+                "den" | "a" => e.with_param(den),
+                _ => e,
+            };
+            Iir::tustin(tf, dt, config.prewarp_hz)
+                .and_then(|f| f.try_cast::<T>())
+                .map_err(rename)
+        };
         Ok(Self {
-            g_f: d(&l.g_f)?,
-            g_a: d(&l.g_a)?,
-            g_v: d(&l.g_v)?,
-            g_p: d(&l.g_p)?,
+            g_f: d(&l.g_f, "g_f.num", "g_f.den")?,
+            g_a: d(&l.g_a, "g_a.num", "g_a.den")?,
+            g_v: d(&l.g_v, "g_v.num", "g_v.den")?,
+            g_p: d(&l.g_p, "g_p.num", "g_p.den")?,
         })
     }
 }

@@ -1,12 +1,21 @@
 //! The unified contact-transition controller of Fig. 2: force law G_f, acceleration and velocity
 //! feedback G_a, G_v, free-motion position law G_p, switches K1-K3 driven by the mode machine,
-//! bumpless switching, command limits with anti-windup, and a latched fault on non-finite input.
+//! bumpless switching, command limits with anti-windup, and a latched fault on a sensor reading
+//! that is not finite or outside its [`SensorRange`], or on a command that overflowed.
 //!
 //! The command is, with the switches of [`Switches::for_mode`],
 //! `u = K1 G_f (f_d - f_f) + K2 G_p (theta_ref - theta) + K3 feedback`, where `feedback` is
 //! `G_v (omega_ref - theta')` when only velocity feedback is used and, with both, eq. (9)'s
 //! `G_a (G_v (omega_ref - theta') - theta'')` (cascade) or `G_v (omega_ref - theta') - G_a theta''`
-//! (parallel). `omega_ref` is the approach speed in free motion and zero in contact.
+//! (parallel). `omega_ref` is the approach speed in free motion and zero in contact. In
+//! contact this is the force law of eq. (11) (with eq. (15)'s laws, the closed loop of
+//! eq. (16)).
+//!
+//! One tick ([`Controller::update`]) runs these steps, each a small function below:
+//! check the readings against their ranges, advance the mode machine, reconnect the feedback
+//! chain if K3 closed, advance the free-motion reference, form the errors, run the feedback
+//! chain, the force law (bumpless on a switch, anti-windup at a limit) and the position law
+//! (bumpless on entering free motion), clamp to the command limits, and check the result.
 
 mod config;
 mod discrete;
@@ -16,7 +25,7 @@ mod mode;
 mod output;
 mod switches;
 
-pub use config::{ControllerConfig, Feedback, Kinematics, Topology};
+pub use config::{ControllerConfig, Feedback, Kinematics, SensorRange, Topology};
 pub use discrete::{DiscreteLaw, DiscreteLaws, LawState, LawStates};
 pub use laws::{ContinuousLaw, Laws, DEFAULT_K_P, LAW_LEN};
 pub use measurement::Measurement;
@@ -39,48 +48,89 @@ pub struct Controller<T> {
     velocity_ref: T,
     command_min: T,
     command_max: T,
+    range: Range<T>,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
     last_command: T,
     last_u_f: T,
     tick: u64,
+    fault: Option<ModeEvent>,
 }
 
-fn cast<T: Float>(x: f64) -> T {
-    T::from(x).unwrap_or_else(T::zero)
+/// [`SensorRange`] in the sample type.
+#[derive(Clone, Copy, Debug)]
+struct Range<T> {
+    position: T,
+    velocity: T,
+    acceleration: T,
+    force: T,
 }
 
-/// Zero for finite `x`, NaN for NaN or infinity: a sum of probes is zero exactly when every
-/// term is finite.
-#[inline(always)]
-#[allow(clippy::eq_op)] // `x - x` is the point: IEEE 754 makes it NaN exactly for non-finite x.
-fn finite_probe<T: Float>(x: T) -> T {
-    x - x
+/// `x` in `T`, or [`Error::NonFinite`] naming `param` when it does not fit (an f64 value beyond
+/// `f32`'s range), so a setting cannot turn into an infinity on the tick path.
+fn to_t<T: Float>(param: &'static str, x: f64) -> Result<T, Error> {
+    T::from(x)
+        .filter(|v| v.is_finite())
+        .ok_or(Error::NonFinite { param })
+}
+
+/// `x` in `T` where an infinity is meaningful (a command limit: none).
+fn to_t_or_inf<T: Float>(x: f64) -> T {
+    T::from(x).unwrap_or_else(T::nan)
 }
 
 impl<T: Float + Default> Controller<T> {
     /// Design the laws and validate everything; `dt` is the control period, s.
+    ///
+    /// # Errors
+    /// The fields' own checks ([`ControllerConfig::validate`], [`Kinematics::validate`],
+    /// [`DiscreteLaws::design`]), and [`Error::NonFinite`] naming the field when a derived
+    /// quantity does not fit `T`: the approach rate `approach_speed / link_length` (named
+    /// `"link_length"` when the length is below 1 m, else `"approach_speed"`), the velocity
+    /// reference `tachometer_gain` times that rate, a sensor range.
     pub fn new(config: &ControllerConfig, kinematics: &Kinematics, dt: f64) -> Result<Self, Error> {
         config.validate()?;
         kinematics.validate()?;
         let laws = DiscreteLaws::design(config, dt)?;
         let omega_app = config.approach_speed / kinematics.link_length;
+        let rate_param = if kinematics.link_length < 1.0 {
+            "link_length"
+        } else {
+            "approach_speed"
+        };
+        let omega_app_t = to_t(rate_param, omega_app)?;
+        let velocity_ref = to_t(
+            if kinematics.tachometer_gain > 1.0 {
+                "tachometer_gain"
+            } else {
+                rate_param
+            },
+            omega_app * kinematics.tachometer_gain,
+        )?;
+        let r = &config.sensor_range;
         Ok(Self {
             laws,
             feedback: config.feedback,
             topology: config.topology,
-            dt: cast(dt),
-            omega_app: cast(omega_app),
-            velocity_ref: cast(omega_app * kinematics.tachometer_gain),
-            command_min: cast(config.command_min),
-            command_max: cast(config.command_max),
+            dt: to_t("dt", dt)?,
+            omega_app: omega_app_t,
+            velocity_ref,
+            command_min: to_t_or_inf(config.command_min),
+            command_max: to_t_or_inf(config.command_max),
+            range: Range {
+                position: to_t("sensor_range.position", r.position)?,
+                velocity: to_t("sensor_range.velocity", r.velocity)?,
+                acceleration: to_t("sensor_range.acceleration", r.acceleration)?,
+                force: to_t("sensor_range.force", r.force)?,
+            },
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
             last_command: T::zero(),
             last_u_f: T::zero(),
             tick: 0,
+            fault: None,
         })
     }
 
@@ -99,6 +149,12 @@ impl<T: Float + Default> Controller<T> {
         self.tick
     }
 
+    /// The switch into [`Mode::Fault`] (its tick, the mode before and the cause), while the
+    /// fault is latched; `None` otherwise.
+    pub fn fault(&self) -> Option<ModeEvent> {
+        self.fault
+    }
+
     /// Back to the initial state (Free, zero filter states), clearing a latched fault.
     pub fn reset(&mut self) {
         self.machine.reset();
@@ -107,42 +163,15 @@ impl<T: Float + Default> Controller<T> {
         self.last_command = T::zero();
         self.last_u_f = T::zero();
         self.tick = 0;
-    }
-
-    /// Latch the fault: zero command, empty terms. Out of line: a tick never gets here unless
-    /// a sensor failed or the loop diverged.
-    #[cold]
-    #[inline(never)]
-    fn fault(&mut self) -> Output<T> {
-        let event = self.machine.fault().map(|from| ModeEvent {
-            tick: self.tick,
-            from,
-            to: Mode::Fault,
-            cause: Cause::NonFiniteSensor,
-        });
-        self.last_command = T::zero();
-        self.tick += 1;
-        Output {
-            command: T::zero(),
-            mode: Mode::Fault,
-            event,
-            terms: Terms::default(),
-        }
+        self.fault = None;
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
     /// Never panics and never returns a non-finite command.
     #[inline]
     pub fn update(&mut self, m: &Measurement<T>, f_d: T) -> Output<T> {
-        // `x - x` is zero for finite `x` and NaN for NaN or infinity, so one comparison checks
-        // all five inputs.
-        let probe = finite_probe(m.position)
-            + finite_probe(m.velocity)
-            + finite_probe(m.acceleration)
-            + finite_probe(m.force)
-            + finite_probe(f_d);
-        if probe != T::zero() || self.machine.mode() == Mode::Fault {
-            return self.fault();
+        if !self.in_range(m, f_d) || self.machine.mode() == Mode::Fault {
+            return self.reject(m, f_d);
         }
         match self.machine.update(m.force, f_d) {
             None => {
@@ -150,6 +179,59 @@ impl<T: Float + Default> Controller<T> {
                 self.run(m, f_d, mode, None)
             }
             Some((from, cause)) => self.switched(m, f_d, from, cause),
+        }
+    }
+
+    /// Every reading (and `f_d`) within its range. The ranges are finite, so NaN and infinity
+    /// fail too; `&` rather than `&&` keeps it one branch.
+    #[inline(always)]
+    fn in_range(&self, m: &Measurement<T>, f_d: T) -> bool {
+        let r = &self.range;
+        (m.position.abs() <= r.position)
+            & (m.velocity.abs() <= r.velocity)
+            & (m.acceleration.abs() <= r.acceleration)
+            & (m.force.abs() <= r.force)
+            & (f_d.abs() <= r.force)
+    }
+
+    /// A tick with a bad reading, or after a fault: latch (or stay in) the fault. Out of line:
+    /// a tick never gets here unless a sensor failed or the loop diverged.
+    #[cold]
+    #[inline(never)]
+    fn reject(&mut self, m: &Measurement<T>, f_d: T) -> Output<T> {
+        let finite = m.position.is_finite()
+            && m.velocity.is_finite()
+            && m.acceleration.is_finite()
+            && m.force.is_finite()
+            && f_d.is_finite();
+        let cause = if finite {
+            Cause::SensorOutOfRange
+        } else {
+            Cause::NonFiniteSensor
+        };
+        self.latch_fault(cause)
+    }
+
+    /// Latch the fault: zero command, empty terms; the event on the tick it latches.
+    #[cold]
+    #[inline(never)]
+    fn latch_fault(&mut self, cause: Cause) -> Output<T> {
+        let event = self.machine.fault().map(|from| ModeEvent {
+            tick: self.tick,
+            from,
+            to: Mode::Fault,
+            cause,
+        });
+        if event.is_some() {
+            self.fault = event;
+        }
+        self.last_command = T::zero();
+        self.tick += 1;
+        Output {
+            command: T::zero(),
+            mode: Mode::Fault,
+            event,
+            terms: Terms::default(),
         }
     }
 
@@ -179,27 +261,11 @@ impl<T: Float + Default> Controller<T> {
     ) -> Output<T> {
         let sw = Switches::for_mode(mode == Mode::Free, self.feedback);
         let entered_free = event.is_some() && mode == Mode::Free;
-        if entered_free && self.feedback == Feedback::Integral {
-            // K3 reconnects: start the feedback chain from rest.
-            self.states.a = LawState::default();
-            self.states.v = LawState::default();
+        if entered_free {
+            self.reconnect_feedback();
         }
-
-        // Free motion: the position reference advances at the approach speed.
-        let mut theta_ref = match self.theta_ref {
-            Some(r) if sw.k2 && !entered_free => r + self.omega_app * self.dt,
-            _ => m.position,
-        };
-        let input = Inputs {
-            force_error: f_d - m.force,
-            position_error: theta_ref - m.position,
-            velocity_error: if sw.k2 {
-                self.velocity_ref - m.velocity
-            } else {
-                -m.velocity
-            },
-            acceleration: m.acceleration,
-        };
+        let theta_ref = self.advance_reference(sw, entered_free, m.position);
+        let input = self.errors(sw, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
                 &self.laws,
@@ -211,65 +277,25 @@ impl<T: Float + Default> Controller<T> {
         } else {
             (T::zero(), T::zero(), T::zero())
         };
-
-        let mut u_f = T::zero();
-        if sw.k1 {
-            // Work on a copy so anti-windup can drop the step without saving the old state.
-            let mut next = self.states.f;
-            if event.is_some() {
-                // Bumpless: the integrator takes up whatever keeps the command continuous.
-                self.laws
-                    .g_f
-                    .bumpless(&mut next, input.force_error, self.last_command - u_fb);
-            }
-            u_f = self.laws.g_f.process(&mut next, input.force_error);
-            // Anti-windup: do not let G_f move further into a saturated command.
-            let u = u_f + u_fb;
-            let deeper = (u > self.command_max && u_f > self.last_u_f)
-                || (u < self.command_min && u_f < self.last_u_f);
-            if deeper && event.is_none() {
-                u_f = self.last_u_f;
-            } else {
-                self.states.f = next;
-            }
-        }
-        let mut u_p = T::zero();
-        if sw.k2 {
-            let mut ep = input.position_error;
-            if entered_free {
-                // Bumpless: shift the reference so the position law takes up the difference.
-                let needed = self.last_command - u_fb;
-                match self.laws.g_p.dc_gain() {
-                    Some(g) if g.abs() > T::epsilon() => {
-                        ep = needed / g;
-                        theta_ref = m.position + ep;
-                        self.laws.g_p.init_steady(&mut self.states.p, ep, needed);
-                    }
-                    _ => self.laws.g_p.bumpless(&mut self.states.p, ep, needed),
-                }
-            }
-            u_p = self.laws.g_p.process(&mut self.states.p, ep);
-        }
+        let u_f = if sw.k1 {
+            self.force_law(&input, u_fb, event.is_some())
+        } else {
+            T::zero()
+        };
+        let (u_p, theta_ref) = if sw.k2 {
+            self.position_law(&input, u_fb, entered_free, m.position, theta_ref)
+        } else {
+            (T::zero(), theta_ref)
+        };
         self.theta_ref = Some(theta_ref);
 
         let unsaturated = u_f + u_p + u_fb;
-        // The clamp written as compares: for a non-NaN sum it is `max(min).min(max)` bit for
-        // bit, and a NaN sum gives a NaN command, which the finite test below turns into a
-        // fault, so no NaN handling is needed.
-        let low = if self.command_min > unsaturated {
-            self.command_min
-        } else {
-            unsaturated
-        };
-        let command = if self.command_max < low {
-            self.command_max
-        } else {
-            low
-        };
-        if !command.is_finite() {
-            // A diverging loop overflowed: stop rather than emit inf or NaN.
-            return self.fault();
+        // The sum is finite exactly when every term is (an infinite or NaN term, or an overflow
+        // of the sum, makes it infinite or NaN), so one test covers the whole command.
+        if !unsaturated.is_finite() {
+            return self.latch_fault(Cause::NonFiniteCommand);
         }
+        let command = self.limit(unsaturated);
         self.last_command = command;
         self.last_u_f = u_f;
         self.tick += 1;
@@ -286,6 +312,109 @@ impl<T: Float + Default> Controller<T> {
                 unsaturated,
                 saturated: command != unsaturated,
             },
+        }
+    }
+
+    /// K3 closes again on entering free motion: with the integral law alone it was open in
+    /// contact, so the feedback chain starts from rest.
+    #[inline(always)]
+    fn reconnect_feedback(&mut self) {
+        if self.feedback == Feedback::Integral {
+            self.states.a = LawState::default();
+            self.states.v = LawState::default();
+        }
+    }
+
+    /// The free-motion position reference: it advances at the approach speed while K2 is closed,
+    /// and restarts at the measured position otherwise.
+    #[inline(always)]
+    fn advance_reference(&self, sw: Switches, entered_free: bool, position: T) -> T {
+        match self.theta_ref {
+            Some(r) if sw.k2 && !entered_free => r + self.omega_app * self.dt,
+            _ => position,
+        }
+    }
+
+    /// The errors the laws act on: force error, position error, velocity error (against the
+    /// approach speed in free motion, against rest in contact), and the acceleration.
+    #[inline(always)]
+    fn errors(&self, sw: Switches, m: &Measurement<T>, f_d: T, theta_ref: T) -> Inputs<T> {
+        Inputs {
+            force_error: f_d - m.force,
+            position_error: theta_ref - m.position,
+            velocity_error: if sw.k2 {
+                self.velocity_ref - m.velocity
+            } else {
+                -m.velocity
+            },
+            acceleration: m.acceleration,
+        }
+    }
+
+    /// G_f (K1): bumpless on a mode switch, and anti-windup: a step that would drive a saturated
+    /// command further into its limit is dropped (the state holds). Returns u_f.
+    #[inline(always)]
+    fn force_law(&mut self, input: &Inputs<T>, u_fb: T, switched: bool) -> T {
+        // Work on a copy so anti-windup can drop the step without saving the old state.
+        let mut next = self.states.f;
+        if switched {
+            // Bumpless: the integrator takes up whatever keeps the command continuous.
+            self.laws
+                .g_f
+                .bumpless(&mut next, input.force_error, self.last_command - u_fb);
+        }
+        let u_f = self.laws.g_f.process(&mut next, input.force_error);
+        let u = u_f + u_fb;
+        let deeper = (u > self.command_max && u_f > self.last_u_f)
+            || (u < self.command_min && u_f < self.last_u_f);
+        if deeper && !switched {
+            self.last_u_f
+        } else {
+            self.states.f = next;
+            u_f
+        }
+    }
+
+    /// G_p (K2), bumpless on entering free motion: the reference shifts so the position law
+    /// takes up the last command. Returns u_p and the (possibly shifted) reference.
+    #[inline(always)]
+    fn position_law(
+        &mut self,
+        input: &Inputs<T>,
+        u_fb: T,
+        entered_free: bool,
+        position: T,
+        theta_ref: T,
+    ) -> (T, T) {
+        let mut ep = input.position_error;
+        let mut theta_ref = theta_ref;
+        if entered_free {
+            let needed = self.last_command - u_fb;
+            match self.laws.g_p.dc_gain() {
+                Some(g) if g.abs() > T::epsilon() => {
+                    ep = needed / g;
+                    theta_ref = position + ep;
+                    self.laws.g_p.init_steady(&mut self.states.p, ep, needed);
+                }
+                _ => self.laws.g_p.bumpless(&mut self.states.p, ep, needed),
+            }
+        }
+        (self.laws.g_p.process(&mut self.states.p, ep), theta_ref)
+    }
+
+    /// The command limits, written as the two compares that `maxsd`/`minsd` compute: for a
+    /// finite sum, `max(min).min(max)` bit for bit.
+    #[inline(always)]
+    fn limit(&self, unsaturated: T) -> T {
+        let low = if self.command_min > unsaturated {
+            self.command_min
+        } else {
+            unsaturated
+        };
+        if self.command_max < low {
+            self.command_max
+        } else {
+            low
         }
     }
 }

@@ -15,7 +15,9 @@ pub enum Mode {
     Transition = 1,
     /// Post-contact force tracking: same switches as the transition, entered once settled.
     PostContact = 2,
-    /// A sensor value was not finite: zero command, latched until reset.
+    /// A sensor reading was NaN, infinite or outside its configured range, or the command (or
+    /// one of its terms) overflowed: zero command, latched until reset. The [`Cause`] of the
+    /// switch says which.
     Fault = 3,
 }
 
@@ -63,17 +65,49 @@ pub enum Cause {
     ContactLost,
     /// A sensor reading (or the desired force) was NaN or infinite.
     NonFiniteSensor,
+    /// A sensor reading (or the desired force) was finite but outside its configured valid range
+    /// ([`SensorRange`](super::SensorRange)): a failed or disconnected sensor, a bad frame.
+    SensorOutOfRange,
+    /// The sensors were good but the command, a term of it or the position reference was not
+    /// finite: the loop diverged until it overflowed.
+    NonFiniteCommand,
 }
 
 impl Cause {
-    /// A stable lower-case name.
+    /// Every cause, in declaration order.
+    pub const ALL: [Cause; 6] = [
+        Cause::Contact,
+        Cause::Settled,
+        Cause::ContactLost,
+        Cause::NonFiniteSensor,
+        Cause::SensorOutOfRange,
+        Cause::NonFiniteCommand,
+    ];
+
+    /// A stable lower-case name ("contact", "settled", "contact_lost", "non_finite_sensor",
+    /// "sensor_out_of_range", "non_finite_command"), as recordings and the Python API spell it.
     pub fn name(self) -> &'static str {
         match self {
             Cause::Contact => "contact",
             Cause::Settled => "settled",
             Cause::ContactLost => "contact_lost",
             Cause::NonFiniteSensor => "non_finite_sensor",
+            Cause::SensorOutOfRange => "sensor_out_of_range",
+            Cause::NonFiniteCommand => "non_finite_command",
         }
+    }
+
+    /// The cause of a name given by [`Cause::name`], if known.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// True for the causes that latch [`Mode::Fault`].
+    pub fn is_fault(self) -> bool {
+        matches!(
+            self,
+            Cause::NonFiniteSensor | Cause::SensorOutOfRange | Cause::NonFiniteCommand
+        )
     }
 }
 
@@ -340,5 +374,9 @@ mod tests {
             assert_eq!(Mode::from_code(code).unwrap().code(), code);
         }
         assert_eq!(Mode::from_code(4), None);
+        for cause in Cause::ALL {
+            assert_eq!(Cause::from_name(cause.name()), Some(cause));
+        }
+        assert_eq!(Cause::from_name("sensor"), None);
     }
 }

@@ -334,3 +334,217 @@ fn laws_presets() {
     assert_eq!(a.g_v.num[2], 4100.0 / 75.0);
     assert_eq!(a.g_a.den, [0.0, 1.0, 0.0]);
 }
+
+#[test]
+fn readings_outside_their_range_fault_as_a_sensor() {
+    // A huge but finite force in contact: a sensor fault, never a command of -4e306.
+    let (mut c, _) = steady_command_then_contact(Feedback::AccelVelocity);
+    c.update(&m(0.0, 0.1, 0.0, 1.0), F_D);
+    let out = c.update(&m(0.0, 0.1, 0.0, 1.7e308), F_D);
+    assert_eq!((out.command, out.mode), (0.0, Mode::Fault));
+    assert_eq!(out.event.map(|e| e.cause), Some(Cause::SensorOutOfRange));
+    for _ in 0..200 {
+        assert_eq!(c.update(&m(0.0, 0.0, 0.0, 1.0), F_D).command, 0.0);
+    }
+    assert_eq!(c.fault().map(|e| e.cause), Some(Cause::SensorOutOfRange));
+    c.reset();
+    assert_eq!(c.fault(), None);
+
+    // With limits +-10, one velocity of 1e200 no longer pins the command at the limit.
+    let mut cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    cfg.command_min = -10.0;
+    cfg.command_max = 10.0;
+    let mut c: Controller<f64> = Controller::new(&cfg, &KIN, DT).unwrap();
+    c.update(&m(0.0, 0.0, 0.0, 1.0), F_D);
+    let out = c.update(&m(0.0, 1e200, 0.0, 1.0), F_D);
+    assert_eq!(out.event.map(|e| e.cause), Some(Cause::SensorOutOfRange));
+    assert_eq!(out.command, 0.0);
+
+    // Each sensor's own limit, and f_d against the force range.
+    cfg.sensor_range = SensorRange {
+        position: 1.0,
+        velocity: 2.0,
+        acceleration: 3.0,
+        force: 4.0,
+    };
+    for (k, (meas, f_d)) in [
+        (m(1.5, 0.0, 0.0, 0.0), F_D),
+        (m(0.0, -2.5, 0.0, 0.0), F_D),
+        (m(0.0, 0.0, 3.5, 0.0), F_D),
+        (m(0.0, 0.0, 0.0, 4.5), F_D),
+        (m(0.0, 0.0, 0.0, 0.0), 4.5),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut c: Controller<f64> = Controller::new(&cfg, &KIN, DT).unwrap();
+        let ok = c.update(&m(0.9, 1.9, -2.9, 3.9), F_D);
+        assert_ne!(ok.mode, Mode::Fault, "case {k}: inside the range");
+        let out = c.update(&meas, f_d);
+        assert_eq!(out.mode, Mode::Fault, "case {k}");
+        assert_eq!(out.event.map(|e| e.cause), Some(Cause::SensorOutOfRange));
+    }
+}
+
+#[test]
+fn an_overflowing_command_is_its_own_fault_even_when_limited() {
+    // A position gain so large that the free-motion command overflows; with limits the
+    // clamp would hide it, but a non-finite term is a fault whatever the limits.
+    for limit in [f64::INFINITY, 10.0] {
+        let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+        cfg.laws.g_p = crate::filter::TransferFunction::gain(1e306);
+        cfg.command_min = -limit;
+        cfg.command_max = limit;
+        let mut c: Controller<f64> = Controller::new(&cfg, &KIN, DT).unwrap();
+        let mut seen = None;
+        c.update(&m(0.0, 0.0, 0.0, 0.0), F_D);
+        for k in 0..100 {
+            // A position error of 1e3 rad times 1e306 overflows.
+            let out = c.update(&m(-1e3, 0.0, 0.0, 0.0), F_D);
+            assert!(out.command.is_finite());
+            if out.mode == Mode::Fault {
+                seen = seen.or(out.event.map(|e| (k, e.cause)));
+            } else {
+                assert!(out.terms.unsaturated.is_finite(), "tick {k}");
+            }
+        }
+        let (_, cause) = seen.expect("the overflow faults");
+        assert_eq!(cause, Cause::NonFiniteCommand, "limit {limit}");
+        assert_eq!(c.fault().map(|e| e.cause), Some(Cause::NonFiniteCommand));
+    }
+}
+
+#[test]
+fn f32_designs_that_do_not_fit_are_construction_errors_naming_the_law() {
+    let mut cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    cfg.laws.g_a = ContinuousLaw::named("g_a.num", "g_a.den", &[1e45], &[1.0, 1.0]).unwrap();
+    assert!(Controller::<f64>::new(&cfg, &KIN, DT).is_ok());
+    assert_eq!(
+        Controller::<f32>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::NonFinite { param: "g_a.num" }
+    );
+    // A design that overflows even in f64 names the law's polynomial, not dt.
+    let mut cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    cfg.laws.g_v =
+        ContinuousLaw::named("g_v.num", "g_v.den", &[1e308, 1e308], &[1.0, 1e308]).unwrap();
+    assert_eq!(
+        Controller::<f64>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::NonFinite { param: "g_v.num" }
+    );
+    // A sensor range beyond f32, and an approach rate beyond it.
+    let mut cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    cfg.sensor_range.force = 1e300;
+    assert_eq!(
+        Controller::<f32>::new(&cfg, &KIN, DT).unwrap_err(),
+        Error::NonFinite {
+            param: "sensor_range.force"
+        }
+    );
+    let cfg = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    let tiny = Kinematics {
+        link_length: 1e-300,
+        ..KIN
+    };
+    assert_eq!(
+        Controller::<f32>::new(&cfg, &tiny, DT).unwrap_err(),
+        Error::NonFinite {
+            param: "link_length"
+        }
+    );
+}
+
+#[test]
+fn command_limits_errors_name_the_limit_set() {
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.command_max = f64::NEG_INFINITY;
+    assert_eq!(
+        cfg.validate(),
+        Err(Error::OutOfRange {
+            param: "command_max"
+        })
+    );
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.command_min = f64::INFINITY;
+    assert_eq!(
+        cfg.validate(),
+        Err(Error::OutOfRange {
+            param: "command_min"
+        })
+    );
+    let mut cfg = ControllerConfig::paper(Feedback::Velocity, F_D);
+    cfg.sensor_range.velocity = f64::INFINITY;
+    assert_eq!(
+        cfg.validate(),
+        Err(Error::NonFinite {
+            param: "sensor_range.velocity"
+        })
+    );
+    cfg.sensor_range.velocity = 0.0;
+    assert_eq!(
+        cfg.validate(),
+        Err(Error::NotPositive {
+            param: "sensor_range.velocity"
+        })
+    );
+}
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A reading anywhere from zero to the extremes of f64, either sign, or not finite.
+    fn reading() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -3.0..3.0f64,
+            4 => (-300.0..308.0f64, any::<bool>())
+                .prop_map(|(e, neg)| if neg { -(10f64.powf(e)) } else { 10f64.powf(e) }),
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::MAX),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// Outside Fault every term is finite and the command within the limits; in Fault the
+        /// command is zero; a fault names a sensor cause when the reading was bad.
+        #[test]
+        fn no_tick_acts_on_a_non_finite_term(
+            ticks in proptest::collection::vec(
+                (reading(), reading(), reading(), reading(), prop_oneof![3 => Just(F_D), 1 => reading()]),
+                1..64,
+            ),
+            feedback in prop::sample::select(Feedback::ALL.to_vec()),
+            limited in any::<bool>(),
+        ) {
+            let mut cfg = ControllerConfig::paper(feedback, F_D);
+            if limited {
+                cfg.command_min = -10.0;
+                cfg.command_max = 10.0;
+            }
+            let mut c: Controller<f64> = Controller::new(&cfg, &KIN, DT).unwrap();
+            for (p, v, a, f, f_d) in ticks {
+                let was_fault = c.mode() == Mode::Fault;
+                let out = c.update(&m(p, v, a, f), f_d);
+                prop_assert!(out.command.is_finite());
+                if out.mode == Mode::Fault {
+                    prop_assert_eq!(out.command, 0.0);
+                    if let Some(e) = out.event {
+                        prop_assert!(!was_fault);
+                        prop_assert!(e.cause.is_fault());
+                        let bad = [p, v, a, f].iter().any(|x| x.abs() > 1e6) || f_d.abs() > 1e6
+                            || [p, v, a, f, f_d].iter().any(|x| x.is_nan());
+                        prop_assert_eq!(bad, e.cause != Cause::NonFiniteCommand);
+                    }
+                } else {
+                    let t = out.terms;
+                    for x in [t.u_f, t.u_p, t.u_v, t.u_a, t.theta_ref, t.unsaturated] {
+                        prop_assert!(x.is_finite());
+                    }
+                    prop_assert!(out.command >= cfg.command_min && out.command <= cfg.command_max);
+                }
+            }
+        }
+    }
+}

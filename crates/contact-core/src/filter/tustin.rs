@@ -67,7 +67,8 @@ impl<const M: usize> Iir<f64, M> {
     /// [`Error::AboveNyquist`] at or above `1 / (2 dt)`; the checks of
     /// [`TransferFunction::new`] again (its fields are public), naming `"num"` / `"den"`;
     /// [`Error::Singular`] (`"dt"`) when the denominator has a root at `s = c`, so the
-    /// discrete `a[0]` vanishes.
+    /// discrete `a[0]` vanishes; [`Error::NonFinite`] (`"num"` / `"den"`) when the coefficients
+    /// are finite but their bilinear image overflows.
     pub fn tustin(
         tf: &TransferFunction<M>,
         dt: f64,
@@ -96,12 +97,23 @@ impl<const M: usize> Iir<f64, M> {
             }
             ck *= c;
         }
+        // dt and the prewarp were checked above, so an overflow comes from the coefficients:
+        // blame the polynomial whose image overflowed.
+        if b.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { param: "num" });
+        }
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { param: "den" });
+        }
         let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if a[0].abs() <= 16.0 * f64::EPSILON * scale {
             return Err(Error::Singular { param: "dt" });
         }
+        // Normalising by a[0] can still overflow (a tiny a[0]): the numerator's or the
+        // denominator's image, as above.
         Iir::from_coefficients(b, a).map_err(|e| match e {
-            Error::NonFinite { .. } => Error::NonFinite { param: "dt" },
+            Error::NonFinite { param: "b" } => Error::NonFinite { param: "num" },
+            Error::NonFinite { .. } => Error::NonFinite { param: "den" },
             e => e,
         })
     }
@@ -196,6 +208,21 @@ mod tests {
         };
         assert_eq!(
             Iir::tustin(&nan, 1e-3, None),
+            Err(Error::NonFinite { param: "den" })
+        );
+    }
+
+    #[test]
+    fn coefficient_overflow_names_the_polynomial_not_dt() {
+        // Finite coefficients whose bilinear image overflows: the numerator's fault.
+        let g = tf::<2>(&[1e308, 1e308], &[1.0, 1e308]);
+        assert_eq!(
+            Iir::tustin(&g, 1e-3, None),
+            Err(Error::NonFinite { param: "num" })
+        );
+        let g = tf::<3>(&[1.0], &[1e308, 1e308, 1.0]);
+        assert_eq!(
+            Iir::tustin(&g, 1e-3, None),
             Err(Error::NonFinite { param: "den" })
         );
     }

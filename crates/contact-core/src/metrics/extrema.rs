@@ -229,6 +229,25 @@ impl<T: Float> ExtremaTracker<T> {
     }
 }
 
+/// The first run of consecutive extrema with `|e| >= threshold` (empty if none).
+fn oscillation_run<T: Float>(extrema: &[Extremum<T>], threshold: T) -> &[Extremum<T>] {
+    let Some(a) = extrema.iter().position(|x| x.e.abs() >= threshold) else {
+        return &[];
+    };
+    let run = &extrema[a..];
+    let len = run
+        .iter()
+        .position(|x| x.e.abs() < threshold)
+        .unwrap_or(run.len());
+    &run[..len]
+}
+
+/// The times of the first and last extremum of the run [`oscillation`] estimates on.
+pub fn oscillation_span<T: Float>(extrema: &[Extremum<T>], threshold: T) -> Option<(T, T)> {
+    let run = oscillation_run(extrema, threshold);
+    Some((run.first()?.t, run.last()?.t))
+}
+
 /// Frequency (Hz) and damping ratio of the oscillation in `extrema`.
 ///
 /// The oscillation is the first run of consecutive extrema whose magnitude `|e|` is at least
@@ -238,15 +257,7 @@ impl<T: Float> ExtremaTracker<T> {
 /// same-sign peaks, `delta = ln(|e_k| / |e_{k+2}|)` averaged over the run for both signs, and
 /// `zeta = delta / sqrt(4 pi^2 + delta^2)`; it is negative for a growing oscillation.
 pub fn oscillation<T: Float>(extrema: &[Extremum<T>], threshold: T) -> (Option<T>, Option<T>) {
-    let Some(a) = extrema.iter().position(|x| x.e.abs() >= threshold) else {
-        return (None, None);
-    };
-    let run = &extrema[a..];
-    let len = run
-        .iter()
-        .position(|x| x.e.abs() < threshold)
-        .unwrap_or(run.len());
-    let run = &run[..len];
+    let run = oscillation_run(extrema, threshold);
     let (Some(first), Some(last)) = (run.first(), run.last()) else {
         return (None, None);
     };

@@ -119,24 +119,48 @@ pub struct Report<T> {
     /// force-error extrema after first contact ([`extrema::oscillation`]).
     pub oscillation_hz: Option<T>,
     /// Damping ratio from the logarithmic decrement of successive same-sign peaks; negative for
-    /// a growing oscillation.
+    /// a growing oscillation. `None` when contact was lost during the oscillation it is
+    /// estimated on: a bounce clips the force at zero, so the peaks no longer decay as the
+    /// oscillation does.
     pub damping_ratio: Option<T>,
     /// Time from first contact until the force enters, and stays within, `±settle_band * f_d`
-    /// of `f_d(t)` while in contact; `None` if the latest sample is outside.
+    /// of `f_d(t)` while in contact. Reported only for a [`Verdict::Settled`] record, so a
+    /// figure and the verdict never disagree.
     pub settling_time: Option<T>,
     /// `(max force after first contact - f_d) / f_d`, at least 0.
     pub overshoot: T,
     /// Mean of `f_d(t) - f` over the tail window; `None` until the record after first contact
     /// covers the whole tail.
     pub steady_state_error: Option<T>,
-    /// RMS of `f - f_d(t)` since the force settled (see `settling_time`).
+    /// RMS of `f - f_d(t)` since the force settled (see `settling_time`; `None` when it is).
     pub rms_error: Option<T>,
-    /// The outcome, judged on the tail window.
+    /// The outcome, judged on the tail window ([`Verdict::Fault`] after a controller fault,
+    /// see [`Report::with_fault`]).
     pub verdict: Verdict,
+    /// Time of the controller fault, s, if one was latched.
+    pub fault_time: Option<T>,
     /// Energy balance of eq. (5) from the latest sample that carried energy terms.
     pub energy: Option<EnergyBalance<T>>,
     /// Samples accepted (non-finite samples are ignored).
     pub samples: u64,
+}
+
+impl<T: Copy> Report<T> {
+    /// The report of a record whose controller latched a fault at time `at` (s): the verdict is
+    /// [`Verdict::Fault`], and the figures judged on the settled tail (settling time,
+    /// steady-state and RMS error) are `None`, since after the fault the controller commanded
+    /// zero. The figures of what did happen (peak force, contact, bounces, the transition's
+    /// oscillation) are kept.
+    pub fn with_fault(self, at: T) -> Self {
+        Self {
+            verdict: Verdict::Fault,
+            fault_time: Some(at),
+            settling_time: None,
+            steady_state_error: None,
+            rms_error: None,
+            ..self
+        }
+    }
 }
 
 /// Streaming metrics of a contact transition. See the [module docs](self).
@@ -152,6 +176,8 @@ pub struct Metrics<T> {
     prev_t: T,
     prev_in_contact: bool,
     bounces: u32,
+    first_loss: Option<T>,
+    last_loss: Option<T>,
     time_out: T,
     extrema: ExtremaTracker<T>,
     settling: Settling<T>,
@@ -191,6 +217,8 @@ impl<T: Float> Metrics<T> {
             prev_t: T::zero(),
             prev_in_contact: false,
             bounces: 0,
+            first_loss: None,
+            last_loss: None,
             time_out: T::zero(),
             extrema: ExtremaTracker::new(config.extremum_hysteresis, config.dt),
             settling: Settling::default(),
@@ -213,6 +241,8 @@ impl<T: Float> Metrics<T> {
         self.prev_t = T::zero();
         self.prev_in_contact = false;
         self.bounces = 0;
+        self.first_loss = None;
+        self.last_loss = None;
         self.time_out = T::zero();
         self.extrema.reset();
         self.settling = Settling::default();
@@ -249,6 +279,10 @@ impl<T: Float> Metrics<T> {
         if self.prev_in_contact && !sample.in_contact {
             self.bounces = self.bounces.saturating_add(1);
         }
+        if !sample.in_contact {
+            self.first_loss = self.first_loss.or(Some(t));
+            self.last_loss = Some(t);
+        }
         if !self.prev_in_contact {
             // The interval since the previous sample was spent out of contact.
             let gap = (t - self.prev_t).max(T::zero());
@@ -271,13 +305,34 @@ impl<T: Float> Metrics<T> {
         let tail = self.tail.stats();
         let (oscillation_hz, damping_ratio) =
             extrema::oscillation(self.extrema.first(), self.threshold);
+        // Out of contact during the run of extrema the decrement is taken on (judged from the
+        // first and the latest sample out of contact, so conservatively): the force was
+        // clipped at zero there, so the decrement is not the oscillation's.
+        let clipped = match (
+            extrema::oscillation_span(self.extrema.first(), self.threshold),
+            self.last_loss,
+            self.first_loss,
+        ) {
+            (Some((start, end)), Some(last), Some(first)) => first <= end && last >= start,
+            _ => false,
+        };
+        let damping_ratio = damping_ratio.filter(|_| !clipped);
         let overshoot = if contact {
             ((self.max_after_contact - self.config.f_d) / self.config.f_d).max(T::zero())
         } else {
             T::zero()
         };
+        let verdict = verdict::classify(
+            contact,
+            tail,
+            &self.extrema,
+            self.band,
+            self.prev_t,
+            (self.config.tail, self.config.dt),
+        );
+        let settled = verdict == Verdict::Settled;
         let settling_time = match (self.first_contact, self.settling.entered) {
-            (Some(t0), Some(t1)) => Some((t1 - t0).max(T::zero())),
+            (Some(t0), Some(t1)) if settled => Some((t1 - t0).max(T::zero())),
             _ => None,
         };
         Report {
@@ -294,15 +349,9 @@ impl<T: Float> Metrics<T> {
                 T::zero()
             },
             steady_state_error: finite(tail.filter(|s| s.full).map(|s| s.all.mean_err)),
-            rms_error: finite(self.settling.rms()),
-            verdict: verdict::classify(
-                contact,
-                tail,
-                &self.extrema,
-                self.band,
-                self.prev_t,
-                (self.config.tail, self.config.dt),
-            ),
+            rms_error: finite(self.settling.rms().filter(|_| settled)),
+            verdict,
+            fault_time: None,
             energy: self.energy.map(EnergyBalance::of),
             samples: self.samples,
         }

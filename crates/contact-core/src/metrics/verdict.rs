@@ -19,17 +19,37 @@ pub enum Verdict {
     /// The oscillation (or the error) grows: its late amplitude exceeds the earlier one by more
     /// than [`GROWTH`].
     Diverging,
+    /// The controller latched a fault (a sensor reading that was not finite or out of range, or
+    /// a command that overflowed) and commanded zero from then on: the record says nothing
+    /// about the transition after it.
+    Fault,
 }
 
 impl Verdict {
-    /// A stable lower-case name ("no_contact", "settled", "sustained_oscillation", "diverging").
+    /// Every verdict, in declaration order.
+    pub const ALL: [Verdict; 5] = [
+        Verdict::NoContact,
+        Verdict::Settled,
+        Verdict::SustainedOscillation,
+        Verdict::Diverging,
+        Verdict::Fault,
+    ];
+
+    /// A stable lower-case name ("no_contact", "settled", "sustained_oscillation", "diverging",
+    /// "fault").
     pub fn name(self) -> &'static str {
         match self {
             Verdict::NoContact => "no_contact",
             Verdict::Settled => "settled",
             Verdict::SustainedOscillation => "sustained_oscillation",
             Verdict::Diverging => "diverging",
+            Verdict::Fault => "fault",
         }
+    }
+
+    /// The verdict of a name given by [`Verdict::name`], if known.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|v| v.name() == name)
     }
 }
 

@@ -33,7 +33,7 @@ mod sensors;
 pub use actuator::Actuator;
 pub use environment::{ContactModel, Environment};
 pub use link::Link;
-pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer};
+pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer, MAX_SENSOR_SCALE};
 
 use crate::controller::Measurement;
 use crate::error::{check, Error};
@@ -46,6 +46,11 @@ use period::Period;
 pub(crate) fn c<T: Float>(x: f64) -> T {
     T::from(x).unwrap_or_else(T::zero)
 }
+
+/// Most integration sub-steps per control period. Building a plant and each period cost
+/// O(substeps); 10 000 sub-steps integrate Kelvin-Voigt contact up to about 1.6e13 N/m with the
+/// default link at 1 kHz, four orders of magnitude stiffer than steel behind a force sensor.
+pub const MAX_SUBSTEPS: u32 = 10_000;
 
 /// Everything that defines a plant.
 ///
@@ -61,7 +66,7 @@ pub struct PlantConfig<T> {
     pub sensors: Sensors<T>,
     /// Amplifier and saturation.
     pub actuator: Actuator<T>,
-    /// Fixed integration sub-steps per control period (>= 1).
+    /// Fixed integration sub-steps per control period, `1..=`[`MAX_SUBSTEPS`].
     pub substeps: u32,
     /// Initial distance of the link tip from the surface, m (>= 0).
     pub gap: T,
@@ -181,18 +186,109 @@ pub struct Plant<T> {
     noise: Noise,
 }
 
+/// The linear modes `s^2 + 2 a s + b` that RK4 must integrate stably: contact with friction
+/// (Kelvin-Voigt stiffness and damping, zero for other laws) and the accelerometer filter.
+fn modes<T: Float>(link: &Link<T>, k: T, b: T, bandwidth_hz: T) -> [(T, T); 2] {
+    let two = c::<T>(2.0);
+    let wc = c::<T>(core::f64::consts::TAU) * bandwidth_hz;
+    let l2 = link.length * link.length;
+    [
+        (
+            (link.friction + b * l2) / (two * link.inertia),
+            k * l2 / link.inertia,
+        ),
+        (wc / two.sqrt(), wc * wc),
+    ]
+}
+
+/// Checks RK4 is stable on every linear mode at sub-step `h`; if not, names `"substeps"` when
+/// `MAX_SUBSTEPS` would be, else the physical field that puts a mode beyond any sub-step:
+/// a field is blamed when resetting it to its default makes the mode stable at the shortest
+/// sub-step.
+fn stable_sub_step<T: Float>(config: &PlantConfig<T>, dt: T, h: T) -> Result<(), Error> {
+    let (k, b) = config
+        .environment
+        .linear()
+        .unwrap_or((T::zero(), T::zero()));
+    let bw = config.sensors.accelerometer.bandwidth_hz;
+    let stable_at = |link: &Link<T>, k: T, b: T, h: T| {
+        modes(link, k, b, bw)
+            .iter()
+            .all(|&(a, q)| integrate::rk4_stable_quadratic(a, q, h))
+    };
+    let link = config.link;
+    if stable_at(&link, k, b, h) {
+        return Ok(());
+    }
+    let h_min = dt / c(MAX_SUBSTEPS as f64);
+    if stable_at(&link, k, b, h_min) {
+        return Err(Error::OutOfRange { param: "substeps" });
+    }
+    let [_, accelerometer] = modes(&link, k, b, bw);
+    if !integrate::rk4_stable_quadratic(accelerometer.0, accelerometer.1, h_min) {
+        return Err(Error::OutOfRange {
+            param: "sensors.accelerometer.bandwidth_hz",
+        });
+    }
+    let default = Link::<T>::default();
+    let candidates = [
+        (
+            "link.inertia",
+            Link {
+                inertia: default.inertia,
+                ..link
+            },
+            k,
+            b,
+        ),
+        (
+            "link.length",
+            Link {
+                length: default.length,
+                ..link
+            },
+            k,
+            b,
+        ),
+        (
+            "link.friction",
+            Link {
+                friction: T::zero(),
+                ..link
+            },
+            k,
+            b,
+        ),
+        ("environment.b_e", link, k, T::zero()),
+    ];
+    let param = candidates
+        .iter()
+        .find(|(_, l, k, b)| stable_at(l, *k, *b, h_min))
+        .map_or("environment.k_e", |c| c.0);
+    Err(Error::OutOfRange { param })
+}
+
 impl<T: Float> Plant<T> {
     /// Validates `config` (naming the bad field: `"link.inertia"`, `"environment.k_e"`,
     /// `"sensors.accelerometer.bandwidth_hz"`, `"actuator.torque_limit"`, `"substeps"`, `"gap"`,
     /// `"approach_speed"`, `"dt"`, ...) and builds the plant at its initial state for control
     /// period `dt` (s).
     ///
-    /// `"substeps"` is also rejected (`OutOfRange`) when the sub-step is too long for RK4 to be
-    /// stable on the Kelvin-Voigt contact mode, the accelerometer filter or the friction mode.
+    /// `"substeps"` is rejected (`OutOfRange`) above [`MAX_SUBSTEPS`], and when the sub-step is
+    /// too long for RK4 to be stable on the Kelvin-Voigt contact mode (with friction) or the
+    /// accelerometer filter but more sub-steps (up to the maximum) would make it stable. When
+    /// not even [`MAX_SUBSTEPS`] would, the error names the physical field instead
+    /// (`"link.inertia"`, `"link.length"`, `"environment.b_e"`, `"environment.k_e"`,
+    /// `"sensors.accelerometer.bandwidth_hz"`). Settings whose initial state is not finite are
+    /// refused too: `"gap"` (the initial angle `-gap / l`), `"approach_speed"` (the initial rate
+    /// and kinetic energy), and a sensor's gain when its first reading is not finite.
     pub fn new(config: &PlantConfig<T>, dt: T) -> Result<Self, Error> {
         check::positive("dt", dt)?;
         if config.substeps == 0 {
             return Err(Error::NotPositive { param: "substeps" });
+        }
+        if config.substeps > MAX_SUBSTEPS {
+            return Err(Error::OutOfRange { param: "substeps" });
         }
         config.link.validate()?;
         config.environment.validate()?;
@@ -201,32 +297,16 @@ impl<T: Float> Plant<T> {
         config.actuator.validate()?;
         check::non_negative("gap", config.gap)?;
         check::finite("approach_speed", config.approach_speed)?;
+        stable_sub_step(config, dt, h)?;
 
         let link = &config.link;
         let wc = c::<T>(core::f64::consts::TAU) * config.sensors.accelerometer.bandwidth_hz;
-        let two = c::<T>(2.0);
-        // s^2 + 2 a s + b for each linear mode: contact, accelerometer, free with friction.
-        let (k, b) = config
-            .environment
-            .linear()
-            .unwrap_or((T::zero(), T::zero()));
-        let l2 = link.length * link.length;
-        let modes = [
-            (
-                (link.friction + b * l2) / (two * link.inertia),
-                k * l2 / link.inertia,
-            ),
-            (wc / two.sqrt(), wc * wc),
-        ];
-        if !modes
-            .iter()
-            .all(|&(a, b)| integrate::rk4_stable_quadratic(a, b, h))
-        {
-            return Err(Error::OutOfRange { param: "substeps" });
-        }
-
-        let theta0 = -config.gap / link.length;
-        let omega0 = config.approach_speed / link.length;
+        let theta0 = check::finite("gap", -config.gap / link.length)?;
+        let omega0 = check::finite("approach_speed", config.approach_speed / link.length)?;
+        check::finite(
+            "approach_speed",
+            c::<T>(0.5) * link.inertia * omega0 * omega0,
+        )?;
         let mut x = [T::zero(); 8];
         x[integrate::THETA] = theta0;
         x[integrate::OMEGA] = omega0;
@@ -266,6 +346,11 @@ impl<T: Float> Plant<T> {
         let alpha0 = plant.dynamics.eval(&plant.x, contact).alpha();
         plant.x[integrate::ACC] = link.length * alpha0;
         plant.finish_period(T::zero(), T::zero(), T::zero());
+        let m = plant.measurement;
+        check::finite("gap", m.position)?;
+        check::finite("sensors.tachometer.gain", m.velocity)?;
+        check::finite("sensors.accelerometer.gain", m.acceleration)?;
+        check::finite("sensors.force.gain", m.force)?;
         Ok(plant)
     }
 

@@ -113,24 +113,52 @@ impl<T: Float> Default for Sensors<T> {
     }
 }
 
+/// Largest magnitude of a sensor gain or noise level, `1e100`: far beyond any real sensor, and
+/// small enough that the reading of any state the plant can reach stays finite.
+pub const MAX_SENSOR_SCALE: f64 = 1e100;
+
+/// `x` finite with `|x| <= MAX_SENSOR_SCALE` (`OutOfRange` above it).
+fn scale<T: Float>(param: &'static str, x: T) -> Result<T, Error> {
+    check::finite(param, x)?;
+    if x.abs() > super::c(MAX_SENSOR_SCALE) {
+        return Err(Error::OutOfRange { param });
+    }
+    Ok(x)
+}
+
+/// A quantisation step: zero (none) or a normal positive number. A subnormal step is below any
+/// real resolution and overflows `x / step`.
+fn step<T: Float>(param: &'static str, x: T) -> Result<T, Error> {
+    check::non_negative(param, x)?;
+    if x != T::zero() && !x.is_normal() {
+        return Err(Error::OutOfRange { param });
+    }
+    Ok(x)
+}
+
 impl<T: Float> Sensors<T> {
     /// Checks every field (`"sensors.force.gain"`, ..., `"sensors.accelerometer.bandwidth_hz"`)
-    /// given the integration sub-step `h` (s): the accelerometer band must lie below `1 / (2 h)`.
+    /// given the integration sub-step `h` (s): the accelerometer band must lie below `1 / (2 h)`;
+    /// gains and noise levels at most [`MAX_SENSOR_SCALE`] in magnitude; the accelerometer
+    /// resolution zero or normal (not subnormal).
     pub fn validate(&self, h: T) -> Result<(), Error> {
-        check::finite("sensors.force.gain", self.force.gain)?;
+        scale("sensors.force.gain", self.force.gain)?;
         check::non_negative("sensors.force.noise", self.force.noise)?;
-        check::finite("sensors.tachometer.gain", self.tachometer.gain)?;
+        scale("sensors.force.noise", self.force.noise)?;
+        scale("sensors.tachometer.gain", self.tachometer.gain)?;
         check::non_negative("sensors.tachometer.noise", self.tachometer.noise)?;
+        scale("sensors.tachometer.noise", self.tachometer.noise)?;
         let a = &self.accelerometer;
-        check::finite("sensors.accelerometer.gain", a.gain)?;
+        scale("sensors.accelerometer.gain", a.gain)?;
         check::positive("sensors.accelerometer.bandwidth_hz", a.bandwidth_hz)?;
         if a.bandwidth_hz * super::c(2.0) * h >= T::one() {
             return Err(Error::AboveNyquist {
                 param: "sensors.accelerometer.bandwidth_hz",
             });
         }
-        check::non_negative("sensors.accelerometer.resolution", a.resolution)?;
+        step("sensors.accelerometer.resolution", a.resolution)?;
         check::non_negative("sensors.accelerometer.noise", a.noise)?;
+        scale("sensors.accelerometer.noise", a.noise)?;
         check::non_negative(
             "sensors.encoder.counts_per_rev",
             self.encoder.counts_per_rev,
@@ -139,10 +167,17 @@ impl<T: Float> Sensors<T> {
     }
 }
 
-/// Rounds `x` to the nearest multiple of `step` (`step == 0` leaves `x` alone).
+/// Rounds `x` to the nearest multiple of `step` (`step == 0` leaves `x` alone). Where `x / step`
+/// is beyond 2^52 every representable value is already a whole number of steps to within
+/// rounding, so `x` is returned rather than overflowing `x / step`.
 pub(crate) fn quantise<T: Float>(x: T, step: T) -> T {
     if step > T::zero() {
-        (x / step).round() * step
+        let q = x / step;
+        if q.abs() < super::c(4_503_599_627_370_496.0) {
+            q.round() * step
+        } else {
+            x
+        }
     } else {
         x
     }
@@ -171,6 +206,9 @@ mod tests {
         assert_eq!(quantise(0.26, 0.1), 0.30000000000000004);
         assert_eq!(quantise(-0.24, 0.1), -0.2);
         assert_eq!(quantise(0.26, 0.0), 0.26);
+        // A ratio beyond 2^52 (or one that overflows) leaves the value alone, never infinite.
+        assert_eq!(quantise(1e300, 1e-300), 1e300);
+        assert_eq!(quantise(3.0, f64::MIN_POSITIVE), 3.0);
         let e = Encoder {
             counts_per_rev: 4.0,
         };
@@ -213,6 +251,30 @@ mod tests {
             s.validate(h).unwrap_err().param(),
             "sensors.accelerometer.resolution"
         );
+        let mut s = ok;
+        s.accelerometer.resolution = 1e-320;
+        assert_eq!(
+            s.validate(h),
+            Err(Error::OutOfRange {
+                param: "sensors.accelerometer.resolution"
+            })
+        );
+        for field in [
+            "force.gain",
+            "force.noise",
+            "tachometer.gain",
+            "accelerometer.noise",
+        ] {
+            let mut s = ok;
+            match field {
+                "force.gain" => s.force.gain = 1e308,
+                "force.noise" => s.force.noise = 1e308,
+                "tachometer.gain" => s.tachometer.gain = -1e101,
+                _ => s.accelerometer.noise = 1e101,
+            }
+            let e = s.validate(h).unwrap_err();
+            assert_eq!(e.param().strip_prefix("sensors."), Some(field));
+        }
         let mut s = ok;
         s.encoder.counts_per_rev = f64::INFINITY;
         assert_eq!(

@@ -79,7 +79,7 @@ pub fn state_schema() -> String {
 
 /// JSON Schema of `/contact/events`.
 pub fn events_schema() -> &'static str {
-    r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.ModeEvent","description":"A switch of the mode machine","type":"object","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"from":{"type":"integer"},"to":{"type":"integer"},"from_name":{"type":"string"},"to_name":{"type":"string"},"cause":{"type":"string","enum":["contact","settled","contact_lost","non_finite_sensor"]}},"required":["tick","t","from","to","cause"]}"#
+    r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.ModeEvent","description":"A switch of the mode machine","type":"object","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"from":{"type":"integer"},"to":{"type":"integer"},"from_name":{"type":"string"},"to_name":{"type":"string"},"cause":{"type":"string","enum":["contact","settled","contact_lost","non_finite_sensor","sensor_out_of_range","non_finite_command"]}},"required":["tick","t","from","to","cause"]}"#
 }
 
 /// JSON Schema of `/contact/diagnostics`.
