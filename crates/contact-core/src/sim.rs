@@ -247,6 +247,23 @@ impl<T: Float + Default> Simulation<T> {
         if self.is_done() {
             return None;
         }
+        Some(self.advance())
+    }
+
+    /// Run to the end, handing every tick to `sink`; returns the metrics.
+    pub fn run(&mut self, mut sink: impl FnMut(&TickRecord<T>)) -> Report<T> {
+        // The tick body is inlined here (not a call to `step`), so a sink that reads only a
+        // few fields (or none, as a sweep's) lets the compiler drop building the rest.
+        while !self.is_done() {
+            let r = self.advance();
+            sink(&r);
+        }
+        self.report()
+    }
+
+    /// The tick itself (the run is not done).
+    #[inline(always)]
+    fn advance(&mut self) -> TickRecord<T> {
         let t = self.time();
         let measurement = self.plant.measurement();
         let force_desired = self.config.force.at(t);
@@ -271,15 +288,7 @@ impl<T: Float + Default> Simulation<T> {
             truth,
         };
         self.tick += 1;
-        Some(record)
-    }
-
-    /// Run to the end, handing every tick to `sink`; returns the metrics.
-    pub fn run(&mut self, mut sink: impl FnMut(&TickRecord<T>)) -> Report<T> {
-        while let Some(r) = self.step() {
-            sink(&r);
-        }
-        self.report()
+        record
     }
 
     /// The energy terms of eqs. (5)-(6) so far.

@@ -458,10 +458,18 @@ fn axpy<T: Float>(s: &X<T>, a: T, k: &[T; 4]) -> [T; 4] {
 /// The interior maximum of the cubic Hermite interpolant on `[0, 1]` through values `p0, p1`
 /// with end slopes `m0, m1` (already scaled by the interval); `-inf` when it has none. Locates a
 /// force peak between sub-step points to O(h^4) instead of the sampling error O(h^2).
+#[inline(always)]
 pub(crate) fn hermite_max<T: Float>(p0: T, m0: T, p1: T, m1: T) -> T {
+    // The common case (no rise then fall) is decided inline, without a call.
     if !(m0 > T::zero() && m1 < T::zero()) {
         return T::neg_infinity();
     }
+    hermite_interior(p0, m0, p1, m1)
+}
+
+/// [`hermite_max`] once the slopes say the interpolant rises then falls.
+#[inline(never)]
+fn hermite_interior<T: Float>(p0: T, m0: T, p1: T, m1: T) -> T {
     let c = |v: f64| T::from(v).unwrap_or_else(T::zero);
     // p'(s) = a s^2 + b s + m0.
     let a = c(6.0) * (p0 - p1) + c(3.0) * (m0 + m1);

@@ -53,24 +53,25 @@ fn run<T: Float, F: ForceLaw<T>>(
     s
 }
 
-/// The motion map of `n` sub-steps without input, row-major.
-fn motion_map<T: Float, F: ForceLaw<T>>(
+/// `n` sub-steps without input from each unit motion `e_j` (the columns of the motion map;
+/// the first two are also the pure `θ` and `θ'` points of the work forms).
+fn basis_runs<T: Float, F: ForceLaw<T>>(
     dynamics: &Dynamics<T, F>,
     contact: bool,
     h: T,
     n: u32,
-) -> [[T; 4]; 4] {
+) -> [X<T>; 4] {
     let (o, i) = (T::zero(), T::one());
-    let mut p = [[o; 4]; 4];
-    for j in 0..4 {
+    core::array::from_fn(|j| {
         let mut e = [o; 4];
         e[j] = i;
-        let s = run(dynamics, contact, h, n, e, o);
-        for (r, row) in p.iter_mut().enumerate() {
-            row[j] = s[r];
-        }
-    }
-    p
+        run(dynamics, contact, h, n, e, o)
+    })
+}
+
+/// The motion map of the basis runs, row-major.
+fn motion_map<T: Float>(runs: &[X<T>; 4]) -> [[T; 4]; 4] {
+    core::array::from_fn(|r| core::array::from_fn(|j| runs[j][r]))
 }
 
 /// `P z` for a row-major 4x4 `P`.
@@ -85,15 +86,18 @@ impl<T: Float> Propagator<T> {
     fn build<F: ForceLaw<T>>(dynamics: &Dynamics<T, F>, h: T, n: u32) -> Self {
         let run = |z: [T; 4], a0: T| run(dynamics, false, h, n, z, a0);
         let (o, i) = (T::zero(), T::one());
-        let p = motion_map(dynamics, false, h, n);
+        let basis = basis_runs(dynamics, false, h, n);
+        let p = motion_map(&basis);
         let sg = run([o; 4], i);
         let g = [sg[0], sg[1], sg[2], sg[3]];
-        // Polarisation of the two quadratic forms over (θ, θ', a0).
+        // Polarisation of the two quadratic forms over (θ, θ', a0); the pure θ and θ' points
+        // are the first two basis runs.
         let q = |t: T, w: T, a: T| {
             let s = run([t, w, o, o], a);
             (s[E_C], s[E_F])
         };
-        let (tt, ww, aa) = (q(i, o, o), q(o, i, o), q(o, o, i));
+        let works = |s: &X<T>| (s[E_C], s[E_F]);
+        let (tt, ww, aa) = (works(&basis[0]), works(&basis[1]), works(&sg));
         let (tw, ta, wa) = (q(i, i, o), q(i, o, i), q(o, i, i));
         let form = |k: fn((T, T)) -> T| {
             [
@@ -263,19 +267,18 @@ impl<T: Float> Period<T> {
             let m = (T::one() + two * h * (sk + d)) * T::from(1.01).unwrap_or_else(T::one);
             let margin2 = m * m;
             let c = kl / sk + bl;
-            let q = |u: T, w: T| {
-                let s = run(&lin, true, h, n, [u, w, T::zero(), T::zero()], T::zero());
-                (s[E_C], s[E_F])
-            };
             let (o, i) = (T::zero(), T::one());
-            let (uu, ww, uw) = (q(i, o), q(o, i), q(i, i));
+            let basis = basis_runs(&lin, true, h, n);
+            let uw = run(&lin, true, h, n, [i, i, o, o], o);
+            let works = |s: &X<T>| (s[E_C], s[E_F]);
+            let (uu, ww, uw) = (works(&basis[0]), works(&basis[1]), works(&uw));
             let one = |u: T, w: T| {
                 let s = run(&lin, true, h, 1, [u, w, o, o], o);
                 [s[THETA], s[OMEGA]]
             };
             let (cu, cw) = (one(i, o), one(o, i));
             Some(ContactBound {
-                p: motion_map(&lin, true, h, n),
+                p: motion_map(&basis),
                 m1: [[cu[0], cw[0]], [cu[1], cw[1]]],
                 one_extremum,
                 h,

@@ -1,0 +1,176 @@
+//! Instruction-count and bit-identity driver of the whole loop (`Simulation::step`: metrics,
+//! controller tick, plant period), for callgrind rather than criterion.
+//!
+//! - `sim_profile runs N [surface] [feedback]`: `N` independent 1 s paper runs (default steel,
+//!   accel_velocity) inside `sweep_runs`, for
+//!   `valgrind --tool=callgrind --toggle-collect='*sweep_runs*'`; prints the instructions'
+//!   denominator (ticks) and a hash of the reports.
+//! - `sim_profile hash`: one hash per run of a fixed corpus (the nine paper runs and the four
+//!   pulse runs in f64 and f32, a stiffness x damping grid on each surface, sensor noise with
+//!   seeds, a torque disturbance, 5 and 80 sub-steps) over every field of every tick record and
+//!   of the report, so an optimisation can be checked to leave every trace bit-identical.
+//! - No arguments (as `cargo test --all-targets` runs it): a short smoke run.
+//!
+//! `cargo bench --bench sim_profile --no-run`, then run the binary it names.
+
+use contact_core::controller::{ControllerConfig, Feedback};
+use contact_core::plant::{ContactModel, Environment};
+use contact_core::scenario::{paper, pulse, Surface};
+use contact_core::sim::{Pulse, SimConfig, Simulation, TickRecord};
+use num_traits::Float;
+use std::fmt::{Debug, Write};
+use std::hint::black_box;
+
+/// FNV-1a over the `Debug` text of every record: Rust prints floats with the shortest text that
+/// reads back to the same bits, so two traces hash alike only if they are bit-identical.
+struct Fnv(u64);
+
+impl Write for Fnv {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        for b in s.bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+        Ok(())
+    }
+}
+
+fn trace_hash<T: Float + Default + Debug>(config: &SimConfig<T>) -> u64 {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let mut sim = Simulation::new(config).expect("corpus configurations are valid");
+    let report = sim.run(|r: &TickRecord<T>| {
+        let _ = write!(h, "{r:?}");
+    });
+    let _ = write!(h, "{report:?}");
+    h.0
+}
+
+/// The corpus of `hash`, named.
+fn corpus<T: Float + Default>() -> Vec<(String, SimConfig<T>)> {
+    let c = |x: f64| T::from(x).unwrap_or_else(T::zero);
+    let mut out = Vec::new();
+    for surface in Surface::ALL {
+        for feedback in Feedback::ALL {
+            let name = format!("{}_{}", surface.name(), feedback.name());
+            out.push((format!("paper/{name}"), paper::<T>(surface, feedback)));
+            out.push((format!("pulse/{name}"), pulse::<T>(surface, feedback)));
+        }
+    }
+    // A stiffness x damping grid around each surface (the sweeps users run).
+    for surface in Surface::ALL {
+        let base = paper::<T>(surface, Feedback::AccelVelocity);
+        let (k0, b0) = match base.plant.environment.model {
+            ContactModel::KelvinVoigt { k_e, b_e } => (k_e, b_e),
+            _ => unreachable!("the paper's surfaces are Kelvin-Voigt"),
+        };
+        for (i, kf) in [0.3, 1.0, 3.0].into_iter().enumerate() {
+            for (j, bf) in [0.0, 0.5, 2.0].into_iter().enumerate() {
+                let mut s = base;
+                s.plant.environment = Environment {
+                    model: ContactModel::KelvinVoigt {
+                        k_e: k0 * c(kf),
+                        b_e: b0 * c(bf),
+                    },
+                    ..base.plant.environment
+                };
+                out.push((format!("grid/{}/{i}{j}", surface.name()), s));
+            }
+        }
+    }
+    for seed in [1u64, 7] {
+        let mut s = paper::<T>(Surface::Cardboard, Feedback::AccelVelocity);
+        s.plant.seed = seed;
+        s.plant.sensors.force.noise = c(0.02);
+        s.plant.sensors.tachometer.noise = c(0.01);
+        s.plant.sensors.accelerometer.noise = c(0.05);
+        out.push((format!("noise/seed{seed}"), s));
+    }
+    let mut s = paper::<T>(Surface::Steel, Feedback::Velocity);
+    s.disturbance = Some(Pulse {
+        start: c(0.5),
+        duration: c(0.02),
+        amplitude: c(0.05),
+    });
+    out.push(("disturbance/steel_velocity".into(), s));
+    for substeps in [5u32, 80] {
+        let mut s = paper::<T>(Surface::Steel, Feedback::AccelVelocity);
+        s.plant.substeps = substeps;
+        out.push((format!("substeps/{substeps}"), s));
+    }
+    // The other force laws: eq. (2) literally (may pull), and Hunt-Crossley.
+    let mut s = paper::<T>(Surface::Cardboard, Feedback::Velocity);
+    s.plant.environment.unilateral = false;
+    out.push(("literal/cardboard_velocity".into(), s));
+    let mut s = paper::<T>(Surface::Steel, Feedback::AccelVelocity);
+    s.plant.environment.model = ContactModel::HuntCrossley {
+        k: c(2e7),
+        lambda: c(0.3),
+        n: c(1.5),
+    };
+    out.push(("hunt_crossley/steel_accel_velocity".into(), s));
+    let mut s = paper::<T>(Surface::Sponge, Feedback::Integral);
+    s.controller = ControllerConfig::paper(Feedback::Integral, 1.5);
+    s.force.f_d = c(1.5);
+    out.push(("f_d/sponge_integral_1.5".into(), s));
+    out
+}
+
+/// `n` independent runs of `config` (the region callgrind collects).
+#[inline(never)]
+fn sweep_runs(config: &SimConfig<f64>, n: usize) -> f64 {
+    let mut acc = 0.0;
+    for _ in 0..n {
+        let mut sim = Simulation::new(black_box(config)).expect("a valid configuration");
+        // As a sweep runs it: only the report is kept.
+        acc += black_box(sim.run(|_| ())).peak_force;
+    }
+    acc
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    match args.first().map(String::as_str) {
+        Some("hash") => {
+            let mut all = Fnv(0);
+            for (name, c) in corpus::<f64>() {
+                let h = trace_hash(&c);
+                let _ = write!(all, "{h}");
+                println!("f64 {name:32} {h:016x}");
+            }
+            for (name, c) in corpus::<f32>() {
+                let h = trace_hash(&c);
+                let _ = write!(all, "{h}");
+                println!("f32 {name:32} {h:016x}");
+            }
+            println!("all {:016x}", all.0);
+        }
+        Some("runs") => {
+            let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
+            let surface = args
+                .get(2)
+                .and_then(|s| Surface::from_name(s))
+                .unwrap_or(Surface::Steel);
+            let feedback = args
+                .get(3)
+                .and_then(|s| Feedback::from_name(s))
+                .unwrap_or(Feedback::AccelVelocity);
+            let config = paper::<f64>(surface, feedback);
+            let sum = sweep_runs(&config, n);
+            println!(
+                "{n} runs x {} ticks ({} {}): {} ticks, peak-force sum {sum}",
+                config.ticks(),
+                surface.name(),
+                feedback.name(),
+                n as u64 * config.ticks()
+            );
+        }
+        _ => {
+            // Smoke run (`cargo test --all-targets`): the driver works and the hash is stable.
+            let c = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+            assert_eq!(trace_hash(&c), trace_hash(&c));
+            assert!(sweep_runs(&c, 2) > 0.0);
+        }
+    }
+}
