@@ -27,8 +27,9 @@ cargo fmt --all --check
 step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
-step "contact-core for thumbv7em-none-eabihf (no_std, no alloc)"
+step "contact-core and contact-wire for thumbv7em-none-eabihf (no_std, no alloc)"
 cargo build -p contact-core --release --target thumbv7em-none-eabihf
+cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 cargo test --workspace --exclude contact-py --release --all-targets

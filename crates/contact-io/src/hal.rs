@@ -57,10 +57,27 @@ impl fmt::Display for ErrorKind {
     }
 }
 
+impl From<contact_wire::ErrorClass> for ErrorKind {
+    fn from(class: contact_wire::ErrorClass) -> Self {
+        match class {
+            contact_wire::ErrorClass::Framing => ErrorKind::Framing,
+            contact_wire::ErrorClass::Checksum => ErrorKind::Checksum,
+            contact_wire::ErrorClass::Sequence => ErrorKind::Sequence,
+            contact_wire::ErrorClass::Encode => ErrorKind::Other,
+        }
+    }
+}
+
 /// A backend error that can be classified.
 pub trait Error: fmt::Debug + fmt::Display {
     /// The class of the error.
     fn kind(&self) -> ErrorKind;
+}
+
+impl Error for contact_wire::WireError {
+    fn kind(&self) -> ErrorKind {
+        self.class().into()
+    }
 }
 
 impl Error for Infallible {

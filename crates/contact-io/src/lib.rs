@@ -27,7 +27,7 @@ pub mod recorder;
 pub mod runner;
 pub mod serial;
 pub mod sim;
-pub mod wire;
+pub use contact_wire as wire;
 
 pub use config::config_json;
 pub use reader::{read_run, RecordedRun};

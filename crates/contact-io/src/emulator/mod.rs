@@ -1,5 +1,5 @@
 //! A rig device emulator that speaks the [`crate::wire`] protocol, so the serial path is
-//! tested for real on a pseudo-terminal (DESIGN.md, "contact-io / Backends").
+//! tested for real on a pseudo-terminal.
 //!
 //! The emulator owns a contact-core [`Plant`] built from a [`SimConfig`] and plays the device:
 //! it answers [`HostMsg::Connect`] with a [`Hello`] and sensor frame 0, and then

@@ -1,6 +1,5 @@
 //! The serial backend: a rig device that streams [`SensorFrame`]s and takes [`CommandFrame`]s
-//! over a serial line, framed, CRC-checked and sequence numbered ([`crate::wire`]; DESIGN.md,
-//! "contact-io / Backends").
+//! over a serial line, framed, CRC-checked and sequence numbered ([`crate::wire`]).
 //!
 //! [`SerialRig`] implements [`hal::Rig`]. The device's frames pace the loop
 //! ([`Rig::drives_clock`] is `true`): [`Rig::read`] blocks until the next sensor frame, and
@@ -16,7 +15,7 @@
 //! | NaN or infinity in a frame, or in a command     | [`ErrorKind::NonFinite`]            |
 //!
 //! Every error is surfaced at once: the rig does not skip bad frames, because the runner's
-//! policy (DESIGN.md) is to command zero torque and end the run on any fault. Non-finite sensor
+//! policy is to command zero torque and end the run on any fault. Non-finite sensor
 //! values are rejected here rather than handed to the controller, so the fault is named by the
 //! link, not only by the controller's `Cause::NonFiniteSensor`.
 //!
@@ -95,7 +94,7 @@ impl std::error::Error for SerialError {}
 impl hal::Error for SerialError {
     fn kind(&self) -> ErrorKind {
         match self {
-            SerialError::Wire(e) => e.kind(),
+            SerialError::Wire(e) => hal::Error::kind(e),
             SerialError::Timeout => ErrorKind::Timeout,
             SerialError::Disconnected => ErrorKind::Disconnected,
             SerialError::NonFinite { .. } => ErrorKind::NonFinite,

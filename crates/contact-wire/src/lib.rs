@@ -1,5 +1,6 @@
-//! The frame protocol between the host and a rig device (DESIGN.md, "contact-io / Backends":
-//! a serial line that is *framed, CRC-checked, sequence numbered*).
+//! The frame protocol between the host and a rig device: a serial line that is framed,
+//! CRC-checked and sequence numbered. `no_std` and heap-free, so the host (`contact-io`) and
+//! the firmware on the microcontroller share one codec.
 //!
 //! One frame on the wire is
 //!
@@ -21,7 +22,23 @@
 //! frame it answers. [`SequenceCheck`] reports gaps and repeats. The full description, with
 //! the lockstep rules, is `docs/wire-protocol.md`.
 //!
-//! Everything here works in fixed-size buffers: encoding and decoding a frame never allocate.
+//! Everything here works in fixed-size buffers: encoding and decoding a frame never allocate,
+//! and no path panics (the firmware links with a panic handler that fails the link if one
+//! could).
+//!
+//! Features: `std` (off by default) implements `std::error::Error` for [`WireError`].
+
+#![no_std]
+#![deny(
+    clippy::panic,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing
+)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::indexing_slicing))]
+
+#[cfg(any(test, feature = "std"))]
+extern crate std;
 
 mod codec;
 mod message;
@@ -33,7 +50,6 @@ pub use codec::{encode, encode_raw, Decoder, FrameBuf};
 pub use message::{flags, status, CommandFrame, DeviceMsg, Hello, HostMsg, SensorFrame, VERSION};
 pub use sequence::SequenceCheck;
 
-use crate::hal::{self, ErrorKind};
 use core::fmt;
 
 /// The CRC appended to every frame: CRC-32/ISO-HDLC (poly `0x04C11DB7`, reflected, init and
@@ -55,18 +71,18 @@ pub const MAX_ENCODED: usize = cobs::max_encoding_length(MAX_BODY);
 /// Largest frame on the wire, both delimiters included.
 pub const MAX_FRAME: usize = MAX_ENCODED + 2;
 
-/// What can go wrong with a frame. Each variant maps to a [`hal::ErrorKind`] through
-/// [`WireError::kind`].
+/// What can go wrong with a frame. [`WireError::class`] sorts the variants into the classes a
+/// rig reports (framing, checksum, sequence).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum WireError {
-    /// More bytes than [`MAX_ENCODED`] before a delimiter ([`ErrorKind::Framing`]).
+    /// More bytes than [`MAX_ENCODED`] before a delimiter ([`ErrorClass::Framing`]).
     Oversize,
-    /// The bytes between two delimiters are not valid COBS ([`ErrorKind::Framing`]).
+    /// The bytes between two delimiters are not valid COBS ([`ErrorClass::Framing`]).
     Cobs,
-    /// A body shorter than the CRC trailer plus one byte ([`ErrorKind::Framing`]).
+    /// A body shorter than the CRC trailer plus one byte ([`ErrorClass::Framing`]).
     TooShort,
-    /// The CRC over the message does not match the trailer ([`ErrorKind::Checksum`]).
+    /// The CRC over the message does not match the trailer ([`ErrorClass::Checksum`]).
     Checksum {
         /// The CRC computed over the received message.
         computed: u32,
@@ -74,29 +90,42 @@ pub enum WireError {
         received: u32,
     },
     /// A body with a good CRC that is not a message of the expected direction, or has
-    /// bytes left over ([`ErrorKind::Framing`]).
+    /// bytes left over ([`ErrorClass::Framing`]).
     Malformed,
-    /// A sequence number other than the next one ([`ErrorKind::Sequence`]).
+    /// A sequence number other than the next one ([`ErrorClass::Sequence`]).
     Sequence {
         /// The number that should have come.
         expected: u32,
         /// The number that came.
         received: u32,
     },
-    /// A message too large for [`MAX_MESSAGE`] (encoder side, [`ErrorKind::Other`]).
+    /// A message too large for [`MAX_MESSAGE`] (encoder side, [`ErrorClass::Encode`]).
     MessageTooLarge,
 }
 
+/// The class of a [`WireError`]: what a receiver counts it as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorClass {
+    /// The bytes do not form a frame of the expected direction (COBS, length, message).
+    Framing,
+    /// The frame's CRC does not match its message.
+    Checksum,
+    /// A good frame out of sequence (lost, repeated or stale).
+    Sequence,
+    /// The message could not be encoded.
+    Encode,
+}
+
 impl WireError {
-    /// The class of the error, in the terms of [`hal::ErrorKind`].
-    pub fn kind(&self) -> ErrorKind {
+    /// The class of the error.
+    pub fn class(&self) -> ErrorClass {
         match self {
             WireError::Oversize | WireError::Cobs | WireError::TooShort | WireError::Malformed => {
-                ErrorKind::Framing
+                ErrorClass::Framing
             }
-            WireError::Checksum { .. } => ErrorKind::Checksum,
-            WireError::Sequence { .. } => ErrorKind::Sequence,
-            WireError::MessageTooLarge => ErrorKind::Other,
+            WireError::Checksum { .. } => ErrorClass::Checksum,
+            WireError::Sequence { .. } => ErrorClass::Sequence,
+            WireError::MessageTooLarge => ErrorClass::Encode,
         }
     }
 }
@@ -122,10 +151,5 @@ impl fmt::Display for WireError {
     }
 }
 
+#[cfg(feature = "std")]
 impl std::error::Error for WireError {}
-
-impl hal::Error for WireError {
-    fn kind(&self) -> ErrorKind {
-        WireError::kind(self)
-    }
-}

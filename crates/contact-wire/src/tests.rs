@@ -1,5 +1,6 @@
 use super::*;
 use proptest::prelude::*;
+use std::{vec, vec::Vec};
 
 fn f64_any() -> impl Strategy<Value = f64> {
     // Every bit pattern, NaNs and infinities included: the wire must carry them exactly.
@@ -125,7 +126,7 @@ fn oversize_frame_is_reported_once_then_resyncs() {
     bytes.extend(frame(&good));
     let out = decode_all::<DeviceMsg>(&bytes);
     assert_eq!(out, vec![Err(WireError::Oversize), Ok(good)]);
-    assert_eq!(WireError::Oversize.kind(), ErrorKind::Framing);
+    assert_eq!(WireError::Oversize.class(), ErrorClass::Framing);
 }
 
 #[test]
@@ -145,7 +146,7 @@ fn wrong_crc_is_checksum() {
     let f = encode_raw(&[0, 1], CRC.checksum(&[0, 1]) ^ 1, &mut buf).unwrap();
     let out = decode_all::<HostMsg>(f);
     assert!(matches!(out[..], [Err(WireError::Checksum { .. })]));
-    assert_eq!(out[0].unwrap_err().kind(), ErrorKind::Checksum);
+    assert_eq!(out[0].unwrap_err().class(), ErrorClass::Checksum);
 }
 
 #[test]
@@ -188,8 +189,8 @@ fn sequence_gap_repeat_and_wrap() {
             expected: 0,
             received: 1
         }
-        .kind(),
-        ErrorKind::Sequence
+        .class(),
+        ErrorClass::Sequence
     );
 }
 
@@ -230,7 +231,7 @@ proptest! {
         prop_assert!(!before.is_empty(), "flip at {} not detected", i);
         for r in before {
             let e = r.as_ref().unwrap_err();
-            prop_assert!(matches!(e.kind(), ErrorKind::Framing | ErrorKind::Checksum), "{:?}", e);
+            prop_assert!(matches!(e.class(), ErrorClass::Framing | ErrorClass::Checksum), "{:?}", e);
         }
         prop_assert_eq!(last, &Ok(next));
     }
@@ -287,6 +288,77 @@ proptest! {
             } else {
                 prop_assert_eq!(r, Err(WireError::Sequence { expected, received: seq }));
             }
+        }
+    }
+
+    /// Arbitrary byte streams never panic the decoder, and whatever it accepts is a frame the
+    /// encoder would have written byte for byte (no message comes out of bytes that are not
+    /// exactly its frame).
+    #[test]
+    fn arbitrary_bytes_never_give_a_corrupt_message(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {
+        assert_accepts_only_true_frames::<DeviceMsg>(&bytes);
+        assert_accepts_only_true_frames::<HostMsg>(&bytes);
+    }
+
+    /// A stream of good frames with random bits flipped (one to many flips, anywhere,
+    /// delimiters included): every message that comes out is one that was sent, in order, and
+    /// every frame left untouched by the flips still comes out.
+    #[test]
+    fn bit_flipped_stream_accepts_only_sent_frames(
+        msgs in prop::collection::vec(device_msg(), 1..12),
+        flips in prop::collection::vec((any::<prop::sample::Index>(), 0u8..8), 1..24),
+    ) {
+        let frames: Vec<Vec<u8>> = msgs.iter().map(frame).collect();
+        let mut bytes: Vec<u8> = frames.concat();
+        let mut touched = vec![false; frames.len()];
+        for (pos, bit) in &flips {
+            let i = pos.index(bytes.len());
+            bytes[i] ^= 1 << bit;
+            // Which frame the byte belongs to (a delimiter flip may damage its neighbour).
+            let mut start = 0;
+            for (k, f) in frames.iter().enumerate() {
+                if i < start + f.len() {
+                    touched[k] = true;
+                    if i == start && k > 0 { touched[k - 1] = true; }
+                    if i == start + f.len() - 1 && k + 1 < frames.len() { touched[k + 1] = true; }
+                    break;
+                }
+                start += f.len();
+            }
+        }
+        let got: Vec<DeviceMsg> = decode_all::<DeviceMsg>(&bytes).into_iter().filter_map(Result::ok).collect();
+        // Accepted messages are a subsequence of the sent ones...
+        let mut sent = msgs.iter().enumerate();
+        let mut matched = vec![false; msgs.len()];
+        for g in &got {
+            let found = sent.by_ref().find(|(_, m)| same(*m, g));
+            prop_assert!(found.is_some(), "accepted a message that was never sent: {:?}", g);
+            if let Some((k, _)) = found { matched[k] = true; }
+        }
+        // ... and no untouched frame is lost.
+        for k in 0..msgs.len() {
+            prop_assert!(touched[k] || matched[k], "untouched frame {} lost", k);
+        }
+    }
+}
+
+/// Every message decoded from `bytes` re-encodes to the exact bytes it came from.
+fn assert_accepts_only_true_frames<M>(bytes: &[u8])
+where
+    M: serde::Serialize + serde::de::DeserializeOwned + core::fmt::Debug,
+{
+    let mut d = Decoder::<M>::new();
+    let mut start = 0;
+    for (i, &b) in bytes.iter().enumerate() {
+        if b == 0 {
+            if let Some(Ok(m)) = d.feed(b) {
+                let body = &bytes[start..i];
+                let f = frame(&m);
+                assert_eq!(&f[1..f.len() - 1], body, "accepted {m:?} from other bytes");
+            }
+            start = i + 1;
+        } else {
+            let _ = d.feed(b);
         }
     }
 }

@@ -12,11 +12,10 @@ pub type FrameBuf = [u8; MAX_FRAME];
 /// bytes to send. No allocation.
 pub fn encode<'a, M: Serialize>(message: &M, out: &'a mut FrameBuf) -> Result<&'a [u8], WireError> {
     let mut bytes = [0u8; MAX_MESSAGE];
-    let len = postcard::to_slice(message, &mut bytes)
-        .map_err(|_| WireError::MessageTooLarge)?
-        .len();
-    let crc = CRC.checksum(&bytes[..len]);
-    encode_raw(&bytes[..len], crc, out)
+    let message =
+        postcard::to_slice(message, &mut bytes).map_err(|_| WireError::MessageTooLarge)?;
+    let crc = CRC.checksum(message);
+    encode_raw(message, crc, out)
 }
 
 /// Frame already-serialised message bytes with the CRC `crc` as trailer. [`encode`] passes
@@ -26,19 +25,27 @@ pub fn encode_raw<'a>(
     crc: u32,
     out: &'a mut FrameBuf,
 ) -> Result<&'a [u8], WireError> {
-    if message.len() > MAX_MESSAGE {
+    let len = message.len();
+    if len > MAX_MESSAGE {
         return Err(WireError::MessageTooLarge);
     }
     let mut body = [0u8; MAX_BODY];
-    body[..message.len()].copy_from_slice(message);
-    body[message.len()..message.len() + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
-    let body = &body[..message.len() + CRC_LEN];
-    out[0] = 0;
-    // Cannot fail: `out` holds max_encoding_length(MAX_BODY) + 2 bytes.
-    let n = cobs::try_encode(body, &mut out[1..MAX_FRAME - 1])
-        .map_err(|_| WireError::MessageTooLarge)?;
-    out[1 + n] = 0;
-    Ok(&out[..n + 2])
+    let (head, tail) = body.split_at_mut(len.min(MAX_BODY));
+    head.copy_from_slice(message);
+    let trailer = tail.get_mut(..CRC_LEN).ok_or(WireError::MessageTooLarge)?;
+    trailer.copy_from_slice(&crc.to_le_bytes());
+    let body = body
+        .get(..len + CRC_LEN)
+        .ok_or(WireError::MessageTooLarge)?;
+    let (first, rest) = out.split_at_mut(1);
+    first.fill(0);
+    let encoded = rest
+        .get_mut(..MAX_ENCODED)
+        .ok_or(WireError::MessageTooLarge)?;
+    // Cannot fail: `encoded` holds max_encoding_length(MAX_BODY) bytes.
+    let n = cobs::try_encode(body, encoded).map_err(|_| WireError::MessageTooLarge)?;
+    *rest.get_mut(n).ok_or(WireError::MessageTooLarge)? = 0;
+    out.get(..n + 2).ok_or(WireError::MessageTooLarge)
 }
 
 /// Streaming frame decoder for messages of type `M` ([`super::DeviceMsg`] on the host,
@@ -94,14 +101,18 @@ impl<M: DeserializeOwned> Decoder<M> {
             if self.overflow {
                 return None;
             }
-            if self.len == MAX_ENCODED {
-                self.overflow = true;
-                self.len = 0;
-                return Some(Err(WireError::Oversize));
-            }
-            self.buf[self.len] = byte;
-            self.len += 1;
-            return None;
+            return match self.buf.get_mut(self.len) {
+                Some(slot) => {
+                    *slot = byte;
+                    self.len += 1;
+                    None
+                }
+                None => {
+                    self.overflow = true;
+                    self.len = 0;
+                    Some(Err(WireError::Oversize))
+                }
+            };
         }
         let len = self.len;
         let overflow = self.overflow;
@@ -117,22 +128,26 @@ impl<M: DeserializeOwned> Decoder<M> {
     /// consumed.
     #[inline]
     pub fn push<'a>(&mut self, bytes: &'a [u8]) -> (Option<Result<M, WireError>>, &'a [u8]) {
-        for (i, &b) in bytes.iter().enumerate() {
+        let mut rest = bytes;
+        while let Some((&b, tail)) = rest.split_first() {
+            rest = tail;
             if let Some(r) = self.feed(b) {
-                return (Some(r), &bytes[i + 1..]);
+                return (Some(r), rest);
             }
         }
         (None, &[])
     }
 
     fn decode(&mut self, len: usize) -> Result<M, WireError> {
-        let body = &mut self.buf[..len];
+        let body = self.buf.get_mut(..len).ok_or(WireError::Oversize)?;
         let n = cobs::decode_in_place(body).map_err(|_| WireError::Cobs)?;
         if n <= CRC_LEN {
             return Err(WireError::TooShort);
         }
-        let (message, trailer) = body[..n].split_at(n - CRC_LEN);
-        let received = u32::from_le_bytes([trailer[0], trailer[1], trailer[2], trailer[3]]);
+        let body = body.get(..n).ok_or(WireError::Cobs)?;
+        let (message, trailer) = body.split_at(n - CRC_LEN);
+        let trailer: [u8; CRC_LEN] = trailer.try_into().map_err(|_| WireError::TooShort)?;
+        let received = u32::from_le_bytes(trailer);
         let computed = CRC.checksum(message);
         if computed != received {
             return Err(WireError::Checksum { computed, received });
