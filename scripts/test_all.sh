@@ -33,6 +33,8 @@ cargo build -p contact-core --release --target thumbv7em-none-eabihf
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 cargo test --workspace --exclude contact-py --release --all-targets
 cargo test --workspace --exclude contact-py --release --doc
+# contact-py's unit tests link against libpython (the `extension-module` feature is maturin's).
+cargo test -p contact-py --release --lib
 
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh

@@ -215,7 +215,7 @@ class Scenario:
     torque_limit: float
     """Torque saturation |tau_a|, N m; inf: none."""
     substeps: int
-    """RK4 sub-steps per control period (>= 1)."""
+    """RK4 sub-steps per control period (1 to 10000)."""
     gap: float
     """Initial tip distance from the surface, m."""
     initial_speed: float

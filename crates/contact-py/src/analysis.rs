@@ -2,8 +2,9 @@
 //! (the discrete closed loops of Figs. 6 and 8, and the force loop of eq. (16)).
 
 use crate::errors::{self, Exc};
+use crate::fields::Config;
 use crate::filters::float_vector;
-use crate::scenario::{config_error, unknown_name, PyScenario};
+use crate::scenario::{config_error, unknown_name, validate, PyScenario};
 use contact_core::analysis::{self as core_analysis, ClosedLoop, Loop};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
@@ -16,10 +17,12 @@ const LOOPS: [&str; 4] = [
     "force",
 ];
 
-fn closed(py: Python<'_>, scenario: &PyScenario, name: &str) -> PyResult<ClosedLoop> {
+/// The closed loop `name` of a scenario that `simulate` would accept: the same validation, so
+/// a rig that cannot run (a zero tachometer gain, a vanishing inertia) has no response either.
+fn closed(py: Python<'_>, config: &Config, name: &str) -> PyResult<ClosedLoop> {
     let l = Loop::from_name(name).ok_or_else(|| unknown_name(py, "loop", name, &LOOPS))?;
-    let sim = scenario.config.sim();
-    core_analysis::closed_loop(&sim, l).map_err(|e| config_error(py, &scenario.config, &e))
+    let sim = validate(config).map_err(|e| config_error(py, config, &e))?;
+    core_analysis::closed_loop(&sim, l).map_err(|e| config_error(py, config, &e))
 }
 
 /// Default grid: 400 log-spaced points from 0.1 Hz to 0.99 of Nyquist.
@@ -62,13 +65,14 @@ type Bode<'py> = (
 #[pyo3(signature = (scenario, r#loop, f_hz=None))]
 pub fn frequency_response<'py>(
     py: Python<'py>,
-    scenario: &PyScenario,
+    scenario: &Bound<'py, PyScenario>,
     r#loop: &str,
     f_hz: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bode<'py>> {
-    let cl = closed(py, scenario, r#loop)?;
+    let config = PyScenario::config_of(scenario)?;
+    let cl = closed(py, &config, r#loop)?;
     let f = match f_hz {
-        None => default_grid(scenario.config.sim.dt),
+        None => default_grid(config.sim.dt),
         Some(obj) => {
             let f = float_vector(obj, "f_hz")?;
             if let Some(bad) = f.iter().find(|x| !x.is_finite() || **x < 0.0) {
@@ -109,8 +113,9 @@ pub fn frequency_response<'py>(
 #[pyo3(signature = (scenario, r#loop))]
 pub fn loop_bandwidth_hz(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     r#loop: &str,
 ) -> PyResult<Option<f64>> {
-    Ok(closed(py, scenario, r#loop)?.bandwidth_hz())
+    let config = PyScenario::config_of(scenario)?;
+    Ok(closed(py, &config, r#loop)?.bandwidth_hz())
 }

@@ -150,12 +150,22 @@ pub fn class_of(e: &Error) -> Exc {
     }
 }
 
+/// The `repr` of a value for an error message, cut to 80 characters (a huge integer or a long
+/// list stays readable); empty when `repr` itself fails.
+pub fn shown(obj: &Bound<'_, PyAny>) -> String {
+    const MAX: usize = 80;
+    let r = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+    match r.char_indices().nth(MAX) {
+        Some((cut, _)) => format!("{}...", &r[..cut]),
+        None => r,
+    }
+}
+
 /// A contact-core error about a named argument (not a Scenario field), e.g. `tustin`'s `dt`.
 pub fn core(py: Python<'_>, e: &Error, value: Option<Py<PyAny>>) -> PyErr {
     let shown = value
         .as_ref()
-        .and_then(|v| v.bind(py).repr().ok())
-        .map(|r| format!(" (got {r})"))
+        .map(|v| format!(" (got {})", shown(v.bind(py))))
         .unwrap_or_default();
     raise(
         py,

@@ -55,6 +55,15 @@ impl PartialEq for Config {
     }
 }
 
+/// The Kelvin-Voigt `(k_e, b_e)` of the steel surface (the shadow parameters of a scenario
+/// built on a Hunt-Crossley contact).
+fn steel_kelvin_voigt() -> (f64, f64) {
+    match Surface::Steel.environment::<f64>().model {
+        ContactModel::KelvinVoigt { k_e, b_e } => (k_e, b_e),
+        ContactModel::HuntCrossley { .. } => (f64::NAN, f64::NAN),
+    }
+}
+
 impl Config {
     /// From a Rust configuration (the Hunt-Crossley shadow defaults to a Hertzian contact).
     pub fn from_sim(sim: SimConfig<f64>) -> Self {
@@ -63,7 +72,7 @@ impl Config {
                 (Model::KelvinVoigt, (k_e, b_e), (1e6, 0.0, 1.5))
             }
             ContactModel::HuntCrossley { k, lambda, n } => {
-                (Model::HuntCrossley, scenario::STEEL, (k, lambda, n))
+                (Model::HuntCrossley, steel_kelvin_voigt(), (k, lambda, n))
             }
         };
         Self { sim, model, kv, hc }
@@ -154,6 +163,11 @@ impl Kind {
 pub enum SetError {
     /// A contact-core validation error.
     Core(Error),
+    /// An integer above the field's bound.
+    AboveLimit {
+        /// The largest accepted value.
+        max: u64,
+    },
     /// A name not among the choices.
     UnknownName {
         /// The rejected name.
@@ -187,6 +201,11 @@ pub struct Field {
     /// Setter (the value already has the field's kind).
     pub set: Set,
 }
+
+/// The most RK4 sub-steps per control period a scenario accepts. Building the plant and every
+/// tick cost O(substeps); beyond this a run is far slower than a smaller `dt` would be, and a
+/// typo such as `2**31` would hang in the plant construction.
+pub const MAX_SUBSTEPS: u64 = 10_000;
 
 /// Names accepted by `environment`.
 pub const ENVIRONMENTS: &[&str] = &["sponge", "cardboard", "steel", "custom"];
@@ -495,10 +514,14 @@ pub static FIELDS: &[Field] = &[
         name: "substeps",
         rust: "plant.substeps",
         kind: Kind::Int,
-        doc: "RK4 sub-steps per control period (>= 1).",
+        doc: "RK4 sub-steps per control period (1 to 10000).",
         get: |c| Value::U(u64::from(c.sim.plant.substeps)),
         set: |c, v| {
-            c.sim.plant.substeps = u32::try_from(u(&v)).map_err(|_| Error::OutOfRange { param: "substeps" })?;
+            let n = u(&v);
+            if n > MAX_SUBSTEPS {
+                return Err(SetError::AboveLimit { max: MAX_SUBSTEPS });
+            }
+            c.sim.plant.substeps = n as u32;
             Ok(())
         },
     },
@@ -543,6 +566,18 @@ pub fn field_of_param(param: &str) -> Option<&'static Field> {
         .or_else(|| param.split('.').next().and_then(field))
 }
 
+/// The flat field a contact-core error about `c` names: as [`field_of_param`], except that an
+/// unordered pair of command limits names the limit that was set wrong (an upper limit of
+/// -inf, a lower limit of +inf, or the one set beside an unlimited other).
+pub fn field_of_error(c: &Config, e: &Error) -> Option<&'static Field> {
+    if e.param() == "command_limits" {
+        let (lo, hi) = (c.sim.controller.command_min, c.sim.controller.command_max);
+        let upper = hi == f64::NEG_INFINITY || lo == f64::NEG_INFINITY;
+        return field(if upper { "command_max" } else { "command_min" });
+    }
+    field_of_param(e.param())
+}
+
 /// The preset of Figs. 4, 5 and 7 (or the pulse run of Figs. 9-10).
 pub fn preset(surface: Surface, feedback: Feedback, pulse: bool) -> Config {
     let sim = if pulse {
@@ -551,4 +586,151 @@ pub fn preset(surface: Surface, feedback: Feedback, pulse: bool) -> Config {
         scenario::paper::<f64>(surface, feedback)
     };
     Config::from_sim(sim)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn steel() -> Config {
+        preset(Surface::Steel, Feedback::AccelVelocity, false)
+    }
+
+    #[test]
+    fn hunt_crossley_scenario_keeps_the_steel_kelvin_voigt_constants() {
+        let mut sim = scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+        sim.plant.environment.model = ContactModel::HuntCrossley {
+            k: 2e6,
+            lambda: 0.3,
+            n: 1.5,
+        };
+        let c = Config::from_sim(sim);
+        assert_eq!(c.model, Model::HuntCrossley);
+        assert_eq!(c.hc, (2e6, 0.3, 1.5));
+        // The shadow Kelvin-Voigt parameters are stiffness and damping, not the natural
+        // frequency and damping ratio the surface is calibrated with.
+        assert_eq!(c.kv, steel().kv);
+        assert_ne!(c.kv, scenario::STEEL);
+        // Switching back to Kelvin-Voigt gives the steel surface.
+        let mut c = c;
+        (field("contact_model").unwrap().set)(&mut c, Value::S("kelvin_voigt".into())).unwrap();
+        assert_eq!(c.environment_name(), "steel");
+        assert_eq!(c.sim(), steel().sim());
+    }
+
+    #[test]
+    fn every_field_round_trips_through_its_getter_and_setter() {
+        let base = steel();
+        for f in FIELDS {
+            let mut c = base;
+            let v = (f.get)(&base);
+            (f.set)(&mut c, v.clone()).unwrap_or_else(|e| panic!("{}: {e:?}", f.name));
+            assert_eq!((f.get)(&c), v, "{}", f.name);
+            assert!(c == base, "{}", f.name);
+        }
+    }
+
+    #[test]
+    fn field_names_are_unique_and_errors_map_back_to_them() {
+        for (i, f) in FIELDS.iter().enumerate() {
+            assert!(FIELDS[..i].iter().all(|g| g.name != f.name), "{}", f.name);
+            assert_eq!(field(f.name).map(|g| g.name), Some(f.name));
+            assert_eq!(
+                field_of_param(f.rust).map(|g| g.name),
+                Some(f.name),
+                "{}",
+                f.rust
+            );
+        }
+        for (param, name) in [
+            ("command_limits", "command_min"),
+            ("link.inertia", "inertia"),
+            ("link.length", "link_length"),
+            ("pulse.start", "pulse_start"),
+            ("g_a.den", "g_a"),
+            ("environment.k_e", "k_e"),
+            ("substeps", "substeps"),
+            (
+                "sensors.accelerometer.resolution",
+                "accelerometer_resolution",
+            ),
+        ] {
+            assert_eq!(field_of_param(param).map(|f| f.name), Some(name), "{param}");
+        }
+    }
+
+    #[test]
+    fn unordered_command_limits_name_the_limit_set_wrong() {
+        let unordered = Error::Unordered {
+            param: "command_limits",
+        };
+        let named = |lo: f64, hi: f64| {
+            let mut c = steel();
+            c.sim.controller.command_min = lo;
+            c.sim.controller.command_max = hi;
+            field_of_error(&c, &unordered).map(|f| f.name)
+        };
+        let inf = f64::INFINITY;
+        assert_eq!(named(-inf, -inf), Some("command_max"));
+        assert_eq!(named(inf, inf), Some("command_min"));
+        assert_eq!(named(1.0, 0.0), Some("command_min"));
+        assert_eq!(named(5.0, -inf), Some("command_max"));
+        assert_eq!(named(inf, 5.0), Some("command_min"));
+        let other = Error::NotPositive { param: "dt" };
+        assert_eq!(field_of_error(&steel(), &other).map(|f| f.name), Some("dt"));
+    }
+
+    #[test]
+    fn substeps_are_bounded_when_set() {
+        let f = field("substeps").unwrap();
+        let mut c = steel();
+        assert_eq!((f.set)(&mut c, Value::U(MAX_SUBSTEPS)), Ok(()));
+        assert_eq!(c.sim.plant.substeps as u64, MAX_SUBSTEPS);
+        for n in [MAX_SUBSTEPS + 1, 1 << 31, u64::MAX] {
+            assert_eq!(
+                (f.set)(&mut c, Value::U(n)),
+                Err(SetError::AboveLimit { max: MAX_SUBSTEPS })
+            );
+        }
+        assert_eq!(
+            c.sim.plant.substeps as u64, MAX_SUBSTEPS,
+            "unchanged by a refusal"
+        );
+    }
+
+    #[test]
+    fn environment_names_set_kelvin_voigt_constants() {
+        let f = field("environment").unwrap();
+        for surface in Surface::ALL {
+            let mut c = steel();
+            c.model = Model::HuntCrossley;
+            (f.set)(&mut c, Value::S(surface.name().into())).unwrap();
+            assert_eq!(c.model, Model::KelvinVoigt);
+            assert_eq!(c.environment_name(), surface.name());
+            assert_eq!(c.sim().plant.environment, surface.environment::<f64>());
+        }
+        let mut c = steel();
+        (field("k_e").unwrap().set)(&mut c, Value::F(1.0)).unwrap();
+        assert_eq!(c.environment_name(), "custom");
+        let before = c;
+        (f.set)(&mut c, Value::S("custom".into())).unwrap();
+        assert!(c == before);
+        assert!(matches!(
+            (f.set)(&mut c, Value::S("glass".into())),
+            Err(SetError::UnknownName { .. })
+        ));
+    }
+
+    #[test]
+    fn pulse_fields_create_and_remove_the_pulse() {
+        let start = field("pulse_start").unwrap();
+        let amplitude = field("pulse_amplitude").unwrap();
+        let mut c = steel();
+        assert_eq!((start.get)(&c), Value::None);
+        (amplitude.set)(&mut c, Value::F(1.5)).unwrap();
+        assert_eq!((start.get)(&c), Value::F(0.0));
+        assert_eq!((amplitude.get)(&c), Value::F(1.5));
+        (start.set)(&mut c, Value::None).unwrap();
+        assert_eq!((amplitude.get)(&c), Value::None);
+    }
 }

@@ -14,7 +14,7 @@ const M: usize = 9;
 pub fn float_vector(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Vec<f64>> {
     let py = obj.py();
     let np = py.import("numpy")?;
-    let shown = || obj.repr().map(|r| r.to_string()).unwrap_or_default();
+    let shown = || errors::shown(obj);
     let arr = np.call_method1("asarray", (obj,)).map_err(|_| {
         errors::raise(
             py,
@@ -65,6 +65,36 @@ fn named(e: Error, num: &'static str, den: &'static str) -> Error {
     }
 }
 
+/// Which polynomial's bilinear expansion overflows f64 at this period: `Some(0)` for the
+/// numerator, `Some(1)` for the denominator, `None` if neither does. Tustin maps `s^k` to
+/// `c^k (1 - q)^k (1 + q)^(n - k)` with `c = 2 / dt` (prewarped: `2 pi f / tan(pi f dt)`),
+/// whose coefficients are at most `c^k 2^n`, so a coefficient of order `k` contributes at most
+/// `|p_k| c^k 2^n`; a sum that is not finite is an overflow of that polynomial, not of `dt`.
+pub fn overflowing(num: &[f64], den: &[f64], dt: f64, prewarp_hz: Option<f64>) -> Option<usize> {
+    let c = match prewarp_hz {
+        Some(f) => std::f64::consts::TAU * f / (std::f64::consts::PI * f * dt).tan(),
+        None => 2.0 / dt,
+    };
+    let n = den.len().max(num.len()).saturating_sub(1);
+    let bound = |p: &[f64]| -> f64 {
+        p.iter()
+            .rev()
+            .enumerate()
+            .map(|(k, x)| x.abs() * c.powi(k as i32) * 2f64.powi(n as i32))
+            .sum()
+    };
+    if !c.is_finite() || c <= 0.0 {
+        return None;
+    }
+    if !bound(num).is_finite() {
+        Some(0)
+    } else if !bound(den).is_finite() {
+        Some(1)
+    } else {
+        None
+    }
+}
+
 /// `(b, a)` coefficient arrays.
 type Coefficients<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
@@ -96,11 +126,61 @@ pub fn tustin<'py>(
     let tf = TransferFunction::<M>::named("num", "den", &n, &d)
         .map_err(|e| named(e, "num", "den"))
         .map_err(|e| errors::core(py, &e, value_of(&e)))?;
-    let f = Iir::<f64, M>::tustin(&tf, dt, prewarp_hz)
-        .map_err(|e| errors::core(py, &e, value_of(&e)))?;
+    let f = Iir::<f64, M>::tustin(&tf, dt, prewarp_hz).map_err(|e| {
+        // A finite period with coefficients whose discrete form overflows: name them.
+        let which = match e {
+            Error::NonFinite { param: "dt" } | Error::Singular { param: "dt" }
+                if dt.is_finite() =>
+            {
+                overflowing(&n, &d, dt, prewarp_hz)
+            }
+            _ => None,
+        };
+        match which {
+            Some(k) => {
+                let (param, obj) = if k == 0 { ("num", num) } else { ("den", den) };
+                errors::raise(
+                    py,
+                    Exc::NonFinite,
+                    format!(
+                        "{param} = {}: the Tustin coefficients at dt = {dt} overflow",
+                        errors::shown(obj)
+                    ),
+                    Some(param),
+                    Some(obj.clone().unbind()),
+                )
+            }
+            None => errors::core(py, &e, value_of(&e)),
+        }
+    })?;
     let order = tf.order();
     Ok((
         f.b()[..=order].to_vec().into_pyarray(py),
         f.a()[..=order].to_vec().into_pyarray(py),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overflow_is_traced_to_the_polynomial_that_overflows() {
+        assert_eq!(
+            overflowing(&[1e308, 1e308], &[1.0, 1e308], 1e-3, None),
+            Some(0)
+        );
+        assert_eq!(overflowing(&[1.0], &[1e308, 1.0], 1e-3, None), Some(1));
+        assert_eq!(overflowing(&[48.0], &[1.0, 0.0], 1e-3, None), None);
+        assert_eq!(
+            overflowing(&[3.96e6], &[1.0, 249.0, 6570.0], 1e-3, Some(100.0)),
+            None
+        );
+        // At a longer period the same coefficients fit.
+        assert_eq!(overflowing(&[1e300, 1.0], &[1.0, 1.0], 1e-3, None), None);
+        assert_eq!(
+            overflowing(&[1e300, 1.0], &[1.0, 1.0], 1e-300, None),
+            Some(0)
+        );
+    }
 }

@@ -3,6 +3,7 @@
 
 use crate::errors::{self, Exc};
 use crate::fields::{self, Config, Field, Kind, SetError, Value, FIELDS};
+use crate::filters;
 use contact_core::controller::Feedback;
 use contact_core::filter::Iir;
 use contact_core::scenario::Surface;
@@ -28,7 +29,7 @@ pub fn to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
 }
 
 fn type_error(py: Python<'_>, field: &Field, obj: &Bound<'_, PyAny>) -> PyErr {
-    let r = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+    let r = errors::shown(obj);
     errors::raise(
         py,
         Exc::FieldType,
@@ -42,6 +43,8 @@ fn type_error(py: Python<'_>, field: &Field, obj: &Bound<'_, PyAny>) -> PyErr {
     )
 }
 
+/// Coefficients read from an iterable: at most [`MAX_COEFFICIENTS`] of them are drawn, so an
+/// endless iterator is refused instead of filling memory.
 fn coefficients(obj: &Bound<'_, PyAny>) -> Option<Vec<f64>> {
     if obj.is_instance_of::<PyString>() {
         return None;
@@ -49,57 +52,109 @@ fn coefficients(obj: &Bound<'_, PyAny>) -> Option<Vec<f64>> {
     let mut out = Vec::new();
     for item in obj.try_iter().ok()? {
         let item = item.ok()?;
-        if item.is_instance_of::<PyBool>() {
+        if out.len() == MAX_COEFFICIENTS || is_bool(&item) {
             return None;
         }
-        out.push(item.extract::<f64>().ok()?);
+        out.push(number(&item)?);
     }
     Some(out)
 }
 
-/// The field value of a Python object, checked against the field's kind.
+/// More coefficients than any law can hold (order 8, the bound of `tustin`), so a longer
+/// iterable is surely wrong.
+const MAX_COEFFICIENTS: usize = 9;
+
+/// `bool` or `numpy.bool_` (which is not a `bool` subclass).
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<PyBool>()
+        || obj
+            .get_type()
+            .name()
+            .is_ok_and(|n| n.to_str().is_ok_and(|n| n == "bool_" || n == "bool"))
+}
+
+/// A real number (`float`, `int`, `numpy.float64`, anything with `__float__` or
+/// `__index__`), refusing `bool` and `str`.
+fn number(obj: &Bound<'_, PyAny>) -> Option<f64> {
+    if is_bool(obj) || obj.is_instance_of::<PyString>() {
+        None
+    } else {
+        obj.extract::<f64>().ok()
+    }
+}
+
+/// An exception to show as "the value of `field` is of the wrong type", or `None` when the
+/// conversion failed on something the caller must see as it is (Ctrl-C, `MemoryError`).
+fn passes_through(py: Python<'_>, err: &PyErr) -> bool {
+    !err.is_instance_of::<pyo3::exceptions::PyException>(py)
+        || err.is_instance_of::<pyo3::exceptions::PyMemoryError>(py)
+}
+
+/// An integer field with `operator.index` semantics: `int` and its subclasses, or an object
+/// whose `__index__` returns an `int` (numpy integers); `bool` is refused, as it is for floats.
+fn integer(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    let py = obj.py();
+    if is_bool(obj) {
+        return Err(type_error(py, field, obj));
+    }
+    // `operator.index` calls `__index__` once and insists on an `int` result, so an
+    // `__index__` returning itself (or another non-int) is a TypeError, never a recursion.
+    let index = if obj.is_instance_of::<PyInt>() {
+        obj.clone()
+    } else {
+        py.import("operator")
+            .and_then(|m| m.getattr("index"))
+            .and_then(|index| index.call1((obj,)))
+            .map_err(|e| {
+                if passes_through(py, &e) {
+                    e
+                } else {
+                    let err = type_error(py, field, obj);
+                    err.set_cause(py, Some(e));
+                    err
+                }
+            })?
+    };
+    index.extract::<u64>().map_err(|_| {
+        let r = errors::shown(&index);
+        errors::raise(
+            py,
+            Exc::OutOfRange,
+            format!("{} = {r}: must be an integer in [0, 2**64)", field.name),
+            Some(field.name),
+            Some(index.clone().unbind()),
+        )
+    })
+}
+
+/// The field value of a Python object, checked against the field's kind. Only this runs
+/// Python code (`__float__`, `__index__`, iterators), so callers convert before they borrow.
 pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     let py = obj.py();
     let bad = || type_error(py, field, obj);
-    let number = |o: &Bound<'_, PyAny>| -> Option<f64> {
-        if o.is_instance_of::<PyBool>() || o.is_instance_of::<PyString>() {
-            None
-        } else {
-            o.extract::<f64>().ok()
-        }
+    let float = |o: &Bound<'_, PyAny>| -> PyResult<f64> {
+        number(o).ok_or_else(|| {
+            if o.is_instance_of::<PyInt>() && !is_bool(o) {
+                let r = errors::shown(o);
+                errors::raise(
+                    py,
+                    Exc::OutOfRange,
+                    format!("{} = {r}: too large for a float", field.name),
+                    Some(field.name),
+                    Some(o.clone().unbind()),
+                )
+            } else {
+                bad()
+            }
+        })
     };
     Ok(match field.kind {
-        Kind::Float => Value::F(number(obj).ok_or_else(bad)?),
+        Kind::Float => Value::F(float(obj)?),
         Kind::OptFloat if obj.is_none() => Value::None,
-        Kind::OptFloat => Value::F(number(obj).ok_or_else(bad)?),
-        Kind::Int => {
-            if !obj.is_instance_of::<PyInt>() || obj.is_instance_of::<PyBool>() {
-                // Also accept numpy integers (they are not PyInt subclasses).
-                let index = obj.call_method0("__index__").map_err(|_| bad())?;
-                return from_py(field, &index);
-            }
-            match obj.extract::<u64>() {
-                Ok(x) => Value::U(x),
-                Err(_) => {
-                    let r = obj.repr().map(|r| r.to_string()).unwrap_or_default();
-                    return Err(errors::raise(
-                        py,
-                        Exc::OutOfRange,
-                        format!("{} = {r}: must be an integer in [0, 2**64)", field.name),
-                        Some(field.name),
-                        Some(obj.clone().unbind()),
-                    ));
-                }
-            }
-        }
+        Kind::OptFloat => Value::F(float(obj)?),
+        Kind::Int => Value::U(integer(field, obj)?),
         Kind::Bool => {
-            // numpy.bool_ is not a PyBool subclass.
-            let t = obj
-                .get_type()
-                .name()
-                .map(|n| n.to_string())
-                .unwrap_or_default();
-            if obj.is_instance_of::<PyBool>() || t == "bool" || t == "bool_" {
+            if is_bool(obj) {
                 Value::B(obj.is_truthy()?)
             } else {
                 return Err(bad());
@@ -112,12 +167,18 @@ pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
                 .to_owned(),
         ),
         Kind::Tf => {
-            let parts: Vec<Bound<'_, PyAny>> = obj
-                .try_iter()
-                .map_err(|_| bad())?
-                .collect::<PyResult<_>>()
-                .map_err(|_| bad())?;
-            if parts.len() != 2 || obj.is_instance_of::<PyString>() {
+            if obj.is_instance_of::<PyString>() {
+                return Err(bad());
+            }
+            // (num, den): draw at most three items, so an endless iterator is refused.
+            let mut parts: Vec<Bound<'_, PyAny>> = Vec::with_capacity(2);
+            for item in obj.try_iter().map_err(|_| bad())? {
+                parts.push(item.map_err(|_| bad())?);
+                if parts.len() > 2 {
+                    break;
+                }
+            }
+            if parts.len() != 2 {
                 return Err(bad());
             }
             let num = coefficients(&parts[0]).ok_or_else(bad)?;
@@ -133,6 +194,16 @@ pub fn set_value(py: Python<'_>, c: &mut Config, field: &Field, v: Value) -> PyR
     (field.set)(c, v).map_err(|e| match e {
         SetError::Core(e) => field_error(py, field, shown, &e),
         SetError::UnknownName { name, choices } => unknown_name(py, field.name, &name, choices),
+        SetError::AboveLimit { max } => {
+            let r = errors::shown(shown.bind(py));
+            errors::raise(
+                py,
+                Exc::OutOfRange,
+                format!("{} = {r}: must be at most {max}", field.name),
+                Some(field.name),
+                Some(shown.clone_ref(py)),
+            )
+        }
     })
 }
 
@@ -148,11 +219,7 @@ pub fn unknown_name(py: Python<'_>, what: &str, name: &str, choices: &[&str]) ->
 }
 
 fn field_error(py: Python<'_>, field: &Field, value: Py<PyAny>, e: &Error) -> PyErr {
-    let r = value
-        .bind(py)
-        .repr()
-        .map(|r| r.to_string())
-        .unwrap_or_default();
+    let r = errors::shown(value.bind(py));
     errors::raise(
         py,
         errors::class_of(e),
@@ -164,7 +231,7 @@ fn field_error(py: Python<'_>, field: &Field, value: Py<PyAny>, e: &Error) -> Py
 
 /// A contact-core error raised while building `c`, naming the flat field and its value.
 pub fn config_error(py: Python<'_>, c: &Config, e: &Error) -> PyErr {
-    match fields::field_of_param(e.param()) {
+    match fields::field_of_error(c, e) {
         Some(field) => {
             let value = to_py(py, &(field.get)(c)).unwrap_or_else(|_| py.None());
             field_error(py, field, value, e)
@@ -196,11 +263,22 @@ pub fn validate(c: &Config) -> Result<SimConfig<f64>, Error> {
         (&laws.g_p, "g_p.num", "g_p.den"),
     ] {
         if sim.dt > 0.0 && sim.dt.is_finite() {
-            Iir::tustin(law, sim.dt, sim.controller.prewarp_hz).map_err(|e| match e {
-                Error::Singular { .. } => Error::Singular { param: den },
-                Error::Improper { param: "num" } => Error::Improper { param: num },
-                Error::Improper { .. } => Error::Improper { param: den },
-                e => e,
+            let prewarp = sim.controller.prewarp_hz;
+            Iir::tustin(law, sim.dt, prewarp).map_err(|e| {
+                // Coefficients too large for their discrete form: an overflow, named by law.
+                if let Error::NonFinite { param: "dt" } | Error::Singular { .. } = e {
+                    match filters::overflowing(&law.num, &law.den, sim.dt, prewarp) {
+                        Some(0) => return Error::NonFinite { param: num },
+                        Some(_) => return Error::NonFinite { param: den },
+                        None => {}
+                    }
+                }
+                match e {
+                    Error::Singular { .. } => Error::Singular { param: den },
+                    Error::Improper { param: "num" } => Error::Improper { param: num },
+                    Error::Improper { .. } => Error::Improper { param: den },
+                    e => e,
+                }
             })?;
         }
     }
@@ -273,9 +351,20 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 impl PyScenario {
+    /// Applies a dict of fields to this (unshared) scenario.
     fn apply(&mut self, py: Python<'_>, values: &Bound<'_, PyDict>) -> PyResult<()> {
-        for (k, _) in values.iter() {
-            let k: String = k.extract()?;
+        // A snapshot of the keys: converting a value may run Python code that edits the dict.
+        for k in values.keys() {
+            let k: String = k.extract().map_err(|_| {
+                let r = errors::shown(&k);
+                errors::raise(
+                    py,
+                    Exc::FieldType,
+                    format!("Scenario field names are strings, got {r}"),
+                    None,
+                    Some(k.clone().unbind()),
+                )
+            })?;
             field_named(py, &k)?;
         }
         // Table order: `environment` before `k_e`, whatever the dict's order.
@@ -285,6 +374,23 @@ impl PyScenario {
                 set_value(py, &mut self.config, field, v)?;
             }
         }
+        Ok(())
+    }
+
+    /// A copy of the configuration of a Python `Scenario`, without holding a borrow (the
+    /// caller may run Python code afterwards).
+    pub fn config_of(slf: &Bound<'_, Self>) -> PyResult<Config> {
+        Ok(slf.try_borrow()?.config)
+    }
+
+    /// Sets one field: the value is converted (which may run Python code, even code that
+    /// reads or writes this scenario) before the scenario is borrowed.
+    fn set_field(slf: &Bound<'_, Self>, field: &Field, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let py = slf.py();
+        let v = from_py(field, value)?;
+        let mut config = Self::config_of(slf)?;
+        set_value(py, &mut config, field, v)?;
+        slf.try_borrow_mut()?.config = config;
         Ok(())
     }
 }
@@ -394,8 +500,14 @@ impl PyScenario {
 
     /// A copy with some fields changed.
     #[pyo3(signature = (**fields))]
-    fn replace(&self, py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut s = self.clone();
+    fn replace(
+        slf: &Bound<'_, Self>,
+        py: Python<'_>,
+        fields: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut s = Self {
+            config: Self::config_of(slf)?,
+        };
         if let Some(f) = fields {
             s.apply(py, f)?;
         }
@@ -414,15 +526,9 @@ impl PyScenario {
         to_py(py, &(f.get)(&self.config))
     }
 
-    fn __setattr__(
-        &mut self,
-        py: Python<'_>,
-        name: &str,
-        value: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let f = field_named(py, name)?;
-        let v = from_py(f, value)?;
-        set_value(py, &mut self.config, f, v)
+    fn __setattr__(slf: &Bound<'_, Self>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let f = field_named(slf.py(), name)?;
+        Self::set_field(slf, f, value)
     }
 
     fn __delattr__(&mut self, name: &str) -> PyResult<()> {
@@ -465,11 +571,47 @@ impl PyScenario {
         for f in FIELDS {
             let v = (f.get)(&self.config);
             if f.name != "environment" && v != (f.get)(&base) {
-                parts.push(format!("{}={}", f.name, to_py(py, &v)?.bind(py).repr()?));
+                parts.push(format!("{}={}", f.name, literal(py, &v)?));
             }
         }
         let ctor = if pulse { "pulse" } else { "paper" };
         Ok(format!("Scenario.{ctor}({})", parts.join(", ")))
+    }
+}
+
+/// A Python expression of a float that evaluates back to it (`float('nan')` for NaN).
+fn float_literal(py: Python<'_>, x: f64) -> PyResult<String> {
+    Ok(if x.is_nan() {
+        "float('nan')".into()
+    } else if x.is_infinite() {
+        if x > 0.0 {
+            "float('inf')"
+        } else {
+            "-float('inf')"
+        }
+        .into()
+    } else {
+        PyFloat::new(py, x).repr()?.to_string()
+    })
+}
+
+/// A Python expression of a field value that evaluates back to it, so `repr(scenario)`
+/// evaluates back to an equal scenario whatever its floats are.
+fn literal(py: Python<'_>, v: &Value) -> PyResult<String> {
+    let tuple = |c: &[f64]| -> PyResult<String> {
+        let items = c
+            .iter()
+            .map(|&x| float_literal(py, x))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(match items.len() {
+            1 => format!("({},)", items[0]),
+            _ => format!("({})", items.join(", ")),
+        })
+    };
+    match v {
+        Value::F(x) => float_literal(py, *x),
+        Value::Tf(n, d) => Ok(format!("({}, {})", tuple(n)?, tuple(d)?)),
+        v => Ok(to_py(py, v)?.bind(py).repr()?.to_string()),
     }
 }
 
@@ -481,8 +623,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let cls = py.get_type::<PyScenario>();
     let builtins = py.import("builtins")?;
     let property = builtins.getattr("property")?;
-    for f in FIELDS {
-        let name = f.name;
+    for field in FIELDS {
         let getter = pyo3::types::PyCFunction::new_closure(
             py,
             None,
@@ -490,9 +631,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
             move |args, _kw| -> PyResult<Py<PyAny>> {
                 let py = args.py();
                 let this = args.get_item(0)?;
-                let s = this.cast::<PyScenario>()?.borrow();
-                let field = fields::field(name).expect("field of the table");
-                to_py(py, &(field.get)(&s.config))
+                let config = PyScenario::config_of(this.cast::<PyScenario>()?)?;
+                to_py(py, &(field.get)(&config))
             },
         )?;
         let setter = pyo3::types::PyCFunction::new_closure(
@@ -500,18 +640,19 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
             None,
             None,
             move |args, _kw| -> PyResult<()> {
-                let py = args.py();
                 let this = args.get_item(0)?;
                 let value = args.get_item(1)?;
-                let mut s = this.cast::<PyScenario>()?.borrow_mut();
-                let field = fields::field(name).expect("field of the table");
-                let v = from_py(field, &value)?;
-                set_value(py, &mut s.config, field, v)
+                PyScenario::set_field(this.cast::<PyScenario>()?, field, &value)
             },
         )?;
-        let doc = format!("{} ({}; Rust `{}`)", f.doc, f.kind.annotation(), f.rust);
+        let doc = format!(
+            "{} ({}; Rust `{}`)",
+            field.doc,
+            field.kind.annotation(),
+            field.rust
+        );
         let prop = property.call1((getter, setter, py.None(), doc))?;
-        cls.setattr(name, prop)?;
+        cls.setattr(field.name, prop)?;
     }
     Ok(())
 }
