@@ -9,74 +9,15 @@
 
 use clap::Parser;
 use contact_core::analysis::{self, Loop};
-use contact_core::controller::{Feedback, Laws, Mode, Topology};
-use contact_core::metrics::{Report, Verdict};
-use contact_core::scenario::{paper, pulse, Surface};
-use contact_core::sim::{SimConfig, Simulation};
+use contact_core::controller::{Feedback, Laws, Topology};
+use contact_core::metrics::Verdict;
+use contact_core::scenario::{paper, Surface};
+use contact_core::sim::SimConfig;
+use contact_rs::docblock;
+use contact_rs::reproduction::{self, force_loop_radius, pulse_deviation, simulate, Figures, Run};
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
-
-/// The eq. (15) setting the report shows damping the steel contact (found with `--search`):
-/// parallel topology, `k_f` = 48 (as eq. (24)), `k_v` = G_v(0), `k_a` = 3.96e6 / 219 (the
-/// mid-band asymptote of the eq. (24) G_a), i.e. [`Laws::paper_analytic`].
-fn analytic_config(surface: Surface) -> SimConfig<f64> {
-    let mut cfg = paper::<f64>(surface, Feedback::AccelVelocity);
-    cfg.controller.laws = Laws::paper_analytic();
-    cfg.controller.topology = Topology::Parallel;
-    cfg
-}
-
-/// One run: its metrics, the time from first contact to the post-contact switch, and a trace.
-struct Run {
-    report: Report<f64>,
-    post_contact_after: Option<f64>,
-    /// `t, f_d, f_f, mode, in_contact` per tick.
-    trace: Vec<(f64, f64, f64, u8, bool)>,
-}
-
-fn simulate(cfg: &SimConfig<f64>) -> Run {
-    let mut sim = Simulation::new(cfg).expect("a valid configuration");
-    let mut trace = Vec::with_capacity(cfg.ticks() as usize);
-    let mut post = None;
-    let report = sim.run(|r| {
-        trace.push((
-            r.t,
-            r.force_desired,
-            r.measurement.force,
-            r.output.mode.code(),
-            r.truth.in_contact,
-        ));
-        if let Some(e) = r.output.event {
-            if e.to == Mode::PostContact && post.is_none() {
-                post = Some(r.t);
-            }
-        }
-    });
-    let post_contact_after = post.zip(report.first_contact).map(|(p, c)| p - c);
-    Run {
-        report,
-        post_contact_after,
-        trace,
-    }
-}
-
-/// Peak `|f_f - f_d|` (nominal f_d) while the pulse is on and 100 ms after (as
-/// tests/reproduction.rs measures it), and 100-250 ms after the pulse ends.
-fn pulse_deviation(cfg: &SimConfig<f64>, run: &Run) -> (f64, f64) {
-    let p = cfg.force.pulse.expect("a pulse run");
-    let end = p.start + p.duration;
-    let (mut dev, mut late) = (0.0f64, 0.0f64);
-    for &(t, _, ff, _, _) in &run.trace {
-        let e = (ff - cfg.force.f_d).abs();
-        if t >= p.start && t < end + 0.1 {
-            dev = dev.max(e);
-        } else if t >= end + 0.1 && t < end + 0.25 {
-            late = late.max(e);
-        }
-    }
-    (dev, late)
-}
 
 fn opt(x: Option<f64>) -> String {
     x.map_or_else(String::new, |v| format!("{v:.6}"))
@@ -228,15 +169,19 @@ struct Args {
     /// Directory for the CSV data (created if missing).
     #[arg(long, default_value = "target/figdata")]
     out: PathBuf,
-    /// Also search the acceleration-loop gain for the fastest bounce-free steel contact.
+    /// Also print a small sweep of eq. (15) gains on the steel contact.
     #[arg(long)]
     search: bool,
+    /// Rewrite the generated tables of this document (docs/reproduction.md).
+    #[arg(long, value_name = "DOC")]
+    write_docs: Option<PathBuf>,
 }
 
 fn main() {
     let Args {
         out,
         search: do_search,
+        write_docs,
     } = Args::parse();
     fs::create_dir_all(&out).expect("creating the output directory");
     let mut summary = String::from(SUMMARY_HEADER);
@@ -258,87 +203,59 @@ fn main() {
         );
     }
     write(&out.join("surfaces.csv"), &surfaces);
+    let fig = Figures::run();
 
     // Figs. 4, 5, 7: the nine runs.
     println!("nine runs (eq. (24) laws, parallel, 1 kHz accelerometer corner)");
-    for feedback in Feedback::ALL {
-        for surface in Surface::ALL {
-            let run = simulate(&paper(surface, feedback));
-            write_trace(
-                &out,
-                &format!("paper_{}_{}", surface.name(), feedback.name()),
-                &run,
-            );
-            summary_row(&mut summary, "paper", surface, feedback, &run);
-        }
+    for (surface, feedback, run) in &fig.paper {
+        let name = format!("paper_{}_{}", surface.name(), feedback.name());
+        write_trace(&out, &name, run);
+        summary_row(&mut summary, "paper", *surface, *feedback, run);
     }
 
     // Figs. 9-10: the 50 ms f_d pulse.
     let mut pulses = String::from("surface,feedback,peak_deviation,late_deviation\n");
-    if let Some(p) = pulse::<f64>(Surface::Steel, Feedback::Velocity).force.pulse {
-        println!(
-            "\nf_d pulse of Figs. 9-10 ({:.0} ms, {:+.1} N, at {:.1} s)",
-            p.duration * 1e3,
-            p.amplitude,
-            p.start
-        );
-    }
-    for feedback in [Feedback::Velocity, Feedback::AccelVelocity] {
-        for surface in [Surface::Sponge, Surface::Steel] {
-            let cfg = pulse::<f64>(surface, feedback);
-            let run = simulate(&cfg);
-            write_trace(
-                &out,
-                &format!("pulse_{}_{}", surface.name(), feedback.name()),
-                &run,
-            );
-            summary_row(&mut summary, "pulse", surface, feedback, &run);
-            let (dev, after) = pulse_deviation(&cfg, &run);
-            let _ = writeln!(
-                pulses,
-                "{},{},{dev:.6},{after:.6}",
-                surface.name(),
-                feedback.name()
-            );
+    if let Some((_, _, cfg, _)) = fig.pulses.first() {
+        if let Some(p) = cfg.force.pulse {
             println!(
-                "{:>10} pulse: peak |f_f - f_d| {dev:.3} N while on and 100 ms after ({:.0} % of the pulse); 100-250 ms after it ends {after:.3} N",
-                "",
-                100.0 * dev / cfg.force.pulse.map_or(1.0, |p| p.amplitude),
+                "\nf_d pulse of Figs. 9-10 ({:.0} ms, {:+.1} N, at {:.1} s)",
+                p.duration * 1e3,
+                p.amplitude,
+                p.start
             );
         }
     }
-
+    for (surface, feedback, cfg, run) in &fig.pulses {
+        let name = format!("pulse_{}_{}", surface.name(), feedback.name());
+        write_trace(&out, &name, run);
+        summary_row(&mut summary, "pulse", *surface, *feedback, run);
+        let (dev, after) = pulse_deviation(cfg, run);
+        let _ = writeln!(
+            pulses,
+            "{},{},{dev:.6},{after:.6}",
+            surface.name(),
+            feedback.name()
+        );
+        println!(
+            "{:>10} pulse: peak |f_f - f_d| {dev:.3} N while on and 100 ms after ({:.0} % of the pulse); 100-250 ms after it ends {after:.3} N",
+            "",
+            100.0 * dev / cfg.force.pulse.map_or(1.0, |p| p.amplitude),
+        );
+    }
     write(&out.join("pulse.csv"), &pulses);
 
     // Variants: the accelerometer at its 200 Hz datasheet corner; the cascade of eq. (9);
     // the analytic laws of eq. (15).
     println!("\nvariants (accel_velocity)");
-    for surface in Surface::ALL {
-        let mut acc200 = paper::<f64>(surface, Feedback::AccelVelocity);
-        acc200.plant.sensors.accelerometer.bandwidth_hz = 200.0;
-        let mut cascade = paper::<f64>(surface, Feedback::AccelVelocity);
-        cascade.controller.topology = Topology::Cascade;
-        for (case, cfg) in [
-            ("acc200", acc200),
-            ("cascade", cascade),
-            ("analytic", analytic_config(surface)),
-        ] {
-            let run = simulate(&cfg);
-            write_trace(
-                &out,
-                &format!("{case}_{}_accel_velocity", surface.name()),
-                &run,
-            );
-            summary_row(&mut summary, case, surface, Feedback::AccelVelocity, &run);
-            let rho = analysis::closed_loop(&cfg, Loop::Force)
-                .ok()
-                .and_then(|c| c.spectral_radius());
-            println!(
-                "{:>10} discrete force-loop spectral radius {}",
-                "",
-                opt(rho)
-            );
-        }
+    for (case, surface, cfg, run) in &fig.variants {
+        let name = format!("{case}_{}_accel_velocity", surface.name());
+        write_trace(&out, &name, run);
+        summary_row(&mut summary, case, *surface, Feedback::AccelVelocity, run);
+        println!(
+            "{:>10} discrete force-loop spectral radius {}",
+            "",
+            opt(force_loop_radius(cfg))
+        );
     }
     write(&out.join("summary.csv"), &summary);
 
@@ -376,6 +293,15 @@ fn main() {
 
     if do_search {
         search();
+    }
+    if let Some(doc) = write_docs {
+        match docblock::write_blocks(&doc, &reproduction::blocks(&fig)) {
+            Ok(n) => println!("{}: {n} generated block(s) changed", doc.display()),
+            Err(e) => {
+                eprintln!("{}: {e}", doc.display());
+                std::process::exit(1);
+            }
+        }
     }
     println!("\nwrote {}", out.display());
 }

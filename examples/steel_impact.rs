@@ -9,9 +9,10 @@
 use clap::builder::PossibleValuesParser;
 use clap::Parser;
 use contact_core::controller::{Feedback, Mode};
-use contact_core::metrics::{Report, Verdict};
+use contact_core::metrics::Report;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::Simulation;
+use contact_rs::claims::{agrees, claim};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -51,43 +52,6 @@ struct Run {
     out: Option<PathBuf>,
 }
 
-/// What the paper reports for each run (Sec. IV, Figs. 4, 5, 7), and whether this run agrees:
-/// `reference` is the velocity-only run on the same surface, which the paper's "substantially
-/// reduced" is measured against.
-fn claim(surface: Surface, feedback: Feedback) -> &'static str {
-    use {Feedback::*, Surface::*};
-    match (surface, feedback) {
-        (Sponge, Integral) => "unstable, ~14.9 Hz",
-        (Cardboard, Integral) => "settles after ~73 Hz oscillation",
-        (Steel, Integral) => "settles after ~100 Hz oscillation",
-        (Sponge, Velocity) => "stabilised",
-        (_, Velocity) => "little effect on the oscillation",
-        (Steel, AccelVelocity) => "oscillation substantially reduced",
-        (_, AccelVelocity) => "oscillation damped almost completely",
-    }
-}
-
-/// Whether `r` agrees with [`claim`]: frequencies within 10 % of the paper's, "stabilised" and
-/// "damped" as settled (damped: also without a bounce), "little effect" as still bouncing,
-/// "substantially reduced" as at most half the bounces of velocity only (`reference`).
-fn agrees(surface: Surface, feedback: Feedback, r: &Report<f64>, reference: &Report<f64>) -> bool {
-    use {Feedback::*, Surface::*};
-    let near = |hz: f64| {
-        r.oscillation_hz
-            .is_some_and(|f| (f / hz - 1.0).abs() <= 0.1)
-    };
-    let settled = r.verdict == Verdict::Settled;
-    match (surface, feedback) {
-        (Sponge, Integral) => !settled && near(14.9),
-        (Cardboard, Integral) => settled && near(73.0),
-        (Steel, Integral) => settled && near(100.0),
-        (Sponge, Velocity) => settled,
-        (_, Velocity) => r.bounces > 0,
-        (Steel, AccelVelocity) => settled && 2 * r.bounces <= reference.bounces,
-        (_, AccelVelocity) => settled && r.bounces == 0,
-    }
-}
-
 fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
     x.map_or("-".into(), |v| format!("{:.*}", digits, v * scale))
 }
@@ -111,7 +75,7 @@ fn row(
         opt(post, 1e3, 0),
         last,
         r.verdict.name(),
-        if agree { "agree" } else { "disagree" },
+        contact_rs::claims::word(agree),
         claim
     )
 }

@@ -5,3 +5,7 @@ pub mod calibration;
 
 pub use contact_core as core;
 pub use contact_io as io;
+pub mod claims;
+pub mod docblock;
+pub mod reproduction;
+pub mod stability_map;
