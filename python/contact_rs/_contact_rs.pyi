@@ -321,7 +321,8 @@ class Run:
     @property
     def info(self) -> dict[str, Any]:
         """Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
-        configuration JSON, `complete` and `has_truth`, and the run metadata."""
+        configuration JSON, `complete` (a whole file whose every CRC checked), `damage` (why
+        reading stopped early, or None), `has_truth`, and the run metadata."""
     @staticmethod
     def channels() -> list[str]:
         """Names of the per-tick array attributes."""
@@ -381,4 +382,5 @@ def read_run(path: str | PathLike[str]) -> Run:
     """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
     back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
     recorded, so they are None); `info` holds the configuration JSON and whether the file was
-    complete."""
+    complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
+    says where); a file that is not a recording raises `RecordingError`."""

@@ -1,16 +1,25 @@
-//! Reads a recording back into the per-tick records the run produced (bit for bit: numbers are
-//! written in shortest round-trip form). A file cut short (killed process, full disk) is read up
-//! to its last complete chunk and reported as incomplete.
+//! Reads a recording back into the per-tick records the run produced, bit for bit (see the
+//! number convention in [`crate::recorder::schema`]).
+//!
+//! Nothing is taken on trust: every chunk's CRC is checked before any of its messages is used,
+//! and the data and summary section CRCs when the file has them. Reading stops at the first
+//! record that is cut short or damaged, so what comes back is always a prefix of the recorded
+//! run: every complete chunk before the damage, never a message of a damaged chunk.
+//! [`RecordedRun::complete`] is true only for a whole, undamaged file, and
+//! [`RecordedRun::damage`] says where and why reading stopped otherwise. A file that is not
+//! an MCAP recording of this crate (no header, no configuration, not a regular file) is an
+//! error.
 
 use crate::recorder::schema::{
-    CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, RUN_METADATA, STATE_TOPIC,
+    parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
+    STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
 };
 use crate::runner::stats::{Quantiles, Timing};
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::plant::Measurement;
 use contact_core::sim::{TickRecord, Truth};
-use mcap::read::{LinearReader, MessageStream, Options};
 use mcap::records::Record;
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -27,8 +36,18 @@ pub enum ReadError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// Not an MCAP file, or damaged before the first message.
+    /// Not a regular file (a FIFO, a device such as `/dev/zero`, a directory): a recording is
+    /// a file, and reading anything else could block or never end.
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+        /// What it is instead.
+        kind: &'static str,
+    },
+    /// Not an MCAP file, or damaged before its first record.
     Mcap(String),
+    /// An MCAP file, but not a recording of this crate (no `contact_rs.config` metadata).
+    NotARecording(String),
     /// A message that does not follow this crate's schema.
     Schema {
         /// The topic.
@@ -42,7 +61,13 @@ impl fmt::Display for ReadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ReadError::Io { path, source } => write!(f, "cannot read {}: {source}", path.display()),
+            ReadError::NotAFile { path, kind } => write!(
+                f,
+                "cannot read {}: it is {kind}, not a regular file",
+                path.display()
+            ),
             ReadError::Mcap(e) => write!(f, "not a readable MCAP file: {e}"),
+            ReadError::NotARecording(e) => write!(f, "not a contact_rs recording: {e}"),
             ReadError::Schema { topic, detail } => write!(f, "bad message on {topic}: {detail}"),
         }
     }
@@ -93,8 +118,12 @@ pub struct RecordedRun {
     pub config_json: Option<String>,
     /// The run metadata (`contact_rs.run`: crate version, dt, start time).
     pub metadata: BTreeMap<String, String>,
-    /// False when the file was cut short (no summary and footer).
+    /// True for a whole file whose every CRC checked; false when it was cut short (a killed
+    /// process, a full disk) or damaged.
     pub complete: bool,
+    /// Why reading stopped before the end of a whole file (`None` when complete): the file
+    /// ended inside a record, or the first damaged record and its byte offset.
+    pub damage: Option<String>,
 }
 
 fn schema_err(topic: &str, detail: impl Into<String>) -> ReadError {
@@ -104,8 +133,15 @@ fn schema_err(topic: &str, detail: impl Into<String>) -> ReadError {
     }
 }
 
-fn f(v: &Value, key: &str) -> f64 {
-    v.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN)
+/// A recorded number. Recordings made before the number convention wrote `null` for any
+/// non-finite value; that reads as NaN.
+fn f(v: &Value, key: &str, topic: &str) -> Result<f64, ReadError> {
+    match v.get(key) {
+        Some(Value::Null) => Ok(f64::NAN),
+        Some(x) => parse_number(x)
+            .ok_or_else(|| schema_err(topic, format!("`{key}` is not a number: {x}"))),
+        None => Err(schema_err(topic, format!("missing number `{key}`"))),
+    }
 }
 
 fn u(v: &Value, key: &str, topic: &str) -> Result<u64, ReadError> {
@@ -132,54 +168,73 @@ fn cause(name: &str) -> Option<Cause> {
     .find(|c| c.name() == name)
 }
 
-fn state(v: &Value) -> Result<(TickRecord<f64>, bool), ReadError> {
-    let has_truth = v.get("truth_in_contact").is_some();
-    let record = TickRecord {
-        tick: u(v, "tick", STATE_TOPIC)?,
-        t: f(v, "t"),
+/// A record with every number NaN, to be filled from the tables.
+fn blank(tick: u64, mode: Mode, saturated: bool, in_contact: bool) -> TickRecord<f64> {
+    let nan = f64::NAN;
+    TickRecord {
+        tick,
+        t: nan,
         measurement: Measurement {
-            position: f(v, "position"),
-            velocity: f(v, "velocity"),
-            acceleration: f(v, "acceleration"),
-            force: f(v, "force"),
+            position: nan,
+            velocity: nan,
+            acceleration: nan,
+            force: nan,
         },
-        force_desired: f(v, "force_desired"),
-        disturbance: f(v, "disturbance"),
+        force_desired: nan,
+        disturbance: nan,
         output: Output {
-            command: f(v, "command"),
-            mode: mode(u(v, "mode", STATE_TOPIC)?, STATE_TOPIC)?,
+            command: nan,
+            mode,
             event: None,
             terms: Terms {
-                u_f: f(v, "u_f"),
-                u_p: f(v, "u_p"),
-                u_v: f(v, "u_v"),
-                u_a: f(v, "u_a"),
-                theta_ref: f(v, "theta_ref"),
-                unsaturated: f(v, "unsaturated"),
-                saturated: v.get("saturated").and_then(Value::as_bool).unwrap_or(false),
+                u_f: nan,
+                u_p: nan,
+                u_v: nan,
+                u_a: nan,
+                theta_ref: nan,
+                unsaturated: nan,
+                saturated,
             },
         },
         truth: Truth {
-            theta: f(v, "truth_theta"),
-            omega: f(v, "truth_omega"),
-            alpha: f(v, "truth_alpha"),
-            x: f(v, "truth_x"),
-            f_e: f(v, "truth_f_e"),
-            tau_a: f(v, "truth_tau_a"),
-            in_contact: v
-                .get("truth_in_contact")
-                .and_then(Value::as_bool)
-                .unwrap_or(false),
+            theta: nan,
+            omega: nan,
+            alpha: nan,
+            x: nan,
+            f_e: nan,
+            tau_a: nan,
+            in_contact,
         },
-    };
-    Ok((record, has_truth))
+    }
+}
+
+fn state(v: &Value) -> Result<(TickRecord<f64>, bool), ReadError> {
+    let t = STATE_TOPIC;
+    let in_contact = v.get(TRUTH_IN_CONTACT).and_then(Value::as_bool);
+    let saturated = v.get(SATURATED).and_then(Value::as_bool).unwrap_or(false);
+    let mut record = blank(
+        u(v, TICK, t)?,
+        mode(u(v, MODE, t)?, t)?,
+        saturated,
+        in_contact.unwrap_or(false),
+    );
+    for field in &STATE_NUMBERS {
+        (field.set)(&mut record, f(v, field.name, t)?);
+    }
+    // Truth is written whole or not at all (a real rig has none: it stays NaN).
+    if in_contact.is_some() {
+        for field in &TRUTH_NUMBERS {
+            (field.set)(&mut record, f(v, field.name, t)?);
+        }
+    }
+    Ok((record, in_contact.is_some()))
 }
 
 fn event(v: &Value) -> Result<RecordedEvent, ReadError> {
     let t = EVENTS_TOPIC;
     let c = v.get("cause").and_then(Value::as_str).unwrap_or("");
     Ok(RecordedEvent {
-        t: f(v, "t"),
+        t: f(v, "t", t)?,
         event: ModeEvent {
             tick: u(v, "tick", t)?,
             from: mode(u(v, "from", t)?, t)?,
@@ -205,7 +260,7 @@ fn diagnostics(v: &Value) -> Result<RecordedDiagnostics, ReadError> {
     let s = |k: &str| v.get(k).and_then(Value::as_str).map(str::to_owned);
     Ok(RecordedDiagnostics {
         tick: u(v, "tick", t)?,
-        t: f(v, "t"),
+        t: f(v, "t", t)?,
         kind: s("kind").ok_or_else(|| schema_err(t, "missing `kind`"))?,
         timing: Timing {
             ticks: g("ticks"),
@@ -221,61 +276,203 @@ fn diagnostics(v: &Value) -> Result<RecordedDiagnostics, ReadError> {
     })
 }
 
-/// Read a recording made by this crate.
+/// What a path is when it is not a regular file.
+fn file_kind(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Read a recording made by this crate (see the module docs for what is checked).
 pub fn read_run(path: impl AsRef<Path>) -> Result<RecordedRun, ReadError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+    let io = |source| ReadError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    // Checked before opening: opening a FIFO blocks until a writer comes, and a device such as
+    // /dev/zero never ends.
+    let kind = std::fs::metadata(path).map_err(io)?.file_type();
+    if !kind.is_file() {
+        return Err(ReadError::NotAFile {
+            path: path.to_path_buf(),
+            kind: file_kind(kind),
+        });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     read_bytes(&bytes)
 }
 
-/// Read a recording from memory.
+/// What the linear scan of a file found, up to its end or its first damage.
+struct Scan {
+    header: bool,
+    footer: bool,
+    damage: Option<String>,
+    channels: BTreeMap<u16, String>,
+    messages: Vec<(String, Vec<u8>)>,
+    config_json: Option<String>,
+    metadata: BTreeMap<String, String>,
+}
+
+/// The largest record (or decompressed chunk) read, bytes. The recorder's chunks are under
+/// 1 MiB; a larger length is a damaged one, refused before anything is allocated for it.
+pub const MAX_RECORD: usize = 256 << 20;
+
+/// Walks every record with all CRC checks on, stopping at the first problem.
+fn scan(bytes: &[u8]) -> Scan {
+    let options = LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_validate_data_section_crc(true)
+        .with_validate_summary_section_crc(true)
+        .with_check_finishes_after_end_magic(true)
+        .with_record_length_limit(MAX_RECORD);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut out = Scan {
+        header: false,
+        footer: false,
+        damage: None,
+        channels: BTreeMap::new(),
+        messages: Vec::new(),
+        config_json: None,
+        metadata: BTreeMap::new(),
+    };
+    let mut fed = 0usize;
+    let at = |fed: usize| format!("at or before byte {fed} of {}", bytes.len());
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(bytes.len() - fed);
+                reader.insert(n).copy_from_slice(&bytes[fed..fed + n]);
+                reader.notify_read(n);
+                fed += n;
+                continue;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
+            Err(mcap::McapError::UnexpectedEof) => {
+                out.damage = Some(format!(
+                    "the file ends inside a record ({} bytes)",
+                    bytes.len()
+                ));
+                break;
+            }
+            Err(e) => {
+                out.damage = Some(format!("{e} ({})", at(fed)));
+                break;
+            }
+        };
+        let record = match mcap::parse_record(opcode, data) {
+            Ok(r) => r,
+            Err(e) => {
+                out.damage = Some(format!(
+                    "bad record, opcode 0x{opcode:02x}: {e} ({})",
+                    at(fed)
+                ));
+                break;
+            }
+        };
+        match record {
+            Record::Header(_) => out.header = true,
+            Record::Channel(c) => {
+                out.channels.insert(c.id, c.topic);
+            }
+            Record::Message { header, data } => match out.channels.get(&header.channel_id) {
+                Some(topic) => out.messages.push((topic.clone(), data.into_owned())),
+                None => {
+                    out.damage = Some(format!(
+                        "a message on undeclared channel {} ({})",
+                        header.channel_id,
+                        at(fed)
+                    ));
+                    break;
+                }
+            },
+            Record::Metadata(m) => {
+                if m.name == CONFIG_METADATA {
+                    out.config_json = m.metadata.get("json").cloned();
+                } else if m.name == RUN_METADATA {
+                    out.metadata = m.metadata;
+                }
+            }
+            Record::Footer(_) => out.footer = true,
+            Record::Unknown { opcode, .. } => {
+                // This crate writes none: a damaged opcode (it would otherwise be skipped).
+                out.damage = Some(format!(
+                    "unknown record opcode 0x{opcode:02x} ({})",
+                    at(fed)
+                ));
+                break;
+            }
+            _ => {}
+        }
+    }
+    if out.damage.is_none() && !out.footer {
+        out.damage = Some("the file ends before its footer".into());
+    }
+    out
+}
+
+/// Read a recording from memory (see the module docs for what is checked).
 pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
-    let complete = LinearReader::new(bytes).is_ok() && bytes.ends_with(mcap::MAGIC);
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(ReadError::Mcap(format!(
+            "no MCAP magic at the start ({} bytes)",
+            bytes.len()
+        )));
+    }
+    let scan = scan(bytes);
+    if !scan.header {
+        return Err(ReadError::Mcap(format!(
+            "no header record: {}",
+            scan.damage.as_deref().unwrap_or("empty")
+        )));
+    }
+    if scan.config_json.is_none() {
+        return Err(ReadError::NotARecording(match &scan.damage {
+            Some(d) => format!("no contact_rs.config metadata before the file stops ({d})"),
+            None => "no contact_rs.config metadata".into(),
+        }));
+    }
     let mut run = RecordedRun {
         ticks: Vec::new(),
         has_truth: false,
         events: Vec::new(),
         diagnostics: Vec::new(),
-        config_json: None,
-        metadata: BTreeMap::new(),
-        complete,
+        config_json: scan.config_json,
+        metadata: scan.metadata,
+        complete: scan.damage.is_none(),
+        damage: scan.damage,
     };
-    let lenient = Options::IgnoreEndMagic.into();
-    let records = LinearReader::new_with_options(bytes, lenient)
-        .map_err(|e| ReadError::Mcap(e.to_string()))?;
-    for rec in records {
-        // A cut-short file ends in a partial record: keep what came before it.
-        let Ok(rec) = rec else { break };
-        if let Record::Metadata(m) = rec {
-            if m.name == CONFIG_METADATA {
-                run.config_json = m.metadata.get("json").cloned();
-            } else if m.name == RUN_METADATA {
-                run.metadata = m.metadata;
-            }
-        }
-    }
-    let messages = MessageStream::new_with_options(bytes, lenient)
-        .map_err(|e| ReadError::Mcap(e.to_string()))?;
     let mut has_truth = true;
-    for msg in messages {
-        let Ok(msg) = msg else {
-            run.complete = false;
-            break;
-        };
-        let topic = msg.channel.topic.as_str();
-        let v: Value =
-            serde_json::from_slice(&msg.data).map_err(|e| schema_err(topic, e.to_string()))?;
-        match topic {
+    for (topic, data) in &scan.messages {
+        // Other topics are someone else's: not ours to parse.
+        let parse =
+            || serde_json::from_slice::<Value>(data).map_err(|e| schema_err(topic, e.to_string()));
+        match topic.as_str() {
             STATE_TOPIC => {
-                let (r, truth) = state(&v)?;
+                let (r, truth) = state(&parse()?)?;
                 has_truth &= truth;
                 run.ticks.push(r);
             }
-            EVENTS_TOPIC => run.events.push(event(&v)?),
-            DIAGNOSTICS_TOPIC => run.diagnostics.push(diagnostics(&v)?),
+            EVENTS_TOPIC => run.events.push(event(&parse()?)?),
+            DIAGNOSTICS_TOPIC => run.diagnostics.push(diagnostics(&parse()?)?),
             _ => {}
         }
     }

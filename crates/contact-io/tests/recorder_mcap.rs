@@ -53,7 +53,7 @@ fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
 
     // Rust reader: the same records, bit for bit, events merged back.
     let run = read_run(&path).unwrap();
-    assert!(run.complete && run.has_truth);
+    assert!(run.complete && run.has_truth, "{:?}", run.damage);
     assert_eq!(run.ticks.len(), n);
     for (a, b) in run.ticks.iter().zip(&out.trace) {
         common::assert_bits_eq(a, b, "read_run");

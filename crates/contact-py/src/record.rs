@@ -53,21 +53,13 @@ pub fn run_recorded(
 /// Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
 /// back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
 /// recorded, so they are None); `info` holds the configuration JSON and whether the file was
-/// complete.
+/// complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
+/// says where); a file that is not a recording raises `RecordingError`.
 #[pyfunction]
 pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     let rec = py
         .detach(|| contact_io::read_run(&path))
         .map_err(|e| recording_error(py, &path, &e))?;
-    if !rec.complete && rec.ticks.is_empty() && rec.config_json.is_none() {
-        // contact-io reads leniently (a killed run's file is cut short); nothing at all means
-        // this is not a recording.
-        return Err(recording_error(
-            py,
-            &path,
-            &"not a contact_rs MCAP recording",
-        ));
-    }
     let dt = rec
         .metadata
         .get("dt")
@@ -108,6 +100,7 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     info.set_item("path", path.to_string_lossy())?;
     info.set_item("config_json", rec.config_json.as_deref())?;
     info.set_item("complete", rec.complete)?;
+    info.set_item("damage", rec.damage.as_deref())?;
     info.set_item("has_truth", rec.has_truth)?;
     let meta = PyDict::new(py);
     for (k, v) in &rec.metadata {

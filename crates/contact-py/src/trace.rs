@@ -235,7 +235,8 @@ pub struct PyRun {
     #[pyo3(get)]
     scenario: Option<Py<PyScenario>>,
     /// Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
-    /// configuration JSON, `complete` and `has_truth`, and the run metadata.
+    /// configuration JSON, `complete` (a whole file whose every CRC checked), `damage` (why
+    /// reading stopped early, or None), `has_truth`, and the run metadata.
     #[pyo3(get)]
     pub info: Py<PyDict>,
 }

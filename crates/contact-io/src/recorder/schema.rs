@@ -1,10 +1,23 @@
 //! Channels, their JSON Schemas (`jsonschema` schema encoding, `json` messages) and the
 //! encoders. Self-describing: the Python `mcap` package and Foxglove decode them without code
-//! from this project. Non-finite numbers, which JSON cannot hold, are written as `null`.
+//! from this project.
+//!
+//! **Numbers.** One convention for every number this crate writes to JSON (messages and the
+//! configuration metadata), read back by [`parse_number`]: a finite value is a JSON number in
+//! shortest round-trip form (`-0.0` keeps its sign); JSON has no infinity or NaN, so those are
+//! strings: `"inf"`, `"-inf"`, `"nan"` (the quiet NaN `f64::NAN`), and `"nan:0x<16 hex digits>"`
+//! for any other NaN, with its bits (the sign and payload of e.g. `inf - inf`). Every `f64` thus
+//! reads back bit for bit.
+//!
+//! **State fields.** The per-tick numbers are listed once, in [`STATE_NUMBERS`] and
+//! [`TRUTH_NUMBERS`]: each entry names the JSON key and says where the value lives in a
+//! [`TickRecord`]. The schema, the encoder and [`crate::reader`] all walk these tables, so a
+//! reordered or renamed entry cannot put one field's value under another's name.
 
 use super::{Diagnostics, Msg, StateMsg};
 use crate::runner::stats::{Quantiles, Timing};
 use contact_core::controller::ModeEvent;
+use contact_core::sim::TickRecord;
 use core::fmt::Write;
 
 /// Topic of the per-tick state.
@@ -19,48 +32,189 @@ pub const CONFIG_METADATA: &str = "contact_rs.config";
 /// Name of the metadata record describing the run (crate versions, rate, start time).
 pub const RUN_METADATA: &str = "contact_rs.run";
 
+/// One recorded number of a tick: its JSON key, what it is, and where it lives in a
+/// [`TickRecord`] (read by the encoder, written by the reader).
+#[derive(Clone, Copy)]
+pub struct StateField {
+    /// JSON key in `/contact/state` messages.
+    pub name: &'static str,
+    /// What it is, with units (the schema's `description`).
+    pub description: &'static str,
+    /// The value of a record.
+    pub get: fn(&TickRecord<f64>) -> f64,
+    /// Store a value into a record.
+    pub set: fn(&mut TickRecord<f64>, f64),
+}
+
+impl core::fmt::Debug for StateField {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+macro_rules! state_field {
+    ($name:literal, $desc:literal, |$r:ident| $($path:tt)+) => {
+        StateField {
+            name: $name,
+            description: $desc,
+            get: |$r| $($path)+,
+            set: |$r, v| $($path)+ = v,
+        }
+    };
+}
+
 /// The per-tick numeric state fields, in the order written.
-pub const STATE_NUMBERS: [(&str, &str); 14] = [
-    ("t", "time, s"),
-    ("position", "joint angle from the encoder, rad"),
-    ("velocity", "joint velocity from the tachometer"),
-    (
+pub const STATE_NUMBERS: [StateField; 14] = [
+    state_field!("t", "time, s", |r| r.t),
+    state_field!("position", "joint angle from the encoder, rad", |r| r
+        .measurement
+        .position),
+    state_field!("velocity", "joint velocity from the tachometer", |r| r
+        .measurement
+        .velocity),
+    state_field!(
         "acceleration",
         "joint acceleration from the tip accelerometer",
+        |r| r.measurement.acceleration
     ),
-    ("force", "sensed force f_f, eq. (3)"),
-    ("force_desired", "desired force f_d(t)"),
-    ("disturbance", "torque disturbance tau_n(t), eq. (1)"),
-    ("command", "torque command after the limits"),
-    ("u_f", "force-law output G_f (f_d - f_f)"),
-    ("u_p", "position-law output G_p (theta_ref - theta)"),
-    ("u_v", "velocity-law output"),
-    ("u_a", "acceleration-law output"),
-    ("theta_ref", "free-motion position reference, rad"),
-    ("unsaturated", "command before the limits"),
+    state_field!("force", "sensed force f_f, eq. (3)", |r| r
+        .measurement
+        .force),
+    state_field!("force_desired", "desired force f_d(t)", |r| r.force_desired),
+    state_field!("disturbance", "torque disturbance tau_n(t), eq. (1)", |r| r
+        .disturbance),
+    state_field!("command", "torque command after the limits", |r| r
+        .output
+        .command),
+    state_field!("u_f", "force-law output G_f (f_d - f_f)", |r| r
+        .output
+        .terms
+        .u_f),
+    state_field!("u_p", "position-law output G_p (theta_ref - theta)", |r| r
+        .output
+        .terms
+        .u_p),
+    state_field!("u_v", "velocity-law output", |r| r.output.terms.u_v),
+    state_field!("u_a", "acceleration-law output", |r| r.output.terms.u_a),
+    state_field!("theta_ref", "free-motion position reference, rad", |r| r
+        .output
+        .terms
+        .theta_ref),
+    state_field!("unsaturated", "command before the limits", |r| r
+        .output
+        .terms
+        .unsaturated),
 ];
 
 /// The ground-truth fields, written when the backend knows them (simulation).
-pub const TRUTH_NUMBERS: [(&str, &str); 6] = [
-    ("truth_theta", "true joint angle, rad (simulation)"),
-    ("truth_omega", "true joint velocity, rad/s (simulation)"),
-    (
+pub const TRUTH_NUMBERS: [StateField; 6] = [
+    state_field!("truth_theta", "true joint angle, rad (simulation)", |r| r
+        .truth
+        .theta),
+    state_field!(
+        "truth_omega",
+        "true joint velocity, rad/s (simulation)",
+        |r| r.truth.omega
+    ),
+    state_field!(
         "truth_alpha",
         "true joint acceleration, rad/s^2 (simulation)",
+        |r| r.truth.alpha
     ),
-    ("truth_x", "true penetration, m (simulation)"),
-    ("truth_f_e", "true reaction force f_e, N (simulation)"),
-    (
+    state_field!("truth_x", "true penetration, m (simulation)", |r| r.truth.x),
+    state_field!(
+        "truth_f_e",
+        "true reaction force f_e, N (simulation)",
+        |r| r.truth.f_e
+    ),
+    state_field!(
         "truth_tau_a",
         "applied torque after saturation, N m (simulation)",
+        |r| r.truth.tau_a
     ),
 ];
 
+/// Key of the tick index.
+pub const TICK: &str = "tick";
+/// Key of the mode code ([`contact_core::controller::Mode::code`]).
+pub const MODE: &str = "mode";
+/// Key of the mode name.
+pub const MODE_NAME: &str = "mode_name";
+/// Key of the saturation flag.
+pub const SATURATED: &str = "saturated";
+/// Key of the true contact flag (present exactly when the truth fields are).
+pub const TRUTH_IN_CONTACT: &str = "truth_in_contact";
+
+/// The JSON Schema type of a number written by [`write_number`] (a literal, for `concat!`).
+macro_rules! number_type {
+    () => {
+        r#""anyOf":[{"type":"number"},{"type":"string","pattern":"^(inf|-inf|nan|nan:0x[0-9a-f]{16})$"}]"#
+    };
+}
+const NUMBER_TYPE: &str = number_type!();
+
+/// The string of a non-finite number, `None` for a finite one (see the module docs).
+fn non_finite_text(v: f64) -> Option<String> {
+    if v.is_finite() {
+        None
+    } else if v.is_nan() {
+        Some(if v.to_bits() == f64::NAN.to_bits() {
+            "nan".into()
+        } else {
+            format!("nan:0x{:016x}", v.to_bits())
+        })
+    } else if v > 0.0 {
+        Some("inf".into())
+    } else {
+        Some("-inf".into())
+    }
+}
+
+/// Append `v` as JSON, following the crate's number convention (see the module docs).
+pub fn write_number(out: &mut String, v: f64) {
+    match non_finite_text(v) {
+        // Debug formatting of f64 is the shortest string that round-trips exactly.
+        None => {
+            let _ = write!(out, "{v:?}");
+        }
+        Some(s) => {
+            let _ = write!(out, "\"{s}\"");
+        }
+    }
+}
+
+/// `v` as a JSON value, following the crate's number convention (see the module docs).
+pub fn number_value(v: f64) -> serde_json::Value {
+    match non_finite_text(v) {
+        None => serde_json::json!(v),
+        Some(s) => serde_json::Value::String(s),
+    }
+}
+
+/// Read a number written by [`write_number`] or [`number_value`], bit for bit. `None` for
+/// anything else (JSON `null` included: this crate never writes it).
+pub fn parse_number(v: &serde_json::Value) -> Option<f64> {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64(),
+        serde_json::Value::String(s) => match s.as_str() {
+            "inf" => Some(f64::INFINITY),
+            "-inf" => Some(f64::NEG_INFINITY),
+            "nan" => Some(f64::NAN),
+            s => {
+                let hex = s.strip_prefix("nan:0x")?;
+                if hex.len() != 16 {
+                    return None;
+                }
+                let v = f64::from_bits(u64::from_str_radix(hex, 16).ok()?);
+                v.is_nan().then_some(v)
+            }
+        },
+        _ => None,
+    }
+}
+
 fn number_prop(out: &mut String, name: &str, desc: &str) {
-    let _ = write!(
-        out,
-        r#""{name}":{{"type":["number","null"],"description":"{desc}"}},"#
-    );
+    let _ = write!(out, r#""{name}":{{{NUMBER_TYPE},"description":"{desc}"}},"#);
 }
 
 /// JSON Schema of `/contact/state`.
@@ -68,8 +222,8 @@ pub fn state_schema() -> String {
     let mut s = String::from(
         r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.State","description":"One control tick: read (state) -> update -> write (command)","type":"object","properties":{"tick":{"type":"integer","description":"tick index"},"#,
     );
-    for (n, d) in STATE_NUMBERS.iter().chain(TRUTH_NUMBERS.iter()) {
-        number_prop(&mut s, n, d);
+    for f in STATE_NUMBERS.iter().chain(TRUTH_NUMBERS.iter()) {
+        number_prop(&mut s, f.name, f.description);
     }
     s.push_str(
         r#""mode":{"type":"integer","description":"mode code: 0 free, 1 transition, 2 post_contact, 3 fault"},"mode_name":{"type":"string"},"saturated":{"type":"boolean"},"truth_in_contact":{"type":"boolean"}},"required":["tick","t","force","force_desired","command","mode"]}"#,
@@ -79,21 +233,26 @@ pub fn state_schema() -> String {
 
 /// JSON Schema of `/contact/events`.
 pub fn events_schema() -> &'static str {
-    r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.ModeEvent","description":"A switch of the mode machine","type":"object","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"from":{"type":"integer"},"to":{"type":"integer"},"from_name":{"type":"string"},"to_name":{"type":"string"},"cause":{"type":"string","enum":["contact","settled","contact_lost","non_finite_sensor"]}},"required":["tick","t","from","to","cause"]}"#
+    concat!(
+        r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.ModeEvent","description":"A switch of the mode machine","type":"object","properties":{"tick":{"type":"integer"},"t":{"#,
+        number_type!(),
+        r#"},"from":{"type":"integer"},"to":{"type":"integer"},"from_name":{"type":"string"},"to_name":{"type":"string"},"cause":{"type":"string","enum":["contact","settled","contact_lost","non_finite_sensor"]}},"required":["tick","t","from","to","cause"]}"#
+    )
 }
 
 /// JSON Schema of `/contact/diagnostics`.
 pub fn diagnostics_schema() -> &'static str {
-    r##"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.Diagnostics","description":"Loop timing (durations in ns), faults and recorder losses","type":"object","$defs":{"q":{"type":"object","properties":{"count":{"type":"integer"},"p50_ns":{"type":"integer"},"p99_ns":{"type":"integer"},"max_ns":{"type":"integer"}}}},"properties":{"tick":{"type":"integer"},"t":{"type":"number"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
+    concat!(
+        r##"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.Diagnostics","description":"Loop timing (durations in ns), faults and recorder losses","type":"object","$defs":{"q":{"type":"object","properties":{"count":{"type":"integer"},"p50_ns":{"type":"integer"},"p99_ns":{"type":"integer"},"max_ns":{"type":"integer"}}}},"properties":{"tick":{"type":"integer"},"t":{"##,
+        number_type!(),
+        r##"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
+    )
 }
 
 fn num(out: &mut String, name: &str, v: f64) {
-    if v.is_finite() {
-        // Debug formatting of f64 is the shortest string that round-trips exactly.
-        let _ = write!(out, r#""{name}":{v:?},"#);
-    } else {
-        let _ = write!(out, r#""{name}":null,"#);
-    }
+    let _ = write!(out, r#""{name}":"#);
+    write_number(out, v);
+    out.push(',');
 }
 
 /// Encode a state message into `out` (cleared first).
@@ -101,37 +260,19 @@ pub fn encode_state(out: &mut String, m: &StateMsg) {
     out.clear();
     let r = &m.record;
     let o = &r.output;
-    let _ = write!(out, r#"{{"tick":{},"#, r.tick);
-    let vals = [
-        r.t,
-        r.measurement.position,
-        r.measurement.velocity,
-        r.measurement.acceleration,
-        r.measurement.force,
-        r.force_desired,
-        r.disturbance,
-        o.command,
-        o.terms.u_f,
-        o.terms.u_p,
-        o.terms.u_v,
-        o.terms.u_a,
-        o.terms.theta_ref,
-        o.terms.unsaturated,
-    ];
-    for ((name, _), v) in STATE_NUMBERS.iter().zip(vals) {
-        num(out, name, v);
+    let _ = write!(out, r#"{{"{TICK}":{},"#, r.tick);
+    for f in &STATE_NUMBERS {
+        num(out, f.name, (f.get)(r));
     }
     if m.has_truth {
-        let tr = &r.truth;
-        let truth = [tr.theta, tr.omega, tr.alpha, tr.x, tr.f_e, tr.tau_a];
-        for ((name, _), v) in TRUTH_NUMBERS.iter().zip(truth) {
-            num(out, name, v);
+        for f in &TRUTH_NUMBERS {
+            num(out, f.name, (f.get)(r));
         }
-        let _ = write!(out, r#""truth_in_contact":{},"#, tr.in_contact);
+        let _ = write!(out, r#""{TRUTH_IN_CONTACT}":{},"#, r.truth.in_contact);
     }
     let _ = write!(
         out,
-        r#""mode":{},"mode_name":"{}","saturated":{}}}"#,
+        r#""{MODE}":{},"{MODE_NAME}":"{}","{SATURATED}":{}}}"#,
         o.mode.code(),
         o.mode.name(),
         o.terms.saturated
@@ -164,9 +305,10 @@ fn quantiles(out: &mut String, name: &str, q: &Quantiles) {
 
 fn opt_str(out: &mut String, name: &str, v: Option<String>) {
     match v {
-        // Display texts here are ASCII without quotes or backslashes.
         Some(v) => {
-            let _ = write!(out, r#""{name}":"{v}""#);
+            // Escaped as JSON: end details may quote OS error texts.
+            let v = serde_json::Value::String(v);
+            let _ = write!(out, r#""{name}":{v}"#);
         }
         None => {
             let _ = write!(out, r#""{name}":null"#);
@@ -229,5 +371,194 @@ pub(crate) fn encode(out: &mut String, msg: &Msg) -> (usize, u64) {
             encode_diagnostics(out, d);
             (2, ns(d.t))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use contact_core::controller::{Mode, Output, Terms};
+    use contact_core::plant::Measurement;
+    use contact_core::sim::Truth;
+    use serde_json::Value;
+
+    /// A record whose every number is different (so a misplaced value shows).
+    fn distinct() -> TickRecord<f64> {
+        TickRecord {
+            tick: 7,
+            t: 0.007,
+            measurement: Measurement {
+                position: 1.5,
+                velocity: 2.5,
+                acceleration: 3.5,
+                force: 4.5,
+            },
+            force_desired: 5.5,
+            disturbance: 6.5,
+            output: Output {
+                command: 7.5,
+                mode: Mode::Transition,
+                event: None,
+                terms: Terms {
+                    u_f: 8.5,
+                    u_p: 9.5,
+                    u_v: 10.5,
+                    u_a: 11.5,
+                    theta_ref: 12.5,
+                    unsaturated: 13.5,
+                    saturated: true,
+                },
+            },
+            truth: Truth {
+                theta: 14.5,
+                omega: 15.5,
+                alpha: 16.5,
+                x: 17.5,
+                f_e: 18.5,
+                tau_a: 19.5,
+                in_contact: true,
+            },
+        }
+    }
+
+    fn encoded(r: &TickRecord<f64>, has_truth: bool) -> Value {
+        let mut out = String::new();
+        encode_state(
+            &mut out,
+            &StateMsg {
+                record: *r,
+                has_truth,
+            },
+        );
+        serde_json::from_str(&out).unwrap()
+    }
+
+    #[test]
+    fn every_key_holds_its_own_field() {
+        // Written out by hand, apart from the tables: a swapped table entry fails here.
+        let r = distinct();
+        let (m, o, tr) = (&r.measurement, &r.output, &r.truth);
+        let want = [
+            ("t", r.t),
+            ("position", m.position),
+            ("velocity", m.velocity),
+            ("acceleration", m.acceleration),
+            ("force", m.force),
+            ("force_desired", r.force_desired),
+            ("disturbance", r.disturbance),
+            ("command", o.command),
+            ("u_f", o.terms.u_f),
+            ("u_p", o.terms.u_p),
+            ("u_v", o.terms.u_v),
+            ("u_a", o.terms.u_a),
+            ("theta_ref", o.terms.theta_ref),
+            ("unsaturated", o.terms.unsaturated),
+            ("truth_theta", tr.theta),
+            ("truth_omega", tr.omega),
+            ("truth_alpha", tr.alpha),
+            ("truth_x", tr.x),
+            ("truth_f_e", tr.f_e),
+            ("truth_tau_a", tr.tau_a),
+        ];
+        let v = encoded(&r, true);
+        for (key, value) in want {
+            assert_eq!(v[key].as_f64(), Some(value), "`{key}`");
+        }
+        assert_eq!(v["tick"], 7);
+        assert_eq!(v["mode"], Mode::Transition.code());
+        assert_eq!(v["mode_name"], "transition");
+        assert_eq!(v["saturated"], true);
+        assert_eq!(v["truth_in_contact"], true);
+        // Nothing written that is not checked above.
+        assert_eq!(v.as_object().unwrap().len(), want.len() + 5);
+        let without = encoded(&r, false);
+        assert!(without.get("truth_theta").is_none() && without.get("truth_in_contact").is_none());
+    }
+
+    #[test]
+    fn getters_and_setters_of_each_entry_agree() {
+        let r = distinct();
+        let mut blank = distinct();
+        for f in STATE_NUMBERS.iter().chain(&TRUTH_NUMBERS) {
+            (f.set)(&mut blank, -1.0);
+        }
+        for f in STATE_NUMBERS.iter().chain(&TRUTH_NUMBERS) {
+            (f.set)(&mut blank, (f.get)(&r));
+        }
+        assert_eq!(blank, r, "each setter writes the field its getter reads");
+    }
+
+    #[test]
+    fn the_schema_lists_exactly_the_encoded_keys() {
+        let schema: Value = serde_json::from_str(&state_schema()).unwrap();
+        let props = schema["properties"].as_object().unwrap();
+        let v = encoded(&distinct(), true);
+        let mut written: Vec<&String> = v.as_object().unwrap().keys().collect();
+        let mut listed: Vec<&String> = props.keys().collect();
+        written.sort();
+        listed.sort();
+        assert_eq!(written, listed);
+        for f in STATE_NUMBERS.iter().chain(&TRUTH_NUMBERS) {
+            assert_eq!(props[f.name]["description"], f.description);
+        }
+        for s in [events_schema(), diagnostics_schema()] {
+            serde_json::from_str::<Value>(s).unwrap();
+        }
+    }
+
+    #[test]
+    fn every_f64_round_trips_bit_for_bit() {
+        let odd_nan = f64::from_bits(0xfff8_0000_0000_0001);
+        let computed_nan = f64::INFINITY - f64::INFINITY;
+        let samples = [
+            0.0,
+            -0.0,
+            1.0 / 3.0,
+            -2.9,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1), // smallest subnormal
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            odd_nan,
+            computed_nan,
+        ];
+        for v in samples {
+            let mut s = String::new();
+            write_number(&mut s, v);
+            let parsed: Value = serde_json::from_str(&s).unwrap();
+            let back = parse_number(&parsed).unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v:e} written as {s}");
+            let via_value = parse_number(&number_value(v)).unwrap();
+            assert_eq!(via_value.to_bits(), v.to_bits(), "{v:e} as a value");
+        }
+        assert_eq!(number_value(f64::INFINITY), "inf");
+        assert_eq!(number_value(f64::NEG_INFINITY), "-inf");
+        assert_eq!(number_value(f64::NAN), "nan");
+        for bad in [
+            Value::Null,
+            Value::from("Infinity"),
+            Value::from("nan:0x0000000000000001"), // the bits of a subnormal, not a NaN
+            Value::from("nan:0x7ff8"),
+            Value::Bool(true),
+        ] {
+            assert_eq!(parse_number(&bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_record_with_non_finite_values_encodes_as_valid_json() {
+        let mut r = distinct();
+        r.measurement.force = f64::NAN;
+        r.output.command = f64::NEG_INFINITY;
+        r.truth.f_e = f64::INFINITY - f64::INFINITY;
+        let v = encoded(&r, true);
+        assert_eq!(v["force"], "nan");
+        assert_eq!(v["command"], "-inf");
+        let f_e = parse_number(&v["truth_f_e"]).unwrap();
+        assert_eq!(f_e.to_bits(), r.truth.f_e.to_bits());
     }
 }

@@ -71,24 +71,28 @@ pub fn tmp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// The Python interpreter with the `mcap` package: `CONTACT_PYTHON` or `python3`. `None`
-/// (with a message saying why the test is skipped) when it or `mcap` is unavailable.
+/// The Python interpreter with the `mcap` package: `CONTACT_PYTHON` or `python3`.
+///
+/// When `CONTACT_PYTHON` is set (the test command sets it), that interpreter must have `mcap`:
+/// a missing interpreter or package fails the test, so the Python half can never pass unrun.
+/// Without it, a local run with no `mcap` skips the Python half (`None`) and says why.
 pub fn python_with_mcap() -> Option<String> {
-    let py = std::env::var("CONTACT_PYTHON").unwrap_or_else(|_| "python3".into());
-    match Command::new(&py).args(["-c", "import mcap"]).output() {
-        Ok(o) if o.status.success() => Some(py),
-        Ok(o) => {
-            eprintln!(
-                "SKIPPED: `{py} -c 'import mcap'` failed ({}); set CONTACT_PYTHON to a python with the mcap package",
-                String::from_utf8_lossy(&o.stderr).trim()
-            );
-            None
-        }
-        Err(e) => {
-            eprintln!("SKIPPED: cannot run `{py}` ({e}); set CONTACT_PYTHON to a python with the mcap package");
-            None
-        }
-    }
+    let configured = std::env::var("CONTACT_PYTHON").ok();
+    let py = configured.clone().unwrap_or_else(|| "python3".into());
+    let why = match Command::new(&py).args(["-c", "import mcap"]).output() {
+        Ok(o) if o.status.success() => return Some(py),
+        Ok(o) => format!(
+            "`{py} -c 'import mcap'` failed ({})",
+            String::from_utf8_lossy(&o.stderr).trim()
+        ),
+        Err(e) => format!("cannot run `{py}` ({e})"),
+    };
+    assert!(
+        configured.is_none(),
+        "CONTACT_PYTHON is set but {why}: install the mcap package into it"
+    );
+    eprintln!("SKIPPED: {why}; set CONTACT_PYTHON to a python with the mcap package");
+    None
 }
 
 /// Python (mcap package + json only, no project code) that reads a recording and prints a JSON
