@@ -377,8 +377,7 @@ pub(crate) fn encode(out: &mut String, msg: &Msg) -> (usize, u64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use contact_core::controller::{Mode, Output, Terms};
-    use contact_core::plant::Measurement;
+    use contact_core::controller::{Measurement, Mode, Output, Terms};
     use contact_core::sim::Truth;
     use serde_json::Value;
 
