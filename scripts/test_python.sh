@@ -15,7 +15,8 @@ py="$root/.venv/bin/python"
 export CARGO_TARGET_DIR="$root/target"
 export VIRTUAL_ENV="$root/.venv"
 export PATH="$root/.venv/bin:$PATH"
-(cd python && maturin develop --release --quiet)
+# With the `dask` extra, as `pip install './python[dask]'` would install it.
+(cd python && maturin develop --release --quiet --extras dask)
 
 "$py" -c "import contact_rs, sys; print('contact_rs', contact_rs.__version__, 'on', sys.version.split()[0])"
 (cd python && "$py" -m pytest -q -W error tests)

@@ -11,7 +11,9 @@ The public names:
   (``Scenario.fields()``; see ``docs/python.md`` for the mapping to the Rust ``SimConfig``).
 - :func:`simulate` -> :class:`Run` (numpy arrays, ``metrics`` dict, ``events``), optionally
   recorded to MCAP; :func:`read_run` reads a recording back.
-- :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust.
+- :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
+  machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
+  :func:`check_grid` counts and validates a grid's runs without running them.
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
 - The :class:`ContactError` hierarchy.
@@ -21,9 +23,12 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
+from ._executor import ChunkError
+from ._executor import sweep_on as _sweep_on
 from ._contact_rs import (
     VERDICTS,
     AboveNyquistError,
@@ -48,6 +53,7 @@ from ._contact_rs import (
     UnknownNameError,
     UnorderedError,
     __version__,
+    check_grid,
     frequency_response,
     loop_bandwidth_hz,
     read_run,
@@ -59,6 +65,7 @@ __all__ = [
     "VERDICTS",
     "AboveNyquistError",
     "ArrayError",
+    "ChunkError",
     "ConfigError",
     "ContactError",
     "DtypeError",
@@ -79,6 +86,7 @@ __all__ = [
     "UnknownNameError",
     "UnorderedError",
     "__version__",
+    "check_grid",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
@@ -108,20 +116,41 @@ def sweep(
     traces: bool = False,
     threads: int | None = None,
     progress: bool | Progress | None = None,
+    executor: _Executor | None = None,
+    chunk_size: int | None = None,
+    rows: range | tuple[int, int] | None = None,
 ) -> SweepResult:
     """Run ``scenario`` over the cartesian product of ``grid`` in parallel.
 
     ``grid`` maps Scenario field names (``"k_e"``, ``"environment"``, ``"feedback"``,
-    ``"seed"``, ...) to sequences of values. Rows follow ``itertools.product`` order over the
-    grid's keys (last key fastest); the values of one row are applied in the field table's
-    order, so ``environment`` is applied before an explicit ``k_e``.
+    ``"seed"``, ...) to sized sequences of values (lists, tuples, ranges, numpy arrays; an
+    iterator without a length, such as ``itertools.count()``, is refused). Rows follow
+    ``itertools.product`` order over the grid's keys (last key fastest); the values of one row
+    are applied in the field table's order, so ``environment`` is applied before an explicit
+    ``k_e``. A sweep has at most 100,000,000 runs; rows are built and validated on worker
+    threads (GIL released), and an invalid row raises the error ``simulate`` would, naming the
+    row and its values, before anything runs.
 
-    The runs execute in Rust on ``threads`` threads (all cores when ``None``) with the GIL
-    released; the results are identical whatever the number of threads. ``traces=True`` keeps a
-    full :class:`Run` per row in ``SweepResult.traces``. ``progress`` is a callable
-    ``progress(done, total)`` called from the calling thread about every 0.1 s, or ``True`` for a
-    tqdm bar (a plain stderr line if tqdm is not installed). Ctrl-C (``KeyboardInterrupt``)
-    stops the sweep: runs not yet started are cancelled and the exception propagates.
+    The runs execute in Rust on ``threads`` threads (all cores when ``None``, at most 1024) with
+    the GIL released; the results are identical whatever the number of threads.
+    ``traces=True`` keeps a full :class:`Run` per row in ``SweepResult.traces``. ``progress``
+    is a callable ``progress(done, total)`` called from the calling thread about every 0.1 s
+    (after each chunk with an executor), or ``True`` for a tqdm bar (a plain stderr line if
+    tqdm is not installed). Ctrl-C (``KeyboardInterrupt``) stops the sweep: runs in progress
+    stop within a few hundred control periods, runs not started are cancelled, and the
+    exception propagates.
+
+    ``executor``: any ``concurrent.futures.Executor`` (``ProcessPoolExecutor``, Dask's
+    ``Client.get_executor()``, ...). The grid is cut into chunks of ``chunk_size`` consecutive
+    rows (default: about 64 chunks of 16 to 10,000 runs), each chunk runs the Rust sweep on a
+    worker (``threads`` threads per chunk, default 1), and the result is identical to the
+    local sweep's, column for column. A chunk that fails is submitted once more; a second
+    failure raises :class:`ChunkError`. Ctrl-C cancels the chunks not finished. A
+    ``ProcessPoolExecutor`` should use the ``"spawn"`` or ``"forkserver"`` start method, as
+    with any threaded extension: a forked child inherits no thread pool.
+
+    ``rows=range(start, stop)`` runs only those consecutive rows of the grid (the unit of work
+    of a chunk; ``SweepResult.concat`` joins such parts).
     """
     callback: Progress | None
     bar: Any = None
@@ -144,7 +173,21 @@ def sweep(
     else:
         raise FieldTypeError(f"progress must be a callable, True, False or None, got {progress!r}")
     try:
-        return _contact_rs.sweep(scenario, dict(grid), traces=traces, threads=threads, progress=callback)
+        if executor is not None:
+            if not isinstance(executor, _Executor):
+                err = FieldTypeError(f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}")
+                err.field, err.value = "executor", executor
+                raise err
+            if rows is not None:
+                err = FieldTypeError("rows and executor do not combine: the executor's chunks choose the rows")
+                err.field, err.value = "rows", rows
+                raise err
+            return _sweep_on(executor, scenario, grid, chunk_size=chunk_size, traces=traces, threads=threads, progress=callback)
+        if chunk_size is not None:
+            err = FieldTypeError("chunk_size needs an executor (the local sweep is not chunked)")
+            err.field, err.value = "chunk_size", chunk_size
+            raise err
+        return _contact_rs.sweep(scenario, dict(grid), traces=traces, threads=threads, progress=callback, rows=rows)
     finally:
         if bar is not None:
             bar.close()

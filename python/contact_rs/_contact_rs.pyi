@@ -34,6 +34,7 @@ __all__ = [
     "UnorderedError",
     "VERDICTS",
     "__version__",
+    "check_grid",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
@@ -336,7 +337,8 @@ class Run:
 @final
 class SweepResult:
     """The results of a sweep: one row per run, in the order of the cartesian product of the grid
-    (last axis fastest)."""
+    (last axis fastest). Pickles; `SweepResult.concat` joins the results of consecutive row
+    ranges of one grid (the chunks of a sweep on an executor)."""
 
     @property
     def columns(self) -> dict[str, npt.NDArray[Any]]:
@@ -348,10 +350,36 @@ class SweepResult:
     @property
     def traces(self) -> list[Run] | None:
         """One `Run` per row when `traces=True`, else None."""
+    @property
+    def rows(self) -> range:
+        """The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
+        the sweep ran with `rows=`)."""
     def scenario(self, i: int) -> Scenario:
-        """The scenario of row `i`."""
+        """The scenario of row `i` (counted from the first row these results hold)."""
     def to_pandas(self) -> Any:
         """The columns as a pandas DataFrame (needs pandas)."""
+    def to_arrow(self) -> Any:
+        """The columns as a pyarrow Table (needs pyarrow): transfer-function axes become structs
+        of `num` and `den` lists, and the schema metadata holds the axes and the base scenario."""
+    def to_polars(self) -> Any:
+        """The columns as a polars DataFrame (needs polars and pyarrow)."""
+    def to_parquet(self, path: str | PathLike[str]) -> None:
+        """Writes the columns to a Parquet file (needs pyarrow), as `to_arrow` gives them."""
+    @staticmethod
+    def concat(parts: Sequence[SweepResult]) -> SweepResult:
+        """The results of consecutive row ranges of one sweep, joined in order."""
+    def _part(
+        self, rows: range | tuple[int, int], columns: dict[str, npt.NDArray[Any]], traces: list[Run] | None
+    ) -> SweepResult: ...
+    @staticmethod
+    def _from_state(
+        scenario: Scenario,
+        grid: dict[str, list[Any]],
+        rows: tuple[int, int],
+        columns: dict[str, npt.NDArray[Any]],
+        traces: list[Run] | None,
+    ) -> SweepResult: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
     def __len__(self) -> int: ...
 
 def simulate(scenario: Scenario, record: str | PathLike[str] | None = None) -> Run:
@@ -364,8 +392,14 @@ def sweep(
     traces: bool = False,
     threads: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    rows: range | tuple[int, int] | None = None,
 ) -> SweepResult:
-    """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values)."""
+    """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values);
+    `rows` runs only those rows of the grid (a `range` with step 1)."""
+
+def check_grid(scenario: Scenario, grid: Mapping[str, Sequence[Any]], *, threads: int | None = None) -> int:
+    """The number of runs of a sweep grid, after checking every row's configuration (raising the
+    error `sweep` would raise) on worker threads with the GIL released."""
 
 def tustin(
     num: npt.ArrayLike, den: npt.ArrayLike, dt: float, prewarp_hz: float | None = None

@@ -33,7 +33,8 @@ def test_typing_marker_and_stub_ship_with_the_package() -> None:
     assert files.joinpath("py.typed").is_file()
     stub = files.joinpath("_contact_rs.pyi").read_text()
     for name in cr.__all__:
-        if name != "sweep" and name != "__version__":
+        # sweep and ChunkError are defined in Python (contact_rs/__init__.py, _executor.py).
+        if name not in {"sweep", "ChunkError", "__version__"}:
             assert name in stub, name
 
 

@@ -170,7 +170,9 @@ def test_empty_axis_gives_empty_columns(short: cr.Scenario) -> None:
     assert len(res) == 0 and res.columns["peak_force"].shape == (0,)
 
 
-def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
+def _ticks_per_second(seconds: float, during: Any = None) -> tuple[float, float]:
+    """How often a Python thread that sleeps 1 ms gets to run, alone or while ``during()``
+    runs; returns (rate, elapsed)."""
     ticks = 0
     stop = threading.Event()
 
@@ -181,13 +183,37 @@ def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
             time.sleep(0.001)
 
     t = threading.Thread(target=count)
-    t.start()
     start = time.monotonic()
-    # Enough runs to last well over 50 ms however fast the plant gets.
-    cr.sweep(short.replace(duration=1.0), {"seed": list(range(1000))}, threads=1)
+    t.start()
+    if during is None:
+        time.sleep(seconds)
+    else:
+        during()
     elapsed = time.monotonic() - start
     stop.set()
     t.join()
-    # A Python thread holding the GIL-free interval runs about once per ms; with the GIL held
-    # throughout it would barely run at all.
-    assert elapsed > 0.05 and ticks > 0.3 * elapsed * 1000, (ticks, elapsed)
+    return ticks / elapsed, elapsed
+
+
+def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
+    # The machine may be loaded: compare with the same thread's rate when nothing else runs.
+    idle, _ = _ticks_per_second(0.3)
+    # Enough runs to last well over 50 ms however fast the plant gets.
+    busy, elapsed = _ticks_per_second(0, lambda: cr.sweep(short.replace(duration=1.0), {"seed": list(range(1000))}, threads=1))
+    # With the GIL held throughout the sweep the thread would barely run at all.
+    assert elapsed > 0.05 and busy > 0.3 * idle, (busy, idle, elapsed)
+
+
+def test_paper_analytic_uses_the_laws_of_eq_15() -> None:
+    s = cr.Scenario.paper_analytic("steel", "accel_velocity", duration=0.5)
+    assert s.g_f == ((48.0,), (1.0, 0.0))
+    assert s.g_v == ((4100.0 / 75.0,), (1.0,))
+    assert s.g_a == ((3.96e6 / 219.0,), (1.0, 0.0))
+    assert s.g_p == cr.Scenario.paper("steel", "accel_velocity").g_p
+    assert s.duration == 0.5 and eval("cr." + repr(s)) == s
+    # Everything but the laws is the paper preset.
+    paper = cr.Scenario.paper("steel", "accel_velocity", duration=0.5)
+    assert s.replace(g_a=paper.g_a, g_v=paper.g_v) == paper
+    res = cr.sweep(s, {"environment": ["sponge", "cardboard", "steel"], "feedback": ["integral", "accel_velocity"]})
+    assert set(res.columns["verdict"]) <= set(cr.VERDICTS) and len(res) == 6
+    assert res.scenario(5).g_a == s.g_a

@@ -23,6 +23,7 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::check_grid, m)?)?;
     m.add_function(wrap_pyfunction!(filters::tustin, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frequency_response, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::loop_bandwidth_hz, m)?)?;

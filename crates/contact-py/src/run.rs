@@ -17,12 +17,6 @@ pub fn run_traced(sim: &SimConfig<f64>) -> (Trace, Report<f64>) {
     (trace, report)
 }
 
-/// Runs a validated configuration and keeps only the metrics.
-pub fn run_metrics(sim: &SimConfig<f64>) -> Report<f64> {
-    let mut s = Simulation::new(sim).expect("validated configuration");
-    s.run(|_| ())
-}
-
 /// Runs `scenario` (the GIL released while it runs); with `record`, also writes an MCAP file.
 #[pyfunction]
 #[pyo3(signature = (scenario, record=None))]

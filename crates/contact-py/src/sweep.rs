@@ -1,121 +1,372 @@
 //! `sweep`: the cartesian product of a grid of field values, run in parallel in Rust (rayon,
 //! GIL released), with columnar results. Every run is independent and fully determined by its
-//! configuration, so the results do not depend on the number of threads or on scheduling.
+//! configuration, so the results do not depend on the number of threads, on scheduling, or on
+//! which rows a call runs (`rows=`, the unit of a chunked sweep on an executor).
+//!
+//! A sweep is four named steps: [`Grid::parse`] reads the axes from Python (sizes checked
+//! before any value is read), [`check_rows`] validates every row's configuration and
+//! [`run_rows`] runs them (both on worker threads, GIL released, cancellable), and
+//! [`collect`] builds the numpy columns. Rows are built on demand from their index, so a grid
+//! of millions of runs never holds millions of configurations.
 
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Field, Kind, Value, FIELDS};
-use crate::run::{metrics, run_metrics, run_traced, Metric, PyRun, Trace, METRICS, VERDICTS};
+use crate::run::{metrics, metrics_dict, Metric, PyRun, Trace, METRICS, VERDICTS};
 use crate::scenario::{config_error, field_named, from_py, set_value, to_py, validate, PyScenario};
 use contact_core::metrics::Report;
-use contact_core::sim::SimConfig;
+use contact_core::sim::{SimConfig, Simulation};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
-use pyo3::types::{IntoPyDict, PyDict, PyList};
+use pyo3::types::{IntoPyDict, PyBool, PyDict, PyList, PyRange, PyString, PyTuple};
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// Swept axes in grid order, with the field and the values.
+/// The most runs one `sweep` call accepts (its result columns take about 200 bytes a run);
+/// a larger study is cut into several calls, or into chunks on an executor.
+pub const MAX_RUNS: usize = 100_000_000;
+
+/// The most threads a sweep may ask for; the pool never has more threads than runs.
+pub const MAX_THREADS: usize = 1024;
+
+/// A run in progress checks for cancellation every this many control periods (well under a
+/// millisecond of CPU).
+const CANCEL_EVERY_TICKS: u32 = 256;
+
+/// One swept field and its values.
 struct Axis {
     field: &'static Field,
     values: Vec<Value>,
 }
 
-/// The value index of every axis for row `i` (the last axis varies fastest, as in
-/// `itertools.product`).
-fn indices(axes: &[Axis], mut i: usize) -> Vec<usize> {
-    let mut out = vec![0; axes.len()];
-    for (k, a) in axes.iter().enumerate().rev() {
-        out[k] = i % a.values.len();
-        i /= a.values.len();
-    }
-    out
+/// A sweep grid: the base configuration and the swept axes; any row is built from its index.
+pub struct Grid {
+    base: Config,
+    axes: Vec<Axis>,
+    /// Axis indices in field-table order (`environment` before `k_e`, whatever the grid's order).
+    order: Vec<usize>,
+    runs: usize,
 }
 
-/// The configuration of row `i`: values applied in field-table order (`environment` before
-/// `k_e`), whatever the grid's order.
-fn row_config(py: Python<'_>, base: &Config, axes: &[Axis], i: usize) -> PyResult<Config> {
-    let idx = indices(axes, i);
-    let mut order: Vec<usize> = (0..axes.len()).collect();
-    order.sort_by_key(|&k| FIELDS.iter().position(|f| f.name == axes[k].field.name));
-    let mut c = *base;
-    for k in order {
-        set_value(py, &mut c, axes[k].field, axes[k].values[idx[k]].clone())?;
-    }
-    Ok(c)
-}
-
-enum Out {
-    Metrics(Report<f64>),
-    Traced(Box<(Trace, Report<f64>)>),
-}
-
-impl Out {
-    fn report(&self) -> &Report<f64> {
-        match self {
-            Out::Metrics(r) => r,
-            Out::Traced(b) => &b.1,
+impl Grid {
+    /// Reads the axes of `grid` (field name -> sized sequence of values). The run count is
+    /// checked against [`MAX_RUNS`] from the axes' lengths before any value is converted.
+    fn parse(py: Python<'_>, base: &Config, grid: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut sized = Vec::with_capacity(grid.len());
+        for (k, vs) in grid.iter() {
+            let name: String = k.extract().map_err(|_| {
+                errors::raise(
+                    py,
+                    Exc::FieldType,
+                    format!("grid keys must be field names (str), got {}", type_name(&k)),
+                    None,
+                    Some(k.clone().unbind()),
+                )
+            })?;
+            let field = field_named(py, &name)?;
+            let len = axis_len(py, field, &vs)?;
+            sized.push((field, vs, len));
         }
-    }
-}
-
-/// Runs every configuration on `threads` threads (all cores when `None`), polling for Ctrl-C and
-/// reporting progress from the calling thread, which holds the GIL only while it does so.
-fn run_all(
-    py: Python<'_>,
-    sims: &[SimConfig<f64>],
-    traces: bool,
-    threads: Option<usize>,
-    progress: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Vec<Out>> {
-    let pool = match threads {
-        Some(0) => {
+        let runs = sized.iter().try_fold(1usize, |n, (_, _, len)| {
+            n.checked_mul(*len).filter(|&n| n <= MAX_RUNS)
+        });
+        let Some(runs) = runs else {
+            let shape: Vec<String> = sized
+                .iter()
+                .map(|(f, _, len)| format!("{}: {len}", f.name))
+                .collect();
             return Err(errors::raise(
                 py,
-                Exc::NotPositive,
-                "threads = 0: must be positive (or None for all cores)".into(),
-                Some("threads"),
-                Some(0u64.into_pyobject(py)?.into_any().unbind()),
-            ))
+                Exc::OutOfRange,
+                format!(
+                    "grid = {{{}}}: more than {MAX_RUNS} runs in one sweep; split the grid into \
+                     several sweeps",
+                    shape.join(", ")
+                ),
+                Some("grid"),
+                None,
+            ));
+        };
+        let mut axes = Vec::with_capacity(sized.len());
+        for (field, vs, len) in sized {
+            axes.push(Axis {
+                field,
+                values: axis_values(py, field, &vs, len)?,
+            });
         }
-        Some(n) => Some(
+        let mut order: Vec<usize> = (0..axes.len()).collect();
+        order.sort_by_key(|&k| FIELDS.iter().position(|f| f.name == axes[k].field.name));
+        Ok(Self {
+            base: *base,
+            axes,
+            order,
+            runs,
+        })
+    }
+
+    /// The value index of axis `k` for row `i` (the last axis varies fastest, as in
+    /// `itertools.product`).
+    fn index(&self, i: usize, k: usize) -> usize {
+        let stride: usize = self.axes[k + 1..].iter().map(|a| a.values.len()).product();
+        (i / stride) % self.axes[k].values.len()
+    }
+
+    /// The value index of every axis for row `i`.
+    fn indices(&self, i: usize) -> Vec<usize> {
+        (0..self.axes.len()).map(|k| self.index(i, k)).collect()
+    }
+
+    /// The configuration of row `i`, or `None` if a value is refused (see [`Grid::row_py`]
+    /// for the error). Needs no Python.
+    fn row(&self, i: usize) -> Option<Config> {
+        let idx = self.indices(i);
+        let mut c = self.base;
+        for &k in &self.order {
+            let a = &self.axes[k];
+            (a.field.set)(&mut c, a.values[idx[k]].clone()).ok()?;
+        }
+        Some(c)
+    }
+
+    /// Row `i` validated, ready to run, or `None` if it is not valid.
+    fn sim(&self, i: usize) -> Option<SimConfig<f64>> {
+        self.row(i).and_then(|c| validate(&c).ok())
+    }
+
+    /// The error of an invalid row `i`, as `Scenario` would raise it, with the row's values.
+    fn row_error(&self, py: Python<'_>, i: usize) -> PyErr {
+        let idx = self.indices(i);
+        let mut c = self.base;
+        for &k in &self.order {
+            let a = &self.axes[k];
+            if let Err(e) = set_value(py, &mut c, a.field, a.values[idx[k]].clone()) {
+                return self.with_row(py, e, i);
+            }
+        }
+        match validate(&c) {
+            Err(e) => self.with_row(py, config_error(py, &c, &e), i),
+            Ok(_) => pyo3::exceptions::PyRuntimeError::new_err(format!(
+                "sweep row {i} was refused once and accepted on a second look"
+            )),
+        }
+    }
+
+    /// Adds the row and its grid values to an error's message.
+    fn with_row(&self, py: Python<'_>, err: PyErr, i: usize) -> PyErr {
+        let values: Vec<String> = self
+            .axes
+            .iter()
+            .zip(self.indices(i))
+            .map(|(a, j)| {
+                let r = to_py(py, &a.values[j])
+                    .ok()
+                    .and_then(|o| o.bind(py).repr().ok().map(|r| r.to_string()))
+                    .unwrap_or_default();
+                format!("{}={r}", a.field.name)
+            })
+            .collect();
+        let value = err.value(py);
+        if let Ok(msg) = value.str() {
+            let new = format!("{msg} (sweep row {i}: {})", values.join(", "));
+            let _ = value.setattr("args", (new,));
+        }
+        err
+    }
+
+    /// The grid as a dict of lists (what `pickle` sends).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for a in &self.axes {
+            let vs = a
+                .values
+                .iter()
+                .map(|v| to_py(py, v))
+                .collect::<PyResult<Vec<_>>>()?;
+            d.set_item(a.field.name, PyList::new(py, vs)?)?;
+        }
+        Ok(d)
+    }
+
+    fn same(&self, other: &Self) -> bool {
+        self.base == other.base
+            && self.axes.len() == other.axes.len()
+            && self
+                .axes
+                .iter()
+                .zip(&other.axes)
+                .all(|(a, b)| a.field.name == b.field.name && a.values == b.values)
+    }
+}
+
+fn type_name(o: &Bound<'_, PyAny>) -> String {
+    o.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default()
+}
+
+/// The length of an axis: a sized sequence (list, tuple, range, numpy array); strings and
+/// iterators without a length (generators, `itertools.count()`) are refused.
+fn axis_len(py: Python<'_>, field: &'static Field, vs: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let refuse = |why: String| {
+        errors::raise(
+            py,
+            Exc::FieldType,
+            format!(
+                "grid[{:?}] must be a sized sequence of values {why}",
+                field.name
+            ),
+            Some(field.name),
+            Some(vs.clone().unbind()),
+        )
+    };
+    if vs.is_instance_of::<PyString>() {
+        return Err(refuse(
+            "(a list, tuple, range or numpy array), got a string".into(),
+        ));
+    }
+    vs.len().map_err(|_| {
+        refuse(format!(
+            "(a list, tuple, range or numpy array), got a {} object, which has no length; pass \
+             list(...) of a finite iterator",
+            type_name(vs)
+        ))
+    })
+}
+
+/// Converts an axis' values; a `range` of integers is generated without a Python call per
+/// value (its end values are converted, so their errors are those of any other value).
+fn axis_values(
+    py: Python<'_>,
+    field: &'static Field,
+    vs: &Bound<'_, PyAny>,
+    len: usize,
+) -> PyResult<Vec<Value>> {
+    if let (Kind::Int, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
+        if len > 0 {
+            let first = from_py(field, &r.get_item(0)?)?;
+            let last = from_py(field, &r.get_item(len - 1)?)?;
+            let step: i128 = r.getattr("step")?.extract()?;
+            if let (Value::U(a), Value::U(_)) = (first, last) {
+                return Ok((0..len)
+                    .map(|j| Value::U((i128::from(a) + step * j as i128) as u64))
+                    .collect());
+            }
+        }
+    }
+    let mut values = Vec::with_capacity(len);
+    for (j, v) in vs.try_iter()?.enumerate() {
+        if j % 65_536 == 65_535 {
+            py.check_signals()?;
+        }
+        values.push(from_py(field, &v?)?);
+    }
+    if values.len() != len {
+        return Err(errors::raise(
+            py,
+            Exc::FieldType,
+            format!(
+                "grid[{:?}] gave {} values but its length is {len}",
+                field.name,
+                values.len()
+            ),
+            Some(field.name),
+            Some(vs.clone().unbind()),
+        ));
+    }
+    Ok(values)
+}
+
+/// The thread count: `None` uses every core; `1..=MAX_THREADS` (never more than the runs).
+fn thread_count(
+    py: Python<'_>,
+    threads: Option<&Bound<'_, PyAny>>,
+    runs: usize,
+) -> PyResult<Option<usize>> {
+    let Some(t) = threads.filter(|t| !t.is_none()) else {
+        return Ok(None);
+    };
+    let value = || Some(t.clone().unbind());
+    let shown = t.repr().map(|r| r.to_string()).unwrap_or_default();
+    if t.is_instance_of::<PyBool>() {
+        return Err(errors::raise(
+            py,
+            Exc::FieldType,
+            format!("threads = {shown}: must be an integer or None, not a bool"),
+            Some("threads"),
+            value(),
+        ));
+    }
+    let index = py
+        .import("operator")?
+        .call_method1("index", (t,))
+        .map_err(|_| {
+            errors::raise(
+                py,
+                Exc::FieldType,
+                format!("threads = {shown}: must be an integer or None"),
+                Some("threads"),
+                value(),
+            )
+        })?;
+    if index.le(0)? {
+        return Err(errors::raise(
+            py,
+            Exc::NotPositive,
+            format!("threads = {shown}: must be positive (or None for all cores)"),
+            Some("threads"),
+            value(),
+        ));
+    }
+    // An integer beyond u64 is out of range like any other above the limit.
+    let n: u64 = index.extract().unwrap_or(u64::MAX);
+    if n > MAX_THREADS as u64 {
+        return Err(errors::raise(
+            py,
+            Exc::OutOfRange,
+            format!("threads = {shown}: at most {MAX_THREADS} (or None for all cores)"),
+            Some("threads"),
+            value(),
+        ));
+    }
+    Ok(Some((n as usize).min(runs.max(1))))
+}
+
+/// A thread pool of `threads` threads, or `None` for rayon's global pool.
+fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    threads
+        .map(|n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
-                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
-        ),
-        None => None,
-    };
-    let n = sims.len();
-    let cancel = AtomicBool::new(false);
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+        })
+        .transpose()
+}
+
+/// Runs `work` on `pool` while the calling thread, GIL released, polls for Ctrl-C (and calls
+/// `progress(done, total)` about every 0.1 s, with the GIL). On Ctrl-C or an error from the
+/// callback, `cancel` is set (the work stops within a few hundred control periods) and the
+/// error is returned once the work has stopped.
+fn drive<R: Send>(
+    py: Python<'_>,
+    pool: Option<&rayon::ThreadPool>,
+    cancel: &AtomicBool,
+    progress: Option<(&Bound<'_, PyAny>, &AtomicUsize, usize)>,
+    work: impl FnOnce() -> R + Send,
+) -> PyResult<R> {
     let finished = AtomicBool::new(false);
-    let done = AtomicUsize::new(0);
-    let work = || -> Vec<Option<Out>> {
-        let job = || {
-            sims.par_iter()
-                .map(|sim| {
-                    if cancel.load(Ordering::Relaxed) {
-                        return None;
-                    }
-                    let out = if traces {
-                        Out::Traced(Box::new(run_traced(sim)))
-                    } else {
-                        Out::Metrics(run_metrics(sim))
-                    };
-                    done.fetch_add(1, Ordering::Relaxed);
-                    Some(out)
-                })
-                .collect()
-        };
-        let out = match &pool {
-            Some(p) => p.install(job),
-            None => job(),
-        };
-        finished.store(true, Ordering::Release);
-        out
-    };
-    let results = std::thread::scope(|scope| -> PyResult<Vec<Option<Out>>> {
-        let handle = scope.spawn(work);
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| {
+            let out = match pool {
+                Some(p) => p.install(work),
+                None => work(),
+            };
+            finished.store(true, Ordering::Release);
+            out
+        });
         let mut last_report = Instant::now();
         let mut reported = usize::MAX;
         let mut outcome = Ok(());
@@ -130,12 +381,12 @@ fn run_all(
                 outcome = Err(e);
                 break;
             }
-            if let Some(cb) = progress {
+            if let Some((cb, done, total)) = progress {
                 let d = done.load(Ordering::Relaxed);
                 if d != reported && last_report.elapsed() >= Duration::from_millis(100) {
                     reported = d;
                     last_report = Instant::now();
-                    if let Err(e) = cb.call1((d, n)) {
+                    if let Err(e) = cb.call1((d, total)) {
                         outcome = Err(e);
                         break;
                     }
@@ -148,55 +399,144 @@ fn run_all(
         let out = py.detach(|| handle.join());
         outcome?;
         out.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("a sweep worker panicked"))
+    })
+}
+
+/// Validates every row of `rows` on worker threads; the first invalid row's error (the lowest
+/// index, whatever the scheduling) is raised with the GIL.
+fn check_rows(
+    py: Python<'_>,
+    grid: &Grid,
+    rows: Range<usize>,
+    pool: Option<&rayon::ThreadPool>,
+) -> PyResult<()> {
+    let cancel = AtomicBool::new(false);
+    let first_bad = AtomicUsize::new(usize::MAX);
+    drive(py, pool, &cancel, None, || {
+        rows.into_par_iter().for_each(|i| {
+            if cancel.load(Ordering::Relaxed) || i > first_bad.load(Ordering::Relaxed) {
+                return;
+            }
+            if grid.sim(i).is_none() {
+                first_bad.fetch_min(i, Ordering::Relaxed);
+            }
+        })
     })?;
-    if let Some(cb) = progress {
-        cb.call1((n, n))?;
+    match first_bad.into_inner() {
+        usize::MAX => Ok(()),
+        i => Err(grid.row_error(py, i)),
     }
-    results
-        .into_iter()
+}
+
+/// What one run keeps.
+enum Out {
+    Metrics(Box<[Metric; 19]>),
+    Traced(Box<(Trace, Report<f64>)>),
+}
+
+impl Out {
+    fn metrics(&self) -> [Metric; 19] {
+        match self {
+            Out::Metrics(m) => **m,
+            Out::Traced(b) => metrics(&b.1),
+        }
+    }
+}
+
+/// One run, checking `cancel` every [`CANCEL_EVERY_TICKS`] periods; `None` if cancelled.
+fn run_one(sim: &SimConfig<f64>, traced: bool, cancel: &AtomicBool) -> Option<Out> {
+    let mut s = Simulation::new(sim).expect("validated configuration");
+    let mut trace = traced.then(|| Trace::with_capacity(s.ticks() as usize));
+    loop {
+        for _ in 0..CANCEL_EVERY_TICKS {
+            let Some(r) = s.step() else {
+                let report = s.report();
+                return Some(match trace {
+                    Some(t) => Out::Traced(Box::new((t, report))),
+                    None => Out::Metrics(Box::new(metrics(&report))),
+                });
+            };
+            if let Some(t) = trace.as_mut() {
+                t.push(&r);
+            }
+        }
+        if cancel.load(Ordering::Relaxed) {
+            return None;
+        }
+    }
+}
+
+/// Runs the rows of `rows` (already checked) in grid order; Ctrl-C or an error from
+/// `progress` cancels the runs in progress and those not started.
+fn run_rows(
+    py: Python<'_>,
+    grid: &Grid,
+    rows: Range<usize>,
+    traced: bool,
+    pool: Option<&rayon::ThreadPool>,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Out>> {
+    let total = rows.len();
+    let cancel = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let outs: Vec<Option<Out>> = drive(
+        py,
+        pool,
+        &cancel,
+        progress.map(|p| (p, &done, total)),
+        || {
+            rows.into_par_iter()
+                .map(|i| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let sim = grid.sim(i).expect("rows are checked before they run");
+                    let out = run_one(&sim, traced, &cancel)?;
+                    done.fetch_add(1, Ordering::Relaxed);
+                    Some(out)
+                })
+                .collect()
+        },
+    )?;
+    if let Some(cb) = progress {
+        cb.call1((total, total))?;
+    }
+    outs.into_iter()
         .map(|o| o.ok_or_else(|| pyo3::exceptions::PyRuntimeError::new_err("run cancelled")))
         .collect()
 }
 
-fn column<'py>(py: Python<'py>, field: &Field, values: Vec<Value>) -> PyResult<Bound<'py, PyAny>> {
+/// A numpy column of field values.
+fn field_column<'py>(
+    py: Python<'py>,
+    field: &Field,
+    values: impl ExactSizeIterator<Item = &'py Value>,
+) -> PyResult<Bound<'py, PyAny>> {
     let np = py.import("numpy")?;
     Ok(match field.kind {
         Kind::Float | Kind::OptFloat => values
-            .iter()
             .map(|v| if let Value::F(x) = v { *x } else { f64::NAN })
             .collect::<Vec<f64>>()
             .into_pyarray(py)
             .into_any(),
         Kind::Int => values
-            .iter()
             .map(|v| if let Value::U(x) = v { *x } else { 0 })
             .collect::<Vec<u64>>()
             .into_pyarray(py)
             .into_any(),
         Kind::Bool => values
-            .iter()
             .map(|v| matches!(v, Value::B(true)))
             .collect::<Vec<bool>>()
             .into_pyarray(py)
             .into_any(),
         Kind::Name(_) => {
-            let names: Vec<String> = values
-                .into_iter()
-                .map(|v| {
-                    if let Value::S(s) = v {
-                        s
-                    } else {
-                        String::new()
-                    }
-                })
+            let names: Vec<&str> = values
+                .map(|v| if let Value::S(s) = v { s.as_str() } else { "" })
                 .collect();
             np.call_method1("asarray", (names,))?
         }
         Kind::Tf => {
-            let objs = values
-                .iter()
-                .map(|v| to_py(py, v))
-                .collect::<PyResult<Vec<_>>>()?;
+            let objs = values.map(|v| to_py(py, v)).collect::<PyResult<Vec<_>>>()?;
             let kwargs = [("dtype", "object")].into_py_dict(py)?;
             let arr = np.call_method("empty", (objs.len(),), Some(&kwargs))?;
             for (i, o) in objs.into_iter().enumerate() {
@@ -207,124 +547,20 @@ fn column<'py>(py: Python<'py>, field: &Field, values: Vec<Value>) -> PyResult<B
     })
 }
 
-/// The results of a sweep: one row per run, in the order of the cartesian product of the grid
-/// (last axis fastest).
-#[pyclass(module = "contact_rs._contact_rs", name = "SweepResult", frozen)]
-pub struct PySweepResult {
-    /// `{name: numpy array}`: the swept fields, then every metric (`verdict` as strings,
-    /// `verdict_code` as uint8; undefined figures are NaN).
-    #[pyo3(get)]
-    columns: Py<PyDict>,
-    /// The swept field names, in grid order.
-    #[pyo3(get)]
-    axes: Vec<&'static str>,
-    /// One `Run` per row when `traces=True`, else None.
-    #[pyo3(get)]
-    traces: Option<Py<PyList>>,
-    configs: Vec<Config>,
-}
-
-#[pymethods]
-impl PySweepResult {
-    fn __len__(&self) -> usize {
-        self.configs.len()
-    }
-
-    /// The scenario of row `i`.
-    fn scenario(&self, i: isize) -> PyResult<PyScenario> {
-        let n = self.configs.len() as isize;
-        let j = if i < 0 { i + n } else { i };
-        if j < 0 || j >= n {
-            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
-                "row {i} out of range for {n} runs"
-            )));
-        }
-        Ok(PyScenario {
-            config: self.configs[j as usize],
-        })
-    }
-
-    /// The columns as a pandas DataFrame (needs pandas).
-    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let pd = py.import("pandas").map_err(|_| {
-            pyo3::exceptions::PyModuleNotFoundError::new_err(
-                "to_pandas needs pandas: pip install 'contact_rs[pandas]'",
-            )
-        })?;
-        pd.call_method1("DataFrame", (self.columns.bind(py),))
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> String {
-        format!(
-            "SweepResult(runs={}, axes={:?}, columns={}, traces={})",
-            self.configs.len(),
-            self.axes,
-            self.columns.bind(py).len(),
-            self.traces.is_some()
-        )
-    }
-}
-
-/// Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values).
-#[pyfunction]
-#[pyo3(signature = (scenario, grid, *, traces=false, threads=None, progress=None))]
-pub fn sweep(
-    py: Python<'_>,
-    scenario: &PyScenario,
-    grid: &Bound<'_, PyDict>,
-    traces: bool,
-    threads: Option<usize>,
-    progress: Option<Bound<'_, PyAny>>,
-) -> PyResult<PySweepResult> {
-    let mut axes = Vec::new();
-    for (k, vs) in grid.iter() {
-        let name: String = k.extract()?;
-        let field = field_named(py, &name)?;
-        if vs.is_instance_of::<pyo3::types::PyString>() {
-            return Err(errors::raise(
-                py,
-                Exc::FieldType,
-                format!("grid[{name:?}] must be a sequence of values, got a string"),
-                Some(field.name),
-                Some(vs.clone().unbind()),
-            ));
-        }
-        let values = vs
-            .try_iter()
-            .map_err(|_| {
-                errors::raise(
-                    py,
-                    Exc::FieldType,
-                    format!("grid[{name:?}] must be a sequence of values"),
-                    Some(field.name),
-                    Some(vs.clone().unbind()),
-                )
-            })?
-            .map(|v| from_py(field, &v?))
-            .collect::<PyResult<Vec<Value>>>()?;
-        axes.push(Axis { field, values });
-    }
-    let progress = progress.filter(|p| !p.is_none());
-    let n: usize = axes.iter().map(|a| a.values.len()).product();
-    let mut configs = Vec::with_capacity(n);
-    let mut sims = Vec::with_capacity(n);
-    for i in 0..n {
-        let c =
-            row_config(py, &scenario.config, &axes, i).map_err(|e| with_row(py, e, &axes, i))?;
-        let sim = validate(&c).map_err(|e| with_row(py, config_error(py, &c, &e), &axes, i))?;
-        configs.push(c);
-        sims.push(sim);
-    }
-    let outs = run_all(py, &sims, traces, threads, progress.as_ref())?;
-
+/// The columns of rows `rows`: the swept fields in grid order, then every metric.
+fn collect<'py>(
+    py: Python<'py>,
+    grid: &'py Grid,
+    rows: Range<usize>,
+    outs: &[Out],
+) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
-    for (k, a) in axes.iter().enumerate() {
-        let vals = (0..n)
-            .map(|i| a.values[indices(&axes, i)[k]].clone())
-            .collect();
-        columns.set_item(a.field.name, column(py, a.field, vals)?)?;
+    for (k, a) in grid.axes.iter().enumerate() {
+        let vals = rows.clone().map(|i| &a.values[grid.index(i, k)]);
+        columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
     }
-    let table: Vec<[Metric; 19]> = outs.iter().map(|o| metrics(o.report())).collect();
+    let table: Vec<[Metric; 19]> = outs.iter().map(Out::metrics).collect();
+    let np = py.import("numpy")?;
     for (j, name) in METRICS.iter().enumerate() {
         match table.first().map(|m| m[j]) {
             Some(Metric::U(_)) => {
@@ -337,84 +573,424 @@ pub fn sweep(
             Some(Metric::V(_)) => {
                 let codes: Vec<u8> = table
                     .iter()
-                    .map(|m| {
-                        if let Metric::V(v) = m[j] {
-                            crate::run::verdict_code(v)
-                        } else {
-                            0
-                        }
+                    .map(|m| match m[j] {
+                        Metric::V(v) => crate::run::verdict_code(v),
+                        _ => 0,
                     })
                     .collect();
                 let names: Vec<&str> = codes.iter().map(|&c| VERDICTS[c as usize]).collect();
-                columns.set_item(name, py.import("numpy")?.call_method1("asarray", (names,))?)?;
+                columns.set_item(name, np.call_method1("asarray", (names,))?)?;
                 columns.set_item("verdict_code", codes.into_pyarray(py))?;
             }
             _ => {
                 let v: Vec<f64> = table
                     .iter()
-                    .map(|m| {
-                        if let Metric::F(x) = m[j] {
-                            x.unwrap_or(f64::NAN)
-                        } else {
-                            f64::NAN
-                        }
+                    .map(|m| match m[j] {
+                        Metric::F(x) => x.unwrap_or(f64::NAN),
+                        _ => f64::NAN,
                     })
                     .collect();
                 columns.set_item(name, v.into_pyarray(py))?;
             }
         }
     }
-    if n == 0 {
-        // Keep every metric column present (empty) for a grid with an empty axis.
+    if outs.is_empty() {
+        // Keep every metric column present (empty, with its dtype) for an empty sweep.
         for name in METRICS {
             if !columns.contains(name)? {
-                columns.set_item(name, Vec::<f64>::new().into_pyarray(py))?;
+                let empty = match name {
+                    "bounces" | "samples" => Vec::<u64>::new().into_pyarray(py).into_any(),
+                    "verdict" => np.call_method1("asarray", (Vec::<&str>::new(),))?,
+                    _ => Vec::<f64>::new().into_pyarray(py).into_any(),
+                };
+                columns.set_item(name, empty)?;
             }
         }
         columns.set_item("verdict_code", Vec::<u8>::new().into_pyarray(py))?;
     }
-    let traces = if traces {
-        let list = PyList::empty(py);
-        for (o, c) in outs.into_iter().zip(&configs) {
-            if let Out::Traced(b) = o {
-                let (trace, report) = *b;
-                let m = crate::run::metrics_dict(py, &report)?;
-                list.append(Py::new(
-                    py,
-                    PyRun::new(py, trace, m, Some(PyScenario { config: *c }))?,
-                )?)?;
+    Ok(columns)
+}
+
+/// One `Run` per row, for `traces=True`.
+fn trace_list<'py>(
+    py: Python<'py>,
+    grid: &Grid,
+    rows: Range<usize>,
+    outs: Vec<Out>,
+) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for (i, o) in rows.zip(outs) {
+        if let Out::Traced(b) = o {
+            let (trace, report) = *b;
+            let m = metrics_dict(py, &report)?;
+            let config = grid.row(i).expect("rows are checked before they run");
+            list.append(Py::new(
+                py,
+                PyRun::new(py, trace, m, Some(PyScenario { config }))?,
+            )?)?;
+        }
+    }
+    Ok(list)
+}
+
+/// The results of a sweep: one row per run, in the order of the cartesian product of the grid
+/// (last axis fastest). Pickles; `SweepResult.concat` joins the results of consecutive row
+/// ranges of one grid (the chunks of a sweep on an executor).
+#[pyclass(module = "contact_rs._contact_rs", name = "SweepResult", frozen)]
+pub struct PySweepResult {
+    /// `{name: numpy array}`: the swept fields, then every metric (`verdict` as strings,
+    /// `verdict_code` as uint8; undefined figures are NaN).
+    #[pyo3(get)]
+    columns: Py<PyDict>,
+    /// One `Run` per row when `traces=True`, else None.
+    #[pyo3(get)]
+    traces: Option<Py<PyList>>,
+    grid: Arc<Grid>,
+    rows: Range<usize>,
+}
+
+#[pymethods]
+impl PySweepResult {
+    fn __len__(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// The swept field names, in grid order.
+    #[getter]
+    fn axes(&self) -> Vec<&'static str> {
+        self.grid.axes.iter().map(|a| a.field.name).collect()
+    }
+
+    /// The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
+    /// the sweep ran with `rows=`).
+    #[getter]
+    fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyRange>> {
+        PyRange::new(py, self.rows.start as isize, self.rows.end as isize)
+    }
+
+    /// The scenario of row `i` (counted from the first row these results hold).
+    fn scenario(&self, i: isize) -> PyResult<PyScenario> {
+        let n = self.rows.len() as isize;
+        let j = if i < 0 { i + n } else { i };
+        if j < 0 || j >= n {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "row {i} out of range for {n} runs"
+            )));
+        }
+        let config = self
+            .grid
+            .row(self.rows.start + j as usize)
+            .expect("rows are checked before they run");
+        Ok(PyScenario { config })
+    }
+
+    /// The columns as a pandas DataFrame (needs pandas).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = py.import("pandas").map_err(|_| {
+            pyo3::exceptions::PyModuleNotFoundError::new_err(
+                "to_pandas needs pandas: pip install 'contact_rs[pandas]'",
+            )
+        })?;
+        pd.call_method1("DataFrame", (self.columns.bind(py),))
+    }
+
+    /// The columns as a pyarrow Table (needs pyarrow): transfer-function axes become structs
+    /// of `num` and `den` lists, and the schema metadata holds the axes and the base scenario.
+    fn to_arrow<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        tables(slf.py())?.call_method1("to_arrow", (slf,))
+    }
+
+    /// The columns as a polars DataFrame (needs polars and pyarrow).
+    fn to_polars<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        tables(slf.py())?.call_method1("to_polars", (slf,))
+    }
+
+    /// Writes the columns to a Parquet file (needs pyarrow), as `to_arrow` gives them.
+    fn to_parquet(slf: &Bound<'_, Self>, path: &Bound<'_, PyAny>) -> PyResult<()> {
+        tables(slf.py())?.call_method1("to_parquet", (slf, path))?;
+        Ok(())
+    }
+
+    /// The results of consecutive row ranges of one sweep, joined in order.
+    #[staticmethod]
+    fn concat(py: Python<'_>, parts: Vec<Bound<'_, PySweepResult>>) -> PyResult<Self> {
+        let Some(first) = parts.first().map(|p| p.get()) else {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "concat needs at least one SweepResult",
+            ));
+        };
+        let mut end = first.rows.start;
+        for p in &parts {
+            let p = p.get();
+            if !(Arc::ptr_eq(&p.grid, &first.grid) || p.grid.same(&first.grid)) {
+                return Err(pyo3::exceptions::PyValueError::new_err(
+                    "concat joins results of one sweep: these come from different grids or scenarios",
+                ));
+            }
+            if p.rows.start != end {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "concat joins consecutive rows: rows {}..{} follow row {end}",
+                    p.rows.start, p.rows.end
+                )));
+            }
+            if p.traces.is_some() != first.traces.is_some() {
+                return Err(pyo3::exceptions::PyValueError::new_err(
+                    "concat: some parts have traces and some do not",
+                ));
+            }
+            end = p.rows.end;
+        }
+        let np = py.import("numpy")?;
+        let columns = PyDict::new(py);
+        for (name, _) in first.columns.bind(py).iter() {
+            let cols = parts
+                .iter()
+                .map(|p| {
+                    p.get().columns.bind(py).get_item(&name)?.ok_or_else(|| {
+                        pyo3::exceptions::PyValueError::new_err(format!(
+                            "concat: a part has no column {name}"
+                        ))
+                    })
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            columns.set_item(&name, np.call_method1("concatenate", (cols,))?)?;
+        }
+        let traces = match first.traces {
+            Some(_) => {
+                let list = PyList::empty(py);
+                for p in &parts {
+                    if let Some(t) = &p.get().traces {
+                        for r in t.bind(py).iter() {
+                            list.append(r)?;
+                        }
+                    }
+                }
+                Some(list.unbind())
+            }
+            None => None,
+        };
+        Ok(Self {
+            columns: columns.unbind(),
+            traces,
+            grid: first.grid.clone(),
+            rows: first.rows.start..end,
+        })
+    }
+
+    /// Results for `rows` of this result's grid from their columns and traces (what a worker
+    /// of a chunked sweep sends back), checked against this result's column names.
+    fn _part(
+        &self,
+        py: Python<'_>,
+        rows: &Bound<'_, PyAny>,
+        columns: Bound<'_, PyDict>,
+        traces: Option<Bound<'_, PyList>>,
+    ) -> PyResult<Self> {
+        let rows = row_range(py, Some(rows), self.grid.runs)?;
+        let own = self.columns.bind(py);
+        if own.len() != columns.len() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "a part has {} columns, the sweep {}",
+                columns.len(),
+                own.len()
+            )));
+        }
+        for (name, _) in own.iter() {
+            let col = columns.get_item(&name)?.ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!("a part has no column {name}"))
+            })?;
+            if col.len()? != rows.len() {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "column {name} of rows {}..{} has {} values",
+                    rows.start,
+                    rows.end,
+                    col.len()?
+                )));
             }
         }
-        Some(list.unbind())
+        if let Some(t) = &traces {
+            if t.len() != rows.len() {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "{} traces for rows {}..{}",
+                    t.len(),
+                    rows.start,
+                    rows.end
+                )));
+            }
+        }
+        Ok(Self {
+            columns: columns.unbind(),
+            traces: traces.map(Bound::unbind),
+            grid: self.grid.clone(),
+            rows,
+        })
+    }
+
+    /// Rebuilds a pickled result (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        grid: &Bound<'_, PyDict>,
+        rows: (usize, usize),
+        columns: Bound<'_, PyDict>,
+        traces: Option<Bound<'_, PyList>>,
+    ) -> PyResult<Self> {
+        let grid = Grid::parse(py, &scenario.config, grid)?;
+        let rows = rows.0..rows.1;
+        if rows.end > grid.runs || rows.start > rows.end {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "rows {}..{} out of range for {} runs",
+                rows.start, rows.end, grid.runs
+            )));
+        }
+        Ok(Self {
+            columns: columns.unbind(),
+            traces: traces.map(Bound::unbind),
+            grid: Arc::new(grid),
+            rows,
+        })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let ctor = py.get_type::<PySweepResult>().getattr("_from_state")?;
+        let base = Py::new(
+            py,
+            PyScenario {
+                config: this.grid.base,
+            },
+        )?;
+        let args = (
+            base,
+            this.grid.to_dict(py)?,
+            (this.rows.start, this.rows.end),
+            this.columns.clone_ref(py),
+            this.traces.as_ref().map(|t| t.clone_ref(py)),
+        );
+        PyTuple::new(py, [ctor.into_any(), args.into_pyobject(py)?.into_any()])
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "SweepResult(runs={}, axes={:?}, columns={}, traces={})",
+            self.rows.len(),
+            self.axes(),
+            self.columns.bind(py).len(),
+            self.traces.is_some()
+        )
+    }
+}
+
+fn tables(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+    py.import("contact_rs._tables")
+}
+
+/// The rows a call runs: all of them, or `rows` (a `range` with step 1, or a `(start, stop)`
+/// pair) within the grid.
+fn row_range(
+    py: Python<'_>,
+    rows: Option<&Bound<'_, PyAny>>,
+    runs: usize,
+) -> PyResult<Range<usize>> {
+    let Some(r) = rows.filter(|r| !r.is_none()) else {
+        return Ok(0..runs);
+    };
+    let bad = |msg: String| {
+        errors::raise(
+            py,
+            Exc::OutOfRange,
+            msg,
+            Some("rows"),
+            Some(r.clone().unbind()),
+        )
+    };
+    let (start, stop): (i128, i128) = if let Ok(range) = r.cast::<PyRange>() {
+        let step: i128 = range.getattr("step")?.extract()?;
+        if step != 1 {
+            return Err(bad(format!("rows = {r}: the step must be 1")));
+        }
+        (
+            range.getattr("start")?.extract()?,
+            range.getattr("stop")?.extract()?,
+        )
+    } else {
+        r.extract().map_err(|_| {
+            errors::raise(
+                py,
+                Exc::FieldType,
+                format!(
+                    "rows must be a range or a (start, stop) pair, got {}",
+                    type_name(r)
+                ),
+                Some("rows"),
+                Some(r.clone().unbind()),
+            )
+        })?
+    };
+    if start < 0 || stop < start || stop > runs as i128 {
+        return Err(bad(format!(
+            "rows = {}..{}: must lie within the grid's {runs} runs, start <= stop",
+            start, stop
+        )));
+    }
+    Ok(start as usize..stop as usize)
+}
+
+/// Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values).
+#[pyfunction]
+#[pyo3(signature = (scenario, grid, *, traces=false, threads=None, progress=None, rows=None))]
+pub fn sweep(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    grid: &Bound<'_, PyDict>,
+    traces: bool,
+    threads: Option<Bound<'_, PyAny>>,
+    progress: Option<Bound<'_, PyAny>>,
+    rows: Option<Bound<'_, PyAny>>,
+) -> PyResult<PySweepResult> {
+    let grid = Grid::parse(py, &scenario.config, grid)?;
+    let rows = row_range(py, rows.as_ref(), grid.runs)?;
+    let threads = thread_count(py, threads.as_ref(), rows.len())?;
+    let progress = progress.filter(|p| !p.is_none());
+    let pool = pool(threads)?;
+    check_rows(py, &grid, rows.clone(), pool.as_ref())?;
+    let outs = run_rows(
+        py,
+        &grid,
+        rows.clone(),
+        traces,
+        pool.as_ref(),
+        progress.as_ref(),
+    )?;
+    let columns = collect(py, &grid, rows.clone(), &outs)?.unbind();
+    let traces = if traces {
+        Some(trace_list(py, &grid, rows.clone(), outs)?.unbind())
     } else {
         None
     };
     Ok(PySweepResult {
-        columns: columns.unbind(),
-        axes: axes.iter().map(|a| a.field.name).collect(),
+        columns,
         traces,
-        configs,
+        grid: Arc::new(grid),
+        rows,
     })
 }
 
-/// Adds the row and its grid values to a configuration error's message.
-fn with_row(py: Python<'_>, err: PyErr, axes: &[Axis], i: usize) -> PyErr {
-    let idx = indices(axes, i);
-    let values: Vec<String> = axes
-        .iter()
-        .zip(&idx)
-        .map(|(a, &j)| {
-            let r = to_py(py, &a.values[j])
-                .ok()
-                .and_then(|o| o.bind(py).repr().ok().map(|r| r.to_string()))
-                .unwrap_or_default();
-            format!("{}={r}", a.field.name)
-        })
-        .collect();
-    let value = err.value(py);
-    if let Ok(msg) = value.str() {
-        let new = format!("{msg} (sweep row {i}: {})", values.join(", "));
-        let _ = value.setattr("args", (new,));
-    }
-    err
+/// The number of runs of a sweep grid, after checking every row's configuration (raising the
+/// error `sweep` would raise) on worker threads with the GIL released.
+#[pyfunction]
+#[pyo3(signature = (scenario, grid, *, threads=None))]
+pub fn check_grid(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    grid: &Bound<'_, PyDict>,
+    threads: Option<Bound<'_, PyAny>>,
+) -> PyResult<usize> {
+    let grid = Grid::parse(py, &scenario.config, grid)?;
+    let threads = thread_count(py, threads.as_ref(), grid.runs)?;
+    let pool = pool(threads)?;
+    check_rows(py, &grid, 0..grid.runs, pool.as_ref())?;
+    Ok(grid.runs)
 }
