@@ -216,7 +216,7 @@ class Scenario:
     torque_limit: float
     """Torque saturation |tau_a|, N m; inf: none."""
     substeps: int
-    """RK4 sub-steps per control period (>= 1)."""
+    """RK4 sub-steps per control period (1 to 10000)."""
     gap: float
     """Initial tip distance from the surface, m."""
     initial_speed: float
@@ -235,7 +235,7 @@ class Scenario:
         Keyword arguments override fields."""
     @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
-        """The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long)."""
+        """The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values

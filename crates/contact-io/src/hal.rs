@@ -5,7 +5,7 @@
 //! the runner needs; [`Bundle`] builds one from separate sensors and an actuator.
 
 use contact_core::metrics::EnergyTerms;
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use contact_core::sim::Truth;
 use core::convert::Infallible;
 use core::fmt;
@@ -57,10 +57,27 @@ impl fmt::Display for ErrorKind {
     }
 }
 
+impl From<contact_wire::ErrorClass> for ErrorKind {
+    fn from(class: contact_wire::ErrorClass) -> Self {
+        match class {
+            contact_wire::ErrorClass::Framing => ErrorKind::Framing,
+            contact_wire::ErrorClass::Checksum => ErrorKind::Checksum,
+            contact_wire::ErrorClass::Sequence => ErrorKind::Sequence,
+            contact_wire::ErrorClass::Encode => ErrorKind::Other,
+        }
+    }
+}
+
 /// A backend error that can be classified.
 pub trait Error: fmt::Debug + fmt::Display {
     /// The class of the error.
     fn kind(&self) -> ErrorKind;
+}
+
+impl Error for contact_wire::WireError {
+    fn kind(&self) -> ErrorKind {
+        self.class().into()
+    }
 }
 
 impl Error for Infallible {

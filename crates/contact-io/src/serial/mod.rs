@@ -32,7 +32,7 @@ use crate::wire::{
     self, flags, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
     SequenceCheck, WireError, MAX_FRAME, VERSION,
 };
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use core::fmt;
 use std::io;
 use std::time::{Duration, Instant};
@@ -94,7 +94,7 @@ impl std::error::Error for SerialError {}
 impl hal::Error for SerialError {
     fn kind(&self) -> ErrorKind {
         match self {
-            SerialError::Wire(e) => e.kind(),
+            SerialError::Wire(e) => hal::Error::kind(e),
             SerialError::Timeout => ErrorKind::Timeout,
             SerialError::Disconnected => ErrorKind::Disconnected,
             SerialError::NonFinite { .. } => ErrorKind::NonFinite,
