@@ -38,7 +38,38 @@ const CANCEL_EVERY_TICKS: u32 = 256;
 /// One swept field and its values.
 struct Axis {
     field: &'static Field,
-    values: Vec<Value>,
+    values: Values,
+}
+
+/// The values of an axis: converted from Python, or an integer range kept as its bounds (so
+/// `range(10**7)` of seeds takes no memory).
+#[derive(PartialEq)]
+enum Values {
+    List(Vec<Value>),
+    Range { start: u64, step: i64, len: usize },
+}
+
+impl Values {
+    fn len(&self) -> usize {
+        match self {
+            Values::List(v) => v.len(),
+            Values::Range { len, .. } => *len,
+        }
+    }
+
+    fn get(&self, j: usize) -> Value {
+        match self {
+            Values::List(v) => v[j].clone(),
+            Values::Range { start, step, .. } => {
+                Value::U((i128::from(*start) + i128::from(*step) * j as i128) as u64)
+            }
+        }
+    }
+
+    fn same(&self, other: &Self) -> bool {
+        self == other
+            || (self.len() == other.len() && (0..self.len()).all(|j| self.get(j) == other.get(j)))
+    }
 }
 
 /// A sweep grid: the base configuration and the swept axes; any row is built from its index.
@@ -125,7 +156,7 @@ impl Grid {
         let mut c = self.base;
         for &k in &self.order {
             let a = &self.axes[k];
-            (a.field.set)(&mut c, a.values[idx[k]].clone()).ok()?;
+            (a.field.set)(&mut c, a.values.get(idx[k])).ok()?;
         }
         Some(c)
     }
@@ -141,7 +172,7 @@ impl Grid {
         let mut c = self.base;
         for &k in &self.order {
             let a = &self.axes[k];
-            if let Err(e) = set_value(py, &mut c, a.field, a.values[idx[k]].clone()) {
+            if let Err(e) = set_value(py, &mut c, a.field, a.values.get(idx[k])) {
                 return self.with_row(py, e, i);
             }
         }
@@ -160,7 +191,7 @@ impl Grid {
             .iter()
             .zip(self.indices(i))
             .map(|(a, j)| {
-                let r = to_py(py, &a.values[j])
+                let r = to_py(py, &a.values.get(j))
                     .ok()
                     .and_then(|o| o.bind(py).repr().ok().map(|r| r.to_string()))
                     .unwrap_or_default();
@@ -175,16 +206,27 @@ impl Grid {
         err
     }
 
-    /// The grid as a dict of lists (what `pickle` sends).
+    /// The grid as a dict of lists and ranges (what `pickle` sends).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for a in &self.axes {
-            let vs = a
-                .values
-                .iter()
-                .map(|v| to_py(py, v))
-                .collect::<PyResult<Vec<_>>>()?;
-            d.set_item(a.field.name, PyList::new(py, vs)?)?;
+            match &a.values {
+                Values::Range { start, step, len } => {
+                    let stop = i128::from(*start) + i128::from(*step) * *len as i128;
+                    let range = py
+                        .import("builtins")?
+                        .getattr("range")?
+                        .call1((*start, stop, *step))?;
+                    d.set_item(a.field.name, range)?;
+                }
+                Values::List(vs) => {
+                    let vs = vs
+                        .iter()
+                        .map(|v| to_py(py, v))
+                        .collect::<PyResult<Vec<_>>>()?;
+                    d.set_item(a.field.name, PyList::new(py, vs)?)?;
+                }
+            }
         }
         Ok(d)
     }
@@ -196,7 +238,7 @@ impl Grid {
                 .axes
                 .iter()
                 .zip(&other.axes)
-                .all(|(a, b)| a.field.name == b.field.name && a.values == b.values)
+                .all(|(a, b)| a.field.name == b.field.name && a.values.same(&b.values))
     }
 }
 
@@ -236,23 +278,22 @@ fn axis_len(py: Python<'_>, field: &'static Field, vs: &Bound<'_, PyAny>) -> PyR
     })
 }
 
-/// Converts an axis' values; a `range` of integers is generated without a Python call per
-/// value (its end values are converted, so their errors are those of any other value).
+/// Converts an axis' values; a `range` of integers is kept as its bounds (its end values are
+/// converted, so their errors are those of any other value).
 fn axis_values(
     py: Python<'_>,
     field: &'static Field,
     vs: &Bound<'_, PyAny>,
     len: usize,
-) -> PyResult<Vec<Value>> {
+) -> PyResult<Values> {
     if let (Kind::Int, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
         if len > 0 {
             let first = from_py(field, &r.get_item(0)?)?;
             let last = from_py(field, &r.get_item(len - 1)?)?;
-            let step: i128 = r.getattr("step")?.extract()?;
-            if let (Value::U(a), Value::U(_)) = (first, last) {
-                return Ok((0..len)
-                    .map(|j| Value::U((i128::from(a) + step * j as i128) as u64))
-                    .collect());
+            if let (Ok(step), Value::U(start), Value::U(_)) =
+                (r.getattr("step")?.extract::<i64>(), first, last)
+            {
+                return Ok(Values::Range { start, step, len });
             }
         }
     }
@@ -276,7 +317,7 @@ fn axis_values(
             Some(vs.clone().unbind()),
         ));
     }
-    Ok(values)
+    Ok(Values::List(values))
 }
 
 /// The thread count: `None` uses every core; `1..=MAX_THREADS` (never more than the runs).
@@ -510,17 +551,17 @@ fn run_rows(
 fn field_column<'py>(
     py: Python<'py>,
     field: &Field,
-    values: impl ExactSizeIterator<Item = &'py Value>,
+    values: impl ExactSizeIterator<Item = Value>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let np = py.import("numpy")?;
     Ok(match field.kind {
         Kind::Float | Kind::OptFloat => values
-            .map(|v| if let Value::F(x) = v { *x } else { f64::NAN })
+            .map(|v| if let Value::F(x) = v { x } else { f64::NAN })
             .collect::<Vec<f64>>()
             .into_pyarray(py)
             .into_any(),
         Kind::Int => values
-            .map(|v| if let Value::U(x) = v { *x } else { 0 })
+            .map(|v| if let Value::U(x) = v { x } else { 0 })
             .collect::<Vec<u64>>()
             .into_pyarray(py)
             .into_any(),
@@ -530,13 +571,21 @@ fn field_column<'py>(
             .into_pyarray(py)
             .into_any(),
         Kind::Name(_) => {
-            let names: Vec<&str> = values
-                .map(|v| if let Value::S(s) = v { s.as_str() } else { "" })
+            let names: Vec<String> = values
+                .map(|v| {
+                    if let Value::S(s) = v {
+                        s
+                    } else {
+                        String::new()
+                    }
+                })
                 .collect();
             np.call_method1("asarray", (names,))?
         }
         Kind::Tf => {
-            let objs = values.map(|v| to_py(py, v)).collect::<PyResult<Vec<_>>>()?;
+            let objs = values
+                .map(|v| to_py(py, &v))
+                .collect::<PyResult<Vec<_>>>()?;
             let kwargs = [("dtype", "object")].into_py_dict(py)?;
             let arr = np.call_method("empty", (objs.len(),), Some(&kwargs))?;
             for (i, o) in objs.into_iter().enumerate() {
@@ -556,7 +605,7 @@ fn collect<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let columns = PyDict::new(py);
     for (k, a) in grid.axes.iter().enumerate() {
-        let vals = rows.clone().map(|i| &a.values[grid.index(i, k)]);
+        let vals = rows.clone().map(|i| a.values.get(grid.index(i, k)));
         columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
     }
     let table: Vec<[Metric; 19]> = outs.iter().map(Out::metrics).collect();
