@@ -22,4 +22,29 @@ export PATH="$root/.venv/bin:$PATH"
 (cd python && "$py" -m pytest -q -W error tests)
 (cd python && "$py" -m mypy.stubtest contact_rs._contact_rs --mypy-config-file pyproject.toml)
 (cd python && "$py" -m mypy contact_rs)
+
+# The wheel: `maturin build --release` gives one abi3 wheel, which installs into a fresh venv
+# and runs with no Rust toolchain on PATH.
+wheels="$(mktemp -d)"
+trap 'rm -rf "$wheels"' EXIT
+(cd python && maturin build --release --quiet --out "$wheels/dist")
+shopt -s nullglob
+built=("$wheels"/dist/*.whl)
+[ "${#built[@]}" -eq 1 ] || { echo "expected one wheel, got: ${built[*]}"; exit 1; }
+case "$(basename "${built[0]}")" in
+  contact_rs-*-cp311-abi3-*.whl) ;;
+  *) echo "not an abi3 wheel for CPython >= 3.11: ${built[0]}"; exit 1 ;;
+esac
+base_python="$("$py" -c 'import sys; print(sys._base_executable)')"
+"$base_python" -m venv "$wheels/venv"
+"$wheels/venv/bin/python" -m pip install --quiet "${built[0]}"
+env -i HOME="$HOME" PATH=/usr/bin:/bin "$wheels/venv/bin/python" - <<'PY'
+import shutil
+import contact_rs as cr
+assert shutil.which("cargo") is None and shutil.which("rustc") is None, "Rust on PATH"
+assert "site-packages" in cr.__file__, cr.__file__
+run = cr.simulate(cr.Scenario.paper("steel", "accel_velocity", duration=0.2))
+assert len(run) == 200 and run.metrics["samples"] == 200, run.metrics
+print("wheel:", cr.__file__, "simulate ok, verdict", run.metrics["verdict"])
+PY
 echo "python: all tests passed"
