@@ -355,7 +355,9 @@ class SweepResult:
     def __len__(self) -> int: ...
 
 def simulate(scenario: Scenario, record: str | PathLike[str] | None = None) -> Run:
-    """Runs `scenario` (the GIL released while it runs); with `record`, also writes an MCAP file."""
+    """Runs `scenario` (the GIL released while it runs; Ctrl-C stops it within a few
+    milliseconds, closing any recording first); with `record`, also writes an MCAP file.
+    A run whose trace would exceed 4 GiB is refused (`OutOfRangeError` naming `duration`)."""
 
 def sweep(
     scenario: Scenario,

@@ -3,9 +3,11 @@
 //! module; `_contact_rs.pyi` documents it.
 
 mod analysis;
+mod budget;
 mod errors;
 mod fields;
 mod filters;
+mod interrupt;
 mod record;
 mod run;
 mod scenario;

@@ -1,13 +1,17 @@
 //! MCAP recording and read-back through contact-io's recorder and reader.
 
 use crate::errors::{self, Exc};
+use crate::interrupt::interruptible;
 use crate::trace::{metrics_dict, PyRun, Trace};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
-use contact_io::IoError;
+use contact_io::recorder::{self, Recorder, RecorderOptions};
+use contact_io::{IoError, RunSummary, Runner, RunnerConfig, SimRig};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> PyErr {
     let shown = pyo3::types::PyString::new(py, &path.to_string_lossy())
@@ -22,32 +26,38 @@ fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> Py
     )
 }
 
-/// Runs a validated `sim` through contact-io's runner (unpaced), recording to `path`; the GIL
-/// is released while it runs.
+/// Runs a validated `sim` through contact-io's runner (unpaced), recording to `path` and
+/// appending every tick to `trace`; the GIL is released while it runs, and Ctrl-C stops the
+/// run (the recording is closed before the exception propagates).
 pub fn run_recorded(
     py: Python<'_>,
     sim: &SimConfig<f64>,
     path: &Path,
-) -> PyResult<(Trace, Report<f64>)> {
-    let out = py
-        .detach(|| contact_io::run_simulation(sim, Some(path)))
-        .map_err(|e| match &e {
-            IoError::Config(c) => errors::core(py, c, None),
-            _ => recording_error(py, path, &e),
-        })?;
-    if let Some(err) = out
-        .summary
-        .recording
-        .as_ref()
-        .and_then(|r| r.error.as_ref())
-    {
+    trace: &mut Trace,
+) -> PyResult<Report<f64>> {
+    // One flag for the runner and for Ctrl-C.
+    let stop = Arc::new(AtomicBool::new(false));
+    let runner_stop = Arc::clone(&stop);
+    let run = move || -> Result<RunSummary, IoError> {
+        let mut rig = SimRig::new(sim)?;
+        let mut controller = contact_io::controller_for(sim)?;
+        let runner = Runner::new(RunnerConfig::from_sim(sim))?.with_stop(runner_stop);
+        let recorder = Recorder::create(
+            path,
+            &contact_io::config_json(sim),
+            &recorder::run_metadata(sim.dt, &[]),
+            RecorderOptions::default(),
+        )?;
+        Ok(runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r)))
+    };
+    let summary = interruptible(py, &stop, run)?.map_err(|e| match &e {
+        IoError::Config(c) => errors::core(py, c, None),
+        _ => recording_error(py, path, &e),
+    })?;
+    if let Some(err) = summary.recording.as_ref().and_then(|r| r.error.as_ref()) {
         return Err(recording_error(py, path, err));
     }
-    let mut trace = Trace::with_capacity(out.trace.len());
-    for r in &out.trace {
-        trace.push(r);
-    }
-    Ok((trace, out.report))
+    Ok(summary.report)
 }
 
 /// Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)

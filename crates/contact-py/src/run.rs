@@ -1,6 +1,10 @@
 //! `simulate`: one closed-loop run in Rust, returned as a [`PyRun`] (see [`crate::trace`]).
+//! The run is bounded in memory before it starts ([`crate::budget`]) and stops on Ctrl-C
+//! ([`crate::interrupt`]).
 
-use crate::scenario::{config_error, validate, PyScenario};
+use crate::budget;
+use crate::interrupt::interruptible;
+use crate::scenario::{validate_run, PyScenario};
 // Re-exported for the sweep, which builds the same results.
 pub use crate::trace::{
     metrics, metrics_dict, verdict_code, Metric, PyRun, Trace, METRICS, VERDICTS,
@@ -8,6 +12,7 @@ pub use crate::trace::{
 use contact_core::metrics::Report;
 use contact_core::sim::{SimConfig, Simulation};
 use pyo3::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs a validated configuration to the end; no Python involved (call it without the GIL).
 pub fn run_traced(sim: &SimConfig<f64>) -> (Trace, Report<f64>) {
@@ -23,19 +28,40 @@ pub fn run_metrics(sim: &SimConfig<f64>) -> Report<f64> {
     s.run(|_| ())
 }
 
-/// Runs `scenario` (the GIL released while it runs); with `record`, also writes an MCAP file.
+/// Runs a validated configuration into `trace` until it ends or `stop` is set (checked every
+/// tick); no Python involved.
+pub fn run_until(sim: &SimConfig<f64>, trace: &mut Trace, stop: &AtomicBool) -> Report<f64> {
+    let mut s = Simulation::new(sim).expect("validated configuration");
+    while !stop.load(Ordering::Relaxed) {
+        match s.step() {
+            Some(r) => trace.push(&r),
+            None => break,
+        }
+    }
+    s.report()
+}
+
+/// Runs `scenario` (the GIL released while it runs; Ctrl-C stops it within a few
+/// milliseconds); with `record`, also writes an MCAP file.
 #[pyfunction]
 #[pyo3(signature = (scenario, record=None))]
 pub fn simulate(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     record: Option<std::path::PathBuf>,
 ) -> PyResult<PyRun> {
-    let sim = validate(&scenario.config).map_err(|e| config_error(py, &scenario.config, &e))?;
-    let (trace, report) = match record {
-        None => py.detach(|| run_traced(&sim)),
-        Some(path) => crate::record::run_recorded(py, &sim, &path)?,
+    let config = PyScenario::config_of(scenario)?;
+    let sim = validate_run(py, &config, record.is_some())?;
+    let bytes = budget::trace_bytes(&sim);
+    let mut trace = Trace::try_with_capacity(budget::ticks(&sim) as usize)
+        .map_err(|_| budget::out_of_memory(&config, bytes))?;
+    let report = match record {
+        None => {
+            let stop = AtomicBool::new(false);
+            interruptible(py, &stop, || run_until(&sim, &mut trace, &stop))?
+        }
+        Some(path) => crate::record::run_recorded(py, &sim, &path, &mut trace)?,
     };
     let m = metrics_dict(py, &report)?;
-    PyRun::new(py, trace, m, Some(scenario.clone()))
+    PyRun::new(py, trace, m, Some(PyScenario { config }))
 }

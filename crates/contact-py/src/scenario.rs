@@ -3,7 +3,7 @@
 
 use crate::errors::{self, Exc};
 use crate::fields::{self, Config, Field, Kind, SetError, Value, FIELDS};
-use crate::filters;
+use crate::{budget, filters};
 use contact_core::controller::{Feedback, Laws};
 use contact_core::filter::Iir;
 use contact_core::scenario::Surface;
@@ -286,6 +286,18 @@ pub fn validate(c: &Config) -> Result<SimConfig<f64>, Error> {
     Ok(sim)
 }
 
+/// [`validate`], then what `simulate` needs beyond a valid loop: a trace that fits
+/// [`budget::MAX_TRACE_BYTES`] and, when `recording`, a period the recorder can represent.
+/// Errors are Python `ConfigError`s naming the field.
+pub fn validate_run(py: Python<'_>, c: &Config, recording: bool) -> PyResult<SimConfig<f64>> {
+    let sim = validate(c).map_err(|e| config_error(py, c, &e))?;
+    budget::check_traces(py, c, budget::trace_bytes(&sim), 1)?;
+    if recording {
+        budget::check_recording(py, c)?;
+    }
+    Ok(sim)
+}
+
 /// A complete configuration of one closed-loop run: the rig (link, sensors, actuator), the
 /// environment, the controller (laws, feedback, thresholds) and the desired-force profile.
 #[pyclass(module = "contact_rs._contact_rs", name = "Scenario", eq)]
@@ -537,9 +549,7 @@ impl PyScenario {
 
     /// Raises the `ConfigError` that `simulate` would raise, naming the field and its value.
     fn validate(&self, py: Python<'_>) -> PyResult<()> {
-        validate(&self.config)
-            .map(|_| ())
-            .map_err(|e| config_error(py, &self.config, &e))
+        validate_run(py, &self.config, false).map(|_| ())
     }
 
     fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {

@@ -108,6 +108,10 @@ pub fn metrics_dict<'py>(py: Python<'py>, r: &Report<f64>) -> PyResult<Bound<'py
     Ok(d)
 }
 
+/// Bytes a trace holds per tick: one `f64` per channel, one `u8` for the mode.
+pub const BYTES_PER_TICK: usize =
+    (CHANNELS.len() - 1) * std::mem::size_of::<f64>() + std::mem::size_of::<u8>();
+
 /// The per-tick channels of a run.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
@@ -151,6 +155,32 @@ impl Trace {
             u_a: v(),
             events: Vec::new(),
         }
+    }
+
+    /// Room for `n` ticks, or the allocation error when this machine cannot hold them (a
+    /// `MemoryError` for Python, never an abort).
+    pub fn try_with_capacity(n: usize) -> Result<Self, std::collections::TryReserveError> {
+        let mut t = Self::default();
+        for v in [
+            &mut t.t,
+            &mut t.force,
+            &mut t.force_desired,
+            &mut t.command,
+            &mut t.position,
+            &mut t.velocity,
+            &mut t.acceleration,
+            &mut t.f_e,
+            &mut t.theta,
+            &mut t.omega,
+            &mut t.u_f,
+            &mut t.u_p,
+            &mut t.u_v,
+            &mut t.u_a,
+        ] {
+            v.try_reserve_exact(n)?;
+        }
+        t.mode.try_reserve_exact(n)?;
+        Ok(t)
     }
 
     /// Appends one tick.
