@@ -14,20 +14,6 @@ use contact_core::sim::{SimConfig, Simulation};
 use pyo3::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Runs a validated configuration to the end; no Python involved (call it without the GIL).
-pub fn run_traced(sim: &SimConfig<f64>) -> (Trace, Report<f64>) {
-    let mut s = Simulation::new(sim).expect("validated configuration");
-    let mut trace = Trace::with_capacity(s.ticks() as usize);
-    let report = s.run(|r| trace.push(r));
-    (trace, report)
-}
-
-/// Runs a validated configuration and keeps only the metrics.
-pub fn run_metrics(sim: &SimConfig<f64>) -> Report<f64> {
-    let mut s = Simulation::new(sim).expect("validated configuration");
-    s.run(|_| ())
-}
-
 /// Runs a validated configuration into `trace` until it ends or `stop` is set (checked every
 /// tick); no Python involved.
 pub fn run_until(sim: &SimConfig<f64>, trace: &mut Trace, stop: &AtomicBool) -> Report<f64> {
