@@ -37,6 +37,9 @@ cargo test --workspace --exclude contact-py --release --doc
 # contact-py's unit tests link against libpython (the `extension-module` feature is maturin's).
 cargo test -p contact-py --release --lib
 
+step "cargo package (the library crates, verified from their packaged sources)"
+cargo package --workspace --exclude contact-py --exclude contact-rs --quiet
+
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
