@@ -4,7 +4,9 @@
 //! - `sim_profile runs N [surface] [feedback]`: `N` independent 1 s paper runs (default steel,
 //!   accel_velocity) inside `sweep_runs`, for
 //!   `valgrind --tool=callgrind --toggle-collect='*sweep_runs*'`; prints the instructions'
-//!   denominator (ticks) and a hash of the reports.
+//!   denominator (ticks).
+//! - `sim_profile grid N [duration]`: the steel stiffness x damping grid of
+//!   `benches/python/sweep_vs_numpy.py` (about `N` runs, default 0.5 s each), the same way.
 //! - `sim_profile hash`: one hash per run of a fixed corpus (the nine paper runs and the four
 //!   pulse runs in f64 and f32, a stiffness x damping grid on each surface, sensor noise with
 //!   seeds, a torque disturbance, 5 and 80 sub-steps) over every field of every tick record and
@@ -114,11 +116,41 @@ fn corpus<T: Float + Default>() -> Vec<(String, SimConfig<T>)> {
     out
 }
 
-/// `n` independent runs of `config` (the region callgrind collects).
+/// The grid of `benches/python/sweep_vs_numpy.py`: about `n` runs of `base` with k_e from 0.5x
+/// to 2x (geometric) and b_e from 0.5x to 2x (linear) of its surface's.
+fn grid(base: &SimConfig<f64>, n: usize) -> Vec<SimConfig<f64>> {
+    let (k0, b0) = match base.plant.environment.model {
+        ContactModel::KelvinVoigt { k_e, b_e } => (k_e, b_e),
+        _ => unreachable!("the paper's surfaces are Kelvin-Voigt"),
+    };
+    let side = ((n as f64).sqrt().round() as usize).max(1);
+    let cols = (n / side).max(1);
+    let at = |i: usize, m: usize| {
+        if m > 1 {
+            i as f64 / (m - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    let mut out = Vec::with_capacity(side * cols);
+    for i in 0..side {
+        for j in 0..cols {
+            let mut c = *base;
+            c.plant.environment.model = ContactModel::KelvinVoigt {
+                k_e: k0 * 0.5 * 4f64.powf(at(i, side)),
+                b_e: b0 * (0.5 + 1.5 * at(j, cols)),
+            };
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Every configuration run once (the region callgrind collects).
 #[inline(never)]
-fn sweep_runs(config: &SimConfig<f64>, n: usize) -> f64 {
+fn sweep_runs(configs: &[SimConfig<f64>]) -> f64 {
     let mut acc = 0.0;
-    for _ in 0..n {
+    for config in configs {
         let mut sim = Simulation::new(black_box(config)).expect("a valid configuration");
         // As a sweep runs it: only the report is kept.
         acc += black_box(sim.run(|_| ())).peak_force;
@@ -157,7 +189,7 @@ fn main() {
                 .and_then(|s| Feedback::from_name(s))
                 .unwrap_or(Feedback::AccelVelocity);
             let config = paper::<f64>(surface, feedback);
-            let sum = sweep_runs(&config, n);
+            let sum = sweep_runs(&vec![config; n]);
             println!(
                 "{n} runs x {} ticks ({} {}): {} ticks, peak-force sum {sum}",
                 config.ticks(),
@@ -166,11 +198,24 @@ fn main() {
                 n as u64 * config.ticks()
             );
         }
+        Some("grid") => {
+            let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
+            let mut base = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+            base.duration = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.5);
+            let configs = grid(&base, n);
+            let sum = sweep_runs(&configs);
+            println!(
+                "steel k_e x b_e grid: {} runs x {} ticks = {} ticks, peak-force sum {sum}",
+                configs.len(),
+                base.ticks(),
+                configs.len() as u64 * base.ticks()
+            );
+        }
         _ => {
             // Smoke run (`cargo test --all-targets`): the driver works and the hash is stable.
             let c = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
             assert_eq!(trace_hash(&c), trace_hash(&c));
-            assert!(sweep_runs(&c, 2) > 0.0);
+            assert!(sweep_runs(&grid(&c, 4)) > 0.0);
         }
     }
 }
