@@ -2,18 +2,21 @@
 //!
 //! `cargo run --release --example calibrate`
 use clap::Parser;
-use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
-use contact_core::controller::Feedback;
-use contact_core::scenario::{self, paper, Surface};
+use contact_core::scenario::{self, Surface};
 use contact_rs::calibration::{self, fit};
+use contact_rs::docblock;
 
 /// Re-runs the calibration fit and prints each value beside its committed preset.
 #[derive(Parser, Debug)]
 #[command(name = "calibrate", version)]
-struct Args {}
+struct Args {
+    /// Rewrite the generated tables of this document (docs/calibration.md).
+    #[arg(long, value_name = "DOC")]
+    write_docs: Option<std::path::PathBuf>,
+}
 
 fn main() {
-    Args::parse();
+    let args = Args::parse();
     let f = fit();
     println!("fitted to                          fit        preset");
     println!(
@@ -64,30 +67,14 @@ fn main() {
         scenario::TACHOMETER_GAIN,
         scenario::ACCELEROMETER_GAIN
     );
-    println!("\nstability bound on k_f of the post-contact loop (the paper's k_f = 48):");
-    println!(
-        "{:<9} {:<15} {:>14} {:>16} {:>12}",
-        "surface", "feedback", "continuous", "eq.(19)/(23)*", "discrete"
-    );
-    let show = |b: Option<f64>| b.map_or("none".to_string(), |x| format!("{x:.1}"));
-    for s in Surface::ALL {
-        for fb in Feedback::ALL {
-            let c = paper::<f64>(s, fb);
-            let env = c.plant.environment;
-            let cont = continuous_bound_kf(&c, &env, true).ok().flatten();
-            let mut analytic = c;
-            analytic.controller.laws = contact_core::controller::Laws::paper_analytic();
-            let routh = routh_bound_kf(&analytic, &env).ok().flatten();
-            let disc = discrete_bound_kf(&c, &env).ok().flatten();
-            println!(
-                "{:<9} {:<15} {:>14} {:>16} {:>12}",
-                s.name(),
-                fb.name(),
-                show(cont),
-                show(routh),
-                show(disc)
-            );
+    println!("\n{}", calibration::bounds_table());
+    if let Some(doc) = args.write_docs {
+        match docblock::write_blocks(&doc, &calibration::blocks(&f)) {
+            Ok(n) => println!("{}: {n} generated block(s) changed", doc.display()),
+            Err(e) => {
+                eprintln!("{}: {e}", doc.display());
+                std::process::exit(1);
+            }
         }
     }
-    println!("* closed form for the eq. (15) laws with the eq. (24) mid-band gains (Laws::paper_analytic)");
 }

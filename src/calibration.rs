@@ -142,3 +142,90 @@ pub fn fit() -> Fit {
         integral_oscillation_hz: integral,
     }
 }
+
+/// The "Fitted" table of docs/calibration.md, from a [`Fit`].
+pub fn fitted_table(f: &Fit) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::from("| what | fitted to | result |\n|---|---|---|\n");
+    let _ = writeln!(
+        t,
+        "| link length l | 0.195 m/s = 36 deg/s (Sec. IV-A) | l = 0.195 / (36 pi/180) = {:.4} m |",
+        scenario::LINK_LENGTH
+    );
+    let _ = writeln!(
+        t,
+        "| velocity-loop gain `k_amp k_t / J` | 3-dB bandwidth {VELOCITY_BANDWIDTH_HZ} Hz of the discrete velocity loop (Fig. 6) | {:.4} s^-1; bandwidth {:.2} Hz |",
+        f.velocity_loop_gain, f.bandwidths_hz.0
+    );
+    let _ = writeln!(
+        t,
+        "| acceleration-loop gain `k_amp k_acc / J` | {BANDWIDTH_RATIO} x the velocity loop (Figs. 6, 8): {:.1} Hz | {:.5} (dimensionless); bandwidth {:.2} Hz |",
+        VELOCITY_BANDWIDTH_HZ * BANDWIDTH_RATIO,
+        f.acceleration_loop_gain,
+        f.bandwidths_hz.1
+    );
+    let zetas = [scenario::SPONGE.1, scenario::CARDBOARD.1, scenario::STEEL.1];
+    for (i, (s, fig)) in Surface::ALL
+        .into_iter()
+        .zip(["4(a)", "4(b)", "4(c)"])
+        .enumerate()
+    {
+        let (k_e, _) = scenario::kelvin_voigt_constants(f.surface_hz[i], zetas[i]);
+        let _ = writeln!(
+            t,
+            "| {} natural frequency | integral-law oscillation {} Hz (Fig. {fig}) | {:.1} Hz -> k_e = {:.0} N/m; the integral law then oscillates at {:.1} Hz |",
+            s.name(),
+            INTEGRAL_OSCILLATION_HZ[i],
+            f.surface_hz[i],
+            k_e,
+            f.integral_oscillation_hz[i]
+        );
+    }
+    t
+}
+
+/// The stability bounds on k_f of the post-contact loop for every surface and feedback, as a
+/// text table: continuous (eq. (24) laws with the accelerometer band, Routh on the exact loop
+/// polynomial), the eq. (19)/(23) closed forms for the eq. (15) laws with the eq. (24) mid-band
+/// gains, and discrete (the 1 kHz loop's spectral radius).
+pub fn bounds_table() -> String {
+    use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
+    use std::fmt::Write as _;
+    let mut t = format!(
+        "stability bound on k_f of the post-contact loop (the paper's k_f = 48):\n{:<9} {:<15} {:>14} {:>16} {:>12}\n",
+        "surface", "feedback", "continuous", "eq.(19)/(23)*", "discrete"
+    );
+    let show = |b: Option<f64>| b.map_or("none".to_string(), |x| format!("{x:.1}"));
+    for s in Surface::ALL {
+        for fb in Feedback::ALL {
+            let c = scenario::paper::<f64>(s, fb);
+            let env = c.plant.environment;
+            let cont = continuous_bound_kf(&c, &env, true).ok().flatten();
+            let mut analytic = c;
+            analytic.controller.laws = contact_core::controller::Laws::paper_analytic();
+            let routh = routh_bound_kf(&analytic, &env).ok().flatten();
+            let disc = discrete_bound_kf(&c, &env).ok().flatten();
+            let _ = writeln!(
+                t,
+                "{:<9} {:<15} {:>14} {:>16} {:>12}",
+                s.name(),
+                fb.name(),
+                show(cont),
+                show(routh),
+                show(disc)
+            );
+        }
+    }
+    t.push_str(
+        "* closed form for the eq. (15) laws with the eq. (24) mid-band gains (Laws::paper_analytic)\n",
+    );
+    t
+}
+
+/// The generated blocks of docs/calibration.md.
+pub fn blocks(f: &Fit) -> Vec<(&'static str, String)> {
+    vec![
+        ("fitted", fitted_table(f)),
+        ("bounds", format!("```\n{}```\n", bounds_table())),
+    ]
+}

@@ -9,3 +9,4 @@ pub mod claims;
 pub mod docblock;
 pub mod reproduction;
 pub mod stability_map;
+pub mod architecture;

@@ -1,18 +1,57 @@
-//! The numbers in docs/reproduction.md come from the code: every generated block equals what
-//! `examples/reproduce.rs` and `examples/stability_map.rs` would write now, so a change to the
-//! model, the controller or the metrics that moves a number fails here until the document is
-//! regenerated (`bash scripts/make_figures.sh`).
+//! The numbers in docs/reproduction.md and docs/calibration.md come from the code: every
+//! generated block equals what `examples/reproduce.rs`, `examples/stability_map.rs` and
+//! `examples/calibrate.rs` would write now, so a change to the model, the controller or the
+//! metrics that moves a number fails here until the document is regenerated
+//! (`bash scripts/make_figures.sh`).
 use contact_rs::docblock;
 use contact_rs::reproduction::{self, Figures};
 use contact_rs::stability_map::Map;
 
 const DOC: &str = include_str!("../docs/reproduction.md");
+const CALIBRATION: &str = include_str!("../docs/calibration.md");
 
-fn assert_current(blocks: &[(&str, String)], command: &str) {
-    let stale = docblock::stale(DOC, blocks).expect("every block is in the document");
+/// With `CONTACT_WRITE_DOCS=1` the check rewrites the document instead of failing.
+fn assert_current_in(doc: &str, path: &str, blocks: &[(&str, String)], command: &str) {
+    if std::env::var_os("CONTACT_WRITE_DOCS").is_some() {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        docblock::write_blocks(&file, blocks).expect("the document is writable");
+        return;
+    }
+    let stale = docblock::stale(doc, blocks).expect("every block is in the document");
     assert!(
         stale.is_empty(),
-        "docs/reproduction.md is stale in {stale:?}: run `{command}` (or bash scripts/make_figures.sh)"
+        "{path} is stale in {stale:?}: run `{command}` (or bash scripts/make_figures.sh)"
+    );
+}
+
+fn assert_current(blocks: &[(&str, String)], command: &str) {
+    assert_current_in(DOC, "docs/reproduction.md", blocks, command);
+}
+
+const ARCHITECTURE: &str = include_str!("../docs/architecture.md");
+
+#[test]
+fn the_architecture_index_is_current() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    assert_current_in(
+        ARCHITECTURE,
+        "docs/architecture.md",
+        &[
+            ("equations", contact_rs::architecture::table(root)),
+            ("modules", contact_rs::architecture::modules(root)),
+        ],
+        "CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current",
+    );
+}
+
+#[test]
+fn the_calibration_tables_are_current() {
+    let fit = contact_rs::calibration::fit();
+    assert_current_in(
+        CALIBRATION,
+        "docs/calibration.md",
+        &contact_rs::calibration::blocks(&fit),
+        "cargo run --release --example calibrate -- --write-docs docs/calibration.md",
     );
 }
 
