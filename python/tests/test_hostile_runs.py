@@ -113,3 +113,16 @@ def test_sigint_ends_simulate(record: bool, tmp_path: pathlib.Path) -> None:
         r = cr.read_run(path)
         assert 0 < len(r) < 2e7
         assert np.all(np.diff(r.t) > 0) and r.t[0] == 0.0
+
+
+def test_sweep_traces_are_bounded_in_total() -> None:
+    with pytest.raises(cr.OutOfRangeError, match=r"^duration = 1000000000\.0: a run of") as e:
+        cr.sweep(S(duration=1e9), {"seed": [1]}, traces=True)
+    assert e.value.field == "duration"
+    # Each run fits, all 400 together do not (400 x 1e5 ticks x 113 bytes).
+    with pytest.raises(cr.OutOfRangeError, match=r"the traces of 400 runs need 4\.2 GiB") as e:
+        cr.sweep(S(duration=100.0), {"seed": range(400)}, traces=True)
+    assert e.value.field == "duration"
+    with pytest.raises(cr.OutOfRangeError, match="traces of 2 runs"):
+        cr.sweep(S(duration=1.0), {"duration": [1.0, 3e4 * 1.5]}, traces=True)
+    assert len(cr.sweep(S(duration=0.2), {"seed": range(3)}, traces=True).traces or []) == 3

@@ -9,6 +9,7 @@
 //! [`collect`] builds the numpy columns. Rows are built on demand from their index, so a grid
 //! of millions of runs never holds millions of configurations.
 
+use crate::budget;
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Field, Kind, Value, FIELDS};
 use crate::run::{metrics, metrics_dict, Metric, PyRun, Trace, METRICS, VERDICTS};
@@ -20,7 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict, PyList, PyRange, PyString, PyTuple};
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -444,26 +445,42 @@ fn drive<R: Send>(
 }
 
 /// Validates every row of `rows` on worker threads; the first invalid row's error (the lowest
-/// index, whatever the scheduling) is raised with the GIL.
+/// index, whatever the scheduling) is raised with the GIL. With `traced`, the traces of all
+/// rows must also fit the memory bound of one call ([`budget::check_traces`]).
 fn check_rows(
     py: Python<'_>,
     grid: &Grid,
     rows: Range<usize>,
     pool: Option<&rayon::ThreadPool>,
+    traced: bool,
 ) -> PyResult<()> {
     let cancel = AtomicBool::new(false);
     let first_bad = AtomicUsize::new(usize::MAX);
+    // Trace bytes in KiB (rounded up), so a u64 sum cannot overflow.
+    let kib = AtomicU64::new(0);
+    let runs = rows.len();
     drive(py, pool, &cancel, None, || {
         rows.into_par_iter().for_each(|i| {
             if cancel.load(Ordering::Relaxed) || i > first_bad.load(Ordering::Relaxed) {
                 return;
             }
-            if grid.sim(i).is_none() {
-                first_bad.fetch_min(i, Ordering::Relaxed);
+            match grid.sim(i) {
+                None => {
+                    first_bad.fetch_min(i, Ordering::Relaxed);
+                }
+                Some(sim) if traced => {
+                    let k = (budget::trace_bytes(&sim) / 1024.0).ceil() as u64;
+                    kib.fetch_add(k.min(1 << 50), Ordering::Relaxed);
+                }
+                Some(_) => {}
             }
         })
     })?;
     match first_bad.into_inner() {
+        usize::MAX if traced => {
+            let bytes = kib.into_inner() as f64 * 1024.0;
+            budget::check_traces(py, &grid.base, bytes, runs)
+        }
         usize::MAX => Ok(()),
         i => Err(grid.row_error(py, i)),
     }
@@ -1004,7 +1021,7 @@ pub fn sweep(
     let threads = thread_count(py, threads.as_ref(), rows.len())?;
     let progress = progress.filter(|p| !p.is_none());
     let pool = pool(threads)?;
-    check_rows(py, &grid, rows.clone(), pool.as_ref())?;
+    check_rows(py, &grid, rows.clone(), pool.as_ref(), traces)?;
     let outs = run_rows(
         py,
         &grid,
@@ -1040,6 +1057,6 @@ pub fn check_grid(
     let grid = Grid::parse(py, &scenario.config, grid)?;
     let threads = thread_count(py, threads.as_ref(), grid.runs)?;
     let pool = pool(threads)?;
-    check_rows(py, &grid, 0..grid.runs, pool.as_ref())?;
+    check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
     Ok(grid.runs)
 }
