@@ -47,4 +47,13 @@ run = cr.simulate(cr.Scenario.paper("steel", "accel_velocity", duration=0.2))
 assert len(run) == 200 and run.metrics["samples"] == 200, run.metrics
 print("wheel:", cr.__file__, "simulate ok, verdict", run.metrics["verdict"])
 PY
+
+# Ray: examples/python/sweep_ray.py on a local Ray instance, in an environment of its own (Ray
+# pins its own dependencies) with the wheel just built; kept in target/ between runs.
+ray_venv="$root/target/venv-ray"
+[ -x "$ray_venv/bin/python" ] || "$base_python" -m venv "$ray_venv"
+"$ray_venv/bin/python" -m pip install --quiet "ray>=2.9" pandas
+"$ray_venv/bin/python" -m pip install --quiet --force-reinstall --no-deps "${built[0]}"
+(cd "$wheels" && "$ray_venv/bin/python" "$root/examples/python/sweep_ray.py" --seeds 4 --chunk-size 3 | tee ray.out)
+grep -q "equal to the local sweep: True" "$wheels/ray.out"
 echo "python: all tests passed"
