@@ -11,7 +11,7 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, stop_on_ctrl_c, Pacing, Recorder, RecorderOptions, Runner,
+    config_json, controller_for, stop_on_ctrl_c, LoopPacing, Recorder, RecorderOptions, Runner,
     RunnerConfig, SimRig,
 };
 use std::path::PathBuf;
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cfg = paper::<f64>(surface, feedback);
     let mut rc = RunnerConfig::from_sim(&cfg);
     if flag("--realtime") || flag("--forever") {
-        rc.pacing = Pacing::HostClock;
+        rc.pacing = LoopPacing::HostClock;
         rc.watchdog = Some(std::time::Duration::from_millis(50));
     }
     if flag("--forever") {

@@ -9,7 +9,7 @@
 //!   [`contact_core::sim::Simulation`] bit for bit.
 //! - [`runner`]: the real-time loop: host-clock pacing with absolute deadlines, or the
 //!   backend's clock; deadline, jitter and compute-time statistics; watchdog; stop request; on
-//!   every fault zero torque, a typed [`runner::EndReason`] and a finished recording.
+//!   every fault zero torque, a typed [`RunEnd`] and a finished recording.
 //! - [`recorder`]: every run to MCAP (zstd chunks, JSON Schema), written off the control
 //!   thread through a bounded queue; [`reader`] reads it back.
 //! - [`fault`]: fault injection for tests.
@@ -19,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod config;
+pub mod diagnostics;
 pub mod emulator;
 pub mod fault;
 pub mod hal;
@@ -30,9 +31,10 @@ pub mod sim;
 pub mod wire;
 
 pub use config::config_json;
+pub use diagnostics::RunEnd;
 pub use reader::{read_run, RecordedRun};
 pub use recorder::{Recorder, RecorderOptions};
-pub use runner::{EndReason, Pacing, RunSummary, Runner, RunnerConfig};
+pub use runner::{LoopPacing, RunSummary, Runner, RunnerConfig};
 pub use sim::SimRig;
 
 use contact_core::controller::{Controller, Kinematics, ModeEvent};

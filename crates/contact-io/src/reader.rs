@@ -2,10 +2,10 @@
 //! written in shortest round-trip form). A file cut short (killed process, full disk) is read up
 //! to its last complete chunk and reported as incomplete.
 
+use crate::diagnostics::{Quantiles, Timing};
 use crate::recorder::schema::{
     CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, RUN_METADATA, STATE_TOPIC,
 };
-use crate::runner::stats::{Quantiles, Timing};
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::plant::Measurement;
 use contact_core::sim::{TickRecord, Truth};

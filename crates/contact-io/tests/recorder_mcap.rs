@@ -11,8 +11,8 @@ use contact_io::fault::{Fault, FaultRig};
 use contact_io::reader::read_bytes;
 use contact_io::recorder::{run_metadata, RecordError};
 use contact_io::{
-    config_json, controller_for, read_run, run_simulation, EndReason, IoError, Pacing, Recorder,
-    RecorderOptions, RunSummary, Runner, RunnerConfig, SimRig,
+    config_json, controller_for, read_run, run_simulation, IoError, LoopPacing, Recorder,
+    RecorderOptions, RunEnd, RunSummary, Runner, RunnerConfig, SimRig,
 };
 use serde_json::Value;
 use std::io::{self, Cursor, Seek, SeekFrom, Write};
@@ -44,7 +44,7 @@ fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
     let path = dir.join("run.mcap");
     let out = run_simulation(&c, Some(&path)).unwrap();
     let n = out.trace.len();
-    assert_eq!(out.summary.end, EndReason::Completed);
+    assert_eq!(out.summary.end, RunEnd::Completed);
     assert_eq!(out.summary.dropped_records, 0);
     let rec = out.summary.recording.as_ref().unwrap();
     assert_eq!(rec.error, None);
@@ -197,11 +197,11 @@ fn a_full_disk_ends_the_run_with_zero_torque_and_a_readable_file() {
         ..RecorderOptions::default()
     };
     let mut rc = RunnerConfig::from_sim(&c);
-    rc.pacing = Pacing::HostClock;
+    rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0;
     let (s, trace, rig) = run_with(&c, rc, recorder_on(&disk, &c, options));
     assert!(
-        matches!(s.end, EndReason::Recorder { tick } if tick + 1 == s.ticks),
+        matches!(s.end, RunEnd::Recorder { tick } if tick + 1 == s.ticks),
         "{:?}",
         s.end
     );
@@ -248,7 +248,7 @@ fn a_full_queue_counts_every_lost_record() {
     };
     let rc = RunnerConfig::from_sim(&c); // unpaced
     let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, &c, options));
-    assert_eq!(s.end, EndReason::Completed);
+    assert_eq!(s.end, RunEnd::Completed);
     let rec = s.recording.as_ref().unwrap();
     assert!(s.dropped_records > 100, "dropped {}", s.dropped_records);
     assert_eq!(rec.dropped, s.dropped_records);

@@ -10,8 +10,8 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, read_run, Pacing, Recorder, RecorderOptions, Runner, RunnerConfig,
-    SimRig,
+    config_json, controller_for, read_run, LoopPacing, Recorder, RecorderOptions, Runner,
+    RunnerConfig, SimRig,
 };
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
@@ -38,7 +38,7 @@ fn child_records_forever() {
     c.duration = 3600.0;
     let mut rc = RunnerConfig::from_sim(&c);
     rc.ticks = None; // --record-forever
-    rc.pacing = Pacing::HostClock;
+    rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0;
     let options = RecorderOptions {
         flush_every: Duration::from_millis(50),

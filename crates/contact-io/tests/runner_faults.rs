@@ -9,7 +9,7 @@ use contact_core::sim::SimConfig;
 use contact_io::fault::{Fault, FaultRig};
 use contact_io::hal::{ErrorKind, ErrorType, Rig};
 use contact_io::runner::Phase;
-use contact_io::{controller_for, EndReason, Pacing, RunSummary, Runner, RunnerConfig, SimRig};
+use contact_io::{controller_for, LoopPacing, RunEnd, RunSummary, Runner, RunnerConfig, SimRig};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -40,7 +40,7 @@ fn a_read_error_stops_with_zero_torque_and_a_typed_reason() {
     );
     assert_eq!(
         s.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 250,
             phase: Phase::Read,
             kind: ErrorKind::Timeout
@@ -65,7 +65,7 @@ fn a_write_error_stops_with_zero_torque() {
     );
     assert_eq!(
         s.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 10,
             phase: Phase::Write,
             kind: ErrorKind::Disconnected
@@ -83,7 +83,7 @@ fn a_nan_sensor_latches_the_controller_fault_and_ends_the_run() {
     );
     assert_eq!(
         s.end,
-        EndReason::ControllerFault {
+        RunEnd::ControllerFault {
             tick: 100,
             cause: Cause::NonFiniteSensor
         }
@@ -115,7 +115,7 @@ fn a_stalled_read_trips_the_watchdog_and_its_hook() {
             h.fetch_add(1, Ordering::SeqCst);
         }))
         .run(&mut rig, &mut ctl, None, |_| {});
-    assert_eq!(s.end, EndReason::Watchdog { tick: 50 });
+    assert_eq!(s.end, RunEnd::Watchdog { tick: 50 });
     assert_eq!(hits.load(Ordering::SeqCst), 1, "hook ran once");
     assert_eq!((rig.stops, rig.last_command), (1, Some(0.0)));
 }
@@ -125,7 +125,7 @@ fn a_fed_watchdog_does_not_trip() {
     let mut rc = RunnerConfig::from_sim(&cfg());
     rc.watchdog = Some(Duration::from_millis(200));
     let (s, _, _) = run_fault(Fault::None, rc);
-    assert_eq!(s.end, EndReason::Completed);
+    assert_eq!(s.end, RunEnd::Completed);
 }
 
 #[test]
@@ -133,7 +133,7 @@ fn a_stop_request_ends_the_run_cleanly() {
     let c = cfg();
     let mut rc = RunnerConfig::from_sim(&c);
     rc.ticks = None; // forever
-    rc.pacing = Pacing::HostClock;
+    rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0; // a loaded machine must not end it first
     let runner = Runner::new(rc).unwrap();
     let stop = runner.stop_handle();
@@ -145,7 +145,7 @@ fn a_stop_request_ends_the_run_cleanly() {
     });
     let t0 = Instant::now();
     let s = runner.run(&mut rig, &mut ctl, None, |_| {});
-    assert!(matches!(s.end, EndReason::Stopped { tick } if tick == s.ticks));
+    assert!(matches!(s.end, RunEnd::Stopped { tick } if tick == s.ticks));
     assert!(!s.end.is_fault());
     assert!(t0.elapsed() < Duration::from_secs(2));
     // Host-paced at 1 kHz for ~100 ms.
@@ -176,7 +176,7 @@ impl Rig for Slow {
 
 #[test]
 fn consecutive_deadline_misses_stop_the_run() {
-    for (pacing, drives) in [(Pacing::HostClock, false), (Pacing::Auto, true)] {
+    for (pacing, drives) in [(LoopPacing::HostClock, false), (LoopPacing::Auto, true)] {
         let c = cfg();
         let mut rc = RunnerConfig::from_sim(&c);
         rc.pacing = pacing;
@@ -188,13 +188,13 @@ fn consecutive_deadline_misses_stop_the_run() {
             .run(&mut rig, &mut ctl, None, |_| {});
         // Backend-driven: the tick starts when the frame arrives, so a slow read is no miss.
         if drives {
-            assert_eq!(s.end, EndReason::Completed, "backend clock");
+            assert_eq!(s.end, RunEnd::Completed, "backend clock");
             assert!(s.timing.period_jitter.p50_ns > 1_500_000, "{:?}", s.timing);
             continue;
         }
         assert_eq!(
             s.end,
-            EndReason::DeadlineMisses {
+            RunEnd::DeadlineMisses {
                 tick: 4,
                 consecutive: 5
             }
@@ -215,7 +215,7 @@ fn host_paced_one_khz_keeps_time_and_reports_jitter() {
     let mut c = cfg();
     c.duration = 2.0;
     let mut rc = RunnerConfig::from_sim(&c);
-    rc.pacing = Pacing::HostClock;
+    rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0; // measure, don't stop (shared 2-core machine)
     let mut rig = SimRig::new(&c).unwrap();
     let mut ctl = controller_for(&c).unwrap();
@@ -224,7 +224,7 @@ fn host_paced_one_khz_keeps_time_and_reports_jitter() {
         .unwrap()
         .run(&mut rig, &mut ctl, None, |_| {});
     let wall = t0.elapsed().as_secs_f64();
-    assert_eq!(s.end, EndReason::Completed);
+    assert_eq!(s.end, RunEnd::Completed);
     assert_eq!(s.ticks, 2000);
     // Absolute deadlines: never early (the last tick is released at 1.999 s), and late ticks
     // are caught up instead of shifting every later release (no drift). The bound is loose:

@@ -5,15 +5,15 @@
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::recorder::{Recorder, RecorderOptions};
-use contact_io::runner::{Pacing, Runner, RunnerConfig};
+use contact_io::runner::{LoopPacing, Runner, RunnerConfig};
 use contact_io::sim::SimRig;
 use contact_io::{config_json, controller_for};
 
-fn allocations(ticks: u64, pacing: Pacing, record: bool) -> u64 {
+fn allocations(ticks: u64, pacing: LoopPacing, record: bool) -> u64 {
     run_counting(ticks, pacing, record, false)
 }
 
-fn run_counting(ticks: u64, pacing: Pacing, record: bool, allocating_sink: bool) -> u64 {
+fn run_counting(ticks: u64, pacing: LoopPacing, record: bool, allocating_sink: bool) -> u64 {
     let mut cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
     cfg.duration = ticks as f64 * cfg.dt;
     let mut rig = SimRig::new(&cfg).unwrap();
@@ -56,8 +56,8 @@ fn run_counting(ticks: u64, pacing: Pacing, record: bool, allocating_sink: bool)
 fn the_counter_sees_an_allocation_per_tick() {
     // Guards the tests below: a sink that allocates every tick is caught.
     let (short, long) = (
-        run_counting(200, Pacing::Unpaced, false, true),
-        run_counting(2000, Pacing::Unpaced, false, true),
+        run_counting(200, LoopPacing::Unpaced, false, true),
+        run_counting(2000, LoopPacing::Unpaced, false, true),
     );
     assert!(long >= short + 1800, "{short} vs {long}");
 }
@@ -65,8 +65,8 @@ fn the_counter_sees_an_allocation_per_tick() {
 #[test]
 fn unpaced_ticks_do_not_allocate() {
     let (short, long) = (
-        allocations(200, Pacing::Unpaced, false),
-        allocations(2000, Pacing::Unpaced, false),
+        allocations(200, LoopPacing::Unpaced, false),
+        allocations(2000, LoopPacing::Unpaced, false),
     );
     assert_eq!(
         short, long,
@@ -77,8 +77,8 @@ fn unpaced_ticks_do_not_allocate() {
 #[test]
 fn host_paced_ticks_do_not_allocate() {
     let (short, long) = (
-        allocations(20, Pacing::HostClock, false),
-        allocations(200, Pacing::HostClock, false),
+        allocations(20, LoopPacing::HostClock, false),
+        allocations(200, LoopPacing::HostClock, false),
     );
     assert_eq!(short, long, "{short} for 20 ticks, {long} for 200");
 }
@@ -87,8 +87,8 @@ fn host_paced_ticks_do_not_allocate() {
 fn recording_costs_the_control_thread_no_allocation() {
     // The writer thread serialises and allocates; the control thread only hands over records.
     let (short, long) = (
-        allocations(200, Pacing::Unpaced, true),
-        allocations(2000, Pacing::Unpaced, true),
+        allocations(200, LoopPacing::Unpaced, true),
+        allocations(2000, LoopPacing::Unpaced, true),
     );
     assert_eq!(short, long, "{short} for 200 ticks, {long} for 2000");
 }

@@ -6,14 +6,14 @@ mod common;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, pulse, Surface};
 use contact_core::sim::{SimConfig, Simulation};
-use contact_io::{run_simulation, EndReason};
+use contact_io::{run_simulation, RunEnd};
 
 fn equal_to_simulation(cfg: &SimConfig<f64>, what: &str) {
     let mut sim = Simulation::new(cfg).unwrap();
     let mut expected = Vec::new();
     let report = sim.run(|r| expected.push(*r));
     let out = run_simulation(cfg, None).unwrap();
-    assert_eq!(out.summary.end, EndReason::Completed, "{what}");
+    assert_eq!(out.summary.end, RunEnd::Completed, "{what}");
     assert_eq!(out.summary.ticks, cfg.ticks(), "{what}");
     assert_eq!(out.trace.len(), expected.len(), "{what}: tick count");
     for (a, b) in out.trace.iter().zip(&expected) {

@@ -9,7 +9,7 @@ use contact_io::emulator::{
     Emulator, EmulatorConfig, EmulatorReport, EndReason as DeviceEnd, Faults,
 };
 use contact_io::hal::ErrorKind;
-use contact_io::runner::{EndReason, Pacing, Phase, RunSummary, Runner, RunnerConfig};
+use contact_io::runner::{LoopPacing, Phase, RunEnd, RunSummary, Runner, RunnerConfig};
 use contact_io::serial::SerialRig;
 use contact_io::wire::flags;
 use std::time::{Duration, Instant};
@@ -36,7 +36,7 @@ fn run(faults: Faults) -> (RunSummary, EmulatorReport, u64) {
         .unwrap();
     let mut rig = SerialRig::open_with_timeout(emulator.path(), 115_200, timeout(&faults)).unwrap();
     let runner = Runner::new(RunnerConfig {
-        pacing: Pacing::Auto,
+        pacing: LoopPacing::Auto,
         // Lockstep equality is not about timing; a loaded test machine must not end the run.
         max_consecutive_misses: 0,
         ..RunnerConfig::from_sim(&cfg)
@@ -94,7 +94,7 @@ fn runner_over_serial_completes_and_equals_simulation() {
         "runner over pty: {rate:.0} ticks/s, timing {:?}",
         summary.timing
     );
-    assert_eq!(summary.end, EndReason::Completed);
+    assert_eq!(summary.end, RunEnd::Completed);
     assert_eq!(summary.ticks, cfg().ticks());
     assert_eq!(matched, cfg().ticks());
     assert_eq!(summary.stop_error, None);
@@ -112,7 +112,7 @@ fn corrupted_frame_ends_the_run_with_checksum() {
     });
     assert_eq!(
         summary.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 120,
             phase: Phase::Read,
             kind: ErrorKind::Checksum
@@ -132,7 +132,7 @@ fn silent_device_ends_the_run_with_timeout() {
     });
     assert_eq!(
         summary.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 300,
             phase: Phase::Read,
             kind: ErrorKind::Timeout
@@ -151,7 +151,7 @@ fn nan_frame_ends_the_run_with_non_finite() {
     });
     assert_eq!(
         summary.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 10,
             phase: Phase::Read,
             kind: ErrorKind::NonFinite
@@ -168,7 +168,7 @@ fn hang_up_ends_the_run_with_disconnected() {
     });
     assert_eq!(
         summary.end,
-        EndReason::Backend {
+        RunEnd::Backend {
             tick: 50,
             phase: Phase::Read,
             kind: ErrorKind::Disconnected

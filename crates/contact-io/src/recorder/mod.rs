@@ -9,9 +9,7 @@
 pub mod schema;
 mod writer;
 
-use crate::hal::ErrorKind;
-use crate::runner::stats::Timing;
-use crate::runner::EndReason;
+use crate::diagnostics::Diagnostics;
 use contact_core::controller::ModeEvent;
 use contact_core::sim::TickRecord;
 use std::collections::BTreeMap;
@@ -31,47 +29,6 @@ pub struct StateMsg {
     pub record: TickRecord<f64>,
     /// Is `record.truth` real (simulation) or a placeholder?
     pub has_truth: bool,
-}
-
-/// Why a diagnostics message was written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DiagnosticsKind {
-    /// Every [`crate::runner::RunnerConfig::diagnostics_every`] ticks.
-    Periodic,
-    /// At a fault, before the final message.
-    Fault,
-    /// At the end of the run.
-    Final,
-}
-
-impl DiagnosticsKind {
-    /// A stable lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            DiagnosticsKind::Periodic => "periodic",
-            DiagnosticsKind::Fault => "fault",
-            DiagnosticsKind::Final => "final",
-        }
-    }
-}
-
-/// A `/contact/diagnostics` message.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Diagnostics {
-    /// Tick at which it was taken.
-    pub tick: u64,
-    /// Time, s.
-    pub t: f64,
-    /// Why.
-    pub kind: DiagnosticsKind,
-    /// The timing figures so far.
-    pub timing: Timing,
-    /// Records dropped so far because the queue was full.
-    pub dropped: u64,
-    /// How the run ended (fault and final messages).
-    pub end: Option<EndReason>,
-    /// The error of the final zero-torque command, if it failed.
-    pub stop_error: Option<ErrorKind>,
 }
 
 /// What crosses the queue: plain `Copy` data, no allocation.

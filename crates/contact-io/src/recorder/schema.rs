@@ -2,8 +2,9 @@
 //! encoders. Self-describing: the Python `mcap` package and Foxglove decode them without code
 //! from this project. Non-finite numbers, which JSON cannot hold, are written as `null`.
 
-use super::{Diagnostics, Msg, StateMsg};
-use crate::runner::stats::{Quantiles, Timing};
+use super::{Msg, StateMsg};
+use crate::diagnostics::Diagnostics;
+use crate::diagnostics::{Quantiles, Timing};
 use contact_core::controller::ModeEvent;
 use core::fmt::Write;
 

@@ -1,21 +1,23 @@
 //! The real-time loop: read (state) -> update -> write (command), paced by the host clock or
 //! the backend, with deadline statistics, a watchdog, a stop request, and a safe end: on every
 //! fault (and at every end) the rig is commanded zero torque, the run ends with a typed
-//! [`EndReason`] and the recording is finished.
+//! [`RunEnd`] and the recording is finished.
 
 pub mod pacing;
 pub mod stats;
 pub mod watchdog;
 
+use crate::diagnostics::{Diagnostics, DiagnosticsKind, Timing};
+pub use crate::diagnostics::{Phase, RunEnd};
 use crate::hal::{Error as _, ErrorKind, Rig};
-use crate::recorder::{Diagnostics, DiagnosticsKind, Msg, Recorder, RecorderSummary, StateMsg};
+use crate::recorder::{Msg, Recorder, RecorderSummary, StateMsg};
 use contact_core::controller::{Cause, Controller, Mode};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::{ForceProfile, SimConfig, TickRecord, Truth};
 use core::fmt;
-pub use pacing::Pacing;
+pub use pacing::LoopPacing;
 use pacing::{release, wait_until, Clock};
-use stats::{Timing, TimingStats};
+use stats::TimingStats;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -31,7 +33,7 @@ pub struct RunnerConfig {
     /// The desired force f_d(t).
     pub force: ForceProfile<f64>,
     /// Who sets the rate.
-    pub pacing: Pacing,
+    pub pacing: LoopPacing,
     /// Host pacing: busy-wait this long before each release instead of sleeping.
     pub spin: Duration,
     /// Stop after this many consecutive deadline misses (0: never).
@@ -51,114 +53,12 @@ impl RunnerConfig {
             dt: config.dt,
             ticks: Some(config.ticks()),
             force: config.force,
-            pacing: Pacing::Unpaced,
+            pacing: LoopPacing::Unpaced,
             spin: Duration::from_micros(150),
             max_consecutive_misses: 10,
             watchdog: None,
             diagnostics_every: 1000,
             stop_on_controller_fault: true,
-        }
-    }
-}
-
-/// Which half of the tick's I/O failed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
-    /// Reading the state.
-    Read,
-    /// Writing the command.
-    Write,
-}
-
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum EndReason {
-    /// All configured ticks ran.
-    Completed,
-    /// A stop request (Ctrl-C) arrived before tick `tick`.
-    Stopped {
-        /// Ticks completed.
-        tick: u64,
-    },
-    /// `consecutive` deadlines in a row were missed, the last at `tick`.
-    DeadlineMisses {
-        /// The tick of the last miss.
-        tick: u64,
-        /// The run of misses.
-        consecutive: u32,
-    },
-    /// The watchdog was not fed in time (a stalled read or tick) at `tick`.
-    Watchdog {
-        /// The stalled tick.
-        tick: u64,
-    },
-    /// The backend failed.
-    Backend {
-        /// The failing tick.
-        tick: u64,
-        /// Read or write.
-        phase: Phase,
-        /// The error's class.
-        kind: ErrorKind,
-    },
-    /// The controller latched its fault mode (zero command) at `tick`.
-    ControllerFault {
-        /// The tick.
-        tick: u64,
-        /// Why.
-        cause: Cause,
-    },
-    /// The recording failed (e.g. disk full) at `tick`.
-    Recorder {
-        /// The tick at which the failure was seen.
-        tick: u64,
-    },
-}
-
-impl EndReason {
-    /// A stable lower-case name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            EndReason::Completed => "completed",
-            EndReason::Stopped { .. } => "stopped",
-            EndReason::DeadlineMisses { .. } => "deadline_misses",
-            EndReason::Watchdog { .. } => "watchdog",
-            EndReason::Backend { .. } => "backend",
-            EndReason::ControllerFault { .. } => "controller_fault",
-            EndReason::Recorder { .. } => "recorder",
-        }
-    }
-
-    /// A fault, as opposed to completion or a requested stop.
-    pub fn is_fault(&self) -> bool {
-        !matches!(self, EndReason::Completed | EndReason::Stopped { .. })
-    }
-}
-
-impl fmt::Display for EndReason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            EndReason::Completed => write!(f, "completed"),
-            EndReason::Stopped { tick } => write!(f, "stopped on request after {tick} ticks"),
-            EndReason::DeadlineMisses { tick, consecutive } => {
-                write!(
-                    f,
-                    "{consecutive} consecutive deadline misses at tick {tick}"
-                )
-            }
-            EndReason::Watchdog { tick } => write!(f, "watchdog expired at tick {tick}"),
-            EndReason::Backend { tick, phase, kind } => {
-                let p = match phase {
-                    Phase::Read => "read",
-                    Phase::Write => "write",
-                };
-                write!(f, "backend {p} error ({kind}) at tick {tick}")
-            }
-            EndReason::ControllerFault { tick, cause } => {
-                write!(f, "controller fault ({}) at tick {tick}", cause.name())
-            }
-            EndReason::Recorder { tick } => write!(f, "recording failed at tick {tick}"),
         }
     }
 }
@@ -169,7 +69,7 @@ pub struct RunSummary {
     /// Ticks completed (records produced).
     pub ticks: u64,
     /// How it ended.
-    pub end: EndReason,
+    pub end: RunEnd,
     /// The error of the final zero-torque command, if it failed too.
     pub stop_error: Option<ErrorKind>,
     /// Deadline misses, period jitter and compute time.
@@ -285,10 +185,10 @@ impl Runner {
         };
         let end = loop {
             if cfg.ticks.is_some_and(|n| tick >= n) {
-                break EndReason::Completed;
+                break RunEnd::Completed;
             }
             if self.stop.load(Ordering::Relaxed) {
-                break EndReason::Stopped { tick };
+                break RunEnd::Stopped { tick };
             }
             if clock == Clock::Host {
                 wait_until(release(start, period_ns, tick), cfg.spin);
@@ -297,7 +197,7 @@ impl Runner {
             let measurement = match rig.read() {
                 Ok(m) => m,
                 Err(e) => {
-                    break EndReason::Backend {
+                    break RunEnd::Backend {
                         tick,
                         phase: Phase::Read,
                         kind: e.kind(),
@@ -305,7 +205,7 @@ impl Runner {
                 }
             };
             if watchdog.as_ref().is_some_and(Watchdog::tripped) {
-                break EndReason::Watchdog { tick };
+                break RunEnd::Watchdog { tick };
             }
             // With the backend's clock the tick starts when its frame arrives.
             let tick_start = if clock == Clock::Backend {
@@ -325,7 +225,7 @@ impl Runner {
             let force_desired = cfg.force.at(t);
             let output = controller.update(&measurement, force_desired);
             if let Err(e) = rig.write(output.command) {
-                break EndReason::Backend {
+                break RunEnd::Backend {
                     tick,
                     phase: Phase::Write,
                     kind: e.kind(),
@@ -371,16 +271,16 @@ impl Runner {
             tick += 1;
             if cfg.stop_on_controller_fault && output.mode == Mode::Fault {
                 let cause = output.event.map_or(Cause::NonFiniteSensor, |e| e.cause);
-                break EndReason::ControllerFault {
+                break RunEnd::ControllerFault {
                     tick: tick - 1,
                     cause,
                 };
             }
             if recorder.as_ref().is_some_and(Recorder::failed) {
-                break EndReason::Recorder { tick: tick - 1 };
+                break RunEnd::Recorder { tick: tick - 1 };
             }
             if cfg.max_consecutive_misses > 0 && consecutive >= cfg.max_consecutive_misses {
-                break EndReason::DeadlineMisses {
+                break RunEnd::DeadlineMisses {
                     tick: tick - 1,
                     consecutive,
                 };

@@ -1,11 +1,11 @@
-//! Pacing of the loop: host clock with absolute deadlines (sleep, then spin for the last
+//! LoopPacing of the loop: host clock with absolute deadlines (sleep, then spin for the last
 //! part), the backend's clock, or none.
 
 use std::time::{Duration, Instant};
 
 /// Who sets the loop's rate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Pacing {
+pub enum LoopPacing {
     /// The backend's clock if [`crate::hal::Rig::drives_clock`], else the host clock.
     #[default]
     Auto,
@@ -25,13 +25,13 @@ pub(crate) enum Clock {
     None,
 }
 
-impl Pacing {
+impl LoopPacing {
     pub(crate) fn resolve(self, rig_drives_clock: bool) -> Clock {
         match self {
-            Pacing::Auto if rig_drives_clock => Clock::Backend,
-            Pacing::Auto | Pacing::HostClock => Clock::Host,
-            Pacing::Backend => Clock::Backend,
-            Pacing::Unpaced => Clock::None,
+            LoopPacing::Auto if rig_drives_clock => Clock::Backend,
+            LoopPacing::Auto | LoopPacing::HostClock => Clock::Host,
+            LoopPacing::Backend => Clock::Backend,
+            LoopPacing::Unpaced => Clock::None,
         }
     }
 }
@@ -65,10 +65,10 @@ mod tests {
 
     #[test]
     fn auto_follows_the_backend() {
-        assert_eq!(Pacing::Auto.resolve(true), Clock::Backend);
-        assert_eq!(Pacing::Auto.resolve(false), Clock::Host);
-        assert_eq!(Pacing::HostClock.resolve(true), Clock::Host);
-        assert_eq!(Pacing::Unpaced.resolve(true), Clock::None);
+        assert_eq!(LoopPacing::Auto.resolve(true), Clock::Backend);
+        assert_eq!(LoopPacing::Auto.resolve(false), Clock::Host);
+        assert_eq!(LoopPacing::HostClock.resolve(true), Clock::Host);
+        assert_eq!(LoopPacing::Unpaced.resolve(true), Clock::None);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Timing statistics of the loop: deadline misses and preallocated log-linear histograms of
 //! period jitter and tick compute time, so recording a tick never allocates.
 
+use crate::diagnostics::{Quantiles, Timing};
 use std::time::Duration;
 
 /// Sub-buckets per power of two: quantiles are exact below 64 ns and within 1/32 (3 %) above.
@@ -97,37 +98,6 @@ impl Histogram {
             max_ns: self.max,
         }
     }
-}
-
-/// A distribution summarised: median, 99th percentile, maximum (nanoseconds).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Quantiles {
-    /// Number of values.
-    pub count: u64,
-    /// Median, ns.
-    pub p50_ns: u64,
-    /// 99th percentile, ns.
-    pub p99_ns: u64,
-    /// Maximum, ns.
-    pub max_ns: u64,
-}
-
-/// The runner's timing figures at a point of the run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Timing {
-    /// Ticks measured.
-    pub ticks: u64,
-    /// Ticks that finished after their deadline.
-    pub deadline_misses: u64,
-    /// Current run of consecutive misses.
-    pub consecutive_misses: u32,
-    /// Longest run of consecutive misses.
-    pub max_consecutive_misses: u32,
-    /// |actual period - dt| between consecutive tick starts.
-    pub period_jitter: Quantiles,
-    /// Time from a tick's start (release, or the backend's frame) to its command written and
-    /// its record queued.
-    pub compute: Quantiles,
 }
 
 /// Live timing statistics (owned by the loop).
