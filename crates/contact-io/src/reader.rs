@@ -7,7 +7,7 @@ use crate::recorder::schema::{
     CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, RUN_METADATA, STATE_TOPIC,
 };
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
-use contact_core::plant::Measurement;
+use contact_core::controller::Measurement;
 use contact_core::sim::{TickRecord, Truth};
 use mcap::read::{LinearReader, MessageStream, Options};
 use mcap::records::Record;
