@@ -10,11 +10,11 @@
 //! an MCAP recording of this crate (no header, no configuration, not a regular file) is an
 //! error.
 
+use crate::diagnostics::{Quantiles, Timing};
 use crate::recorder::schema::{
     parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
     STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
 };
-use crate::runner::stats::{Quantiles, Timing};
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::controller::Measurement;
 use contact_core::sim::{TickRecord, Truth};
