@@ -145,9 +145,9 @@ def sweep(
     rows (default: about 64 chunks of 16 to 10,000 runs), each chunk runs the Rust sweep on a
     worker (``threads`` threads per chunk, default 1), and the result is identical to the
     local sweep's, column for column. A chunk that fails is submitted once more; a second
-    failure raises :class:`ChunkError`. Ctrl-C cancels the chunks not finished. A
-    ``ProcessPoolExecutor`` should use the ``"spawn"`` or ``"forkserver"`` start method, as
-    with any threaded extension: a forked child inherits no thread pool.
+    failure raises :class:`ChunkError`. Ctrl-C cancels the chunks not finished. Each chunk
+    builds its own thread pool, so a ``ProcessPoolExecutor`` works with any start method
+    (``fork`` included, after sweeps in the parent).
 
     ``rows=range(start, stop)`` runs only those consecutive rows of the grid (the unit of work
     of a chunk; ``SweepResult.concat`` joins such parts).

@@ -55,6 +55,13 @@ def test_a_process_pool_gives_the_local_sweep_bit_for_bit(processes: cf.ProcessP
     assert_same(local, remote)
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # 3.12+ warns about fork with threads
+def test_a_forked_process_pool_works_after_local_sweeps() -> None:
+    local = cr.sweep(noisy(), GRID)  # this process now has rayon's global pool running
+    with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
+        assert_same(local, cr.sweep(noisy(), GRID, executor=pool, chunk_size=7))
+
+
 def test_traces_come_back_from_the_workers(processes: cf.ProcessPoolExecutor) -> None:
     grid = {"seed": range(3)}
     local = cr.sweep(noisy(), grid, traces=True)

@@ -100,32 +100,39 @@ def test_concat_and_pickle_give_back_the_whole_sweep() -> None:
         cr.SweepResult.concat([parts[0], cr.sweep(S(duration=0.3), grid, rows=(1, 4))])
 
 
-def _sigint_after(seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
+class SigintAfter:
+    """Sends this process a real SIGINT after ``seconds``; ``latency()`` is the time from the
+    signal to now."""
+
+    def __init__(self, seconds: float) -> None:
+        self.sent: float | None = None
+        self.timer = threading.Timer(seconds, self._send)
+        self.timer.start()
+
+    def _send(self) -> None:
+        self.sent = time.monotonic()
+        os.kill(os.getpid(), signal.SIGINT)
+
+    def latency(self) -> float:
+        self.timer.cancel()
+        assert self.sent is not None, "the signal was not sent"
+        return time.monotonic() - self.sent
 
 
 def test_ctrl_c_stops_runs_in_progress() -> None:
-    # Two runs of 10^6 simulated seconds each (weeks of CPU): a real SIGINT must end the call
-    # within a few hundred control periods of the signal.
-    timer = _sigint_after(0.5)
-    start = time.monotonic()
+    # Two runs of 10^6 simulated seconds each (weeks of CPU): a real SIGINT ends the call after
+    # at most a poll (10 ms) and a few hundred control periods; allow for a loaded machine.
+    sigint = SigintAfter(0.5)
     with pytest.raises(KeyboardInterrupt):
         cr.sweep(S(duration=1e6), {"seed": range(2)})
-    elapsed = time.monotonic() - start
-    timer.cancel()
-    assert elapsed < 3.0, elapsed
+    assert sigint.latency() < 1.0
 
 
 def test_ctrl_c_stops_a_long_validation() -> None:
-    timer = _sigint_after(0.3)
-    start = time.monotonic()
+    sigint = SigintAfter(0.3)
     with pytest.raises(KeyboardInterrupt):
         cr.check_grid(S(), {"seed": range(10**7), "f_d": np.linspace(1.0, 3.0, 9)}, threads=1)
-    elapsed = time.monotonic() - start
-    timer.cancel()
-    assert elapsed < 3.0, elapsed
+    assert sigint.latency() < 1.0
 
 
 def test_the_first_invalid_row_is_named_whatever_the_threads() -> None:

@@ -32,6 +32,13 @@ pub const MAX_RUNS: usize = 100_000_000;
 /// The most threads a sweep may ask for; the pool never has more threads than runs.
 pub const MAX_THREADS: usize = 1024;
 
+/// How often the calling thread checks for Ctrl-C (and reports progress at most every
+/// [`PROGRESS_EVERY`]) while the worker threads run.
+const POLL: Duration = Duration::from_millis(10);
+
+/// The shortest interval between two progress reports.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
+
 /// A run in progress checks for cancellation every this many control periods (well under a
 /// millisecond of CPU).
 const CANCEL_EVERY_TICKS: u32 = 256;
@@ -401,31 +408,31 @@ fn drive<R: Send>(
 ) -> PyResult<R> {
     let finished = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
+        let caller = std::thread::current();
+        let finished_flag = &finished;
+        let handle = scope.spawn(move || {
             let out = match pool {
                 Some(p) => p.install(work),
                 None => work(),
             };
-            finished.store(true, Ordering::Release);
+            finished_flag.store(true, Ordering::Release);
+            // Wake the caller now rather than at its next poll.
+            caller.unpark();
             out
         });
         let mut last_report = Instant::now();
         let mut reported = usize::MAX;
         let mut outcome = Ok(());
         while !finished.load(Ordering::Acquire) {
-            py.detach(|| {
-                let until = Instant::now() + Duration::from_millis(50);
-                while !finished.load(Ordering::Acquire) && Instant::now() < until {
-                    std::thread::sleep(Duration::from_millis(2));
-                }
-            });
+            // A wake-up that comes before the park is kept, so none is lost.
+            py.detach(|| std::thread::park_timeout(POLL));
             if let Err(e) = py.check_signals() {
                 outcome = Err(e);
                 break;
             }
             if let Some((cb, done, total)) = progress {
                 let d = done.load(Ordering::Relaxed);
-                if d != reported && last_report.elapsed() >= Duration::from_millis(100) {
+                if d != reported && last_report.elapsed() >= PROGRESS_EVERY {
                     reported = d;
                     last_report = Instant::now();
                     if let Err(e) = cb.call1((d, total)) {
