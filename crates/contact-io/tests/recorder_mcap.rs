@@ -115,6 +115,16 @@ fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
 }
 
 #[test]
+fn the_python_halves_fail_rather_than_skip_when_contact_python_is_set() {
+    let no_python =
+        std::panic::catch_unwind(|| common::python_for(Some("/nonexistent/bin/python3".into())));
+    assert!(no_python.is_err(), "a missing CONTACT_PYTHON must fail");
+    // `false` runs and fails as an interpreter without mcap does.
+    let no_mcap = std::panic::catch_unwind(|| common::python_for(Some("false".into())));
+    assert!(no_mcap.is_err(), "a CONTACT_PYTHON without mcap must fail");
+}
+
+#[test]
 fn an_uncreatable_recording_path_fails_before_the_run() {
     let dir = common::tmp_dir("nopath");
     let path = dir.join("no/such/dir/run.mcap");

@@ -77,7 +77,11 @@ pub fn tmp_dir(name: &str) -> PathBuf {
 /// a missing interpreter or package fails the test, so the Python half can never pass unrun.
 /// Without it, a local run with no `mcap` skips the Python half (`None`) and says why.
 pub fn python_with_mcap() -> Option<String> {
-    let configured = std::env::var("CONTACT_PYTHON").ok();
+    python_for(std::env::var("CONTACT_PYTHON").ok())
+}
+
+/// [`python_with_mcap`] with `configured` standing for `CONTACT_PYTHON`.
+pub fn python_for(configured: Option<String>) -> Option<String> {
     let py = configured.clone().unwrap_or_else(|| "python3".into());
     let why = match Command::new(&py).args(["-c", "import mcap"]).output() {
         Ok(o) if o.status.success() => return Some(py),
