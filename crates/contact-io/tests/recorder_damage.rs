@@ -19,7 +19,10 @@ use std::time::Duration;
 fn recording() -> (Vec<u8>, RunOutput, SimConfig<f64>) {
     let mut c = paper::<f64>(Surface::Cardboard, Feedback::AccelVelocity);
     c.duration = 6.0;
-    let dir = common::tmp_dir("damage");
+    // One directory per call: the tests of this file run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = common::tmp_dir(&format!("damage-{n}"));
     let path = dir.join("run.mcap");
     let out = run_simulation(&c, Some(&path)).unwrap();
     let bytes = std::fs::read(&path).unwrap();
