@@ -14,8 +14,9 @@
 //! [`TickRecord`]. The schema, the encoder and [`crate::reader`] all walk these tables, so a
 //! reordered or renamed entry cannot put one field's value under another's name.
 
-use super::{Diagnostics, Msg, StateMsg};
-use crate::runner::stats::{Quantiles, Timing};
+use super::{Msg, StateMsg};
+use crate::diagnostics::Diagnostics;
+use crate::diagnostics::{Quantiles, Timing};
 use contact_core::controller::ModeEvent;
 use contact_core::sim::TickRecord;
 use core::fmt::Write;
