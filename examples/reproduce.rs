@@ -10,7 +10,6 @@
 use clap::Parser;
 use contact_core::analysis::{self, Loop};
 use contact_core::controller::{Feedback, Laws, Topology};
-use contact_core::metrics::Verdict;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::SimConfig;
 use contact_rs::docblock;
@@ -59,7 +58,7 @@ fn summary_row(s: &mut String, case: &str, surface: Surface, feedback: Feedback,
         r.overshoot.min(1e9),
         opt(r.steady_state_error),
         opt(r.rms_error),
-        short_verdict(r.verdict),
+        r.verdict.name(),
         opt(run.post_contact_after),
     );
     let f = |x: Option<f64>, d: usize| x.map_or_else(|| "-".into(), |v| format!("{v:.d$}"));
@@ -73,7 +72,7 @@ fn summary_row(s: &mut String, case: &str, surface: Surface, feedback: Feedback,
         f(r.damping_ratio, 3),
         f(r.settling_time, 3),
         f(run.post_contact_after, 3),
-        short_verdict(r.verdict),
+        r.verdict.name(),
     );
 }
 
@@ -153,7 +152,7 @@ fn search() {
                     opt(r.oscillation_hz),
                     opt(r.damping_ratio),
                     opt(r.settling_time),
-                    short_verdict(r.verdict),
+                    r.verdict.name(),
                     opt(rho),
                 );
             }
@@ -304,12 +303,4 @@ fn main() {
         }
     }
     println!("\nwrote {}", out.display());
-}
-
-/// The verdict's name as the figure script reads it ("sustained" for short).
-fn short_verdict(v: Verdict) -> &'static str {
-    match v {
-        Verdict::SustainedOscillation => "sustained",
-        other => other.name(),
-    }
 }

@@ -15,7 +15,6 @@
 
 use clap::Parser;
 use contact_core::controller::Feedback;
-use contact_core::metrics::Verdict;
 use contact_core::scenario::tip_mass;
 use contact_rs::docblock;
 use contact_rs::stability_map::Map;
@@ -70,7 +69,7 @@ fn main() {
             c.zeta,
             c.b_e,
             c.substeps,
-            short_verdict(r.verdict),
+            r.verdict.name(),
             r.bounces,
             r.peak_force.min(1e9),
             opt(r.oscillation_hz),
@@ -105,12 +104,4 @@ fn main() {
     let max_sub = map.cells.iter().map(|c| c.substeps).max().unwrap_or(0);
     println!("\nsub-steps: 20 (default) up to {max_sub} per 1 ms tick at the stiffest points");
     println!("wrote {}", path.display());
-}
-
-/// The verdict's name as the figure script reads it ("sustained" for short).
-fn short_verdict(v: Verdict) -> &'static str {
-    match v {
-        Verdict::SustainedOscillation => "sustained",
-        other => other.name(),
-    }
 }

@@ -136,7 +136,7 @@ def pulse_figure(data: Path, figs: Path, feedback: str, name: str, title: str) -
     plt.close(fig)
 
 
-VERDICTS = ["settled", "sustained", "diverging"]
+VERDICTS = ["settled", "sustained_oscillation", "diverging"]
 VERDICT_COLORS = ListedColormap(["#4caf50", "#ffb300", "#e53935", "#9e9e9e"])
 
 
