@@ -9,6 +9,7 @@
 //! [`collect`] builds the numpy columns. Rows are built on demand from their index, so a grid
 //! of millions of runs never holds millions of configurations.
 
+use crate::budget;
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Field, Kind, Value, FIELDS};
 use crate::run::{metrics, metrics_dict, Metric, PyRun, Trace, METRICS, VERDICTS};
@@ -20,7 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict, PyList, PyRange, PyString, PyTuple};
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -30,6 +31,13 @@ pub const MAX_RUNS: usize = 100_000_000;
 
 /// The most threads a sweep may ask for; the pool never has more threads than runs.
 pub const MAX_THREADS: usize = 1024;
+
+/// How often the calling thread checks for Ctrl-C (and reports progress at most every
+/// [`PROGRESS_EVERY`]) while the worker threads run.
+const POLL: Duration = Duration::from_millis(10);
+
+/// The shortest interval between two progress reports.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
 /// A run in progress checks for cancellation every this many control periods (well under a
 /// millisecond of CPU).
@@ -400,31 +408,31 @@ fn drive<R: Send>(
 ) -> PyResult<R> {
     let finished = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
+        let caller = std::thread::current();
+        let finished_flag = &finished;
+        let handle = scope.spawn(move || {
             let out = match pool {
                 Some(p) => p.install(work),
                 None => work(),
             };
-            finished.store(true, Ordering::Release);
+            finished_flag.store(true, Ordering::Release);
+            // Wake the caller now rather than at its next poll.
+            caller.unpark();
             out
         });
         let mut last_report = Instant::now();
         let mut reported = usize::MAX;
         let mut outcome = Ok(());
         while !finished.load(Ordering::Acquire) {
-            py.detach(|| {
-                let until = Instant::now() + Duration::from_millis(50);
-                while !finished.load(Ordering::Acquire) && Instant::now() < until {
-                    std::thread::sleep(Duration::from_millis(2));
-                }
-            });
+            // A wake-up that comes before the park is kept, so none is lost.
+            py.detach(|| std::thread::park_timeout(POLL));
             if let Err(e) = py.check_signals() {
                 outcome = Err(e);
                 break;
             }
             if let Some((cb, done, total)) = progress {
                 let d = done.load(Ordering::Relaxed);
-                if d != reported && last_report.elapsed() >= Duration::from_millis(100) {
+                if d != reported && last_report.elapsed() >= PROGRESS_EVERY {
                     reported = d;
                     last_report = Instant::now();
                     if let Err(e) = cb.call1((d, total)) {
@@ -444,26 +452,42 @@ fn drive<R: Send>(
 }
 
 /// Validates every row of `rows` on worker threads; the first invalid row's error (the lowest
-/// index, whatever the scheduling) is raised with the GIL.
+/// index, whatever the scheduling) is raised with the GIL. With `traced`, the traces of all
+/// rows must also fit the memory bound of one call ([`budget::check_traces`]).
 fn check_rows(
     py: Python<'_>,
     grid: &Grid,
     rows: Range<usize>,
     pool: Option<&rayon::ThreadPool>,
+    traced: bool,
 ) -> PyResult<()> {
     let cancel = AtomicBool::new(false);
     let first_bad = AtomicUsize::new(usize::MAX);
+    // Trace bytes in KiB (rounded up), so a u64 sum cannot overflow.
+    let kib = AtomicU64::new(0);
+    let runs = rows.len();
     drive(py, pool, &cancel, None, || {
         rows.into_par_iter().for_each(|i| {
             if cancel.load(Ordering::Relaxed) || i > first_bad.load(Ordering::Relaxed) {
                 return;
             }
-            if grid.sim(i).is_none() {
-                first_bad.fetch_min(i, Ordering::Relaxed);
+            match grid.sim(i) {
+                None => {
+                    first_bad.fetch_min(i, Ordering::Relaxed);
+                }
+                Some(sim) if traced => {
+                    let k = (budget::trace_bytes(&sim) / 1024.0).ceil() as u64;
+                    kib.fetch_add(k.min(1 << 50), Ordering::Relaxed);
+                }
+                Some(_) => {}
             }
         })
     })?;
     match first_bad.into_inner() {
+        usize::MAX if traced => {
+            let bytes = kib.into_inner() as f64 * 1024.0;
+            budget::check_traces(py, &grid.base, bytes, runs)
+        }
         usize::MAX => Ok(()),
         i => Err(grid.row_error(py, i)),
     }
@@ -1004,7 +1028,7 @@ pub fn sweep(
     let threads = thread_count(py, threads.as_ref(), rows.len())?;
     let progress = progress.filter(|p| !p.is_none());
     let pool = pool(threads)?;
-    check_rows(py, &grid, rows.clone(), pool.as_ref())?;
+    check_rows(py, &grid, rows.clone(), pool.as_ref(), traces)?;
     let outs = run_rows(
         py,
         &grid,
@@ -1040,6 +1064,6 @@ pub fn check_grid(
     let grid = Grid::parse(py, &scenario.config, grid)?;
     let threads = thread_count(py, threads.as_ref(), grid.runs)?;
     let pool = pool(threads)?;
-    check_rows(py, &grid, 0..grid.runs, pool.as_ref())?;
+    check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
     Ok(grid.runs)
 }
