@@ -34,6 +34,7 @@ __all__ = [
     "UnorderedError",
     "VERDICTS",
     "__version__",
+    "check_grid",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
@@ -215,7 +216,7 @@ class Scenario:
     torque_limit: float
     """Torque saturation |tau_a|, N m; inf: none."""
     substeps: int
-    """RK4 sub-steps per control period (>= 1)."""
+    """RK4 sub-steps per control period (1 to 10000)."""
     gap: float
     """Initial tip distance from the surface, m."""
     initial_speed: float
@@ -327,7 +328,8 @@ class Run:
     @property
     def info(self) -> dict[str, Any]:
         """Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
-        configuration JSON, `complete` and `has_truth`, and the run metadata."""
+        configuration JSON, `complete` (a whole file whose every CRC checked), `damage` (why
+        reading stopped early, or None), `has_truth`, and the run metadata."""
     @staticmethod
     def channels() -> list[str]:
         """Names of the per-tick array attributes."""
@@ -336,7 +338,8 @@ class Run:
 @final
 class SweepResult:
     """The results of a sweep: one row per run, in the order of the cartesian product of the grid
-    (last axis fastest)."""
+    (last axis fastest). Pickles; `SweepResult.concat` joins the results of consecutive row
+    ranges of one grid (the chunks of a sweep on an executor)."""
 
     @property
     def columns(self) -> dict[str, npt.NDArray[Any]]:
@@ -348,14 +351,42 @@ class SweepResult:
     @property
     def traces(self) -> list[Run] | None:
         """One `Run` per row when `traces=True`, else None."""
+    @property
+    def rows(self) -> range:
+        """The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
+        the sweep ran with `rows=`)."""
     def scenario(self, i: int) -> Scenario:
-        """The scenario of row `i`."""
+        """The scenario of row `i` (counted from the first row these results hold)."""
     def to_pandas(self) -> Any:
         """The columns as a pandas DataFrame (needs pandas)."""
+    def to_arrow(self) -> Any:
+        """The columns as a pyarrow Table (needs pyarrow): transfer-function axes become structs
+        of `num` and `den` lists, and the schema metadata holds the axes and the base scenario."""
+    def to_polars(self) -> Any:
+        """The columns as a polars DataFrame (needs polars and pyarrow)."""
+    def to_parquet(self, path: str | PathLike[str]) -> None:
+        """Writes the columns to a Parquet file (needs pyarrow), as `to_arrow` gives them."""
+    @staticmethod
+    def concat(parts: Sequence[SweepResult]) -> SweepResult:
+        """The results of consecutive row ranges of one sweep, joined in order."""
+    def _part(
+        self, rows: range | tuple[int, int], columns: dict[str, npt.NDArray[Any]], traces: list[Run] | None
+    ) -> SweepResult: ...
+    @staticmethod
+    def _from_state(
+        scenario: Scenario,
+        grid: dict[str, list[Any]],
+        rows: tuple[int, int],
+        columns: dict[str, npt.NDArray[Any]],
+        traces: list[Run] | None,
+    ) -> SweepResult: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
     def __len__(self) -> int: ...
 
 def simulate(scenario: Scenario, record: str | PathLike[str] | None = None) -> Run:
-    """Runs `scenario` (the GIL released while it runs); with `record`, also writes an MCAP file."""
+    """Runs `scenario` (the GIL released while it runs; Ctrl-C stops it within a few
+    milliseconds, closing any recording first); with `record`, also writes an MCAP file.
+    A run whose trace would exceed 4 GiB is refused (`OutOfRangeError` naming `duration`)."""
 
 def sweep(
     scenario: Scenario,
@@ -364,8 +395,14 @@ def sweep(
     traces: bool = False,
     threads: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    rows: range | tuple[int, int] | None = None,
 ) -> SweepResult:
-    """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values)."""
+    """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values);
+    `rows` runs only those rows of the grid (a `range` with step 1)."""
+
+def check_grid(scenario: Scenario, grid: Mapping[str, Sequence[Any]], *, threads: int | None = None) -> int:
+    """The number of runs of a sweep grid, after checking every row's configuration (raising the
+    error `sweep` would raise) on worker threads with the GIL released."""
 
 def tustin(
     num: npt.ArrayLike, den: npt.ArrayLike, dt: float, prewarp_hz: float | None = None
@@ -387,4 +424,5 @@ def read_run(path: str | PathLike[str]) -> Run:
     """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
     back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
     recorded, so they are None); `info` holds the configuration JSON and whether the file was
-    complete."""
+    complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
+    says where); a file that is not a recording raises `RecordingError`."""
