@@ -11,7 +11,8 @@ Each stiffness is one sweep over ``feedback x b_e`` (its sub-steps and damping v
 it); the sixty sweeps run at once, in chunks on the cluster's workers. Each sweep's columns are
 written with ``SweepResult.to_parquet`` into one Parquet dataset (a directory, one file per
 stiffness; ``pyarrow.parquet.read_table(dir)`` reads it whole), and a figure shows the verdict
-over (k_e, zeta) for each configuration.
+over (k_e, zeta) for each configuration. On the Rust example's grid (``--nk 17 --nz 9``) every
+cell's verdict and bounce count equal the table of docs/reproduction.md (a test checks it).
 
     python examples/python/stability_map_dask.py                       # a LocalCluster here
     python examples/python/stability_map_dask.py --scheduler tcp://host:8786
@@ -42,7 +43,9 @@ def substeps_for(w_n: float, dt: float) -> int:
 
 
 def log_grid(lo: float, hi: float, n: int) -> list[float]:
-    return [float(x) for x in np.geomspace(lo, hi, n)]
+    """``n`` log-spaced points from ``lo`` to ``hi``, computed as the Rust example does (so the
+    grid of ``--nk 17 --nz 9`` is its grid, to the last bit)."""
+    return [lo * (hi / lo) ** (i / (max(n, 2) - 1)) for i in range(n)]
 
 
 def sweep_stiffness(base: cr.Scenario, k_e: float, zetas: list[float], executor: cf.Executor, chunk_size: int | None) -> cr.SweepResult:
@@ -64,8 +67,8 @@ def sweep_stiffness(base: cr.Scenario, k_e: float, zetas: list[float], executor:
 
 
 def compute(executor: cf.Executor, nk: int, nz: int, duration: float, chunk_size: int | None, out: pathlib.Path) -> dict[str, np.ndarray]:
-    """Runs the map, writes the Parquet dataset, returns the verdict codes per configuration,
-    shaped (damping ratio, stiffness)."""
+    """Runs the map, writes the Parquet dataset, returns the grid (``k_e``, ``zeta``) and, per
+    configuration, the verdict codes and the bounces, shaped (damping ratio, stiffness)."""
     base = cr.Scenario.paper("steel", "integral", duration=duration)
     stiffness, zetas = log_grid(1e3, 1e7, nk), log_grid(0.01, 0.5, nz)
     dataset = out / "stability_map.parquet"
@@ -73,6 +76,7 @@ def compute(executor: cf.Executor, nk: int, nz: int, duration: float, chunk_size
     for old in dataset.glob("*.parquet"):
         old.unlink()
     codes = {fb: np.zeros((nz, nk), dtype=np.uint8) for fb in FEEDBACKS}
+    bounces = {f"{fb}_bounces": np.zeros((nz, nk), dtype=np.uint64) for fb in FEEDBACKS}
     # One sweep per stiffness, all at once: the client threads only wait on the cluster.
     with cf.ThreadPoolExecutor(max_workers=16) as client_threads:
         futures = {client_threads.submit(sweep_stiffness, base, k, zetas, executor, chunk_size): j for j, k in enumerate(stiffness)}
@@ -82,7 +86,8 @@ def compute(executor: cf.Executor, nk: int, nz: int, duration: float, chunk_size
             res.to_parquet(dataset / f"k_e_{j:03d}.parquet")
             for i, fb in enumerate(FEEDBACKS):
                 codes[fb][:, j] = res.columns["verdict_code"][i * nz : (i + 1) * nz]
-    return {"k_e": np.array(stiffness), "zeta": np.array(zetas), **codes}
+                bounces[f"{fb}_bounces"][:, j] = res.columns["bounces"][i * nz : (i + 1) * nz]
+    return {"k_e": np.array(stiffness), "zeta": np.array(zetas), **codes, **bounces}
 
 
 def figure(cells: dict[str, np.ndarray], path: pathlib.Path) -> None:
@@ -134,7 +139,7 @@ def main() -> None:
         cluster.close()
     runs = 3 * args.nk * args.nz
     figure(cells, args.out / "stability_map_dask.png")
-    print(f"{runs} runs on {workers} workers in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
+    print(f"{runs} runs on {workers} worker{'s' if workers != 1 else ''} in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
     for fb in FEEDBACKS:
         counts = np.bincount(cells[fb].ravel(), minlength=len(cr.VERDICTS))
         print(f"{fb:>15}: " + ", ".join(f"{name} {n}" for name, n in zip(cr.VERDICTS, counts)))

@@ -38,3 +38,39 @@ def test_the_dask_benchmark_fills_its_table(tmp_path: pathlib.Path) -> None:
     assert "old" not in text and text.endswith("after\n")
     assert "| Dask, 1 worker | 4 (2 chunks) |" in text and "Overhead per chunk" in text and "load average before" in text
 
+
+
+def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib.Path) -> None:
+    """On the Rust example's 17 x 9 grid, the Python map (chunked sweeps on an executor) gives
+    the verdict and bounce count of every cell of the table in docs/reproduction.md."""
+    import concurrent.futures as cf
+    import importlib.util
+    import re
+
+    import contact_rs as cr
+
+    spec = importlib.util.spec_from_file_location("stability_map_dask", ROOT / "examples/python/stability_map_dask.py")
+    assert spec is not None and spec.loader is not None
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    doc = (ROOT / "docs" / "reproduction.md").read_text()
+    block = re.search(r"<!-- BEGIN GENERATED map:.*?```\n(.*?)```", doc, flags=re.S)
+    assert block is not None
+    tables = {}
+    for part in block.group(1).strip().split("\n\n"):
+        name, _header, *rows = part.splitlines()
+        tables[name] = [[re.match(r"([A-Z-])(\d+)", cell).groups() for cell in row.split()[1:]] for row in rows]  # type: ignore[union-attr]
+    letters = {"settled": "S", "sustained_oscillation": "O", "diverging": "D", "no_contact": "-", "fault": "F"}
+    with cf.ThreadPoolExecutor(2) as pool:
+        cells = example.compute(pool, 17, 9, 1.0, 40, tmp_path)
+    for fb in example.FEEDBACKS:
+        got = [[(letters[cr.VERDICTS[c]], str(b)) for c, b in zip(crow, brow)] for crow, brow in zip(cells[fb], cells[f"{fb}_bounces"])]
+        assert got == tables[fb], fb
+
+
+def test_stability_map_dask_joins_a_running_scheduler(tmp_path: pathlib.Path) -> None:
+    import distributed
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, silence_logs=40) as cluster:
+        out = run(str(ROOT / "examples/python/stability_map_dask.py"), "--scheduler", cluster.scheduler_address, "--nk", "2", "--nz", "2", "--duration", "0.2", "--out", "map", cwd=tmp_path)
+    assert "12 runs on 1 worker in" in out
