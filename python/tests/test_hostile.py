@@ -206,3 +206,30 @@ def test_tustin_overflow_names_the_coefficients() -> None:
         S(g_f=([1e308, 1e308], [1.0, 1e308])).validate()
     assert e.value.field == "g_f"
 
+
+
+@pytest.mark.parametrize(
+    "fields,field",
+    [
+        ({"inertia": 1e-300}, "inertia"),
+        ({"link_length": 1e308}, "link_length"),
+        ({"k_e": 1e308}, "k_e"),
+        ({"dt": 0.5}, "dt"),
+    ],
+)
+def test_errors_name_the_field_set_not_the_one_core_reports(fields: dict[str, float], field: str) -> None:
+    # contact-core may report a consequence (too few sub-steps for a stiffer plant, an
+    # accelerometer above Nyquist at a longer period) on a field still at its preset value;
+    # the error names the field that was set, the only change whose preset value works.
+    s = S(**fields)
+    for call in (s.validate, lambda: cr.simulate(s), lambda: cr.loop_bandwidth_hz(s, "velocity")):
+        with pytest.raises(cr.ConfigError) as e:
+            call()
+        assert e.value.field == field and str(e.value).startswith(f"{field} = "), str(e.value)
+        assert e.value.value == fields[field]
+
+
+def test_a_field_set_wrong_is_named_even_beside_others() -> None:
+    with pytest.raises(cr.NotPositiveError) as e:
+        S(inertia=-1.0, k_e=2e5, seed=3).validate()
+    assert e.value.field == "inertia"

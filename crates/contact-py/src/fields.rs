@@ -95,6 +95,14 @@ impl Config {
         s
     }
 
+    /// The preset this configuration reads as an edit of: its surface (steel when custom), its
+    /// feedback, and the pulse run when it has a pulse. `repr` lists the fields that differ.
+    pub fn preset_base(&self) -> Config {
+        let surface = Surface::from_name(self.environment_name()).unwrap_or(Surface::Steel);
+        let pulse = self.sim.force.pulse.is_some();
+        preset(surface, self.sim.controller.feedback, pulse)
+    }
+
     /// The surface name when the contact model is one of the calibrated surfaces.
     pub fn environment_name(&self) -> &'static str {
         if self.model == Model::KelvinVoigt {

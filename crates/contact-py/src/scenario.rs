@@ -229,13 +229,56 @@ fn field_error(py: Python<'_>, field: &Field, value: Py<PyAny>, e: &Error) -> Py
     )
 }
 
+/// The field the user set that causes `e`, when contact-core names another one that still has
+/// its preset value: e.g. a vanishing `inertia` makes the plant too stiff for RK4 and core
+/// reports `substeps`, which the user never touched. The culprit is the one changed field
+/// whose preset value makes this error go away; when none or several do, `None`.
+fn culprit(c: &Config, e: &Error, named: &Field) -> Option<&'static Field> {
+    let base = c.preset_base();
+    if (named.get)(c) != (named.get)(&base) {
+        return None;
+    }
+    let mut found = None;
+    // `environment` only echoes k_e / b_e, which are candidates themselves.
+    for f in FIELDS.iter().filter(|f| f.name != "environment") {
+        let preset = (f.get)(&base);
+        if (f.get)(c) == preset {
+            continue;
+        }
+        let mut t = *c;
+        if (f.set)(&mut t, preset).is_ok() && validate(&t).err().as_ref() != Some(e) {
+            if found.is_some() {
+                return None;
+            }
+            found = Some(f);
+        }
+    }
+    found
+}
+
 /// A contact-core error raised while building `c`, naming the flat field and its value.
 pub fn config_error(py: Python<'_>, c: &Config, e: &Error) -> PyErr {
     match fields::field_of_error(c, e) {
-        Some(field) => {
-            let value = to_py(py, &(field.get)(c)).unwrap_or_else(|_| py.None());
-            field_error(py, field, value, e)
-        }
+        Some(named) => match culprit(c, e, named) {
+            Some(field) => {
+                let value = to_py(py, &(field.get)(c)).unwrap_or_else(|_| py.None());
+                errors::raise(
+                    py,
+                    errors::class_of(e),
+                    format!(
+                        "{} = {}: {e} with this value (the preset value works)",
+                        field.name,
+                        errors::shown(value.bind(py))
+                    ),
+                    Some(field.name),
+                    Some(value),
+                )
+            }
+            None => {
+                let value = to_py(py, &(named.get)(c)).unwrap_or_else(|_| py.None());
+                field_error(py, named, value, e)
+            }
+        },
         None => errors::raise(
             py,
             errors::class_of(e),
@@ -594,12 +637,11 @@ impl PyScenario {
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let env = self.config.environment_name();
-        let base_env = Surface::from_name(env).unwrap_or(Surface::Steel);
+        let base = self.config.preset_base();
         let fb = self.config.sim.controller.feedback;
         let pulse = self.config.sim.force.pulse.is_some();
-        let base = fields::preset(base_env, fb, pulse);
-        let mut parts = vec![format!("{:?}", base_env.name()), format!("{:?}", fb.name())];
+        let base_env = base.environment_name();
+        let mut parts = vec![format!("{base_env:?}"), format!("{:?}", fb.name())];
         for f in FIELDS {
             let v = (f.get)(&self.config);
             if f.name != "environment" && v != (f.get)(&base) {
