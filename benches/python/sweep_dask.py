@@ -56,7 +56,7 @@ def main() -> None:
     rows.append(("local, 2 threads", "-", f"{t2:.2f}", f"{args.runs / t2:.0f}"))
     overhead: list[tuple[int, float]] = []
     for w in [int(x) for x in args.workers.split(",")]:
-        with LocalCluster(n_workers=w, threads_per_worker=1, dashboard_address=None, silence_logs=40) as cluster, Client(cluster) as client:
+        with LocalCluster(n_workers=w, threads_per_worker=1, dashboard_address=":0", silence_logs=40) as cluster, Client(cluster) as client:
             client.wait_for_workers(w)
             ex = client.get_executor()
             cr.sweep(tiny, {"seed": range(2 * w)}, executor=ex, chunk_size=1)  # import contact_rs on every worker

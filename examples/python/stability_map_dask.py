@@ -129,7 +129,7 @@ def main() -> None:
     from dask.distributed import Client, LocalCluster
 
     args.out.mkdir(parents=True, exist_ok=True)
-    cluster = None if args.scheduler else LocalCluster(n_workers=args.workers, threads_per_worker=1, dashboard_address=None)
+    cluster = None if args.scheduler else LocalCluster(n_workers=args.workers, threads_per_worker=1, dashboard_address=":0")
     with Client(args.scheduler or cluster) as client:
         start = time.perf_counter()
         cells = compute(client.get_executor(), args.nk, args.nz, args.duration, args.chunk_size, args.out)

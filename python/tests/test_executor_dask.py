@@ -19,7 +19,7 @@ from test_executor import GRID, assert_same, noisy  # noqa: E402
 
 @pytest.fixture(scope="module")
 def client() -> Any:
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None, silence_logs=40)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0", silence_logs=40)
     with cluster, distributed.Client(cluster) as c:
         c.wait_for_workers(2, timeout=60)
         yield c

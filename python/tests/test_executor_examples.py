@@ -71,6 +71,6 @@ def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib
 def test_stability_map_dask_joins_a_running_scheduler(tmp_path: pathlib.Path) -> None:
     import distributed
 
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, silence_logs=40) as cluster:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=":0", silence_logs=40) as cluster:
         out = run(str(ROOT / "examples/python/stability_map_dask.py"), "--scheduler", cluster.scheduler_address, "--nk", "2", "--nz", "2", "--duration", "0.2", "--out", "map", cwd=tmp_path)
     assert "12 runs on 1 worker in" in out
