@@ -233,3 +233,10 @@ def test_a_field_set_wrong_is_named_even_beside_others() -> None:
     with pytest.raises(cr.NotPositiveError) as e:
         S(inertia=-1.0, k_e=2e5, seed=3).validate()
     assert e.value.field == "inertia"
+
+
+@pytest.mark.parametrize("bad", [-1, 0, -(2**70), True])
+def test_threads_out_of_range_is_a_value_error(bad: Any) -> None:
+    with pytest.raises(cr.ConfigError) as e:
+        cr.sweep(S(duration=0.01), {"seed": [1]}, threads=bad)
+    assert e.value.field == "threads" and isinstance(e.value, ValueError)

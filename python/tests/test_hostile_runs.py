@@ -72,12 +72,16 @@ def test_memory_limit_gives_memory_error_not_an_abort() -> None:
 
 
 CTRL_C = """
-    import sys, time, contact_rs as cr
-    record = sys.argv[1] if len(sys.argv) > 1 else None
+    import sys, time, numpy as np, contact_rs as cr
+    mode, path = sys.argv[1], sys.argv[2]
     s = cr.Scenario.paper("steel", "accel_velocity", duration=2.0e4)  # minutes of work
+    grid = np.linspace(0.1, 400.0, 2 * 10**6)  # seconds of work
     print("running", flush=True)
     try:
-        cr.simulate(s, record=record)
+        if mode == "analyse":
+            cr.frequency_response(s, "force", grid)
+        else:
+            cr.simulate(s, record=path if mode == "record" else None)
         print("finished", flush=True)
     except KeyboardInterrupt:
         print("interrupted", flush=True)
@@ -86,15 +90,15 @@ CTRL_C = """
 """
 
 
-@pytest.mark.parametrize("record", [False, True])
-def test_sigint_ends_simulate(record: bool, tmp_path: pathlib.Path) -> None:
+@pytest.mark.parametrize("mode", ["simulate", "record", "analyse"])
+def test_sigint_ends_the_call(mode: str, tmp_path: pathlib.Path) -> None:
     path = tmp_path / "run.mcap"
-    args = [sys.executable, "-c", textwrap.dedent(CTRL_C)] + ([str(path)] if record else [])
+    args = [sys.executable, "-c", textwrap.dedent(CTRL_C), mode, str(path)]
     with subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as p:
         assert p.stdout is not None and p.stderr is not None
         try:
             assert p.stdout.readline().strip() == "running"
-            time.sleep(1.0)  # well inside simulate
+            time.sleep(1.0)  # well inside the call
             sent = time.monotonic()
             p.send_signal(signal.SIGINT)
             line = p.stdout.readline().strip()
@@ -107,9 +111,9 @@ def test_sigint_ends_simulate(record: bool, tmp_path: pathlib.Path) -> None:
     # A run of 2e7 ticks takes minutes; the signal ends it at the next 10 ms poll (plus, when
     # recording, the writer draining its queue so no recorded tick is lost). The bound here is
     # loose because the machine is shared; the latency is printed for the record.
-    print(f"SIGINT latency (record={record}): {latency * 1e3:.0f} ms")
+    print(f"SIGINT latency ({mode}): {latency * 1e3:.0f} ms")
     assert latency < 5.0
-    if record:
+    if mode == "record":
         r = cr.read_run(path)
         assert 0 < len(r) < 2e7
         assert np.all(np.diff(r.t) > 0) and r.t[0] == 0.0

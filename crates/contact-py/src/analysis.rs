@@ -4,10 +4,12 @@
 use crate::errors::{self, Exc};
 use crate::fields::Config;
 use crate::filters::float_vector;
+use crate::interrupt::interruptible;
 use crate::scenario::{config_error, unknown_name, validate, PyScenario};
 use contact_core::analysis::{self as core_analysis, ClosedLoop, Loop};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Names accepted as `loop`.
 const LOOPS: [&str; 4] = [
@@ -92,14 +94,17 @@ pub fn frequency_response<'py>(
             f
         }
     };
-    let (mag, phase): (Vec<f64>, Vec<f64>) = py.detach(|| {
+    // Off the GIL and interruptible: a grid of millions of points takes seconds.
+    let stop = AtomicBool::new(false);
+    let (mag, phase): (Vec<f64>, Vec<f64>) = interruptible(py, &stop, || {
         f.iter()
+            .take_while(|_| !stop.load(Ordering::Relaxed))
             .map(|&x| {
                 let h = cl.response(x);
                 (20.0 * h.norm().log10(), h.arg())
             })
             .unzip()
-    });
+    })?;
     Ok((
         f.into_pyarray(py),
         mag.into_pyarray(py),
