@@ -352,6 +352,10 @@ class SweepResult:
     def traces(self) -> list[Run] | None:
         """One `Run` per row when `traces=True`, else None."""
     @property
+    def base(self) -> Scenario:
+        """The scenario the grid's values are applied to (row `i` is `base` with the values of row
+        `i`, applied in the field table's order)."""
+    @property
     def rows(self) -> range:
         """The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
         the sweep ran with `rows=`)."""

@@ -4,8 +4,8 @@
 Columns keep their numpy values bit for bit (undefined figures stay NaN, not null). A
 transfer-function axis (``g_f``, ...) becomes a struct of ``num`` and ``den`` float lists. The
 schema metadata holds ``contact_rs.axes`` (JSON list of the swept fields, in grid order),
-``contact_rs.rows`` (``[start, stop]``) and ``contact_rs.scenario`` (the base scenario as JSON,
-``Scenario.from_dict(json.loads(...))`` rebuilds it; every row's fields are in the columns).
+``contact_rs.rows`` (``[start, stop]``) and ``contact_rs.scenario`` (``SweepResult.base``, the scenario the grid's values are applied to,
+as JSON: tuples as lists, non-finite floats as the strings ``inf``, ``-inf``, ``nan``).
 """
 
 from __future__ import annotations
@@ -49,14 +49,11 @@ def to_arrow(result: SweepResult) -> Any:
             arrays[name] = pa.array(col.tolist(), type=pa.string())
         else:
             arrays[name] = pa.array(np.ascontiguousarray(col))
-    base = result.scenario(0) if len(result) else None
     meta = {
         "contact_rs.axes": json.dumps(result.axes),
         "contact_rs.rows": json.dumps([result.rows.start, result.rows.stop]),
+        "contact_rs.scenario": json.dumps({k: _json_value(v) for k, v in result.base.to_dict().items()}),
     }
-    if base is not None:
-        fields = {k: _json_value(v) for k, v in base.to_dict().items() if k not in result.axes}
-        meta["contact_rs.scenario"] = json.dumps(fields)
     return pa.table(arrays, metadata=meta) if arrays else pa.table({}, metadata=meta)
 
 

@@ -43,12 +43,15 @@ def test_to_arrow_keeps_every_column_and_describes_the_sweep(res: cr.SweepResult
     meta = {k.decode(): v.decode() for k, v in table.schema.metadata.items()}
     assert json.loads(meta["contact_rs.axes"]) == res.axes and json.loads(meta["contact_rs.rows"]) == [0, 16]
     base = json.loads(meta["contact_rs.scenario"])
-    assert base["command_max"] == "inf" and "seed" not in base and base["force_noise"] == 0.02
-    fields = {k: (float(v) if isinstance(v, str) and k != "feedback" and k != "topology" and k != "contact_model" else v) for k, v in base.items()}
+    assert base["command_max"] == "inf" and base["force_noise"] == 0.02 and base["environment"] == "steel"
+    fields = {k: (float(v) if isinstance(v, str) and k not in {"feedback", "topology", "contact_model", "environment"} else v) for k, v in base.items()}
     fields = {k: (tuple(tuple(x) for x in v) if isinstance(v, list) else v) for k, v in fields.items()}
-    row = res.scenario(5).to_dict()
-    rebuilt = cr.Scenario.from_dict(fields | {k: row[k] for k in res.axes})
-    assert rebuilt == res.scenario(5)
+    assert cr.Scenario.from_dict(fields) == res.base
+    # Every row is the base with its axis values, the environment before its k_e and b_e.
+    for i in (0, 5, 9, 15):
+        row = {k: res.columns[k][i] for k in res.axes}
+        row["g_f"] = tuple(tuple(x) for x in row["g_f"])
+        assert res.base.replace(**{k: (v.item() if hasattr(v, "item") else v) for k, v in row.items()}) == res.scenario(i), i
 
 
 def test_to_parquet_round_trips(res: cr.SweepResult, tmp_path: pathlib.Path) -> None:

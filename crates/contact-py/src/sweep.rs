@@ -734,6 +734,15 @@ impl PySweepResult {
         self.grid.axes.iter().map(|a| a.field.name).collect()
     }
 
+    /// The scenario the grid's values are applied to (row `i` is `base` with the values of row
+    /// `i`, applied in the field table's order).
+    #[getter]
+    fn base(&self) -> PyScenario {
+        PyScenario {
+            config: self.grid.base,
+        }
+    }
+
     /// The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
     /// the sweep ran with `rows=`).
     #[getter]
