@@ -297,17 +297,23 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
         let half = h / two;
         let k2 = self.eval4(&axpy(s, half, &k1.d), contact);
         let k3 = self.eval4(&axpy(s, half, &k2.d), contact);
+        // The middle stages are summed as soon as both exist (the same sums as the weights
+        // `1 2 2 1` written out), so fewer stage values stay live across the last stage.
+        let (w1, w2, w3) = (k1.d[0], k2.d[0], k3.d[0]);
+        let d23: [T; 4] = core::array::from_fn(|i| k2.d[i] + k3.d[i]);
+        let fw23 = k2.f * w2 + k3.f * w3;
+        let ww23 = w2 * w2 + w3 * w3;
         let k4 = self.eval4(&axpy(s, h, &k3.d), contact);
         let sixth = h / (two + two + two);
         let mut out = *s;
         for i in 0..4 {
-            out[i] = s[i] + sixth * (k1.d[i] + two * (k2.d[i] + k3.d[i]) + k4.d[i]);
+            out[i] = s[i] + sixth * (k1.d[i] + two * d23[i] + k4.d[i]);
         }
         // θ' is the first derivative, so its quadrature is the θ increment itself.
         let dtheta = out[THETA] - s[THETA];
-        let (w1, w2, w3, w4) = (k1.d[0], k2.d[0], k3.d[0], k4.d[0]);
-        let fw = k1.f * w1 + two * (k2.f * w2 + k3.f * w3) + k4.f * w4;
-        let ww = w1 * w1 + two * (w2 * w2 + w3 * w3) + w4 * w4;
+        let w4 = k4.d[0];
+        let fw = k1.f * w1 + two * fw23 + k4.f * w4;
+        let ww = w1 * w1 + two * ww23 + w4 * w4;
         out[E_A] = s[E_A] + self.tau_a * dtheta;
         out[E_C] = s[E_C] + sixth * self.length * fw;
         out[E_F] = s[E_F] + sixth * self.friction * ww;
