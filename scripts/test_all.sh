@@ -34,8 +34,10 @@ cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 cargo test --workspace --exclude contact-py --release --all-targets
 cargo test --workspace --exclude contact-py --release --doc
-# contact-py's unit tests link against libpython (the `extension-module` feature is maturin's).
-cargo test -p contact-py --release --lib
+# contact-py's unit tests link against libpython (the `extension-module` feature is maturin's);
+# the interpreter's LIBDIR lets the test binary load it where it is not on the default path.
+pylib="$(python3 -c 'import sysconfig; print(sysconfig.get_config_var("LIBDIR") or "")')"
+LD_LIBRARY_PATH="$pylib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" cargo test -p contact-py --release --lib
 
 step "cargo package (the library crates, verified from their packaged sources)"
 cargo package --workspace --exclude contact-py --exclude contact-rs --quiet
