@@ -52,6 +52,7 @@ from ._contact_rs import (
     loop_bandwidth_hz,
     read_run,
     simulate,
+    spectral_radius,
     tustin,
 )
 
@@ -83,6 +84,7 @@ __all__ = [
     "loop_bandwidth_hz",
     "read_run",
     "simulate",
+    "spectral_radius",
     "sweep",
     "tustin",
 ]

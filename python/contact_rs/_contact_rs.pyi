@@ -167,6 +167,8 @@ class Scenario:
     """Lower command limit (anti-windup on G_f); -inf: none."""
     command_max: float
     """Upper command limit; inf: none."""
+    post_contact_gain: float
+    """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch)."""
     prewarp_hz: float | None
     """Tustin prewarp frequency of every law, Hz; None: plain bilinear."""
     # Plant.
@@ -229,6 +231,10 @@ class Scenario:
     @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """The f_d pulse run of Figs. 9-10 (50 ms pulse at 1.0 s, 1.5 s long)."""
+    @classmethod
+    def robust(cls, environment: str, **fields: Any) -> Scenario:
+        """The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+        override fields (the pulse fields give the Figs. 9-10 run)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
@@ -376,6 +382,10 @@ def frequency_response(
 def loop_bandwidth_hz(scenario: Scenario, loop: str) -> float | None:
     """The 3-dB bandwidth of a closed loop of `scenario`, Hz (the lowest frequency where the gain
     falls to 1/sqrt(2) of its DC value), or None if it does not below Nyquist."""
+
+def spectral_radius(scenario: Scenario, loop: str) -> float | None:
+    """The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None
+    when the loop has no state."""
 
 def read_run(path: str | PathLike[str]) -> Run:
     """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)

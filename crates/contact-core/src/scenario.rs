@@ -163,6 +163,14 @@ pub fn pulse<T: Float>(surface: Surface, feedback: Feedback) -> SimConfig<T> {
     c
 }
 
+/// The robust law of `docs/design.md` ([`ControllerConfig::robust`]) on `surface`, 1 s: the
+/// same controller on every surface, with the paper's rig, approach and f_d.
+pub fn robust<T: Float>(surface: Surface) -> SimConfig<T> {
+    let mut c = paper(surface, Feedback::AccelVelocity);
+    c.controller = ControllerConfig::robust(F_D);
+    c
+}
+
 /// The named scenarios: the nine runs of Figs. 4, 5 and 7 (`"<surface>_<feedback>"`, e.g.
 /// `"steel_accel_velocity"`) and the four pulse runs of Figs. 9-10
 /// (`"pulse_<surface>_<feedback>"` for sponge and steel, velocity and accel_velocity).

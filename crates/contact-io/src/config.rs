@@ -125,6 +125,7 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         command_min,
         command_max,
         prewarp_hz,
+        post_contact_gain,
     } = c;
     json!({
         "laws": {"g_f": tf(g_f), "g_a": tf(g_a), "g_v": tf(g_v), "g_p": tf(g_p)},
@@ -137,6 +138,7 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         "command_min": number(*command_min),
         "command_max": number(*command_max),
         "prewarp_hz": prewarp_hz.map_or(Value::Null, number),
+        "post_contact_gain": number(*post_contact_gain),
     })
 }
 

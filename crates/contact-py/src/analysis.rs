@@ -114,3 +114,11 @@ pub fn loop_bandwidth_hz(
 ) -> PyResult<Option<f64>> {
     Ok(closed(py, scenario, r#loop)?.bandwidth_hz())
 }
+
+/// The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None when
+/// the loop has no state.
+#[pyfunction]
+#[pyo3(signature = (scenario, r#loop))]
+pub fn spectral_radius(py: Python<'_>, scenario: &PyScenario, r#loop: &str) -> PyResult<Option<f64>> {
+    Ok(closed(py, scenario, r#loop)?.spectral_radius())
+}

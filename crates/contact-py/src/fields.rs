@@ -404,6 +404,7 @@ pub static FIELDS: &[Field] = &[
     float_field!("approach_speed", "controller.approach_speed", "Free-motion reference speed of the tip, m/s (paper: 0.195).", |c| c.sim.controller.approach_speed),
     float_field!("command_min", "controller.command_min", "Lower command limit (anti-windup on G_f); -inf: none.", |c| c.sim.controller.command_min),
     float_field!("command_max", "controller.command_max", "Upper command limit; inf: none.", |c| c.sim.controller.command_max),
+    float_field!("post_contact_gain", "controller.post_contact_gain", "Factor on G_f in post-contact mode (1: the paper; bumpless at the switch).", |c| c.sim.controller.post_contact_gain),
     Field {
         name: "prewarp_hz",
         rust: "controller.prewarp_hz",
@@ -544,6 +545,11 @@ pub fn field_of_param(param: &str) -> Option<&'static Field> {
 }
 
 /// The preset of Figs. 4, 5 and 7 (or the pulse run of Figs. 9-10).
+/// The robust preset on `surface` (see `contact_core::scenario::robust`).
+pub fn robust_preset(surface: Surface) -> Config {
+    Config::from_sim(scenario::robust::<f64>(surface))
+}
+
 pub fn preset(surface: Surface, feedback: Feedback, pulse: bool) -> Config {
     let sim = if pulse {
         scenario::pulse::<f64>(surface, feedback)

@@ -25,6 +25,7 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(filters::tustin, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frequency_response, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::loop_bandwidth_hz, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::spectral_radius, m)?)?;
     m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("VERDICTS", run::VERDICTS.to_vec())?;

@@ -340,6 +340,25 @@ impl PyScenario {
         Self::preset(py, environment, feedback, true, fields)
     }
 
+    /// The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+    /// override fields (the pulse fields give the Figs. 9-10 run).
+    #[classmethod]
+    #[pyo3(signature = (environment, **fields))]
+    fn robust(
+        _cls: &Bound<'_, PyType>,
+        py: Python<'_>,
+        environment: &str,
+        fields: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut s = Self {
+            config: fields::robust_preset(surface(py, environment)?),
+        };
+        if let Some(f) = fields {
+            s.apply(py, f)?;
+        }
+        Ok(s)
+    }
+
     /// A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
     /// of `Scenario.paper("steel", "accel_velocity")`.
     #[classmethod]

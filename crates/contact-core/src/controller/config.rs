@@ -84,6 +84,11 @@ pub struct ControllerConfig {
     pub command_max: f64,
     /// Tustin prewarp frequency applied to every law, Hz (`None`: plain bilinear).
     pub prewarp_hz: Option<f64>,
+    /// Factor on the force law in post-contact mode: `G_f` becomes `post_contact_gain * G_f`
+    /// at the switch to post-contact (bumpless) and back on contact loss. 1 (the paper): no
+    /// change. A slower post-contact law rejects f_d pulses (Figs. 9-10) without slowing the
+    /// transition.
+    pub post_contact_gain: f64,
 }
 
 impl ControllerConfig {
@@ -100,6 +105,7 @@ impl ControllerConfig {
             command_min: f64::NEG_INFINITY,
             command_max: f64::INFINITY,
             prewarp_hz: None,
+            post_contact_gain: 1.0,
         }
     }
 
@@ -128,6 +134,7 @@ impl ControllerConfig {
         if let Some(f) = self.prewarp_hz {
             check::positive("prewarp_hz", f)?;
         }
+        check::positive("post_contact_gain", self.post_contact_gain)?;
         Ok(())
     }
 }

@@ -12,6 +12,7 @@ mod config;
 mod law;
 mod laws;
 mod mode;
+mod robust;
 
 pub use config::{ControllerConfig, Feedback, Kinematics, Topology};
 pub use law::{DiscreteLaw, DiscreteLaws, LawState, LawStates, Switches, Terms};
@@ -47,6 +48,7 @@ pub struct Controller<T> {
     velocity_ref: T,
     command_min: T,
     command_max: T,
+    post_contact_gain: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -83,6 +85,7 @@ impl<T: Float + Default> Controller<T> {
             velocity_ref: cast(omega_app * kinematics.tachometer_gain),
             command_min: cast(config.command_min),
             command_max: cast(config.command_max),
+            post_contact_gain: cast(config.post_contact_gain),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -198,8 +201,12 @@ impl<T: Float + Default> Controller<T> {
             Some(r) if sw.k2 && !entered_free => r + self.omega_app * self.dt,
             _ => m.position,
         };
+        let mut force_error = f_d - m.force;
+        if mode == Mode::PostContact {
+            force_error = force_error * self.post_contact_gain;
+        }
         let input = Inputs {
-            force_error: f_d - m.force,
+            force_error,
             position_error: theta_ref - m.position,
             velocity_error: if sw.k2 {
                 self.velocity_ref - m.velocity

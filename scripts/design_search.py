@@ -1,0 +1,772 @@
+#!/usr/bin/env python3
+"""Design of the robust law (docs/design.md): a seeded search over law families inside the
+structure of Fig. 2, and the evaluation of the chosen law (the stability map, the constraints,
+the Monte Carlo over the rig, the bounds), all through ``contact_rs.sweep``.
+
+    python scripts/design_search.py search            # the seeded search (a few minutes)
+    python scripts/design_search.py evaluate --write  # tables of the preset into docs/design.md
+    python scripts/design_search.py evaluate --check  # fail if docs/design.md is stale
+    python scripts/design_search.py figures           # docs/figures/design_*.png
+
+``search`` prints the best law found; ``Laws::robust()`` (crates/contact-core/src/controller/
+robust.rs) holds it, and ``Scenario.robust(environment)`` is that preset in Python. The search
+and the evaluation are deterministic: the same seed gives the same candidates and the same
+numbers, whatever the thread count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import contact_rs as cr
+
+ROOT = Path(__file__).resolve().parent.parent
+DOC = ROOT / "docs" / "design.md"
+SEED = 2000
+SURFACES = ("sponge", "cardboard", "steel")
+PULSE_SURFACES = ("sponge", "steel")
+F_D = 2.9
+
+# Constraints (docs/design.md, "Objective and constraints").
+SETTLE_MAX = 0.150  # s after first contact, within +-5 % of f_d, no bounce
+POST_MAX = 0.100  # s from first contact to the switch to post-contact
+PULSE_RATIO = 0.5  # pulse deviation against velocity feedback only
+OSC_RATIO = 0.5  # contact oscillation rms against velocity feedback only
+COMMAND_LIMIT = 20.0  # the amplifier's command range, +-; the preset clamps to it
+OSC_SPAN, OSC_WINDOW = 0.3, 20  # s after first contact; samples of the moving mean
+PULSE_START, PULSE_LEN, PULSE_AFTER = 1.0, 0.05, 0.1
+DWELLS = (0.01, 0.02)  # settle dwells searched, s (the paper's machine: 20 ms)
+
+
+def tf(num: list[float], den: list[float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    return (tuple(float(x) for x in num), tuple(float(x) for x in den))
+
+
+# ---------------------------------------------------------------------------------------------
+# The stability map (as examples/stability_map.rs builds it).
+
+
+def substeps_for(w_n: float, dt: float) -> int:
+    n = 20
+    while w_n * dt / n > 0.1:
+        n *= 2
+    return n
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    k_e: float
+    zeta: float
+    b_e: float
+    substeps: int
+
+
+def map_points(base: cr.Scenario, nk: int = 17, nz: int = 9) -> list[MapPoint]:
+    m = base.inertia / base.link_length**2
+    out = []
+    for z in np.geomspace(0.01, 0.5, nz):
+        for k in np.geomspace(1e3, 1e7, nk):
+            w_n = math.sqrt(k / m)
+            out.append(MapPoint(float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)))
+    return out
+
+
+def at_point(s: cr.Scenario, p: MapPoint) -> cr.Scenario:
+    """`s` in contact with the map point's environment, sub-steps raised for its stiffness."""
+    m = s.inertia / s.link_length**2
+    return s.replace(k_e=p.k_e, b_e=p.b_e, substeps=substeps_for(math.sqrt(p.k_e / m), s.dt))
+
+
+def post_contact_view(s: cr.Scenario) -> cr.Scenario:
+    """The same scenario with the post-contact factor folded into G_f, for the linear loop."""
+    num, den = s.g_f
+    return s.replace(g_f=(tuple(x * s.post_contact_gain for x in num), den))
+
+
+@dataclass
+class MapResult:
+    settled_no_bounce: np.ndarray  # bool per candidate x point
+    bounces: np.ndarray
+    verdicts: np.ndarray  # one-letter codes
+    radius: np.ndarray  # worst spectral radius (transition and post-contact loops)
+
+    @property
+    def score(self) -> np.ndarray:
+        return self.settled_no_bounce.sum(axis=1)
+
+
+def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[MapPoint]) -> MapResult:
+    """Every grid candidate at every map point: one `sweep` per point over the candidates."""
+    cols = []
+    for p in points:
+        c = cr.sweep(at_point(base, p), grid).columns
+        cols.append(c)
+    n = len(cols[0]["verdict"])
+    ok = np.stack([(c["verdict"] == "settled") & (c["bounces"] == 0) for c in cols], axis=1)
+    bounces = np.stack([c["bounces"] for c in cols], axis=1)
+    verdicts = np.stack([np.array([v[0].upper() for v in c["verdict"]]) for c in cols], axis=1)
+    radius = np.zeros((n, len(points)))
+    # The linear loops need the candidate scenarios: rebuild them from the grid order.
+    res = cr.sweep(base.replace(duration=1e-3), grid)
+    for i in range(n):
+        s = res.scenario(i).replace(duration=base.duration)
+        for j, p in enumerate(points):
+            q = at_point(s, p)
+            r = [cr.spectral_radius(q, "force"), cr.spectral_radius(post_contact_view(q), "force")]
+            radius[i, j] = max(x if x is not None else math.inf for x in r)
+    return MapResult(ok, bounces, verdicts, radius)
+
+
+# ---------------------------------------------------------------------------------------------
+# The constraints on the paper's surfaces.
+
+
+def osc_rms(run: cr.Run) -> float:
+    """RMS of f_f about its 20 ms moving mean over the first 0.3 s of contact: the contact
+    oscillation (bounces and ringing), not the slow rise to f_d."""
+    fc = run.metrics["first_contact"]
+    if fc is None:
+        return math.inf
+    dt = float(run.t[1] - run.t[0])
+    i0 = int(round(fc / dt))
+    f = run.force[i0 : i0 + int(round(OSC_SPAN / dt))]
+    w = OSC_WINDOW
+    mean = np.convolve(np.pad(f, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    return float(np.sqrt(np.mean((f - mean) ** 2)))
+
+
+def post_time(run: cr.Run) -> float:
+    fc = run.metrics["first_contact"]
+    t = [e["t"] for e in run.events if e["to"] == "post_contact"]
+    return t[0] - fc if t and fc is not None else math.inf
+
+
+def pulse_deviation(run: cr.Run) -> float:
+    w = (run.t >= PULSE_START) & (run.t < PULSE_START + PULSE_LEN + PULSE_AFTER)
+    return float(np.abs(run.force[w] - F_D).max())
+
+
+def peak_command(run: cr.Run) -> float:
+    return float(np.abs(run.u_f + run.u_p + run.u_v + run.u_a).max())
+
+
+def with_pulse(s: cr.Scenario) -> cr.Scenario:
+    return s.replace(
+        duration=PULSE_START + 0.5,
+        pulse_start=PULSE_START,
+        pulse_duration=PULSE_LEN,
+        pulse_amplitude=F_D,
+    )
+
+
+@dataclass
+class Figures:
+    """The constrained figures of one candidate."""
+
+    settle: dict[str, float] = field(default_factory=dict)
+    bounces: dict[str, int] = field(default_factory=dict)
+    verdict: dict[str, str] = field(default_factory=dict)
+    post: dict[str, float] = field(default_factory=dict)
+    osc: dict[str, float] = field(default_factory=dict)
+    pulse: dict[str, float] = field(default_factory=dict)
+    command: float = 0.0
+
+    def failed(self, ref: "Figures") -> list[str]:
+        """The constraints that do not hold, by name."""
+        out = []
+        for e in SURFACES:
+            if self.bounces[e] or self.verdict[e] != "settled" or self.settle[e] > SETTLE_MAX:
+                out.append(f"{e} settle {self.settle[e]:.3f} s, {self.bounces[e]} bounces")
+            if self.post[e] > POST_MAX:
+                out.append(f"{e} post {self.post[e]:.3f} s")
+        for e in ("cardboard", "steel"):
+            if self.osc[e] > OSC_RATIO * ref.osc[e]:
+                out.append(f"{e} oscillation rms {self.osc[e]:.3f} N")
+        for e in PULSE_SURFACES:
+            if self.pulse[e] > PULSE_RATIO * ref.pulse[e]:
+                out.append(f"{e} pulse deviation {self.pulse[e]:.2f} N")
+        if self.command > COMMAND_LIMIT:
+            out.append(f"command {self.command:.1f}")
+        return out
+
+    def violation(self, ref: "Figures") -> float:
+        """Sum of the relative constraint violations (0: every constraint holds)."""
+        v = 0.0
+        for e in SURFACES:
+            v += max(0.0, self.settle[e] / SETTLE_MAX - 1.0)
+            v += self.bounces[e] + (self.verdict[e] != "settled")
+            v += max(0.0, self.post[e] / POST_MAX - 1.0)
+        for e in ("cardboard", "steel"):
+            v += max(0.0, self.osc[e] / (OSC_RATIO * ref.osc[e]) - 1.0)
+        for e in PULSE_SURFACES:
+            v += max(0.0, self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) - 1.0)
+        v += max(0.0, self.command / COMMAND_LIMIT - 1.0)
+        return v
+
+
+def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[Figures]:
+    """The constrained figures of every grid candidate (in sweep row order), with `base` on
+    each paper surface. Traced sweeps are run one value of the first axis at a time, to bound
+    the memory the traces take."""
+    first = next(iter(grid))
+    figs: list[Figures] = []
+    for value in grid[first]:
+        part = dict(grid, **{first: [value]})
+        chunk: list[Figures] = []
+        for env in SURFACES:
+            res = cr.sweep(base.replace(environment=env), part, traces=True)
+            if not chunk:
+                chunk = [Figures() for _ in range(len(res))]
+            for f, run in zip(chunk, res.traces or []):
+                m = run.metrics
+                st = m["settling_time"]
+                f.settle[env] = st if st is not None else math.inf
+                f.bounces[env] = int(m["bounces"])
+                f.verdict[env] = m["verdict"]
+                f.post[env] = post_time(run)
+                f.osc[env] = osc_rms(run)
+                f.command = max(f.command, peak_command(run))
+        for env in PULSE_SURFACES:
+            res = cr.sweep(with_pulse(base.replace(environment=env)), part, traces=True)
+            for f, run in zip(chunk, res.traces or []):
+                f.pulse[env] = pulse_deviation(run)
+                f.command = max(f.command, peak_command(run))
+        figs += chunk
+    return figs
+
+
+def velocity_reference() -> Figures:
+    """Velocity feedback only (Figs. 5 and 9): the reference of the ratio constraints."""
+    return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# The search.
+
+
+@dataclass(frozen=True)
+class Candidate:
+    k_f: float  # integral gain of G_f = k_f (1 + s / z_f) / (s (1 + s / p_f))
+    z_f: float  # 0: no zero (pure integral)
+    p_f: float  # 0: no pole (PI when z_f > 0)
+    k_a: float
+    w_a: float  # G_a = k_a / (s + w_a) (w_h == 0) or k_a s / ((s + w_h)(s + w_a))
+    w_h: float
+    k_v: float
+    w_v: float  # G_v = k_v (w_v == 0) or k_v w_v / (s + w_v)
+    post_contact_gain: float
+    settle_dwell: float = 0.02  # s in the band before the switch to post-contact
+
+    def g_f(self):
+        num = [self.k_f / self.z_f, self.k_f] if self.z_f > 0 else [self.k_f]
+        den = [1 / self.p_f, 1, 0] if self.p_f > 0 else [1, 0]
+        return tf(num, den)
+
+    def g_a(self):
+        if self.w_h > 0:
+            return tf([self.k_a, 0], [1, self.w_h + self.w_a, self.w_h * self.w_a])
+        return tf([self.k_a], [1, self.w_a])
+
+    def g_v(self):
+        return tf([self.k_v * self.w_v], [1, self.w_v]) if self.w_v > 0 else tf([self.k_v], [1])
+
+
+def log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    return float(np.exp(rng.uniform(math.log(lo), math.log(hi))))
+
+
+def random_axes(rng: np.random.Generator, n_f: int, n_a: int, n_v: int, n_p: int) -> dict[str, list]:
+    """Independent random values per law (a random product design: every G_f with every G_a,
+    G_v and post-contact factor)."""
+    g_f = []
+    for _ in range(n_f):
+        k_f = log_uniform(rng, 30, 300)
+        z_f = log_uniform(rng, 5, 300) if rng.uniform() < 0.6 else 0.0
+        p_f = log_uniform(rng, max(z_f, 5) * 1.5, 3000) if z_f > 0 and rng.uniform() < 0.6 else 0.0
+        g_f.append((k_f, z_f, p_f))
+    g_a = []
+    for _ in range(n_a):
+        k_a = log_uniform(rng, 5e3, 6e4)
+        w_a = 0.0 if rng.uniform() < 0.3 else log_uniform(rng, 5, 800)
+        w_h = log_uniform(rng, 0.5, 30) if rng.uniform() < 0.3 else 0.0
+        g_a.append((k_a, max(w_a, 1.0) if w_h > 0 else w_a, w_h))
+    g_v = []
+    for _ in range(n_v):
+        k_v = log_uniform(rng, 5, 400)
+        w_v = log_uniform(rng, 50, 2000) if rng.uniform() < 0.4 else 0.0
+        g_v.append((k_v, w_v))
+    posts = [log_uniform(rng, 0.02, 0.5) for _ in range(n_p)]
+    return {"g_f": g_f, "g_a": g_a, "g_v": g_v, "post_contact_gain": posts, "settle_dwell": list(DWELLS)}
+
+
+def candidates_of(axes: dict[str, list]) -> list[Candidate]:
+    """The candidates in sweep row order (last axis fastest)."""
+    out = []
+    for k_f, z_f, p_f in axes["g_f"]:
+        for k_a, w_a, w_h in axes["g_a"]:
+            for k_v, w_v in axes["g_v"]:
+                for pg in axes["post_contact_gain"]:
+                    for dwell in axes["settle_dwell"]:
+                        out.append(Candidate(k_f, z_f, p_f, k_a, w_a, w_h, k_v, w_v, pg, dwell))
+    return out
+
+
+def grid_of(axes: dict[str, list]) -> dict[str, list]:
+    return {
+        "g_f": [Candidate(k_f, z_f, p_f, 1, 0, 0, 1, 0, 1).g_f() for k_f, z_f, p_f in axes["g_f"]],
+        "g_a": [Candidate(1, 0, 0, k_a, w_a, w_h, 1, 0, 1).g_a() for k_a, w_a, w_h in axes["g_a"]],
+        "g_v": [Candidate(1, 0, 0, 1, 0, 0, k_v, w_v, 1).g_v() for k_v, w_v in axes["g_v"]],
+        "post_contact_gain": list(axes["post_contact_gain"]),
+        "settle_dwell": list(axes["settle_dwell"]),
+    }
+
+
+def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> dict[str, list]:
+    """A product design of log-normal perturbations of `c` (the first value of each axis is
+    `c` itself)."""
+
+    def jitter(x: float) -> float:
+        return x * float(np.exp(rng.normal(0.0, sigma))) if x > 0 else 0.0
+
+    return {
+        "g_f": [(c.k_f, c.z_f, c.p_f)]
+        + [(jitter(c.k_f), jitter(c.z_f), max(jitter(c.p_f), 1.5 * jitter(c.z_f)) if c.p_f > 0 else 0.0) for _ in range(n - 1)],
+        "g_a": [(c.k_a, c.w_a, c.w_h)] + [(jitter(c.k_a), jitter(c.w_a), jitter(c.w_h)) for _ in range(n - 1)],
+        "g_v": [(c.k_v, c.w_v)] + [(jitter(c.k_v), jitter(c.w_v)) for _ in range(n - 1)],
+        "post_contact_gain": [c.post_contact_gain]
+        + [min(1.0, jitter(c.post_contact_gain)) for _ in range(max(1, n // 2))],
+        "settle_dwell": list(DWELLS),
+    }
+
+
+def search_base() -> cr.Scenario:
+    return cr.Scenario.robust("steel")
+
+
+LOG: list[str] = []
+
+
+def say(line: str) -> None:
+    print(line, flush=True)
+    LOG.append(line)
+
+
+def run_stage(name, axes, base, ref, points, top):
+    cands = candidates_of(axes)
+    grid = grid_of(axes)
+    figs = evaluate_constraints(base, grid)
+    viol = np.array([f.violation(ref) for f in figs])
+    order = np.argsort(viol, kind="stable")[:top]
+    sub = [cands[i] for i in order]
+    # Map the best `top` by constraint violation: each is its own one-row grid axis set.
+    scores = []
+    for i in order:
+        c = cands[i]
+        one = {
+            "g_f": [c.g_f()],
+            "g_a": [c.g_a()],
+            "g_v": [c.g_v()],
+            "post_contact_gain": [c.post_contact_gain],
+            "settle_dwell": [c.settle_dwell],
+        }
+        mres = evaluate_map(base, one, points)
+        stable = bool((mres.radius < 1.0).all())
+        scores.append((int(mres.score[0]), stable, float(viol[i]), c))
+    feasible = sum(1 for v in viol if v == 0.0)
+    say(f"{name}: {len(cands)} candidates, {feasible} meet every constraint; best {len(order)} mapped:")
+    for s, stable, v, c in sorted(scores, key=lambda x: (not x[1], round(x[2], 6), -x[0]))[:5]:
+        say(f"  violation {v:.3f}, map {s:3d}/153, linear loops stable: {stable}")
+        say(f"    {describe(c)}")
+    del sub
+    return scores
+
+
+def describe(c: Candidate) -> str:
+    return (
+        f"G_f = {c.g_f()}, G_a = {c.g_a()}, G_v = {c.g_v()}, "
+        f"post_contact_gain = {c.post_contact_gain:.4g}, settle_dwell = {c.settle_dwell:g}"
+    )
+
+
+def pick(scores):
+    """The best map score among the candidates that meet every constraint with stable linear
+    loops at every map point; if there is none, the least violation (stable loops first), then
+    the best map score."""
+    ok = [x for x in scores if x[2] == 0.0 and x[1]]
+    if ok:
+        return max(ok, key=lambda x: x[0])
+    return min(scores, key=lambda x: (not x[1], round(x[2], 6), -x[0]))
+
+
+def cmd_search(args) -> None:
+    rng = np.random.default_rng(args.seed)
+    base = search_base()
+    ref = velocity_reference()
+    points = map_points(base)
+    n = (4, 8, 4, 3) if args.quick else (6, 14, 6, 3)
+    top = 6 if args.quick else 20
+    scores = run_stage("stage 1 (random product design)", random_axes(rng, *n), base, ref, points, top)
+    best = pick(scores)
+    for stage, sigma in ((2, 0.35), (3, 0.15)):
+        axes = around(rng, best[3], 3 if args.quick else 4, sigma)
+        scores = run_stage(f"stage {stage} (around the best, sigma {sigma})", axes, base, ref, points, top)
+        cand = pick(scores + [best])
+        best = cand
+    s, stable, v, c = best
+    say(f"best (seed {args.seed}): violation {v:.3f}, map {s}/153, linear loops stable: {stable}")
+    say(f"  {c}")
+    say(f"  {describe(c)}")
+    body = "```\n" + "\n".join(LOG) + "\n```"
+    if args.write or args.check:
+        doc = DOC.read_text()
+        if args.check:
+            if markers(doc).get("search") != body:
+                raise SystemExit("docs/design.md: the search section is stale (search --write)")
+            print("docs/design.md: the search section is current")
+        else:
+            DOC.write_text(replace_sections(doc, {"search": body}))
+
+
+# ---------------------------------------------------------------------------------------------
+# The evaluation of the preset.
+
+ETA = ("eq. (24)", "eq. (15)", "robust")
+MC_DRAWS = 200
+MC_SPREAD = 0.3
+MC_FIELDS = ("inertia", "amplifier_gain", "force_gain", "tachometer_gain", "accelerometer_gain")
+# Sensor noise in physical units: force (N), joint velocity (rad/s), tip acceleration (m/s^2).
+NOISE = {"force": 0.02, "velocity": 0.005, "acceleration": 0.1}
+
+
+def configurations() -> dict[str, cr.Scenario]:
+    """The three laws compared, on steel (the environment is replaced per point or surface)."""
+    eq24 = cr.Scenario.paper("steel", "accel_velocity")
+    eq15 = eq24.replace(
+        g_f=tf([48.0], [1, 0]), g_a=tf([3.96e6 / 219], [1, 0]), g_v=tf([4100 / 75], [1])
+    )
+    return {"eq. (24)": eq24, "eq. (15)": eq15, "robust": cr.Scenario.robust("steel")}
+
+
+def noisy(s: cr.Scenario, scale: float = 1.0) -> cr.Scenario:
+    return s.replace(
+        force_noise=scale * NOISE["force"] * s.force_gain,
+        tachometer_noise=scale * NOISE["velocity"] * s.tachometer_gain,
+        accelerometer_noise=scale * NOISE["acceleration"],
+    )
+
+
+def one(s: cr.Scenario) -> dict[str, list[Any]]:
+    """A one-row grid: `s` as it is."""
+    return {"seed": [s.seed]}
+
+
+def fmt_s(x: float) -> str:
+    return "-" if not math.isfinite(x) else f"{x * 1000:.0f} ms"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def map_text(m: MapResult, points: list[MapPoint], i: int = 0) -> str:
+    ks = sorted({p.k_e for p in points})
+    zs = sorted({p.zeta for p in points})
+    lines = ["   zeta " + " ".join(f"{k:7.1e}" for k in ks)]
+    for z in zs:
+        row = []
+        for k in ks:
+            j = next(n for n, p in enumerate(points) if p.k_e == k and p.zeta == z)
+            star = "*" if m.radius[i, j] >= 1.0 else ""
+            row.append(f"{m.verdicts[i, j]}{m.bounces[i, j]}{star}".rjust(7))
+        lines.append(f"  {z:.3f} " + " ".join(row))
+    return "\n".join(lines)
+
+
+def section_map(confs: dict[str, cr.Scenario], points: list[MapPoint]) -> tuple[str, dict[str, MapResult]]:
+    results = {name: evaluate_map(s, one(s), points) for name, s in confs.items()}
+    rows = []
+    for name, m in results.items():
+        settled = int((m.verdicts[0] == "S").sum())
+        rows.append(
+            [
+                name,
+                f"{settled}",
+                f"**{int(m.score[0])}** ({100 * m.score[0] / len(points):.0f} %)",
+                f"{int(m.bounces[0].sum())}",
+                f"{int((m.radius[0] >= 1.0).sum())}",
+            ]
+        )
+    text = table(
+        ["law", "settled", "settled without a bounce", "bounces, all points", "linear loop unstable"], rows
+    )
+    text += "\n\nThe robust law over the map (verdict S/O/D and bounces; `*`: a linear loop unstable):\n\n```\n"
+    text += map_text(results["robust"], points) + "\n```"
+    return text, results
+
+
+def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[str, dict[str, Figures]]:
+    figs = {name: evaluate_constraints(s, one(s))[0] for name, s in confs.items()}
+    figs = {"velocity only": ref, **figs}
+    rows = []
+    for name, f in figs.items():
+        cells = [name]
+        for e in SURFACES:
+            b = f.bounces[e]
+            cells.append(f"{f.verdict[e][:7]}, {b} b, {fmt_s(f.settle[e])} / {fmt_s(f.post[e])}")
+        cells += [f"{f.osc[e]:.3f} N" for e in ("cardboard", "steel")]
+        cells += [f"{f.pulse[e]:.2f} N" for e in PULSE_SURFACES]
+        cells.append(f"{f.command:.1f}")
+        rows.append(cells)
+    header = ["law"] + [f"{e}: verdict, bounces, settle / post" for e in SURFACES]
+    header += ["osc. rms cardboard", "osc. rms steel", "pulse dev. sponge", "pulse dev. steel", "peak command"]
+    limits = (
+        f"Limits: settle within {SETTLE_MAX * 1000:.0f} ms with no bounce; post-contact within "
+        f"{POST_MAX * 1000:.0f} ms; oscillation rms at most {OSC_RATIO * ref.osc['cardboard']:.3f} N "
+        f"(cardboard) and {OSC_RATIO * ref.osc['steel']:.3f} N (steel); pulse deviation at most "
+        f"{PULSE_RATIO * ref.pulse['sponge']:.2f} N (sponge) and {PULSE_RATIO * ref.pulse['steel']:.2f} N "
+        f"(steel); |command| at most {COMMAND_LIMIT:.0f}. Violation of the robust law: "
+        f"{figs['robust'].violation(ref):.3f} (0: every constraint holds)."
+    )
+    return table(header, rows) + "\n\n" + limits, figs
+
+
+def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
+    rng = np.random.default_rng(seed)
+    base = noisy(cr.Scenario.robust(env))
+    out = []
+    for i in range(MC_DRAWS):
+        f = {k: getattr(base, k) * (1.0 + rng.uniform(-MC_SPREAD, MC_SPREAD)) for k in MC_FIELDS}
+        out.append(base.replace(seed=i, **f))
+    return out
+
+
+def section_montecarlo(ref: Figures) -> str:
+    rows = []
+    for n, env in enumerate(SURFACES):
+        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n)]
+        ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
+        fast = [f.settle[env] <= SETTLE_MAX for f in figs]
+        post = np.array([f.post[env] for f in figs])
+        settle = np.array([f.settle[env] for f in figs])
+        bounces = np.array([f.bounces[env] for f in figs])
+        cells = [
+            env,
+            f"{sum(ok)}/{len(figs)}",
+            f"{sum(a and b for a, b in zip(ok, fast))}/{len(figs)}",
+            f"{fmt_s(float(np.median(settle)))} / {fmt_s(float(np.max(settle)))}",
+            f"{int((post <= POST_MAX).sum())}/{len(figs)}",
+            f"{fmt_s(float(np.median(post)))} / {fmt_s(float(np.max(post)))}",
+            f"{int(bounces.max())}",
+        ]
+        if env in ("cardboard", "steel"):
+            osc = np.array([f.osc[env] for f in figs])
+            cells.append(f"{np.median(osc):.3f} / {osc.max():.3f} N ({OSC_RATIO * ref.osc[env]:.3f})")
+        else:
+            cells.append("-")
+        if env in PULSE_SURFACES:
+            pul = np.array([f.pulse[env] for f in figs])
+            cells.append(f"{np.median(pul):.2f} / {pul.max():.2f} N ({PULSE_RATIO * ref.pulse[env]:.2f})")
+        else:
+            cells.append("-")
+        cells.append(f"{max(f.command for f in figs):.1f}")
+        rows.append(cells)
+    header = [
+        "surface",
+        "settled, no bounce",
+        "... within 150 ms",
+        "settle median / worst",
+        "post within 100 ms",
+        "post median / worst",
+        "most bounces",
+        "osc. rms median / worst (limit)",
+        "pulse dev. median / worst (limit)",
+        "peak command",
+    ]
+    return table(header, rows)
+
+
+def section_bounds(points: list[MapPoint]) -> str:
+    r = cr.Scenario.robust("steel")
+    variants = [
+        ("as designed (1 kHz, accelerometer corner 1 kHz, no noise)", r),
+        ("sensor noise on", noisy(r)),
+        ("sensor noise x4", noisy(r, 4.0)),
+        ("accelerometer corner 200 Hz", r.replace(accelerometer_bandwidth_hz=200.0)),
+        ("accelerometer corner 5 kHz", r.replace(accelerometer_bandwidth_hz=5000.0)),
+        ("sampling 2 kHz", r.replace(dt=5e-4)),
+        ("sampling 4 kHz", r.replace(dt=2.5e-4)),
+    ]
+    rows = []
+    for name, s in variants:
+        m = evaluate_map(s, one(s), points)
+        hard = [j for j, p in enumerate(points) if 3.2e4 < p.k_e < 1.5e6]
+        rows.append(
+            [
+                name,
+                f"{int(m.score[0])} ({100 * m.score[0] / len(points):.0f} %)",
+                f"{int(m.settled_no_bounce[0, hard].sum())}/{len(hard)}",
+                f"{int((m.radius[0] >= 1.0).sum())}",
+            ]
+        )
+    return table(["robust law, variant", "settled without a bounce", "of them at 5.6e4-1e6 N/m", "linear loop unstable"], rows)
+
+
+def section_preset() -> str:
+    s = cr.Scenario.robust("steel")
+    rows = [[f"`{k}`", f"`{getattr(s, k)!r}`"] for k in ("g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "command_min", "command_max")]
+    return table(["field", "value (`Scenario.robust`)"], rows)
+
+
+def markers(text: str) -> dict[str, str]:
+    return dict(re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S))
+
+
+def replace_sections(text: str, sections: dict[str, str]) -> str:
+    for name, body in sections.items():
+        pat = re.compile(rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S)
+        if not pat.search(text):
+            raise SystemExit(f"docs/design.md has no markers for {name!r}")
+        text = pat.sub(lambda m: m.group(1) + body + m.group(2), text)
+    return text
+
+
+def cmd_evaluate(args) -> None:
+    confs = configurations()
+    points = map_points(confs["robust"])
+    ref = velocity_reference()
+    sections: dict[str, str] = {"preset": section_preset()}
+    sections["map"], _ = section_map(confs, points)
+    sections["constraints"], _ = section_constraints(confs, ref)
+    sections["montecarlo"] = section_montecarlo(ref)
+    sections["bounds"] = section_bounds(points)
+    doc = DOC.read_text()
+    if args.check:
+        have = markers(doc)
+        stale = [k for k, v in sections.items() if have.get(k) != v]
+        if stale:
+            for k in stale:
+                print(f"--- docs/design.md [{k}] is stale; regenerated:\n{sections[k]}\n")
+            raise SystemExit(f"docs/design.md is stale ({', '.join(stale)}): run scripts/design_search.py evaluate --write")
+        print("docs/design.md: every table is current")
+    elif args.write:
+        DOC.write_text(replace_sections(doc, sections))
+        print("docs/design.md: tables written")
+    else:
+        for k, v in sections.items():
+            print(f"[{k}]\n{v}\n")
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures.
+
+
+def cmd_figures(args) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    out = ROOT / "docs" / "figures"
+    confs = configurations()
+    points = map_points(confs["robust"])
+    ks = sorted({p.k_e for p in points})
+    zs = sorted({p.zeta for p in points})
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharey=True)
+    cmap = ListedColormap(["#2c7bb6", "#abd9e9", "#fdae61", "#d7191c"])
+    for ax, (name, s) in zip(axes, confs.items()):
+        m = evaluate_map(s, one(s), points)
+        img = np.zeros((len(zs), len(ks)))
+        for j, p in enumerate(points):
+            v, b = m.verdicts[0, j], m.bounces[0, j]
+            code = 0 if (v == "S" and b == 0) else 1 if v == "S" else 2 if v == "O" else 3
+            img[zs.index(p.zeta), ks.index(p.k_e)] = code
+        ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=3.5, aspect="auto",
+                  extent=(-0.5, len(ks) - 0.5, -0.5, len(zs) - 0.5))
+        for j, p in enumerate(points):
+            if m.radius[0, j] >= 1.0:
+                ax.text(ks.index(p.k_e), zs.index(p.zeta), "*", ha="center", va="center")
+        ax.set_xticks(range(0, len(ks), 4), [f"{ks[i]:.0e}" for i in range(0, len(ks), 4)])
+        ax.set_yticks(range(0, len(zs), 2), [f"{zs[i]:.3f}" for i in range(0, len(zs), 2)])
+        ax.set_title(f"{name}: {int(m.score[0])}/{len(points)} settled without a bounce")
+        ax.set_xlabel("k_e, N/m")
+    axes[0].set_ylabel("zeta")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=cmap(i)) for i in range(4)]
+    fig.legend(handles, ["settled, no bounce", "settled after bounces", "sustained", "diverging"],
+               loc="lower center", ncol=4)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.savefig(out / "design_map.png", dpi=110)
+    plt.close(fig)
+
+    # Figs. 4/5/7 layout: the three surfaces under the robust law, against the paper's eq. (24).
+    fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
+    for col, env in enumerate(SURFACES):
+        for name, colour in (("eq. (24)", "0.6"), ("robust", "C0")):
+            run = cr.simulate(confs[name].replace(environment=env))
+            t = 1000 * run.t
+            axes[0, col].plot(t, run.force, color=colour, label=name)
+            axes[1, col].plot(t, run.command, color=colour, label=name)
+        axes[0, col].axhline(F_D, color="k", lw=0.5)
+        axes[0, col].set_title(env)
+        axes[1, col].set_xlabel("t, ms")
+        axes[0, col].set_xlim(0, 600)
+    axes[0, 0].set_ylabel("f_f, N")
+    axes[1, 0].set_ylabel("command")
+    axes[0, 0].legend()
+    fig.tight_layout()
+    fig.savefig(out / "design_transitions.png", dpi=110)
+    plt.close(fig)
+
+    # Figs. 9/10 layout: the f_d pulse, velocity only and robust.
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.8), sharey=True)
+    vel = cr.Scenario.paper("steel", "velocity")
+    for ax, env in zip(axes, PULSE_SURFACES):
+        for name, s, colour in (("velocity only", vel, "0.6"), ("eq. (24)", confs["eq. (24)"], "C1"), ("robust", confs["robust"], "C0")):
+            run = cr.simulate(with_pulse(s.replace(environment=env)))
+            ax.plot(1000 * run.t, run.force, color=colour, label=name)
+        run = cr.simulate(with_pulse(confs["robust"].replace(environment=env)))
+        ax.plot(1000 * run.t, run.force_desired, "k--", lw=0.7, label="f_d")
+        ax.set_xlim(900, 1400)
+        ax.set_title(f"{env}: 50 ms f_d pulse")
+        ax.set_xlabel("t, ms")
+    axes[0].set_ylabel("f_f, N")
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(out / "design_pulse.png", dpi=110)
+    plt.close(fig)
+    print("docs/figures/design_map.png, design_transitions.png, design_pulse.png")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("search", help="the seeded search")
+    s.add_argument("--seed", type=int, default=SEED)
+    s.add_argument("--quick", action="store_true", help="a smaller search (for a smoke test)")
+    s.add_argument("--write", action="store_true", help="the summary into docs/design.md")
+    s.add_argument("--check", action="store_true", help="fail if docs/design.md's summary is stale")
+    e = sub.add_parser("evaluate", help="the preset's tables")
+    e.add_argument("--write", action="store_true")
+    e.add_argument("--check", action="store_true")
+    sub.add_parser("figures", help="docs/figures/design_*.png")
+    args = ap.parse_args()
+    if args.cmd == "search":
+        cmd_search(args)
+    elif args.cmd == "evaluate":
+        cmd_evaluate(args)
+    else:
+        cmd_figures(args)
+
+
+if __name__ == "__main__":
+    main()
