@@ -1,4 +1,4 @@
-//! Issue 4, points 3 and 7: the runner's timing figures, deadline-miss limit, watchdog and stop
+//! The runner's timing figures, deadline-miss limit, watchdog and stop
 //! request, and every backend fault ending in zero torque with a typed reason.
 
 mod common;
@@ -159,7 +159,7 @@ impl ErrorType for Slow {
     type Error = core::convert::Infallible;
 }
 impl Rig for Slow {
-    fn read(&mut self) -> Result<contact_core::plant::Measurement<f64>, Self::Error> {
+    fn read(&mut self) -> Result<contact_core::controller::Measurement<f64>, Self::Error> {
         std::thread::sleep(Duration::from_millis(3));
         self.0.read()
     }
