@@ -336,9 +336,14 @@ def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> dict
     def jitter(x: float) -> float:
         return x * float(np.exp(rng.normal(0.0, sigma))) if x > 0 else 0.0
 
+    def force_law() -> tuple[float, float, float]:
+        # A pure integral may also gain a zero (a PI law), so the refinement can leave it.
+        z = jitter(c.z_f) if c.z_f > 0 else (log_uniform(rng, 100, 800) if rng.uniform() < 0.5 else 0.0)
+        p = max(jitter(c.p_f), 1.5 * z) if c.p_f > 0 else 0.0
+        return (jitter(c.k_f), z, p)
+
     return {
-        "g_f": [(c.k_f, c.z_f, c.p_f)]
-        + [(jitter(c.k_f), jitter(c.z_f), max(jitter(c.p_f), 1.5 * jitter(c.z_f)) if c.p_f > 0 else 0.0) for _ in range(n - 1)],
+        "g_f": [(c.k_f, c.z_f, c.p_f)] + [force_law() for _ in range(n - 1)],
         "g_a": [(c.k_a, c.w_a, c.w_h)] + [(jitter(c.k_a), jitter(c.w_a), jitter(c.w_h)) for _ in range(n - 1)],
         "g_v": [(c.k_v, c.w_v)] + [(jitter(c.k_v), jitter(c.w_v)) for _ in range(n - 1)],
         "post_contact_gain": [c.post_contact_gain]
@@ -415,7 +420,7 @@ def cmd_search(args) -> None:
     top = 6 if args.quick else 20
     scores = run_stage("stage 1 (random product design)", random_axes(rng, *n), base, ref, points, top)
     best = pick(scores)
-    for stage, sigma in ((2, 0.35), (3, 0.15)):
+    for stage, sigma in ((2, 0.35), (3, 0.15), (4, 0.1)):
         axes = around(rng, best[3], 3 if args.quick else 4, sigma)
         scores = run_stage(f"stage {stage} (around the best, sigma {sigma})", axes, base, ref, points, top)
         cand = pick(scores + [best])
@@ -528,7 +533,7 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
         cells.append(f"{f.command:.1f}")
         rows.append(cells)
     header = ["law"] + [f"{e}: verdict, bounces, settle / post" for e in SURFACES]
-    header += ["osc. rms cardboard", "osc. rms steel", "pulse dev. sponge", "pulse dev. steel", "peak command"]
+    header += ["osc. rms cardboard", "osc. rms steel", "pulse dev. sponge", "pulse dev. steel", "peak demand"]
     limits = (
         f"Limits: settle within {SETTLE_MAX * 1000:.0f} ms with no bounce; post-contact within "
         f"{POST_MAX * 1000:.0f} ms; oscillation rms at most {OSC_RATIO * ref.osc['cardboard']:.3f} N "
@@ -590,7 +595,7 @@ def section_montecarlo(ref: Figures) -> str:
         "most bounces",
         "osc. rms median / worst (limit)",
         "pulse dev. median / worst (limit)",
-        "peak command",
+        "peak demand",
     ]
     return table(header, rows)
 
@@ -609,16 +614,76 @@ def section_bounds(points: list[MapPoint]) -> str:
     rows = []
     for name, s in variants:
         m = evaluate_map(s, one(s), points)
-        hard = [j for j, p in enumerate(points) if 3.2e4 < p.k_e < 1.5e6]
+        mid = [j for j, p in enumerate(points) if 3.2e4 < p.k_e < 1.5e6]
+        stiff = [j for j, p in enumerate(points) if p.k_e >= 1.5e6]
         rows.append(
             [
                 name,
                 f"{int(m.score[0])} ({100 * m.score[0] / len(points):.0f} %)",
-                f"{int(m.settled_no_bounce[0, hard].sum())}/{len(hard)}",
+                f"{int((m.bounces[0] == 0).sum())}",
+                f"{int(m.settled_no_bounce[0, mid].sum())}/{len(mid)}",
+                f"{int(m.settled_no_bounce[0, stiff].sum())}/{len(stiff)}",
                 f"{int((m.radius[0] >= 1.0).sum())}",
             ]
         )
-    return table(["robust law, variant", "settled without a bounce", "of them at 5.6e4-1e6 N/m", "linear loop unstable"], rows)
+    header = [
+        "robust law, variant",
+        "settled without a bounce",
+        "no bounce (any verdict)",
+        "settled, no bounce at 5.6e4-1e6 N/m",
+        "... at 1.8e6-1e7 N/m",
+        "linear loop unstable",
+    ]
+    return table(header, rows)
+
+
+def section_limits(points: list[MapPoint]) -> str:
+    """What the sampling leaves the controller at each stiffness of the map, and the sponge's
+    travel at the approach speed."""
+    r = cr.Scenario.robust("steel")
+    m = r.inertia / r.link_length**2
+    rows = []
+    for k in sorted({p.k_e for p in points})[::2]:
+        w = math.sqrt(k / m)
+        rows.append(
+            [
+                f"{k:.1e}",
+                f"{w / (2 * math.pi):.0f} Hz",
+                f"{math.pi / w * 1000:.2f} ms ({math.pi / w / r.dt:.1f} samples)",
+                f"{math.degrees(w * r.dt / 2):.0f} deg",
+            ]
+        )
+    text = table(["k_e, N/m", "contact mode f_n", "half period (an impact)", "ZOH delay at f_n"], rows)
+    sponge = cr.Scenario.robust("sponge")
+    travel = F_D / sponge.k_e
+    text += (
+        f"\n\nThe sponge (k_e = {sponge.k_e:.0f} N/m) yields {travel * 1000:.1f} mm under f_d = {F_D} N: "
+        f"{travel / sponge.approach_speed * 1000:.0f} ms at the {sponge.approach_speed} m/s approach "
+        f"speed, {0.95 * travel / sponge.approach_speed * 1000:.0f} ms to 95 % of it."
+    )
+    return text
+
+
+def section_headline(maps: dict[str, MapResult], figs: dict[str, Figures], ref: Figures, n: int) -> str:
+    r, e24, e15 = (int(maps[k].score[0]) for k in ("robust", "eq. (24)", "eq. (15)"))
+    failed = figs["robust"].failed(ref)
+    text = (
+        f"**Result.** The target (90 % of the map settled without a bounce) is not reached. The "
+        f"preset settles without a bounce at {r} of the {n} map points ({100 * r / n:.0f} %), against "
+        f"{e24} ({100 * e24 / n:.0f} %) for eq. (24) and {e15} ({100 * e15 / n:.0f} %) for eq. (15), "
+        f"with every linear loop stable at every point. "
+    )
+    if failed:
+        text += "Of the constraints it meets all but: " + "; ".join(failed) + "."
+    else:
+        text += "It meets every constraint."
+    e15_failed = figs["eq. (15)"].failed(ref)
+    text += (
+        f" Eq. (15) covers more of the map, but it misses {len(e15_failed)} constraints: "
+        + "; ".join(e15_failed)
+        + "."
+    )
+    return text
 
 
 def section_preset() -> str:
@@ -645,10 +710,12 @@ def cmd_evaluate(args) -> None:
     points = map_points(confs["robust"])
     ref = velocity_reference()
     sections: dict[str, str] = {"preset": section_preset()}
-    sections["map"], _ = section_map(confs, points)
-    sections["constraints"], _ = section_constraints(confs, ref)
+    sections["map"], maps = section_map(confs, points)
+    sections["constraints"], figs = section_constraints(confs, ref)
+    sections["headline"] = section_headline(maps, figs, ref, len(points))
     sections["montecarlo"] = section_montecarlo(ref)
     sections["bounds"] = section_bounds(points)
+    sections["limits"] = section_limits(points)
     doc = DOC.read_text()
     if args.check:
         have = markers(doc)

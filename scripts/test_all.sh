@@ -37,4 +37,7 @@ cargo test --workspace --exclude contact-py --release --doc
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
+step "docs/design.md tables current (scripts/design_search.py evaluate --check)"
+.venv/bin/python scripts/design_search.py evaluate --check
+
 step "all tests passed"

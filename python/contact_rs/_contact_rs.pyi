@@ -38,6 +38,7 @@ __all__ = [
     "loop_bandwidth_hz",
     "read_run",
     "simulate",
+    "spectral_radius",
     "sweep",
     "tustin",
 ]

@@ -119,6 +119,10 @@ pub fn loop_bandwidth_hz(
 /// the loop has no state.
 #[pyfunction]
 #[pyo3(signature = (scenario, r#loop))]
-pub fn spectral_radius(py: Python<'_>, scenario: &PyScenario, r#loop: &str) -> PyResult<Option<f64>> {
+pub fn spectral_radius(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    r#loop: &str,
+) -> PyResult<Option<f64>> {
     Ok(closed(py, scenario, r#loop)?.spectral_radius())
 }

@@ -1,15 +1,32 @@
-//! The robust preset: one law for every surface, found by `scripts/design_search.py` and
-//! documented in `docs/design.md`.
+//! The robust preset of `docs/design.md`: one controller for every surface, found by the seeded
+//! search of `scripts/design_search.py` inside the structure of Fig. 2.
 
 use super::config::{ControllerConfig, Feedback};
 use super::laws::{Laws, DEFAULT_K_P};
 use crate::filter::TransferFunction;
 
+/// Integral gain of the robust force law `G_f = k_f / s` (eq. (24): 48).
+pub const ROBUST_K_F: f64 = 94.132_300_103_914_55;
+/// Gain of the robust band-limited acceleration law `G_a = k_a / (s + w_a)`.
+pub const ROBUST_K_A: f64 = 6_695.831_189_794_831_5;
+/// Corner of the robust acceleration law, rad/s: a damper `k_amp k_acc k_a` above it, an
+/// apparent inertia `k_amp k_acc k_a / w_a` (below the link's own) under it.
+pub const ROBUST_W_A: f64 = 349.420_979_530_052_5;
+/// Gain of the robust proportional velocity law `G_v = k_v` (eq. (24): 4100/75 at DC).
+pub const ROBUST_K_V: f64 = 127.236_690_312_006_44;
+/// Factor on G_f in post-contact mode: the slow post-contact force loop that rejects the f_d
+/// pulse of Figs. 9-10.
+pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.170_061_920_733_377_56;
+/// Dwell in the settle band before the switch to post-contact, s (the paper's machine: 20 ms).
+pub const ROBUST_SETTLE_DWELL: f64 = 0.01;
+/// The amplifier's command range, +- command units: 2.15x the command that holds the paper's
+/// f_d = 2.9 N on the calibrated rig.
+pub const ROBUST_COMMAND_LIMIT: f64 = 20.0;
+
 impl Laws {
-    /// The robust law of `docs/design.md`, inside the structure of Fig. 2 (parallel): a slow
-    /// integral force law, a proportional velocity feedback and a band-limited acceleration
-    /// integrator `G_a = k_a / (s + w_a)` (the eq. (15) form with its memory of the impact
-    /// velocity fading at `w_a`).
+    /// The robust laws (parallel, Fig. 2): `G_f = k_f / s`, `G_a = k_a / (s + w_a)` (the eq. (15)
+    /// integrator band-limited, so its damping acts at the contact modes and its apparent
+    /// inertia stays below the link's), `G_v = k_v`, `G_p` = [`DEFAULT_K_P`].
     pub fn robust() -> Self {
         let tf = |num: &[f64], den: &[f64]| {
             TransferFunction::new(num, den).expect("the robust laws are proper")
@@ -23,25 +40,60 @@ impl Laws {
     }
 }
 
-/// k_f of the robust G_f = k_f / s.
-pub const ROBUST_K_F: f64 = 48.0;
-/// k_a of the robust G_a = k_a / (s + w_a).
-pub const ROBUST_K_A: f64 = 18_082.0;
-/// w_a of the robust G_a, rad/s.
-pub const ROBUST_W_A: f64 = 0.0;
-/// k_v of the robust G_v = k_v.
-pub const ROBUST_K_V: f64 = 54.7;
-/// The robust factor on G_f in post-contact mode.
-pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.2;
-
 impl ControllerConfig {
-    /// The paper's controller for `f_d` with [`Laws::robust`], acceleration and velocity
-    /// feedback in parallel, and the robust post-contact force-law factor.
+    /// The robust controller for a desired force `f_d`: [`Laws::robust`] with acceleration and
+    /// velocity feedback in parallel, G_f scaled by [`ROBUST_POST_CONTACT_GAIN`] in
+    /// post-contact, a [`ROBUST_SETTLE_DWELL`] settle dwell and the command clamped to
+    /// +-[`ROBUST_COMMAND_LIMIT`]; the rest as [`ControllerConfig::paper`].
     pub fn robust(f_d: f64) -> Self {
-        Self {
+        let mut c = Self {
             laws: Laws::robust(),
             post_contact_gain: ROBUST_POST_CONTACT_GAIN,
+            command_min: -ROBUST_COMMAND_LIMIT,
+            command_max: ROBUST_COMMAND_LIMIT,
             ..Self::paper(Feedback::AccelVelocity, f_d)
+        };
+        c.mode.settle_dwell = ROBUST_SETTLE_DWELL;
+        c
+    }
+
+    /// The configuration as it acts in post-contact mode: G_f scaled by `post_contact_gain`
+    /// (which becomes 1), for the linear analysis of the post-contact loops.
+    pub fn post_contact(&self) -> Self {
+        let mut c = *self;
+        for b in c.laws.g_f.num.iter_mut() {
+            *b *= self.post_contact_gain;
         }
+        c.post_contact_gain = 1.0;
+        c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_robust_controller_validates_and_differs_from_the_paper_only_where_designed() {
+        let r = ControllerConfig::robust(2.9);
+        r.validate().unwrap();
+        let p = ControllerConfig::paper(Feedback::AccelVelocity, 2.9);
+        assert_eq!(r.topology, p.topology);
+        assert_eq!(r.approach_speed, p.approach_speed);
+        assert_eq!(r.mode.epsilon, p.mode.epsilon);
+        assert_eq!(r.mode.settle_band, p.mode.settle_band);
+        assert_eq!(r.laws.g_p, p.laws.g_p);
+        assert_eq!(p.post_contact_gain, 1.0);
+    }
+
+    #[test]
+    fn post_contact_view_scales_only_the_force_law() {
+        let r = ControllerConfig::robust(2.9);
+        let v = r.post_contact();
+        assert_eq!(v.post_contact_gain, 1.0);
+        assert_eq!(v.laws.g_a, r.laws.g_a);
+        assert_eq!(v.laws.g_f.den, r.laws.g_f.den);
+        let dc = |c: &ControllerConfig| c.laws.g_f.num.iter().sum::<f64>();
+        assert!((dc(&v) - ROBUST_POST_CONTACT_GAIN * dc(&r)).abs() < 1e-9);
     }
 }

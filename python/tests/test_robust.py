@@ -1,0 +1,105 @@
+"""`Scenario.robust`: the robust law of docs/design.md, the same controller on every surface,
+its fields settable as on any scenario, and its headline figures (pinned; the document's tables
+come from scripts/design_search.py, whose evaluation these tests reuse)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+import contact_rs as cr
+
+ROOT = Path(__file__).resolve().parents[2]
+SURFACES = ("sponge", "cardboard", "steel")
+CONTROLLER = (
+    "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
+    "command_min", "command_max",
+)
+# Headline figures of docs/design.md.
+MAP_SETTLED_WITHOUT_BOUNCE = 64
+EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
+
+
+@pytest.fixture(scope="module")
+def design() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("design_search", ROOT / "scripts" / "design_search.py")
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["design_search"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_one_controller_on_every_surface() -> None:
+    steel = cr.Scenario.robust("steel")
+    for env in SURFACES:
+        s = cr.Scenario.robust(env)
+        for f in CONTROLLER:
+            assert getattr(s, f) == getattr(steel, f), (env, f)
+        # Everything but the controller is the paper's run on that surface.
+        paper = cr.Scenario.paper(env, "accel_velocity").to_dict()
+        diff = {k for k, v in s.to_dict().items() if paper[k] != v}
+        assert diff <= set(CONTROLLER), diff
+        assert s.environment == env
+    assert steel.feedback == "accel_velocity" and steel.topology == "parallel"
+    assert cr.Scenario.paper("steel", "accel_velocity").post_contact_gain == 1.0
+    assert steel.post_contact_gain < 1.0
+
+
+def test_fields_are_settable_and_round_trip() -> None:
+    s = cr.Scenario.robust("steel", duration=1.5, pulse_start=1.0, pulse_duration=0.05, pulse_amplitude=2.9)
+    assert (s.duration, s.pulse_start, s.pulse_duration, s.pulse_amplitude) == (1.5, 1.0, 0.05, 2.9)
+    s.seed = 7
+    s.post_contact_gain = 0.5
+    back = eval(repr(s), {"Scenario": cr.Scenario})  # noqa: S307 - repr is documented to evaluate back
+    assert back == s
+    assert cr.Scenario.from_dict(s.to_dict()) == s
+
+
+def test_errors_name_the_field() -> None:
+    with pytest.raises(cr.UnknownNameError):
+        cr.Scenario.robust("wood")
+    with pytest.raises(cr.NotPositiveError) as e:
+        cr.Scenario.robust("steel", post_contact_gain=0.0).validate()
+    assert e.value.field == "post_contact_gain"
+
+
+def test_the_paper_surfaces_settle_without_a_bounce() -> None:
+    res = cr.sweep(cr.Scenario.robust("steel"), {"environment": list(SURFACES)})
+    c = res.columns
+    assert list(c["verdict"]) == ["settled"] * 3
+    assert list(c["bounces"]) == [0, 0, 0]
+    assert np.all(c["settling_time"] <= 0.150 + 1e-9), c["settling_time"]
+
+
+def test_the_pulse_is_halved_against_velocity_feedback(design: ModuleType) -> None:
+    for env in design.PULSE_SURFACES:
+        robust = cr.simulate(design.with_pulse(cr.Scenario.robust(env)))
+        velocity = cr.simulate(design.with_pulse(cr.Scenario.paper(env, "velocity")))
+        assert design.pulse_deviation(robust) <= 0.5 * design.pulse_deviation(velocity), env
+
+
+def test_the_map_headline_and_stable_linear_loops(design: ModuleType) -> None:
+    confs = design.configurations()
+    points = design.map_points(confs["robust"])
+    assert len(points) == 153
+    robust = design.evaluate_map(confs["robust"], design.one(confs["robust"]), points)
+    eq24 = design.evaluate_map(confs["eq. (24)"], design.one(confs["eq. (24)"]), points)
+    assert int(robust.score[0]) == MAP_SETTLED_WITHOUT_BOUNCE
+    assert int(eq24.score[0]) == EQ24_MAP_SETTLED_WITHOUT_BOUNCE
+    assert (robust.radius < 1.0).all()
+
+
+def test_spectral_radius_matches_stability() -> None:
+    s = cr.Scenario.robust("steel")
+    r = cr.spectral_radius(s, "force")
+    assert r is not None and 0.0 < r < 1.0
+    # The paper's 200 Hz accelerometer destabilises eq. (24) on steel (docs/reproduction.md).
+    bad = cr.Scenario.paper("steel", "accel_velocity", accelerometer_bandwidth_hz=200.0)
+    rb = cr.spectral_radius(bad, "force")
+    assert rb is not None and rb > 1.0

@@ -1,0 +1,153 @@
+//! The robust law (docs/design.md): `Laws::robust()` and `scenario::robust`, pinned at the
+//! headline numbers that `scripts/design_search.py evaluate` writes into the document.
+
+use contact_core::analysis::{self, Loop};
+use contact_core::controller::{ControllerConfig, Feedback, Laws, Mode};
+use contact_core::error::Error;
+use contact_core::metrics::{Report, Verdict};
+use contact_core::plant::Environment;
+use contact_core::scenario::{paper, robust, tip_mass, Surface, F_D};
+use contact_core::sim::{SimConfig, Simulation};
+
+/// Bounce-free settled points of the 153-point stability map under the robust law
+/// (docs/design.md, "The stability map"; eq. (24): 51).
+const MAP_SETTLED_WITHOUT_BOUNCE: usize = 64;
+
+/// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
+fn substeps_for(w_n: f64, dt: f64) -> u32 {
+    let mut n = 20u32;
+    while w_n * dt / f64::from(n) > 0.1 {
+        n *= 2;
+    }
+    n
+}
+
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+fn at_point(k_e: f64, zeta: f64) -> SimConfig<f64> {
+    let mut cfg = robust::<f64>(Surface::Steel);
+    cfg.plant.environment = Environment::kelvin_voigt(k_e, 2.0 * zeta * (k_e * tip_mass()).sqrt());
+    cfg.plant.substeps = substeps_for((k_e / tip_mass()).sqrt(), cfg.dt);
+    cfg
+}
+
+fn run(cfg: &SimConfig<f64>) -> Report<f64> {
+    Simulation::new(cfg).unwrap().run(|_| {})
+}
+
+/// The spectral radius of the post-contact force loop (G_f scaled as the controller scales it
+/// after the switch).
+fn post_contact_radius(cfg: &SimConfig<f64>) -> f64 {
+    let mut post = *cfg;
+    post.controller = cfg.controller.post_contact();
+    analysis::closed_loop(&post, Loop::Force)
+        .unwrap()
+        .spectral_radius()
+        .unwrap()
+}
+
+#[test]
+fn one_law_on_every_surface() {
+    let steel = robust::<f64>(Surface::Steel).controller;
+    for s in Surface::ALL {
+        let c = robust::<f64>(s);
+        assert_eq!(c.controller, steel, "{}", s.name());
+        assert_eq!(c.controller.laws, Laws::robust());
+        assert_eq!(c.controller.feedback, Feedback::AccelVelocity);
+        // Only the controller differs from the paper's run on that surface.
+        let p = paper::<f64>(s, Feedback::AccelVelocity);
+        assert_eq!(c.plant, p.plant);
+        assert_eq!(c.force, p.force);
+        assert_eq!(c.duration, p.duration);
+    }
+    assert_eq!(ControllerConfig::robust(F_D), steel);
+}
+
+#[test]
+fn the_paper_controller_keeps_the_force_law_in_post_contact() {
+    assert_eq!(
+        ControllerConfig::paper(Feedback::AccelVelocity, F_D).post_contact_gain,
+        1.0
+    );
+}
+
+#[test]
+fn a_bad_post_contact_gain_is_named() {
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut c = ControllerConfig::robust(F_D);
+        c.post_contact_gain = bad;
+        let e = c.validate().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::NotPositive {
+                    param: "post_contact_gain"
+                } | Error::NonFinite {
+                    param: "post_contact_gain"
+                }
+            ),
+            "{bad}: {e:?}"
+        );
+    }
+}
+
+#[test]
+fn the_switch_to_post_contact_is_bumpless() {
+    let cfg = robust::<f64>(Surface::Steel);
+    let mut sim = Simulation::new(&cfg).unwrap();
+    let mut last: Option<(Mode, f64)> = None;
+    let mut jump = None;
+    sim.run(|tick| {
+        if let Some((mode, command)) = last {
+            if mode != Mode::PostContact && tick.output.mode == Mode::PostContact {
+                jump = Some((tick.output.command - command).abs());
+            }
+        }
+        last = Some((tick.output.mode, tick.output.command));
+    });
+    let jump = jump.expect("the run reaches post-contact");
+    // The command moves by no more than a normal tick's change (the hold command is 9.3).
+    assert!(jump < 0.05, "command jumps by {jump} at the switch");
+}
+
+#[test]
+fn paper_surfaces_settle_without_a_bounce() {
+    for s in Surface::ALL {
+        let r = run(&robust::<f64>(s));
+        assert_eq!(r.verdict, Verdict::Settled, "{}", s.name());
+        assert_eq!(r.bounces, 0, "{}", s.name());
+        let settle = r.settling_time.expect("settles");
+        assert!(
+            settle <= 0.150 + 1e-9,
+            "{}: settles in {settle} s",
+            s.name()
+        );
+    }
+}
+
+#[test]
+fn the_stability_map_headline() {
+    let (ks, zs) = (log_grid(1e3, 1e7, 17), log_grid(0.01, 0.5, 9));
+    let mut settled_without_bounce = 0;
+    for &z in &zs {
+        for &k in &ks {
+            let cfg = at_point(k, z);
+            let r = run(&cfg);
+            if r.verdict == Verdict::Settled && r.bounces == 0 {
+                settled_without_bounce += 1;
+            }
+            let transition = analysis::closed_loop(&cfg, Loop::Force)
+                .unwrap()
+                .spectral_radius()
+                .unwrap();
+            assert!(transition < 1.0, "k_e {k:.3e}, zeta {z:.3}: {transition}");
+            let post = post_contact_radius(&cfg);
+            assert!(post < 1.0, "k_e {k:.3e}, zeta {z:.3}: post-contact {post}");
+        }
+    }
+    assert_eq!(settled_without_bounce, MAP_SETTLED_WITHOUT_BOUNCE);
+}
