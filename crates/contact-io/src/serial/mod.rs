@@ -94,7 +94,7 @@ impl std::error::Error for SerialError {}
 impl hal::Error for SerialError {
     fn kind(&self) -> ErrorKind {
         match self {
-            SerialError::Wire(e) => e.kind(),
+            SerialError::Wire(e) => hal::Error::kind(e),
             SerialError::Timeout => ErrorKind::Timeout,
             SerialError::Disconnected => ErrorKind::Disconnected,
             SerialError::NonFinite { .. } => ErrorKind::NonFinite,
