@@ -454,9 +454,7 @@ NOISE = {"force": 0.02, "velocity": 0.005, "acceleration": 0.1}
 def configurations() -> dict[str, cr.Scenario]:
     """The three laws compared, on steel (the environment is replaced per point or surface)."""
     eq24 = cr.Scenario.paper("steel", "accel_velocity")
-    eq15 = eq24.replace(
-        g_f=tf([48.0], [1, 0]), g_a=tf([3.96e6 / 219], [1, 0]), g_v=tf([4100 / 75], [1])
-    )
+    eq15 = cr.Scenario.paper_analytic("steel", "accel_velocity")
     return {"eq. (24)": eq24, "eq. (15)": eq15, "robust": cr.Scenario.robust("steel")}
 
 

@@ -501,6 +501,7 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
     let command_min = c.num("command_min", err);
     let command_max = c.num("command_max", err);
     let prewarp_hz = c.opt_num("prewarp_hz", err);
+    let post_contact_gain = c.num("post_contact_gain", err);
     c.finish(err);
     Some(ControllerConfig {
         laws: Laws { g_f, g_a, g_v, g_p },
@@ -511,6 +512,7 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
         command_min,
         command_max,
         prewarp_hz,
+        post_contact_gain,
     })
 }
 
@@ -592,7 +594,7 @@ mod tests {
         }
         // link 3, environment 4, sensors 9, actuator 2, substeps/gap/approach/seed 4.
         assert_eq!(leaves(&v["plant"]), 22);
-        assert_eq!(leaves(&v["controller"]), 4 * 6 + 11);
+        assert_eq!(leaves(&v["controller"]), 4 * 6 + 12);
         assert!(v["force"].get("pulse").is_some());
     }
 

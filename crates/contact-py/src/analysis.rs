@@ -126,8 +126,9 @@ pub fn loop_bandwidth_hz(
 #[pyo3(signature = (scenario, r#loop))]
 pub fn spectral_radius(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     r#loop: &str,
 ) -> PyResult<Option<f64>> {
-    Ok(closed(py, scenario, r#loop)?.spectral_radius())
+    let config = PyScenario::config_of(scenario)?;
+    Ok(closed(py, &config, r#loop)?.spectral_radius())
 }
