@@ -240,3 +240,32 @@ def test_threads_out_of_range_is_a_value_error(bad: Any) -> None:
     with pytest.raises(cr.ConfigError) as e:
         cr.sweep(S(duration=0.01), {"seed": [1]}, threads=bad)
     assert e.value.field == "threads" and isinstance(e.value, ValueError)
+
+
+def test_sweep_values_and_progress_may_edit_the_scenario() -> None:
+    s = S(duration=0.05)
+
+    def seeds() -> Iterator[int]:
+        s.f_d = 2.0  # runs while sweep reads its grid
+        yield from (1, 2)
+
+    def progress(done: int, total: int) -> None:
+        s.seed = done  # runs while the sweep is in progress
+
+    r = cr.sweep(s, {"seed": list(seeds())}, progress=progress)
+    assert len(r) == 2 and s.f_d == 2.0
+
+    class Writes:
+        """A sequence whose items edit the scenario being swept."""
+
+        def __len__(self) -> int:
+            return 2
+
+        def __getitem__(self, i: int) -> int:
+            if not 0 <= i < 2:
+                raise IndexError(i)
+            s.duration = 0.04
+            return i + 3
+
+    r = cr.sweep(s, {"seed": Writes()}, progress=progress)
+    assert len(r) == 2 and s.duration == 0.04

@@ -903,13 +903,15 @@ impl PySweepResult {
     #[staticmethod]
     fn _from_state(
         py: Python<'_>,
-        scenario: &PyScenario,
+        scenario: &Bound<'_, PyScenario>,
         grid: &Bound<'_, PyDict>,
         rows: (usize, usize),
         columns: Bound<'_, PyDict>,
         traces: Option<Bound<'_, PyList>>,
     ) -> PyResult<Self> {
-        let grid = Grid::parse(py, &scenario.config, grid)?;
+        // A copy, not a borrow: the grid's values and `progress` run Python code.
+        let base = PyScenario::config_of(scenario)?;
+        let grid = Grid::parse(py, &base, grid)?;
         let rows = rows.0..rows.1;
         if rows.end > grid.runs || rows.start > rows.end {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -1016,14 +1018,16 @@ fn row_range(
 #[pyo3(signature = (scenario, grid, *, traces=false, threads=None, progress=None, rows=None))]
 pub fn sweep(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     grid: &Bound<'_, PyDict>,
     traces: bool,
     threads: Option<Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
     rows: Option<Bound<'_, PyAny>>,
 ) -> PyResult<PySweepResult> {
-    let grid = Grid::parse(py, &scenario.config, grid)?;
+    // A copy, not a borrow: the grid's values and `progress` run Python code.
+    let base = PyScenario::config_of(scenario)?;
+    let grid = Grid::parse(py, &base, grid)?;
     let rows = row_range(py, rows.as_ref(), grid.runs)?;
     let threads = thread_count(py, threads.as_ref(), rows.len())?;
     let progress = progress.filter(|p| !p.is_none());
@@ -1057,11 +1061,13 @@ pub fn sweep(
 #[pyo3(signature = (scenario, grid, *, threads=None))]
 pub fn check_grid(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     grid: &Bound<'_, PyDict>,
     threads: Option<Bound<'_, PyAny>>,
 ) -> PyResult<usize> {
-    let grid = Grid::parse(py, &scenario.config, grid)?;
+    // A copy, not a borrow: the grid's values and `progress` run Python code.
+    let base = PyScenario::config_of(scenario)?;
+    let grid = Grid::parse(py, &base, grid)?;
     let threads = thread_count(py, threads.as_ref(), grid.runs)?;
     let pool = pool(threads)?;
     check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
