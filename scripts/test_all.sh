@@ -45,4 +45,7 @@ cargo package --workspace --exclude contact-py --exclude contact-rs --quiet
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
+step "docs/design.md tables current (scripts/design_search.py evaluate --check)"
+.venv/bin/python scripts/design_search.py evaluate --check
+
 step "all tests passed"

@@ -58,6 +58,7 @@ from ._contact_rs import (
     loop_bandwidth_hz,
     read_run,
     simulate,
+    spectral_radius,
     tustin,
 )
 
@@ -91,6 +92,7 @@ __all__ = [
     "loop_bandwidth_hz",
     "read_run",
     "simulate",
+    "spectral_radius",
     "sweep",
     "tustin",
 ]
