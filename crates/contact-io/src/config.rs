@@ -124,6 +124,7 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
                 acceleration,
                 force,
             },
+        post_contact_gain,
     } = c;
     json!({
         "laws": {"g_f": tf(g_f), "g_a": tf(g_a), "g_v": tf(g_v), "g_p": tf(g_p)},
@@ -138,6 +139,7 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         "prewarp_hz": prewarp_hz.map_or(Value::Null, number),
         "sensor_range": {"position": number(*position), "velocity": number(*velocity),
             "acceleration": number(*acceleration), "force": number(*force)},
+        "post_contact_gain": number(*post_contact_gain),
     })
 }
 
@@ -516,6 +518,7 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
         force: r.num("force", err),
     };
     r.finish(err);
+    let post_contact_gain = c.num("post_contact_gain", err);
     c.finish(err);
     Some(ControllerConfig {
         laws: Laws { g_f, g_a, g_v, g_p },
@@ -527,6 +530,7 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
         command_max,
         prewarp_hz,
         sensor_range,
+        post_contact_gain,
     })
 }
 
@@ -608,8 +612,9 @@ mod tests {
         }
         // link 3, environment 4, sensors 9, actuator 2, substeps/gap/approach/seed 4.
         assert_eq!(leaves(&v["plant"]), 22);
-        // laws 4 x 6, mode 5, feedback, topology, approach, limits 2, prewarp, sensor range 4.
-        assert_eq!(leaves(&v["controller"]), 4 * 6 + 15);
+        // laws 4 x 6, mode 5, feedback, topology, approach, limits 2, prewarp, sensor range 4,
+        // post-contact gain.
+        assert_eq!(leaves(&v["controller"]), 4 * 6 + 16);
         assert!(v["force"].get("pulse").is_some());
     }
 

@@ -88,6 +88,11 @@ pub struct ControllerConfig {
     /// [`Cause::SensorOutOfRange`](super::Cause::SensorOutOfRange), as a NaN latches
     /// `NonFiniteSensor`.
     pub sensor_range: SensorRange,
+    /// Factor on the force law in post-contact mode: `G_f` becomes `post_contact_gain * G_f`
+    /// at the switch to post-contact (bumpless) and back on contact loss. 1 (the paper): no
+    /// change. A slower post-contact law rejects f_d pulses (Figs. 9-10) without slowing the
+    /// transition.
+    pub post_contact_gain: f64,
 }
 
 /// The valid range of each sensor reading, in the sensor's units: a reading `r` is valid when
@@ -150,6 +155,7 @@ impl ControllerConfig {
             command_max: f64::INFINITY,
             prewarp_hz: None,
             sensor_range: SensorRange::WIDE,
+            post_contact_gain: 1.0,
         }
     }
 
@@ -187,6 +193,7 @@ impl ControllerConfig {
             check::positive("prewarp_hz", f)?;
         }
         self.sensor_range.validate()?;
+        check::positive("post_contact_gain", self.post_contact_gain)?;
         Ok(())
     }
 }

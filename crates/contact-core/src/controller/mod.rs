@@ -23,6 +23,7 @@ mod laws;
 mod measurement;
 mod mode;
 mod output;
+mod robust;
 mod switches;
 
 pub use config::{ControllerConfig, Feedback, Kinematics, SensorRange, Topology};
@@ -49,6 +50,7 @@ pub struct Controller<T> {
     command_min: T,
     command_max: T,
     range: Range<T>,
+    post_contact_gain: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -124,6 +126,7 @@ impl<T: Float + Default> Controller<T> {
                 acceleration: to_t("sensor_range.acceleration", r.acceleration)?,
                 force: to_t("sensor_range.force", r.force)?,
             },
+            post_contact_gain: to_t("post_contact_gain", config.post_contact_gain)?,
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -265,7 +268,7 @@ impl<T: Float + Default> Controller<T> {
             self.reconnect_feedback();
         }
         let theta_ref = self.advance_reference(sw, entered_free, m.position);
-        let input = self.errors(sw, m, f_d, theta_ref);
+        let input = self.errors(sw, mode, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
                 &self.laws,
@@ -335,12 +338,24 @@ impl<T: Float + Default> Controller<T> {
         }
     }
 
-    /// The errors the laws act on: force error, position error, velocity error (against the
-    /// approach speed in free motion, against rest in contact), and the acceleration.
+    /// The errors the laws act on: force error (scaled by `post_contact_gain` in post-contact,
+    /// which scales G_f), position error, velocity error (against the approach speed in free
+    /// motion, against rest in contact), and the acceleration.
     #[inline(always)]
-    fn errors(&self, sw: Switches, m: &Measurement<T>, f_d: T, theta_ref: T) -> Inputs<T> {
+    fn errors(
+        &self,
+        sw: Switches,
+        mode: Mode,
+        m: &Measurement<T>,
+        f_d: T,
+        theta_ref: T,
+    ) -> Inputs<T> {
+        let mut force_error = f_d - m.force;
+        if mode == Mode::PostContact {
+            force_error = force_error * self.post_contact_gain;
+        }
         Inputs {
-            force_error: f_d - m.force,
+            force_error,
             position_error: theta_ref - m.position,
             velocity_error: if sw.k2 {
                 self.velocity_ref - m.velocity
