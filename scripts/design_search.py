@@ -46,6 +46,29 @@ PULSE_START, PULSE_LEN, PULSE_AFTER = 1.0, 0.05, 0.1
 DWELLS = (0.01, 0.02)  # settle dwells searched, s (the paper's machine: 20 ms)
 
 
+#: Keyword arguments of every sweep: `executor=` when the script runs on an executor.
+SWEEP_KW: dict[str, Any] = {}
+
+
+def run_sweep(scenario: cr.Scenario, grid: dict[str, list[Any]], **kw: Any) -> cr.SweepResult:
+    """`contact_rs.sweep`, locally or on the executor of `--processes` / `--dask`. Traced
+    sweeps stay local: their `Run` objects do not cross processes."""
+    if kw.get("traces"):
+        return cr.sweep(scenario, grid, **kw)
+    return cr.sweep(scenario, grid, **SWEEP_KW, **kw)
+
+
+def use_executor(args: argparse.Namespace) -> None:
+    if getattr(args, "dask", None):
+        from dask.distributed import Client
+
+        SWEEP_KW["executor"] = Client(args.dask).get_executor()
+    elif getattr(args, "processes", None):
+        from concurrent.futures import ProcessPoolExecutor
+
+        SWEEP_KW["executor"] = ProcessPoolExecutor(args.processes)
+
+
 def tf(num: list[float], den: list[float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return (tuple(float(x) for x in num), tuple(float(x) for x in den))
 
@@ -107,7 +130,7 @@ def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[Map
     """Every grid candidate at every map point: one `sweep` per point over the candidates."""
     cols = []
     for p in points:
-        c = cr.sweep(at_point(base, p), grid).columns
+        c = run_sweep(at_point(base, p), grid).columns
         cols.append(c)
     n = len(cols[0]["verdict"])
     ok = np.stack([(c["verdict"] == "settled") & (c["bounces"] == 0) for c in cols], axis=1)
@@ -115,7 +138,7 @@ def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[Map
     verdicts = np.stack([np.array([v[0].upper() for v in c["verdict"]]) for c in cols], axis=1)
     radius = np.zeros((n, len(points)))
     # The linear loops need the candidate scenarios: rebuild them from the grid order.
-    res = cr.sweep(base.replace(duration=1e-3), grid)
+    res = run_sweep(base.replace(duration=1e-3), grid)
     for i in range(n):
         s = res.scenario(i).replace(duration=base.duration)
         for j, p in enumerate(points):
@@ -222,7 +245,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
         part = dict(grid, **{first: [value]})
         chunk: list[Figures] = []
         for env in SURFACES:
-            res = cr.sweep(base.replace(environment=env), part, traces=True)
+            res = run_sweep(base.replace(environment=env), part, traces=True)
             if not chunk:
                 chunk = [Figures() for _ in range(len(res))]
             for f, run in zip(chunk, res.traces or []):
@@ -235,7 +258,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
                 f.osc[env] = osc_rms(run)
                 f.command = max(f.command, peak_command(run))
         for env in PULSE_SURFACES:
-            res = cr.sweep(with_pulse(base.replace(environment=env)), part, traces=True)
+            res = run_sweep(with_pulse(base.replace(environment=env)), part, traces=True)
             for f, run in zip(chunk, res.traces or []):
                 f.pulse[env] = pulse_deviation(run)
                 f.command = max(f.command, peak_command(run))
@@ -824,7 +847,11 @@ def main() -> None:
     e.add_argument("--write", action="store_true")
     e.add_argument("--check", action="store_true")
     sub.add_parser("figures", help="docs/figures/design_*.png")
+    for p in (s, e):
+        p.add_argument("--processes", type=int, help="run the sweeps on a local process pool")
+        p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a Dask cluster")
     args = ap.parse_args()
+    use_executor(args)
     if args.cmd == "search":
         cmd_search(args)
     elif args.cmd == "evaluate":
