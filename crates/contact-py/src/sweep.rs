@@ -1076,3 +1076,85 @@ pub fn check_grid(
     check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
     Ok(grid.runs)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::{field, preset};
+    use contact_core::controller::Feedback;
+    use contact_core::scenario::Surface;
+
+    fn grid(axes: Vec<(&str, Values)>) -> Grid {
+        let axes: Vec<Axis> = axes
+            .into_iter()
+            .map(|(name, values)| Axis {
+                field: field(name).expect("a field"),
+                values,
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..axes.len()).collect();
+        order.sort_by_key(|&k| FIELDS.iter().position(|f| f.name == axes[k].field.name));
+        let runs = axes.iter().map(|a| a.values.len()).product();
+        Grid {
+            base: preset(Surface::Steel, Feedback::AccelVelocity, false),
+            axes,
+            order,
+            runs,
+        }
+    }
+
+    #[test]
+    fn rows_follow_itertools_product_order() {
+        let g = grid(vec![
+            ("k_e", Values::List(vec![Value::F(1e5), Value::F(2e5)])),
+            (
+                "seed",
+                Values::Range {
+                    start: 10,
+                    step: 5,
+                    len: 3,
+                },
+            ),
+        ]);
+        assert_eq!(g.runs, 6);
+        let rows: Vec<Vec<usize>> = (0..6).map(|i| g.indices(i)).collect();
+        assert_eq!(
+            rows,
+            [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [1, 2]].map(|r| r.to_vec())
+        );
+        let c = g.row(5).expect("a valid row");
+        assert_eq!(c.kv.0, 2e5);
+        assert_eq!(c.sim.plant.seed, 20);
+    }
+
+    #[test]
+    fn an_explicit_field_is_applied_after_the_environment_whatever_the_axis_order() {
+        let g = grid(vec![
+            ("k_e", Values::List(vec![Value::F(3e5)])),
+            ("environment", Values::List(vec![Value::S("sponge".into())])),
+        ]);
+        assert_eq!(g.row(0).expect("a valid row").kv.0, 3e5);
+    }
+
+    #[test]
+    fn a_range_equals_its_list() {
+        let range = Values::Range {
+            start: 7,
+            step: -2,
+            len: 4,
+        };
+        let list = Values::List([7, 5, 3, 1].map(Value::U).to_vec());
+        assert!(range.same(&list) && list.same(&range));
+        assert!(!range.same(&Values::List([7, 5, 3].map(Value::U).to_vec())));
+    }
+
+    #[test]
+    fn a_refused_value_makes_the_row_invalid_without_python() {
+        let g = grid(vec![(
+            "k_e",
+            Values::List(vec![Value::F(1e5), Value::F(-1.0)]),
+        )]);
+        assert!(g.sim(0).is_some());
+        assert!(g.sim(1).is_none());
+    }
+}
