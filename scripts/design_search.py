@@ -576,6 +576,30 @@ def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
     return out
 
 
+FEEDBACKS = ("integral", "velocity", "accel_velocity")
+
+
+def section_figures(confs: dict[str, cr.Scenario]) -> str:
+    """Figs. 4, 5 and 7: each feedback configuration of the paper with the robust laws, beside
+    the eq. (24) filters (one sweep each over surface x feedback)."""
+    rows = []
+    for name in ("eq. (24)", "robust"):
+        c = run_sweep(confs[name], {"feedback": list(FEEDBACKS), "environment": list(SURFACES)}).columns
+        for i in range(len(c["verdict"])):
+            st = c["settling_time"][i]
+            rows.append(
+                [
+                    f"{name}, {c['feedback'][i]}",
+                    str(c["environment"][i]),
+                    str(c["verdict"][i]),
+                    str(int(c["bounces"][i])),
+                    f"{c['peak_force'][i]:.2f} N",
+                    "-" if not np.isfinite(st) else f"{st * 1000:.0f} ms",
+                ]
+            )
+    return table(["laws, feedback", "surface", "verdict", "bounces", "peak force", "settles"], rows)
+
+
 def section_montecarlo(ref: Figures) -> str:
     rows = []
     for n, env in enumerate(SURFACES):
@@ -734,6 +758,7 @@ def cmd_evaluate(args) -> None:
     sections["map"], maps = section_map(confs, points)
     sections["constraints"], figs = section_constraints(confs, ref)
     sections["headline"] = section_headline(maps, figs, ref, len(points))
+    sections["figures"] = section_figures(confs)
     sections["montecarlo"] = section_montecarlo(ref)
     sections["bounds"] = section_bounds(points)
     sections["limits"] = section_limits(points)
@@ -796,20 +821,21 @@ def cmd_figures(args) -> None:
     fig.savefig(out / "design_map.png", dpi=110)
     plt.close(fig)
 
-    # Figs. 4/5/7 layout: the three surfaces under the robust law, against the paper's eq. (24).
-    fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
-    for col, env in enumerate(SURFACES):
-        for name, colour in (("eq. (24)", "0.6"), ("robust", "C0")):
-            run = cr.simulate(confs[name].replace(environment=env))
-            t = 1000 * run.t
-            axes[0, col].plot(t, run.force, color=colour, label=name)
-            axes[1, col].plot(t, run.command, color=colour, label=name)
-        axes[0, col].axhline(F_D, color="k", lw=0.5)
-        axes[0, col].set_title(env)
-        axes[1, col].set_xlabel("t, ms")
-        axes[0, col].set_xlim(0, 600)
-    axes[0, 0].set_ylabel("f_f, N")
-    axes[1, 0].set_ylabel("command")
+    # Figs. 4/5/7 layout: each feedback configuration on the three surfaces, robust laws against
+    # the paper's eq. (24) filters.
+    fig, axes = plt.subplots(3, 3, figsize=(15, 8.5), sharex=True)
+    for row, fb in enumerate(FEEDBACKS):
+        for col, env in enumerate(SURFACES):
+            ax = axes[row, col]
+            for name, colour in (("eq. (24)", "0.6"), ("robust", "C0")):
+                run = cr.simulate(confs[name].replace(environment=env, feedback=fb))
+                ax.plot(1000 * run.t, run.force, color=colour, label=name)
+            ax.axhline(F_D, color="k", lw=0.5)
+            ax.set_title(f"{env}, {fb}")
+            ax.set_xlim(0, 600)
+        axes[row, 0].set_ylabel("f_f, N")
+    for col in range(3):
+        axes[2, col].set_xlabel("t, ms")
     axes[0, 0].legend()
     fig.tight_layout()
     fig.savefig(out / "design_transitions.png", dpi=110)
