@@ -324,7 +324,8 @@ class Run:
         """Mode switches: dicts with tick, t, from, to, cause."""
     @property
     def scenario(self) -> Scenario | None:
-        """The scenario that produced the run (None when read back from a file)."""
+        """The scenario that produced the run; for `read_run`, rebuilt from the recorded
+        configuration (`simulate` of it replays the recording bit for bit)."""
     @property
     def info(self) -> dict[str, Any]:
         """Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
@@ -333,6 +334,9 @@ class Run:
     @staticmethod
     def channels() -> list[str]:
         """Names of the per-tick array attributes."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    @staticmethod
+    def _from_state(state: dict[str, Any]) -> Run: ...
     def __len__(self) -> int: ...
 
 @final
@@ -425,4 +429,6 @@ def read_run(path: str | PathLike[str]) -> Run:
     back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
     recorded, so they are None); `info` holds the configuration JSON and whether the file was
     complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
-    says where); a file that is not a recording raises `RecordingError`."""
+    says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
+    from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
+    for bit; a configuration with missing or unknown fields raises `RecordingError` naming them."""

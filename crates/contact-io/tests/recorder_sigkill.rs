@@ -126,4 +126,11 @@ fn a_killed_recording_stays_readable() {
         Some(run.ticks.len() as u64)
     );
     assert!(v["metadata"]["contact_rs.config"]["json"].is_string());
+
+    // The recovery recipe of docs/foxglove.md, as pasted, recovers every complete chunk.
+    assert_eq!(
+        common::run_recovery_recipe(&py, &dir),
+        run.ticks.len() as u64,
+        "the documented recipe recovers what read_run reads"
+    );
 }

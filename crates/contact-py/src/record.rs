@@ -1,7 +1,9 @@
 //! MCAP recording and read-back through contact-io's recorder and reader.
 
 use crate::errors::{self, Exc};
+use crate::fields::{Config, Model};
 use crate::interrupt::interruptible;
+use crate::scenario::PyScenario;
 use crate::trace::{metrics_dict, PyRun, Trace};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
@@ -32,6 +34,7 @@ fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> Py
 pub fn run_recorded(
     py: Python<'_>,
     sim: &SimConfig<f64>,
+    scenario: &Config,
     path: &Path,
     trace: &mut Trace,
 ) -> PyResult<Report<f64>> {
@@ -45,7 +48,7 @@ pub fn run_recorded(
         let recorder = Recorder::create(
             path,
             &contact_io::config_json(sim),
-            &recorder::run_metadata(sim.dt, &[]),
+            &recorder::run_metadata(sim.dt, &[(CONTACT_MODELS, contact_models(scenario))]),
             RecorderOptions::default(),
         )?;
         Ok(runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r)))
@@ -64,12 +67,15 @@ pub fn run_recorded(
 /// back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
 /// recorded, so they are None); `info` holds the configuration JSON and whether the file was
 /// complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
-/// says where); a file that is not a recording raises `RecordingError`.
+/// says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
+/// from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
+/// for bit; a configuration with missing or unknown fields raises `RecordingError` naming them.
 #[pyfunction]
 pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     let rec = py
         .detach(|| contact_io::read_run(&path))
         .map_err(|e| recording_error(py, &path, &e))?;
+    let scenario = replay_scenario(py, &path, rec.config_json.as_deref(), &rec.metadata)?;
     let dt = rec
         .metadata
         .get("dt")
@@ -117,7 +123,78 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
         meta.set_item(k, v)?;
     }
     info.set_item("metadata", meta)?;
-    let mut run = PyRun::new(py, trace, metrics, None)?;
+    let mut run = PyRun::new(py, trace, metrics, Some(scenario))?;
     run.info = info.unbind();
     Ok(run)
+}
+
+/// Run metadata key of both contact models' parameters, so a replayed `Scenario` keeps the
+/// one that was not selected too (it is not part of the run's configuration).
+const CONTACT_MODELS: &str = "scenario_contact_models";
+
+fn contact_models(c: &Config) -> String {
+    let n = contact_io::recorder::schema::number_value;
+    serde_json::json!({
+        "kelvin_voigt": {"k_e": n(c.kv.0), "b_e": n(c.kv.1)},
+        "hunt_crossley": {"k": n(c.hc.0), "lambda": n(c.hc.1), "n": n(c.hc.2)},
+    })
+    .to_string()
+}
+
+/// Sets the parameters of the model `c` does not select from [`contact_models`]' text, when it
+/// is well formed (the selected model's are the ones that ran, and stay).
+fn restore_unselected_model(text: &str, c: &mut Config) -> Option<()> {
+    let v: serde_json::Value = serde_json::from_str(text).ok()?;
+    let n = |m: &str, k: &str| contact_io::recorder::schema::parse_number(v.get(m)?.get(k)?);
+    match c.model {
+        Model::KelvinVoigt => {
+            c.hc = (
+                n("hunt_crossley", "k")?,
+                n("hunt_crossley", "lambda")?,
+                n("hunt_crossley", "n")?,
+            );
+        }
+        Model::HuntCrossley => c.kv = (n("kelvin_voigt", "k_e")?, n("kelvin_voigt", "b_e")?),
+    }
+    Some(())
+}
+
+/// The `Scenario` of a recording's configuration: `simulate` of it replays the recorded run bit
+/// for bit. The parameters of the contact model that is not selected are not part of a run;
+/// `simulate` records them in the run metadata, and recordings without them (contact-io's
+/// runner) give the defaults. A configuration with missing, unknown or
+/// malformed fields raises `RecordingError` naming them.
+fn replay_scenario(
+    py: Python<'_>,
+    path: &Path,
+    json: Option<&str>,
+    metadata: &std::collections::BTreeMap<String, String>,
+) -> PyResult<PyScenario> {
+    let Some(json) = json else {
+        return Err(recording_error(py, path, &"no recorded configuration"));
+    };
+    let sim = contact_io::config::from_json(json).map_err(|e| {
+        let field = e
+            .missing
+            .iter()
+            .chain(&e.unknown)
+            .chain(e.invalid.iter().map(|(p, _)| p))
+            .next()
+            .cloned();
+        let shown = pyo3::types::PyString::new(py, &path.to_string_lossy())
+            .into_any()
+            .unbind();
+        errors::raise(
+            py,
+            Exc::Recording,
+            format!("{e} ({})", path.display()),
+            field.as_deref().or(Some("config_json")),
+            Some(shown),
+        )
+    })?;
+    let mut config = Config::from_sim(sim);
+    if let Some(text) = metadata.get(CONTACT_MODELS) {
+        restore_unselected_model(text, &mut config);
+    }
+    Ok(PyScenario { config })
 }

@@ -46,7 +46,7 @@ pub fn simulate(
             let stop = AtomicBool::new(false);
             interruptible(py, &stop, || run_until(&sim, &mut trace, &stop))?
         }
-        Some(path) => crate::record::run_recorded(py, &sim, &path, &mut trace)?,
+        Some(path) => crate::record::run_recorded(py, &sim, &config, &path, &mut trace)?,
     };
     let m = metrics_dict(py, &report)?;
     PyRun::new(py, trace, m, Some(PyScenario { config }))

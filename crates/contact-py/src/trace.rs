@@ -261,7 +261,8 @@ pub struct PyRun {
     /// Mode switches: dicts with tick, t, from, to, cause.
     #[pyo3(get)]
     events: Py<PyList>,
-    /// The scenario that produced the run (None when read back from a file).
+    /// The scenario that produced the run; for `read_run`, rebuilt from the recorded
+    /// configuration (`simulate` of it replays the recording bit for bit).
     #[pyo3(get)]
     scenario: Option<Py<PyScenario>>,
     /// Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
@@ -272,6 +273,26 @@ pub struct PyRun {
 }
 
 impl PyRun {
+    /// The `f64` channels with their names (all of [`CHANNELS`] but `mode`).
+    fn float_channels(&self) -> [(&'static str, &Py<PyArray1<f64>>); 14] {
+        [
+            ("t", &self.t),
+            ("force", &self.force),
+            ("force_desired", &self.force_desired),
+            ("command", &self.command),
+            ("position", &self.position),
+            ("velocity", &self.velocity),
+            ("acceleration", &self.acceleration),
+            ("f_e", &self.f_e),
+            ("theta", &self.theta),
+            ("omega", &self.omega),
+            ("u_f", &self.u_f),
+            ("u_p", &self.u_p),
+            ("u_v", &self.u_v),
+            ("u_a", &self.u_a),
+        ]
+    }
+
     /// Moves a trace into numpy arrays (no copy of the data, no per-element objects).
     pub fn new(
         py: Python<'_>,
@@ -334,6 +355,72 @@ impl PyRun {
     #[staticmethod]
     fn channels() -> Vec<&'static str> {
         CHANNELS.to_vec()
+    }
+
+    /// Pickles as its arrays, metrics, events, scenario and info (see `_from_state`).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let py = slf.py();
+        let this = slf.get();
+        let state = PyDict::new(py);
+        for (name, a) in this.float_channels() {
+            state.set_item(name, a.bind(py))?;
+        }
+        state.set_item("mode", this.mode.bind(py))?;
+        state.set_item("metrics", this.metrics.bind(py))?;
+        state.set_item("events", this.events.bind(py))?;
+        state.set_item("scenario", this.scenario.as_ref().map(|s| s.bind(py)))?;
+        state.set_item("info", this.info.bind(py))?;
+        let ctor = py.get_type::<PyRun>().getattr("_from_state")?;
+        Ok((ctor, (state,)))
+    }
+
+    /// A `Run` from the state `__reduce__` gives (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            state.get_item(k)?.ok_or_else(|| {
+                pyo3::exceptions::PyKeyError::new_err(format!("Run state has no {k:?}"))
+            })
+        };
+        let f = |k: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(item(k)?.cast_into::<PyArray1<f64>>()?.unbind())
+        };
+        let run = Self {
+            t: f("t")?,
+            force: f("force")?,
+            force_desired: f("force_desired")?,
+            command: f("command")?,
+            position: f("position")?,
+            velocity: f("velocity")?,
+            acceleration: f("acceleration")?,
+            mode: item("mode")?.cast_into::<PyArray1<u8>>()?.unbind(),
+            f_e: f("f_e")?,
+            theta: f("theta")?,
+            omega: f("omega")?,
+            u_f: f("u_f")?,
+            u_p: f("u_p")?,
+            u_v: f("u_v")?,
+            u_a: f("u_a")?,
+            metrics: item("metrics")?.cast_into::<PyDict>()?.unbind(),
+            events: item("events")?.cast_into::<PyList>()?.unbind(),
+            scenario: item("scenario")?.extract::<Option<Py<PyScenario>>>()?,
+            info: item("info")?.cast_into::<PyDict>()?.unbind(),
+        };
+        let py = state.py();
+        let n = run.t.bind(py).len();
+        let same = run
+            .float_channels()
+            .iter()
+            .all(|(_, a)| a.bind(py).len() == n)
+            && run.mode.bind(py).len() == n;
+        if !same {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "Run state arrays differ in length",
+            ));
+        }
+        Ok(run)
     }
 
     fn __len__(&self, py: Python<'_>) -> usize {

@@ -150,3 +150,38 @@ pub fn python_read(py: &str, path: &std::path::Path) -> serde_json::Value {
     );
     serde_json::from_slice(&o.stdout).expect("python printed JSON")
 }
+
+/// The Python recovery recipe of `docs/foxglove.md` (the block after `<!-- recovery-recipe -->`),
+/// as the reader pastes it.
+pub fn recovery_recipe() -> String {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/foxglove.md"
+    ))
+    .unwrap();
+    let after = doc
+        .split_once("<!-- recovery-recipe -->")
+        .expect("docs/foxglove.md has the recovery recipe")
+        .1;
+    let code = after.split_once("```python\n").unwrap().1;
+    code.split_once("```").unwrap().0.to_string()
+}
+
+/// Run the recovery recipe in `dir` (where it opens `killed.mcap`); the ticks it recovered.
+pub fn run_recovery_recipe(py: &str, dir: &std::path::Path) -> u64 {
+    let o = Command::new(py)
+        .args(["-c", &recovery_recipe()])
+        .current_dir(dir)
+        .output()
+        .expect("run python");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "recipe failed: {out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = out.lines().last().unwrap_or_default();
+    line.strip_suffix(" ticks recovered")
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("recipe printed {out:?}"))
+}
