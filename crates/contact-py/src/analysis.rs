@@ -124,3 +124,16 @@ pub fn loop_bandwidth_hz(
     let config = PyScenario::config_of(scenario)?;
     Ok(closed(py, &config, r#loop)?.bandwidth_hz())
 }
+
+/// The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None when
+/// the loop has no state.
+#[pyfunction]
+#[pyo3(signature = (scenario, r#loop))]
+pub fn spectral_radius(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    r#loop: &str,
+) -> PyResult<Option<f64>> {
+    let config = PyScenario::config_of(scenario)?;
+    Ok(closed(py, &config, r#loop)?.spectral_radius())
+}

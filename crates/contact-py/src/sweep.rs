@@ -734,6 +734,15 @@ impl PySweepResult {
         self.grid.axes.iter().map(|a| a.field.name).collect()
     }
 
+    /// The scenario the grid's values are applied to (row `i` is `base` with the values of row
+    /// `i`, applied in the field table's order).
+    #[getter]
+    fn base(&self) -> PyScenario {
+        PyScenario {
+            config: self.grid.base,
+        }
+    }
+
     /// The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
     /// the sweep ran with `rows=`).
     #[getter]
@@ -903,13 +912,15 @@ impl PySweepResult {
     #[staticmethod]
     fn _from_state(
         py: Python<'_>,
-        scenario: &PyScenario,
+        scenario: &Bound<'_, PyScenario>,
         grid: &Bound<'_, PyDict>,
         rows: (usize, usize),
         columns: Bound<'_, PyDict>,
         traces: Option<Bound<'_, PyList>>,
     ) -> PyResult<Self> {
-        let grid = Grid::parse(py, &scenario.config, grid)?;
+        // A copy, not a borrow: the grid's values and `progress` run Python code.
+        let base = PyScenario::config_of(scenario)?;
+        let grid = Grid::parse(py, &base, grid)?;
         let rows = rows.0..rows.1;
         if rows.end > grid.runs || rows.start > rows.end {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -1016,14 +1027,16 @@ fn row_range(
 #[pyo3(signature = (scenario, grid, *, traces=false, threads=None, progress=None, rows=None))]
 pub fn sweep(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     grid: &Bound<'_, PyDict>,
     traces: bool,
     threads: Option<Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
     rows: Option<Bound<'_, PyAny>>,
 ) -> PyResult<PySweepResult> {
-    let grid = Grid::parse(py, &scenario.config, grid)?;
+    // A copy, not a borrow: the grid's values and `progress` run Python code.
+    let base = PyScenario::config_of(scenario)?;
+    let grid = Grid::parse(py, &base, grid)?;
     let rows = row_range(py, rows.as_ref(), grid.runs)?;
     let threads = thread_count(py, threads.as_ref(), rows.len())?;
     let progress = progress.filter(|p| !p.is_none());
@@ -1057,13 +1070,97 @@ pub fn sweep(
 #[pyo3(signature = (scenario, grid, *, threads=None))]
 pub fn check_grid(
     py: Python<'_>,
-    scenario: &PyScenario,
+    scenario: &Bound<'_, PyScenario>,
     grid: &Bound<'_, PyDict>,
     threads: Option<Bound<'_, PyAny>>,
 ) -> PyResult<usize> {
-    let grid = Grid::parse(py, &scenario.config, grid)?;
+    // A copy, not a borrow: the grid's values and `progress` run Python code.
+    let base = PyScenario::config_of(scenario)?;
+    let grid = Grid::parse(py, &base, grid)?;
     let threads = thread_count(py, threads.as_ref(), grid.runs)?;
     let pool = pool(threads)?;
     check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
     Ok(grid.runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::{field, preset};
+    use contact_core::controller::Feedback;
+    use contact_core::scenario::Surface;
+
+    fn grid(axes: Vec<(&str, Values)>) -> Grid {
+        let axes: Vec<Axis> = axes
+            .into_iter()
+            .map(|(name, values)| Axis {
+                field: field(name).expect("a field"),
+                values,
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..axes.len()).collect();
+        order.sort_by_key(|&k| FIELDS.iter().position(|f| f.name == axes[k].field.name));
+        let runs = axes.iter().map(|a| a.values.len()).product();
+        Grid {
+            base: preset(Surface::Steel, Feedback::AccelVelocity, false),
+            axes,
+            order,
+            runs,
+        }
+    }
+
+    #[test]
+    fn rows_follow_itertools_product_order() {
+        let g = grid(vec![
+            ("k_e", Values::List(vec![Value::F(1e5), Value::F(2e5)])),
+            (
+                "seed",
+                Values::Range {
+                    start: 10,
+                    step: 5,
+                    len: 3,
+                },
+            ),
+        ]);
+        assert_eq!(g.runs, 6);
+        let rows: Vec<Vec<usize>> = (0..6).map(|i| g.indices(i)).collect();
+        assert_eq!(
+            rows,
+            [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [1, 2]].map(|r| r.to_vec())
+        );
+        let c = g.row(5).expect("a valid row");
+        assert_eq!(c.kv.0, 2e5);
+        assert_eq!(c.sim.plant.seed, 20);
+    }
+
+    #[test]
+    fn an_explicit_field_is_applied_after_the_environment_whatever_the_axis_order() {
+        let g = grid(vec![
+            ("k_e", Values::List(vec![Value::F(3e5)])),
+            ("environment", Values::List(vec![Value::S("sponge".into())])),
+        ]);
+        assert_eq!(g.row(0).expect("a valid row").kv.0, 3e5);
+    }
+
+    #[test]
+    fn a_range_equals_its_list() {
+        let range = Values::Range {
+            start: 7,
+            step: -2,
+            len: 4,
+        };
+        let list = Values::List([7, 5, 3, 1].map(Value::U).to_vec());
+        assert!(range.same(&list) && list.same(&range));
+        assert!(!range.same(&Values::List([7, 5, 3].map(Value::U).to_vec())));
+    }
+
+    #[test]
+    fn a_refused_value_makes_the_row_invalid_without_python() {
+        let g = grid(vec![(
+            "k_e",
+            Values::List(vec![Value::F(1e5), Value::F(-1.0)]),
+        )]);
+        assert!(g.sim(0).is_some());
+        assert!(g.sim(1).is_none());
+    }
 }
