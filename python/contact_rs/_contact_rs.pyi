@@ -39,6 +39,7 @@ __all__ = [
     "loop_bandwidth_hz",
     "read_run",
     "simulate",
+    "spectral_radius",
     "sweep",
     "tustin",
 ]
@@ -168,6 +169,8 @@ class Scenario:
     """Lower command limit (anti-windup on G_f); -inf: none."""
     command_max: float
     """Upper command limit; inf: none."""
+    post_contact_gain: float
+    """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch)."""
     prewarp_hz: float | None
     """Tustin prewarp frequency of every law, Hz; None: plain bilinear."""
     # Plant.
@@ -236,6 +239,10 @@ class Scenario:
     @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long)."""
+    @classmethod
+    def robust(cls, environment: str, **fields: Any) -> Scenario:
+        """The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+        override fields (the pulse fields give the Figs. 9-10 run)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
@@ -324,7 +331,8 @@ class Run:
         """Mode switches: dicts with tick, t, from, to, cause."""
     @property
     def scenario(self) -> Scenario | None:
-        """The scenario that produced the run (None when read back from a file)."""
+        """The scenario that produced the run; for `read_run`, rebuilt from the recorded
+        configuration (`simulate` of it replays the recording bit for bit)."""
     @property
     def info(self) -> dict[str, Any]:
         """Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
@@ -333,6 +341,9 @@ class Run:
     @staticmethod
     def channels() -> list[str]:
         """Names of the per-tick array attributes."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    @staticmethod
+    def _from_state(state: dict[str, Any]) -> Run: ...
     def __len__(self) -> int: ...
 
 @final
@@ -351,6 +362,10 @@ class SweepResult:
     @property
     def traces(self) -> list[Run] | None:
         """One `Run` per row when `traces=True`, else None."""
+    @property
+    def base(self) -> Scenario:
+        """The scenario the grid's values are applied to (row `i` is `base` with the values of row
+        `i`, applied in the field table's order)."""
     @property
     def rows(self) -> range:
         """The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
@@ -420,9 +435,15 @@ def loop_bandwidth_hz(scenario: Scenario, loop: str) -> float | None:
     """The 3-dB bandwidth of a closed loop of `scenario`, Hz (the lowest frequency where the gain
     falls to 1/sqrt(2) of its DC value), or None if it does not below Nyquist."""
 
+def spectral_radius(scenario: Scenario, loop: str) -> float | None:
+    """The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None
+    when the loop has no state."""
+
 def read_run(path: str | PathLike[str]) -> Run:
     """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
     back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
     recorded, so they are None); `info` holds the configuration JSON and whether the file was
     complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
-    says where); a file that is not a recording raises `RecordingError`."""
+    says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
+    from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
+    for bit; a configuration with missing or unknown fields raises `RecordingError` naming them."""
