@@ -9,8 +9,8 @@
 //!
 //! `cargo bench --bench controller`
 
-use contact_core::controller::{Controller, Feedback, Mode};
 use contact_core::controller::Measurement;
+use contact_core::controller::{Controller, Feedback, Mode};
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{Simulation, TickRecord};
 use criterion::measurement::Measurement as Clock;

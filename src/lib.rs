@@ -5,8 +5,8 @@ pub mod calibration;
 
 pub use contact_core as core;
 pub use contact_io as io;
+pub mod architecture;
 pub mod claims;
 pub mod docblock;
 pub mod reproduction;
 pub mod stability_map;
-pub mod architecture;

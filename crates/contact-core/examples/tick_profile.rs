@@ -6,8 +6,8 @@
 //! `valgrind --tool=callgrind --toggle-collect='*replay*' target/release/examples/tick_profile
 //! 100000 accel_velocity/contact` and divide the inclusive `Controller::update` cost by 100 000.
 use clap::Parser;
-use contact_core::controller::{Controller, Feedback, Mode, Output};
 use contact_core::controller::Measurement;
+use contact_core::controller::{Controller, Feedback, Mode, Output};
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{Simulation, TickRecord};
 use std::hint::black_box;

@@ -15,8 +15,8 @@ use crate::recorder::schema::{
     parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
     STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
 };
-use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::controller::Measurement;
+use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::sim::{TickRecord, Truth};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};

@@ -5,7 +5,7 @@
 use super::closed::ClosedLoop;
 use super::plant::DiscretePlant;
 use super::Loop;
-use crate::controller::{DiscreteLaws, Feedback, ContinuousLaw, Laws, Topology};
+use crate::controller::{ContinuousLaw, DiscreteLaws, Feedback, Laws, Topology};
 use crate::error::Error;
 use crate::plant::Environment;
 use crate::sim::SimConfig;
