@@ -103,3 +103,12 @@ def test_spectral_radius_matches_stability() -> None:
     bad = cr.Scenario.paper("steel", "accel_velocity", accelerometer_bandwidth_hz=200.0)
     rb = cr.spectral_radius(bad, "force")
     assert rb is not None and rb > 1.0
+
+
+def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
+    s = cr.Scenario.robust("steel", duration=0.3)
+    recorded = cr.simulate(s, record=tmp_path / "robust.mcap")
+    back = cr.read_run(tmp_path / "robust.mcap")
+    assert back.scenario == s
+    assert back.scenario.post_contact_gain == s.post_contact_gain
+    assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
