@@ -7,7 +7,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
-import pickle
 import signal
 import threading
 import time
@@ -65,10 +64,6 @@ def test_a_forked_process_pool_works_after_local_sweeps() -> None:
 def test_traces_come_back_from_the_workers(processes: cf.ProcessPoolExecutor) -> None:
     grid = {"seed": range(3)}
     local = cr.sweep(noisy(), grid, traces=True)
-    try:
-        pickle.dumps(local.traces)
-    except TypeError:
-        pytest.skip("Run does not pickle in this build: traces=True needs it with an executor")
     remote = cr.sweep(noisy(), grid, traces=True, executor=processes, chunk_size=2)
     assert remote.traces is not None and local.traces is not None and len(remote.traces) == 3
     for a, b in zip(local.traces, remote.traces):
