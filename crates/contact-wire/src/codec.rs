@@ -140,7 +140,7 @@ impl<M: DeserializeOwned> Decoder<M> {
 
     fn decode(&mut self, len: usize) -> Result<M, WireError> {
         let body = self.buf.get_mut(..len).ok_or(WireError::Oversize)?;
-        let n = cobs::decode_in_place(body).map_err(|_| WireError::Cobs)?;
+        let n = cobs_decode_in_place(body)?;
         if n <= CRC_LEN {
             return Err(WireError::TooShort);
         }
@@ -157,4 +157,34 @@ impl<M: DeserializeOwned> Decoder<M> {
             _ => Err(WireError::Malformed),
         }
     }
+}
+
+/// COBS decoding in place: the decoded length, or [`WireError::Cobs`]. Byte for byte what
+/// `cobs::decode_in_place` (0.3) computes (a unit proptest compares the two), written with
+/// checked accesses only, so the decoder has no panicking branch for the firmware's
+/// panic-free link to trip over.
+pub(crate) fn cobs_decode_in_place(buf: &mut [u8]) -> Result<usize, WireError> {
+    if buf.is_empty() {
+        return Err(WireError::Cobs);
+    }
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    let (mut src, mut dst) = (0usize, 0usize);
+    while src < end {
+        let code = usize::from(*buf.get(src).ok_or(WireError::Cobs)?);
+        if src + code > end && code != 1 {
+            return Err(WireError::Cobs);
+        }
+        src += 1;
+        for _ in 1..code {
+            let b = *buf.get(src).ok_or(WireError::Cobs)?;
+            *buf.get_mut(dst).ok_or(WireError::Cobs)? = b;
+            src += 1;
+            dst += 1;
+        }
+        if code != 0xFF && src < end {
+            *buf.get_mut(dst).ok_or(WireError::Cobs)? = 0;
+            dst += 1;
+        }
+    }
+    Ok(dst)
 }

@@ -291,6 +291,22 @@ proptest! {
         }
     }
 
+    /// The checked COBS decoder computes what the `cobs` crate's does, on any input.
+    #[test]
+    fn cobs_decoder_agrees_with_the_cobs_crate(bytes in prop::collection::vec(any::<u8>(), 0..300)) {
+        let (mut a, mut b) = (bytes.clone(), bytes);
+        let ours = codec::cobs_decode_in_place(&mut a);
+        let theirs = cobs::decode_in_place(&mut b);
+        match (ours, theirs) {
+            (Ok(n), Ok(m)) => {
+                prop_assert_eq!(n, m);
+                prop_assert_eq!(&a[..n], &b[..m]);
+            }
+            (Err(_), Err(_)) => {}
+            (o, t) => prop_assert!(false, "ours {:?}, cobs {:?}", o, t),
+        }
+    }
+
     /// Arbitrary byte streams never panic the decoder, and whatever it accepts is a frame the
     /// encoder would have written byte for byte (no message comes out of bytes that are not
     /// exactly its frame).

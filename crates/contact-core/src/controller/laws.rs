@@ -35,7 +35,11 @@ impl Laws {
     /// G_v = 4100/(s+75); G_p = [`DEFAULT_K_P`] (not given in the paper).
     pub fn paper() -> Self {
         let tf =
-            |num: &[f64], den: &[f64]| TransferFunction::new(num, den).expect("eq. (24) is proper");
+            // Cannot fail: eq. (24)'s filters are proper (the unit tests pin them). A zero
+            // filter instead of a panic keeps the firmware's panic-free link.
+            |num: &[f64], den: &[f64]| {
+                TransferFunction::new(num, den).unwrap_or_else(|_| TransferFunction::gain(0.0))
+            };
         Self {
             g_f: tf(&[48.0], &[1.0, 0.0]),
             // (s + 30)(s + 219) = s^2 + 249 s + 6570

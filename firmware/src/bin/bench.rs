@@ -1,0 +1,176 @@
+//! The self-contained run on the target: controller and plant both on the Cortex-M4F.
+//!
+//! 1. The steel impact under `accel_velocity` feedback, `f32`, 0.5 s through
+//!    `contact_core::sim::Simulation`: prints the metrics and the FNV-1a hash of every tick's
+//!    command bits (the host runs the same scenario and must get the same hash).
+//! 2. For each of the nine paper configurations (three surfaces x three feedbacks), the same
+//!    loop written out so SysTick can bracket `Controller::update` and the plant period
+//!    separately: SysTick steps summed over free-motion and in-contact ticks.
+//! 3. The stack high-water mark of all of it.
+//!
+//! Every line of output is `key=value` pairs; `f32`s are printed as their bits.
+
+#![no_std]
+#![no_main]
+
+use contact_core::controller::{Controller, Feedback, Kinematics, Measurement, Mode, Output};
+use contact_core::plant::Plant;
+use contact_core::scenario::{self, Surface};
+use contact_core::sim::{SimConfig, Simulation};
+use contact_firmware::console::Console;
+use contact_firmware::count::{self, Counter};
+use contact_firmware::hash::Fnv1a;
+use contact_firmware::{exit, stack};
+use cortex_m_rt::entry;
+
+#[cfg(not(feature = "panic-never"))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    exit(false)
+}
+#[cfg(feature = "panic-never")]
+use panic_never as _;
+
+/// Length of every run on the target, s.
+const DURATION: f64 = 0.5;
+/// Iterations of the calibration loop (two instructions each).
+const CALIBRATION: u32 = 100_000;
+
+#[entry]
+fn main() -> ! {
+    stack::paint();
+    let mut out = Console::new();
+    let Some(peripherals) = cortex_m::Peripherals::take() else {
+        exit(false)
+    };
+    let counter = Counter::new(peripherals.SYST);
+
+    let steps = count::calibrate(&counter, CALIBRATION);
+    out.str("calibration")
+        .kv("instructions", 2 * u64::from(CALIBRATION))
+        .kv("steps", u64::from(steps))
+        .str("\n");
+
+    // Steps of an empty bracket: the cost of reading SysTick itself.
+    let mut empty = 0u64;
+    for _ in 0..1000 {
+        let t = counter.now();
+        empty += u64::from(counter.since(t));
+    }
+    out.str("overhead").kv("n", 1000).kv("steps", empty).str("\n");
+
+    let ok = self_contained(&mut out);
+    for surface in [Surface::Sponge, Surface::Cardboard, Surface::Steel] {
+        for feedback in Feedback::ALL {
+            cost(&mut out, &counter, surface, feedback);
+        }
+    }
+    out.str("stack")
+        .kv("high_water", stack::high_water() as u64)
+        .kv("room", stack::room() as u64)
+        .str("\n");
+    out.str("done\n");
+    exit(ok)
+}
+
+fn config(surface: Surface, feedback: Feedback) -> SimConfig<f32> {
+    let mut c = scenario::paper::<f32>(surface, feedback);
+    c.duration = DURATION;
+    c
+}
+
+/// Part 1: `Simulation<f32>` as the host runs it; prints the hash and the metrics.
+#[inline(never)]
+fn self_contained(out: &mut Console) -> bool {
+    let Ok(mut sim) = Simulation::new(&config(Surface::Steel, Feedback::AccelVelocity)) else {
+        out.str("error simulation refused the configuration\n");
+        return false;
+    };
+    let mut hash = Fnv1a::default();
+    let mut ticks = 0u64;
+    while let Some(r) = sim.step() {
+        hash.command(r.output.command);
+        ticks += 1;
+    }
+    let report = sim.report();
+    out.str("run surface=steel feedback=accel_velocity")
+        .kv("ticks", ticks)
+        .str(" hash=")
+        .hex(hash.0, 16)
+        .str("\n");
+    out.str("metrics")
+        .f32_bits("peak_force", report.peak_force)
+        .kv("bounces", u64::from(report.bounces))
+        .f32_bits("time_out_of_contact", report.time_out_of_contact)
+        .f32_bits("overshoot", report.overshoot)
+        .f32_bits("first_contact", report.first_contact.unwrap_or(f32::NAN))
+        .f32_bits("settling_time", report.settling_time.unwrap_or(f32::NAN))
+        .f32_bits(
+            "steady_state_error",
+            report.steady_state_error.unwrap_or(f32::NAN),
+        )
+        .str(" verdict=")
+        .str(report.verdict.name())
+        .str("\n");
+    true
+}
+
+/// One control tick of the controller alone, kept out of line so its instructions can be
+/// bracketed (and found in the ELF for the instruction mix).
+#[inline(never)]
+fn controller_tick(c: &mut Controller<f32>, m: &Measurement<f32>, f_d: f32) -> Output<f32> {
+    c.update(m, f_d)
+}
+
+/// One plant period, out of line like [`controller_tick`].
+#[inline(never)]
+fn plant_period(p: &mut Plant<f32>, command: f32) -> Measurement<f32> {
+    p.step(command, 0.0)
+}
+
+/// Part 2: the loop of `Simulation::step` (no disturbance, no metrics), with SysTick around
+/// the controller update and around the plant period.
+#[inline(never)]
+fn cost(out: &mut Console, counter: &Counter, surface: Surface, feedback: Feedback) {
+    let cfg = config(surface, feedback);
+    let kinematics = Kinematics {
+        link_length: f64::from(cfg.plant.link.length),
+        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
+    };
+    let (Ok(mut plant), Ok(mut controller)) = (
+        Plant::new(&cfg.plant, cfg.dt as f32),
+        Controller::new(&cfg.controller, &kinematics, cfg.dt),
+    ) else {
+        out.str("error refused ").str(surface.name()).str("\n");
+        return;
+    };
+    let (mut free, mut contact, mut period) = ([0u64; 2], [0u64; 2], [0u64; 2]);
+    let mut measurement = plant.measurement();
+    for _ in 0..cfg.ticks() {
+        let t = counter.now();
+        let output = controller_tick(&mut controller, &measurement, cfg.force.f_d);
+        let steps = u64::from(counter.since(t));
+        let bucket = if output.mode == Mode::Free {
+            &mut free
+        } else {
+            &mut contact
+        };
+        bucket[0] += 1;
+        bucket[1] += steps;
+        let t = counter.now();
+        measurement = plant_period(&mut plant, output.command);
+        period[0] += 1;
+        period[1] += u64::from(counter.since(t));
+    }
+    out.str("cost surface=")
+        .str(surface.name())
+        .str(" feedback=")
+        .str(feedback.name())
+        .kv("free_n", free[0])
+        .kv("free_steps", free[1])
+        .kv("contact_n", contact[0])
+        .kv("contact_steps", contact[1])
+        .kv("plant_n", period[0])
+        .kv("plant_steps", period[1])
+        .str("\n");
+}

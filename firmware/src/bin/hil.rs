@@ -1,0 +1,193 @@
+//! The hardware-in-the-loop firmware: only `Controller<f32>` runs here; the rig (plant,
+//! sensors, motor) is behind UART0, served by the host's device emulator in lockstep.
+//!
+//! 1. Wait for a first byte from the host (a lone `0x00`, an empty frame every decoder
+//!    ignores), so nothing is sent before the host has opened the line.
+//! 2. Send `Connect`, wait for `Hello`, then answer every sensor frame with the command of
+//!    one `Controller::update` (the frame's `f64` readings rounded to `f32`, the command
+//!    widened back to `f64`).
+//! 3. Bad frames (framing, CRC, sequence, non-finite values) are counted and never acted on.
+//!    When no good frame has come for `LOST_PERIODS` control periods, the firmware commands
+//!    zero torque with STOP and ends.
+//! 4. After `TICKS` periods it sends STOP (zero torque) and ends. Either way it prints its
+//!    counters (semihosting) and the stack high-water mark.
+
+#![no_std]
+#![no_main]
+
+use contact_core::controller::{Controller, Feedback, Kinematics, Measurement};
+use contact_core::scenario::{self, Surface};
+use contact_firmware::console::Console;
+use contact_firmware::count::Counter;
+use contact_firmware::hash::Fnv1a;
+use contact_firmware::uart::Uart0;
+use contact_firmware::{exit, stack};
+use contact_wire::{
+    flags, CommandFrame, Decoder, DeviceMsg, ErrorClass, FrameBuf, HostMsg, SequenceCheck,
+    MAX_FRAME, VERSION,
+};
+use cortex_m_rt::entry;
+
+#[cfg(not(feature = "panic-never"))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    exit(false)
+}
+#[cfg(feature = "panic-never")]
+use panic_never as _;
+
+/// Control periods of the run (0.5 s at 1 kHz).
+const TICKS: u32 = 500;
+/// Control periods without a good sensor frame after which the firmware commands zero torque.
+/// Generous because the link is emulated: a loaded host can stall the line for tens of ms.
+const LOST_PERIODS: u32 = 100;
+/// SysTick steps per second without `-icount` (QEMU clocks SysTick at 25 MHz on this board).
+const SYSTICK_HZ: u32 = 25_000_000;
+
+/// What the firmware counted.
+#[derive(Default)]
+struct Counters {
+    framing: u64,
+    checksum: u64,
+    sequence: u64,
+    non_finite: u64,
+    restarts: u64,
+    commands: u64,
+}
+
+#[entry]
+fn main() -> ! {
+    stack::paint();
+    let mut out = Console::new();
+    let Some(p) = cortex_m::Peripherals::take() else {
+        exit(false)
+    };
+    let counter = Counter::new(p.SYST);
+    let mut uart = Uart0::new();
+
+    let cfg = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
+    let kinematics = Kinematics {
+        link_length: f64::from(cfg.plant.link.length),
+        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
+    };
+    let Ok(mut controller) = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt) else {
+        out.str("hil error=controller_config\n");
+        exit(false)
+    };
+    let f_d = cfg.force.f_d;
+    let period_steps = (cfg.dt * f64::from(SYSTICK_HZ)) as u32;
+
+    // 1. The host is there once it sends something.
+    while uart.try_recv().is_none() {}
+    send(&mut uart, &HostMsg::Connect { version: VERSION });
+
+    let mut decoder = Decoder::<DeviceMsg>::new();
+    let mut seq = SequenceCheck::new();
+    let mut n = Counters::default();
+    let mut hash = Fnv1a::default();
+    let mut connected = false;
+    let mut ticks = 0u32;
+    let mut last_seq = 0u32;
+    // SysTick steps since the last good frame.
+    let mut quiet = 0u32;
+    let mut mark = counter.now();
+    let lost = loop {
+        let now = counter.now();
+        quiet = quiet.saturating_add(mark.wrapping_sub(now) & 0x00FF_FFFF);
+        mark = now;
+        if quiet / period_steps.max(1) >= LOST_PERIODS {
+            break true;
+        }
+        let Some(byte) = uart.try_recv() else {
+            continue;
+        };
+        let Some(frame) = decoder.feed(byte) else {
+            continue;
+        };
+        let msg = match frame {
+            Ok(m) => m,
+            Err(e) => {
+                match e.class() {
+                    ErrorClass::Checksum => n.checksum += 1,
+                    _ => n.framing += 1,
+                }
+                continue;
+            }
+        };
+        match msg {
+            DeviceMsg::Hello(h) => {
+                if connected {
+                    n.restarts += 1;
+                }
+                connected = h.version == VERSION;
+                seq = SequenceCheck::expecting(0);
+                controller.reset();
+                quiet = 0;
+            }
+            DeviceMsg::Sensor(s) if connected => {
+                if seq.check(s.seq).is_err() {
+                    n.sequence += 1;
+                    continue;
+                }
+                if s.non_finite_field().is_some() {
+                    n.non_finite += 1;
+                    continue;
+                }
+                quiet = 0;
+                last_seq = s.seq;
+                if ticks == TICKS {
+                    break false;
+                }
+                let m = Measurement {
+                    position: s.position as f32,
+                    velocity: s.velocity as f32,
+                    acceleration: s.acceleration as f32,
+                    force: s.force as f32,
+                };
+                let command = controller.update(&m, f_d).command;
+                hash.command(command);
+                send(
+                    &mut uart,
+                    &HostMsg::Command(CommandFrame {
+                        seq: s.seq,
+                        command: f64::from(command),
+                        flags: 0,
+                    }),
+                );
+                n.commands += 1;
+                ticks += 1;
+            }
+            DeviceMsg::Sensor(_) => n.sequence += 1,
+        }
+    };
+    // Zero torque, held: STOP answering the last good frame.
+    send(
+        &mut uart,
+        &HostMsg::Command(CommandFrame {
+            seq: last_seq,
+            command: 0.0,
+            flags: flags::STOP,
+        }),
+    );
+    out.str("hil")
+        .kv("ticks", u64::from(ticks))
+        .kv("commands", n.commands)
+        .kv("framing", n.framing)
+        .kv("checksum", n.checksum)
+        .kv("sequence", n.sequence)
+        .kv("non_finite", n.non_finite)
+        .kv("restarts", n.restarts)
+        .kv("lost", u64::from(lost))
+        .str(" hash=")
+        .hex(hash.0, 16)
+        .kv("stack", stack::high_water() as u64)
+        .str("\n");
+    exit(true)
+}
+
+fn send(uart: &mut Uart0, msg: &HostMsg) {
+    let mut buf: FrameBuf = [0; MAX_FRAME];
+    if let Ok(bytes) = contact_wire::encode(msg, &mut buf) {
+        uart.send(bytes);
+    }
+}
