@@ -300,3 +300,376 @@ fn docs_table(c: &Costs, text: &str, bench: (u64, u64, u64, u64)) -> String {
     ));
     t
 }
+
+// ---- hardware in the loop: the firmware's controller against the host's device emulator ----
+
+use contact_core::controller::{Controller, Kinematics, Measurement};
+use contact_core::plant::Plant;
+use contact_core::sim::{TickRecord, Truth};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults};
+use contact_io::recorder::{run_metadata, Recorder, RecorderOptions, StateMsg};
+use contact_io::serial::Port;
+use contact_io::wire::{CommandFrame, Decoder, DeviceMsg, HostMsg, SensorFrame};
+use std::io::{self, Read, Write};
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// Control periods of the firmware's run (as `firmware/src/bin/hil.rs`).
+const HIL_TICKS: usize = 500;
+
+/// A port that copies what crosses it: the sensor frames the emulator sends and the commands
+/// the firmware answers, decoded with the same codec.
+struct Tap<P> {
+    inner: P,
+    from_device: Decoder<DeviceMsg>,
+    from_host: Decoder<HostMsg>,
+    sensors: Vec<SensorFrame>,
+    commands: Vec<CommandFrame>,
+}
+
+impl<P> Tap<P> {
+    fn new(inner: P) -> Self {
+        Self {
+            inner,
+            from_device: Decoder::new(),
+            from_host: Decoder::new(),
+            sensors: Vec::new(),
+            commands: Vec::new(),
+        }
+    }
+}
+
+impl<P: Read> Read for Tap<P> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            if let Some(Ok(HostMsg::Command(c))) = self.from_host.feed(b) {
+                self.commands.push(c);
+            }
+        }
+        Ok(n)
+    }
+}
+
+impl<P: Write> Write for Tap<P> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        for &b in &buf[..n] {
+            if let Some(Ok(DeviceMsg::Sensor(s))) = self.from_device.feed(b) {
+                self.sensors.push(s);
+            }
+        }
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl<P: Port> Port for Tap<P> {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.inner.set_read_timeout(timeout)
+    }
+}
+
+/// The rig the emulator serves: the paper's steel impact (`f64` plant).
+fn rig_f64() -> SimConfig<f64> {
+    let mut c = scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    c.duration = DURATION;
+    c
+}
+
+/// QEMU running `hil`, its UART0 on a fresh pseudo-terminal: the process, the pty's path,
+/// and a thread collecting everything QEMU prints (the pty line, then the firmware's output).
+fn qemu_hil() -> (Child, String, std::thread::JoinHandle<String>) {
+    let mut child = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(["-monitor", "none", "-serial", "pty"])
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(elf("hil"))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("qemu-system-arm runs (scripts/embedded.sh installs it)");
+    let mut stdout = child.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        // QEMU prints "char device redirected to /dev/pts/N (label serial0)" without a
+        // newline: read byte by byte until the label.
+        let mut text = Vec::new();
+        let mut byte = [0u8; 1];
+        let mut sent = false;
+        while let Ok(1) = stdout.read(&mut byte) {
+            text.push(byte[0]);
+            let s = String::from_utf8_lossy(&text);
+            if !sent && s.contains("(label serial0)") {
+                let pty = s.split("redirected to ").nth(1).unwrap();
+                let _ = tx.send(pty.split_whitespace().next().unwrap().to_string());
+                sent = true;
+            }
+        }
+        String::from_utf8_lossy(&text).into_owned()
+    });
+    let pty = rx
+        .recv_timeout(Duration::from_secs(20))
+        .expect("qemu printed its pty");
+    (child, pty, reader)
+}
+
+/// What the firmware printed, once QEMU has exited (killed after `limit`).
+fn finish(
+    mut child: Child,
+    reader: std::thread::JoinHandle<String>,
+    limit: Duration,
+) -> BTreeMap<String, String> {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = child.wait().unwrap();
+    let text = reader.join().unwrap();
+    assert!(status.success(), "firmware failed ({status}): {text}");
+    lines(&text, "hil")
+        .pop()
+        .unwrap_or_else(|| panic!("no counters from the firmware: {text}"))
+}
+
+/// One session: the emulator (with `faults`) on QEMU's UART; the tapped traffic, the emulator's
+/// report and the firmware's counters.
+fn hil_session(
+    faults: Faults,
+) -> (
+    Tap<serialport::TTYPort>,
+    EmulatorReport,
+    BTreeMap<String, String>,
+) {
+    let (child, pty, reader) = qemu_hil();
+    let mut port = serialport::new(&pty, 115_200)
+        .timeout(Duration::from_millis(100))
+        .open_native()
+        .unwrap();
+    // The firmware waits for a first byte: an empty frame, ignored by every decoder.
+    port.write_all(&[0]).unwrap();
+    let mut tap = Tap::new(port);
+    let config = EmulatorConfig::lockstep().with_faults(faults);
+    let report = Emulator::new(&rig_f64(), config).unwrap().run(&mut tap);
+    let counters = finish(child, reader, Duration::from_secs(20));
+    (tap, report, counters)
+}
+
+/// The in-process simulation of the same arrangement: the `f64` plant, an `f32` controller fed
+/// the readings rounded to `f32`, its command widened to `f64`. Per tick: the sensor frame's
+/// measurement, the command, and the record for the recording.
+fn in_process(ticks: usize) -> Vec<(Measurement<f64>, f64, TickRecord<f64>)> {
+    let rig = rig_f64();
+    let cfg = steel_f32();
+    let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
+    let kinematics = Kinematics {
+        link_length: f64::from(cfg.plant.link.length),
+        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
+    };
+    let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
+    let mut out = Vec::new();
+    for k in 0..ticks {
+        let m = plant.measurement();
+        let m32 = Measurement {
+            position: m.position as f32,
+            velocity: m.velocity as f32,
+            acceleration: m.acceleration as f32,
+            force: m.force as f32,
+        };
+        let o = controller.update(&m32, cfg.force.f_d);
+        let command = f64::from(o.command);
+        let t = k as f64 * rig.dt;
+        let record = TickRecord {
+            tick: k as u64,
+            t,
+            measurement: m,
+            force_desired: rig.force.f_d,
+            disturbance: 0.0,
+            output: contact_core::controller::Output {
+                command,
+                mode: o.mode,
+                event: o.event,
+                terms: contact_core::controller::Terms {
+                    u_f: f64::from(o.terms.u_f),
+                    u_p: f64::from(o.terms.u_p),
+                    u_v: f64::from(o.terms.u_v),
+                    u_a: f64::from(o.terms.u_a),
+                    theta_ref: f64::from(o.terms.theta_ref),
+                    unsaturated: f64::from(o.terms.unsaturated),
+                    saturated: o.terms.saturated,
+                },
+            },
+            truth: Truth::of(plant.state()),
+        };
+        out.push((m, command, record));
+        plant.step(command, 0.0);
+    }
+    out
+}
+
+fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
+    let r = s.measurement();
+    [r.position, r.velocity, r.acceleration, r.force]
+        .iter()
+        .zip([m.position, m.velocity, m.acceleration, m.force])
+        .all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
+/// The paper's arrangement over a real (emulated) serial line: the Cortex-M4F runs the
+/// controller, the host's emulator the rig. Every command equals the in-process simulation's
+/// bit for bit; the run is recorded to MCAP and reads back.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_run_equals_in_process_simulation() {
+    let (tap, report, counters) = hil_session(Faults::default());
+    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert!(report.stop_received);
+    assert_eq!(num(&counters, "ticks"), HIL_TICKS as u64, "{counters:?}");
+    for k in [
+        "framing",
+        "checksum",
+        "sequence",
+        "non_finite",
+        "restarts",
+        "lost",
+    ] {
+        assert_eq!(num(&counters, k), 0, "{k}: {counters:?}");
+    }
+    assert_eq!(
+        report.wire_errors + report.sequence_errors + report.bad_commands,
+        0
+    );
+
+    let reference = in_process(HIL_TICKS);
+    // HIL_TICKS commands, then the STOP answering the last frame.
+    assert_eq!(tap.commands.len(), HIL_TICKS + 1);
+    let stop = tap.commands[HIL_TICKS];
+    assert!(stop.is_stop() && stop.command == 0.0);
+    let mut differ = None;
+    for (k, (m, command, _)) in reference.iter().enumerate() {
+        assert!(
+            same_measurement(&tap.sensors[k], m),
+            "sensor frame {k} differs"
+        );
+        assert_eq!(tap.commands[k].seq, k as u32);
+        if tap.commands[k].command.to_bits() != command.to_bits() && differ.is_none() {
+            differ = Some(k);
+        }
+    }
+    let hil = if differ.is_none() { "equal" } else { "differ" };
+    let target_hash = num(&counters, "hash");
+    assert_eq!(
+        target_hash,
+        fnv1a(reference.iter().map(|r| r.1 as f32)),
+        "firmware hash"
+    );
+
+    // Record on the host, as a lab run would be, and read it back.
+    let path = repo().join("firmware/target/hil.mcap");
+    let config = contact_io::config_json(&rig_f64());
+    let meta = run_metadata(
+        rig_f64().dt,
+        &[("backend", "qemu-mps2-an386-uart0".to_string())],
+    );
+    let recorder = Recorder::create(&path, &config, &meta, RecorderOptions::default()).unwrap();
+    for (k, (_, _, record)) in reference.iter().enumerate() {
+        let mut r = *record;
+        // What crossed the line: the frame's readings and the firmware's command.
+        r.measurement = tap.sensors[k].measurement();
+        r.output.command = tap.commands[k].command;
+        assert!(recorder.record_state(StateMsg {
+            record: r,
+            has_truth: false
+        }));
+    }
+    let summary = recorder.finish();
+    let _ = summary;
+    let run = contact_io::read_run(&path).unwrap();
+    assert_eq!(run.ticks.len(), HIL_TICKS);
+    for (k, t) in run.ticks.iter().enumerate() {
+        assert_eq!(
+            t.output.command.to_bits(),
+            tap.commands[k].command.to_bits()
+        );
+    }
+    std::fs::write(
+        summary_path().with_extension("hil"),
+        format!(
+            "hil={hil} hil_stack={} mcap={}",
+            num(&counters, "stack"),
+            path.display()
+        ),
+    )
+    .unwrap();
+    assert_eq!(differ, None, "first differing command at tick {differ:?}");
+}
+
+/// Bad frames from the emulator reach the firmware over the UART: it counts them, never acts
+/// on them (no command answers them), and after `LOST_PERIODS` without a good frame commands
+/// zero torque with STOP.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_bad_frames_are_counted_and_end_in_zero_torque() {
+    const AT: u64 = 200;
+    let cases = [
+        (
+            "corrupt_crc",
+            Faults {
+                corrupt_crc: Some(AT),
+                ..Faults::default()
+            },
+            "checksum",
+        ),
+        (
+            "nan_force",
+            Faults {
+                nan_force: Some(AT),
+                ..Faults::default()
+            },
+            "non_finite",
+        ),
+        (
+            "drop_frame",
+            Faults {
+                drop_frame: Some(AT),
+                ..Faults::default()
+            },
+            "",
+        ),
+    ];
+    let reference = in_process(AT as usize);
+    for (name, faults, counter) in cases {
+        let (tap, report, counters) = hil_session(faults);
+        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(
+            report.ticks, AT,
+            "{name}: the plant advanced past the bad frame"
+        );
+        assert_eq!(num(&counters, "lost"), 1, "{name}: {counters:?}");
+        assert_eq!(num(&counters, "ticks"), AT, "{name}: {counters:?}");
+        if !counter.is_empty() {
+            assert_eq!(num(&counters, counter), 1, "{name}: {counters:?}");
+        }
+        // Commands up to the fault are the simulation's; the last is zero torque with STOP,
+        // and nothing answered the bad frame.
+        assert_eq!(tap.commands.len(), AT as usize + 1, "{name}");
+        for (k, (_, command, _)) in reference.iter().enumerate() {
+            assert_eq!(
+                tap.commands[k].command.to_bits(),
+                command.to_bits(),
+                "{name} tick {k}"
+            );
+        }
+        let last = tap.commands[AT as usize];
+        assert!(last.is_stop() && last.command == 0.0, "{name}: {last:?}");
+        assert_eq!(last.seq, AT as u32 - 1, "{name}");
+        assert_eq!(report.last_command, Some(last));
+    }
+}

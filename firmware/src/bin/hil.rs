@@ -39,8 +39,11 @@ use panic_never as _;
 /// Control periods of the run (0.5 s at 1 kHz).
 const TICKS: u32 = 500;
 /// Control periods without a good sensor frame after which the firmware commands zero torque.
-/// Generous because the link is emulated: a loaded host can stall the line for tens of ms.
-const LOST_PERIODS: u32 = 100;
+/// Generous because here the far end is an emulator on a time-shared host, which can stall
+/// for a hundred periods; a rig with a real-time device would set a few periods.
+const LOST_PERIODS: u32 = 500;
+/// Time to let the last frame leave the UART before the program ends, SysTick steps (0.2 s).
+const DRAIN_STEPS: u32 = 5_000_000;
 /// SysTick steps per second without `-icount` (QEMU clocks SysTick at 25 MHz on this board).
 const SYSTICK_HZ: u32 = 25_000_000;
 
@@ -169,6 +172,13 @@ fn main() -> ! {
             flags: flags::STOP,
         }),
     );
+    let mut waited = 0u32;
+    let mut mark = counter.now();
+    while waited < DRAIN_STEPS {
+        let now = counter.now();
+        waited = waited.saturating_add(mark.wrapping_sub(now) & 0x00FF_FFFF);
+        mark = now;
+    }
     out.str("hil")
         .kv("ticks", u64::from(ticks))
         .kv("commands", n.commands)
