@@ -37,6 +37,9 @@ cargo test --workspace --exclude contact-py --release --doc
 # contact-py's unit tests link against libpython (the `extension-module` feature is maturin's).
 cargo test -p contact-py --release --lib
 
+step "firmware on QEMU's Cortex-M4F (scripts/embedded.sh)"
+bash scripts/embedded.sh
+
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 

@@ -62,7 +62,10 @@ impl Console {
 
     /// Write `key=0x<bits of v>` (the host turns the bits back into the `f32`).
     pub fn f32_bits(&mut self, key: &str, v: f32) -> &mut Self {
-        self.str(" ").str(key).str("=").hex(u64::from(v.to_bits()), 8)
+        self.str(" ")
+            .str(key)
+            .str("=")
+            .hex(u64::from(v.to_bits()), 8)
     }
 
     /// Write ` key=<decimal>`.

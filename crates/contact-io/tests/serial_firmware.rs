@@ -279,24 +279,32 @@ fn target_run_equals_host_and_fits() {
          bench_stack={high_water} flash={flash} ram={ram} core={core}"
     );
     std::fs::write(summary_path().with_extension("bench"), &summary).unwrap();
-    let table = docs_table(&c, &text, (bench_flash, bench_ram, bench_core, high_water));
+    let table = docs_table(
+        &c,
+        (bench_flash, bench_ram, bench_core, high_water),
+        (flash, ram, core),
+    );
     std::fs::write(summary_path().with_extension("table"), &table).unwrap();
 }
 
-fn docs_table(c: &Costs, text: &str, bench: (u64, u64, u64, u64)) -> String {
+fn docs_table(c: &Costs, bench: (u64, u64, u64, u64), hil: (u64, u64, u64)) -> String {
     let mut t = String::new();
-    t.push_str("| surface | feedback | free update | in-contact update | plant period |\n");
+    t.push_str("Instructions (mean per call, QEMU `-icount shift=0`, SysTick step ");
+    t.push_str(&format!("{:.1} instructions):\n\n", c.per_step));
+    t.push_str("| surface | feedback | `Controller::update`, free | `Controller::update`, in contact | plant period |\n");
     t.push_str("|---|---|---:|---:|---:|\n");
     for (surface, feedback, free, contact, plant) in &c.rows {
         t.push_str(&format!(
             "| {surface} | {feedback} | {free:.0} | {contact:.0} | {plant:.0} |\n"
         ));
     }
-    let _ = text;
     t.push_str(&format!(
-        "\nSelf-contained firmware (`bench`: controller, plant, metrics, nine runs): flash {} B, \
-         RAM {} B, contact-core symbols {} B, stack high-water mark {} B.\n",
-        bench.0, bench.1, bench.2, bench.3
+        "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss):\n\n\
+         | firmware | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
+         |---|---:|---:|---:|---:|\n\
+         | `hil` (controller + codec; the deployable part) | {} | {} | {} | see `embedded:` line |\n\
+         | `bench` (controller + plant + metrics, nine runs) | {} | {} | {} | {} |\n",
+        hil.0, hil.1, hil.2, bench.0, bench.1, bench.2, bench.3
     ));
     t
 }

@@ -57,7 +57,10 @@ fn main() -> ! {
         let t = counter.now();
         empty += u64::from(counter.since(t));
     }
-    out.str("overhead").kv("n", 1000).kv("steps", empty).str("\n");
+    out.str("overhead")
+        .kv("n", 1000)
+        .kv("steps", empty)
+        .str("\n");
 
     let ok = self_contained(&mut out);
     for surface in [Surface::Sponge, Surface::Cardboard, Surface::Steel] {

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# contact-core on a microcontroller: builds the firmware for a Cortex-M4F (thumbv7em-none-eabihf,
+# linked with panic-never, so any reachable panic is a link error), runs it on QEMU's mps2-an386
+# board, and checks it against the host:
+#   * the self-contained steel run (controller + plant on the target, f32) hashes to the host's;
+#   * the hardware-in-the-loop run (controller on the target, the device emulator on the host
+#     over UART0) equals the in-process simulation bit for bit and is recorded to MCAP;
+#   * bad frames from the emulator are counted on the target and end in zero torque;
+#   * instructions per controller update and per plant period (QEMU -icount), flash, RAM and
+#     the painted stack's high-water mark, within budget (64 KiB flash, 8 KiB stack);
+#   * the figures in docs/embedded.md are the ones measured (EMBEDDED_UPDATE_DOCS=1 rewrites them).
+# Installs what is missing (the Rust target, qemu-system-arm with apt-get). The last line it
+# prints is the summary:
+#   embedded: target_hash=<hex> host_hash=<hex> hil=<equal|differ> insn_per_tick=<n> flash=<bytes> ram=<bytes> stack=<bytes> elf=<path>
+# Usage: bash scripts/embedded.sh          (everything)
+#        bash scripts/embedded.sh hil      (only the hardware-in-the-loop run, recorded to MCAP)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=never
+root=$PWD
+only=${1:-all}
+
+step() { printf '\n=== embedded: %s ===\n' "$*"; }
+
+step "install (thumbv7em-none-eabihf, qemu-system-arm)"
+rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || rustup target add thumbv7em-none-eabihf
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+    sudo=""
+    [ "$(id -u)" = 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq qemu-system-arm >/dev/null
+fi
+qemu-system-arm --version | head -n 1
+
+step "codec and core for the target (no_std, no alloc)"
+cargo build -q -p contact-core -p contact-wire --release --target thumbv7em-none-eabihf
+
+step "firmware (release, panic-never: a reachable panic fails the link)"
+(cd firmware && cargo build -q --release --features panic-never)
+(cd firmware && cargo clippy -q --release --features panic-never -- -D warnings)
+(cd firmware && cargo fmt --check)
+elf_hil="$root/firmware/target/thumbv7em-none-eabihf/release/hil"
+summary="$root/firmware/target/embedded-summary"
+rm -f "$summary".bench "$summary".hil "$summary".table
+
+step "on QEMU, against the host"
+filter=()
+[ "$only" = hil ] && filter=(hil_run_equals_in_process_simulation)
+status=0
+cargo test -q --release -p contact-io --test serial_firmware -- --ignored --test-threads=1 "${filter[@]}" || status=$?
+
+if [ "$only" = hil ]; then
+    [ -f "$summary.hil" ] && sed 's/ /\n/g' "$summary.hil"
+    exit "$status"
+fi
+
+field() { # field FILE KEY
+    [ -f "$1" ] && tr ' ' '\n' <"$1" | sed -n "s/^$2=//p" | head -n 1
+}
+
+if [ -f "$summary.table" ]; then
+    step "docs/embedded.md figures"
+    python3 - "$summary.table" docs/embedded.md "${EMBEDDED_UPDATE_DOCS:-0}" <<'PY' || status=1
+import sys
+table, doc, update = open(sys.argv[1]).read(), sys.argv[2], sys.argv[3] == "1"
+text = open(doc).read()
+begin, end = "<!-- embedded:figures:begin -->\n", "<!-- embedded:figures:end -->"
+head, rest = text.split(begin, 1)
+_, tail = rest.split(end, 1)
+new = head + begin + table + end + tail
+if new == text:
+    print("docs/embedded.md: figures up to date")
+elif update:
+    open(doc, "w").write(new)
+    print("docs/embedded.md: figures rewritten")
+else:
+    print("docs/embedded.md: figures are stale; rerun with EMBEDDED_UPDATE_DOCS=1", file=sys.stderr)
+    sys.exit(1)
+PY
+fi
+
+b="$summary.bench" h="$summary.hil"
+stack_bench=$(field "$b" bench_stack) stack_hil=$(field "$h" hil_stack)
+stack=$(( ${stack_bench:-0} > ${stack_hil:-0} ? ${stack_bench:-0} : ${stack_hil:-0} ))
+echo "embedded: target_hash=$(field "$b" target_hash) host_hash=$(field "$b" host_hash) hil=$(field "$h" hil) insn_per_tick=$(field "$b" insn_per_tick) flash=$(field "$b" flash) ram=$(field "$b" ram) stack=$stack elf=$elf_hil"
+exit "$status"
