@@ -41,7 +41,7 @@ step "firmware (release, panic-never: a reachable panic fails the link)"
 (cd firmware && cargo fmt --check)
 elf_hil="$root/firmware/target/thumbv7em-none-eabihf/release/hil"
 summary="$root/firmware/target/embedded-summary"
-rm -f "$summary".bench "$summary".hil "$summary".table
+rm -f "$summary".bench "$summary".hil "$summary".table "$summary".mix "$summary".figures
 
 step "on QEMU, against the host"
 filter=()
@@ -54,13 +54,14 @@ if [ "$only" = hil ]; then
     exit "$status"
 fi
 
-field() { # field FILE KEY
-    [ -f "$1" ] && tr ' ' '\n' <"$1" | sed -n "s/^$2=//p" | head -n 1
+field() { # field FILE KEY: the value, or nothing
+    if [ -f "$1" ]; then tr ' ' '\n' <"$1" | sed -n "s/^$2=//p" | head -n 1; fi
 }
 
-if [ -f "$summary.table" ]; then
+if [ -f "$summary.table" ] && [ -f "$summary.mix" ]; then
     step "docs/embedded.md figures"
-    python3 - "$summary.table" docs/embedded.md "${EMBEDDED_UPDATE_DOCS:-0}" <<'PY' || status=1
+    { cat "$summary.table"; echo; cat "$summary.mix"; } >"$summary.figures"
+    python3 - "$summary.figures" docs/embedded.md "${EMBEDDED_UPDATE_DOCS:-0}" <<'PY' || status=1
 import sys
 table, doc, update = open(sys.argv[1]).read(), sys.argv[2], sys.argv[3] == "1"
 text = open(doc).read()
@@ -77,6 +78,9 @@ else:
     print("docs/embedded.md: figures are stale; rerun with EMBEDDED_UPDATE_DOCS=1", file=sys.stderr)
     sys.exit(1)
 PY
+else
+    echo "embedded: no figures measured" >&2
+    status=1
 fi
 
 b="$summary.bench" h="$summary.hil"

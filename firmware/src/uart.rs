@@ -11,6 +11,13 @@ const STATE_TX_FULL: u32 = 1 << 0;
 const STATE_RX_FULL: u32 = 1 << 1;
 const CTRL_TX_EN: u32 = 1 << 0;
 const CTRL_RX_EN: u32 = 1 << 1;
+const CTRL_RX_INT_EN: u32 = 1 << 3;
+const INTCLEAR: usize = BASE + 0x0C;
+const INT_RX: u32 = 1 << 1;
+/// NVIC interrupt set-enable register 0; UART0's receive interrupt is IRQ 0 on this board
+/// (IRQ 12 is the UARTs' combined overflow line).
+const NVIC_ISER0: usize = 0xE000_E100;
+const UART0_IRQS: u32 = (1 << 0) | (1 << 12);
 
 fn read(reg: usize) -> u32 {
     // SAFETY: a register of the UART at its documented address.
@@ -42,6 +49,18 @@ impl Uart0 {
             while read(STATE) & STATE_TX_FULL != 0 {}
             write(DATA, u32::from(b));
         }
+    }
+
+    /// Also raise an interrupt for every received byte, so the core can sleep (`wfi`) until
+    /// one comes instead of polling: [`Uart0::clear_interrupt`] is the handler's job.
+    pub fn enable_rx_interrupt(&mut self) {
+        write(CTRL, CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
+        write(NVIC_ISER0, UART0_IRQS);
+    }
+
+    /// Acknowledge the receive interrupt (from an interrupt handler).
+    pub fn clear_interrupt() {
+        write(INTCLEAR, INT_RX);
     }
 
     /// A received byte, if one is waiting.

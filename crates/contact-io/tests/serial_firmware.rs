@@ -119,8 +119,18 @@ fn fnv1a_matches_the_reference_vectors() {
     assert_eq!(fnv1a([f32::from_bits(0x6463_6261)]), raw(b"abcd"));
 }
 
-/// Section sizes of a 32-bit little-endian ELF: name -> (size, flags).
-fn sections(path: &Path) -> (BTreeMap<String, (u64, u64)>, Vec<(String, u64)>) {
+/// A function or object of an ELF's symbol table.
+struct Symbol {
+    name: String,
+    address: u64,
+    size: u64,
+}
+
+/// Section name -> (size, flags).
+type Sections = BTreeMap<String, (u64, u64)>;
+
+/// The sections and symbols of a 32-bit little-endian ELF.
+fn sections(path: &Path) -> (Sections, Vec<Symbol>) {
     let b = std::fs::read(path).unwrap();
     let u16_at = |o: usize| u16::from_le_bytes([b[o], b[o + 1]]) as usize;
     let u32_at = |o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as u64;
@@ -157,7 +167,11 @@ fn sections(path: &Path) -> (BTreeMap<String, (u64, u64)>, Vec<(String, u64)>) {
                 let e = offset + k * entsize;
                 let info = b[e + 12] & 0xF;
                 if info == 1 || info == 2 {
-                    symbols.push((cstr(names + u32_at(e) as usize), u32_at(e + 8)));
+                    symbols.push(Symbol {
+                        name: cstr(names + u32_at(e) as usize),
+                        address: u32_at(e + 4),
+                        size: u32_at(e + 8),
+                    });
                 }
             }
         }
@@ -175,8 +189,8 @@ fn footprint(path: &Path) -> (u64, u64, u64) {
     let ram = size(".data") + size(".bss") + size(".uninit");
     let core: u64 = symbols
         .iter()
-        .filter(|(n, _)| n.contains("contact_core"))
-        .map(|(_, z)| z)
+        .filter(|s| s.name.contains("contact_core"))
+        .map(|s| s.size)
         .sum();
     (flash, ram, core)
 }
@@ -309,6 +323,221 @@ fn docs_table(c: &Costs, bench: (u64, u64, u64, u64), hil: (u64, u64, u64)) -> S
     t
 }
 
+/// Cortex-M4 cycles of one instruction, (best, worst), from its disassembly: ARM Cortex-M4
+/// Technical Reference Manual r0p1, Table 3-1 (integer: 1 for data processing and multiply,
+/// 2 for a load or store, 1 when pipelined behind another, 1 + N for multiple transfers,
+/// 1 + P for a taken branch with P = 1 to 3 pipeline refill) and Table 7-1 (FPU: 1 for
+/// VADD/VSUB/VMUL/VABS/VNEG/VCMP/VCVT/VMOV/VMRS, 3 for VMLA/VMLS/VFMA/VFMS, 14 for
+/// VDIV/VSQRT, 2 for VLDR/VSTR, 1 + N for VLDM/VSTM/VPUSH/VPOP). Zero flash wait states
+/// (at 168 MHz an STM32F4's ART accelerator hides most of them).
+fn cycles(text: &str) -> (u32, u32, &'static str) {
+    let mut it = text.split_whitespace();
+    let mnemonic = it.next().unwrap_or("");
+    let operands: String = it.collect::<Vec<_>>().join(" ");
+    let base = mnemonic.trim_end_matches(".w").trim_end_matches(".n");
+    let registers = || {
+        // {r4, r5, r7, lr} or {d8-d9}: words transferred.
+        let inner = operands
+            .split('{')
+            .nth(1)
+            .and_then(|r| r.split('}').next())
+            .unwrap_or("");
+        inner
+            .split(',')
+            .map(|r| {
+                let r = r.trim();
+                let words = if r.starts_with('d') { 2 } else { 1 };
+                match r.split_once('-') {
+                    Some((a, b)) => {
+                        let n = |x: &str| {
+                            x.trim_start_matches(|c: char| c.is_alphabetic())
+                                .parse::<u32>()
+                                .unwrap_or(0)
+                        };
+                        words * (n(b) + 1).saturating_sub(n(a))
+                    }
+                    None => words,
+                }
+            })
+            .sum::<u32>()
+    };
+    let conditional_branch =
+        base.len() == 3 && base.starts_with('b') && !matches!(base, "bic" | "blx");
+    match base {
+        _ if base.starts_with("vdiv") || base.starts_with("vsqrt") => (14, 14, "fp div/sqrt"),
+        _ if ["vmla", "vmls", "vfma", "vfms", "vnml", "vfnm"]
+            .iter()
+            .any(|p| base.starts_with(p)) =>
+        {
+            (3, 3, "fp multiply-accumulate")
+        }
+        _ if base.starts_with("vldr") || base.starts_with("vstr") => (2, 2, "fp load/store"),
+        _ if ["vldm", "vstm", "vpush", "vpop"]
+            .iter()
+            .any(|p| base.starts_with(p)) =>
+        {
+            let n = registers();
+            (1 + n, 1 + n, "fp load/store")
+        }
+        _ if base.starts_with('v') => (1, 1, "fp arithmetic/move"),
+        "push" | "pop" | "ldm" | "ldmia" | "stm" | "stmia" | "stmdb" | "ldmdb" => {
+            let n = registers();
+            if base == "pop" && operands.contains("pc") {
+                (2 + n, 4 + n, "load/store multiple")
+            } else {
+                (1 + n, 1 + n, "load/store multiple")
+            }
+        }
+        "b" | "bl" | "bx" | "blx" => (2, 4, "branch"),
+        "cbz" | "cbnz" => (1, 4, "branch"),
+        _ if conditional_branch => (1, 4, "branch"),
+        _ if base.starts_with("ldrd") || base.starts_with("strd") => (2, 3, "load/store"),
+        _ if base.starts_with("ldr") || base.starts_with("str") => (1, 2, "load/store"),
+        _ if base.starts_with("sdiv") || base.starts_with("udiv") => (2, 12, "integer divide"),
+        _ => (1, 1, "integer"),
+    }
+}
+
+/// The dynamic instruction mix of `Controller::update` (every call of the bench: nine
+/// configurations plus the self-contained run), from QEMU's per-instruction trace restricted
+/// to the controller's functions; cross-checked against the SysTick count.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn target_instruction_mix_gives_cycle_estimate() {
+    let bench = elf("bench");
+    let (_, symbols) = sections(&bench);
+    let find = |needle: &str| {
+        symbols
+            .iter()
+            .find(|s| s.name.contains(needle))
+            .unwrap_or_else(|| panic!("no symbol {needle}"))
+    };
+    let update = find("Controller$LT$T$GT$6update");
+    let tick = find("controller_tick");
+    let path: Vec<&Symbol> = symbols
+        .iter()
+        .filter(|s| {
+            [
+                "Controller$LT$T$GT$6update",
+                "Controller$LT$T$GT$8switched",
+                "Controller$LT$T$GT$5fault",
+                "controller_tick",
+            ]
+            .iter()
+            .any(|n| s.name.contains(n))
+        })
+        .collect();
+    assert_eq!(path.len(), 4, "update, switched, fault, controller_tick");
+    let ranges: Vec<String> = path
+        .iter()
+        .map(|s| format!("0x{:x}+0x{:x}", s.address & !1, s.size))
+        .collect();
+    let log = repo().join("firmware/target/mix.log");
+    let out = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(["-monitor", "none", "-serial", "null"])
+        .args(["-icount", "shift=0,sleep=off", "-singlestep"])
+        .args(["-d", "in_asm,exec,nochain", "-dfilter", &ranges.join(",")])
+        .arg("-D")
+        .arg(&log)
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(&bench)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    let _ = std::fs::remove_file(&log);
+    // "0x000009c0:  b5f0       push     {r4, r5, r6, r7, lr}" once per translation;
+    // "Trace 0: 0x... [00800400/000009c0/...] symbol" once per execution.
+    let mut disasm: BTreeMap<u64, String> = BTreeMap::new();
+    let mut executed: BTreeMap<u64, u64> = BTreeMap::new();
+    for line in text.lines() {
+        if let Some(rest) = line.strip_prefix("0x") {
+            if let Some((addr, ins)) = rest.split_once(":  ") {
+                let a = u64::from_str_radix(addr, 16).unwrap();
+                // Skip the encoding (hex halfwords) to the mnemonic.
+                let ins = ins
+                    .split_whitespace()
+                    .skip_while(|w| w.len() == 4 && w.chars().all(|c| c.is_ascii_hexdigit()))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                disasm.insert(a, ins);
+            }
+        } else if line.starts_with("Trace ") {
+            let pc = line
+                .split('[')
+                .nth(1)
+                .and_then(|r| r.split('/').nth(1))
+                .unwrap();
+            *executed
+                .entry(u64::from_str_radix(pc, 16).unwrap())
+                .or_default() += 1;
+        }
+    }
+    let calls = executed[&(update.address & !1)];
+    let tick_calls = executed[&(tick.address & !1)];
+    let total: u64 = executed.values().sum();
+    let per_update = (total - 5 * tick_calls) as f64 / calls as f64;
+    let (mut lo, mut hi) = (0u64, 0u64);
+    let mut classes: BTreeMap<&str, u64> = BTreeMap::new();
+    for (pc, n) in &executed {
+        if (tick.address & !1..(tick.address & !1) + tick.size).contains(pc) {
+            continue;
+        }
+        let ins = disasm
+            .get(pc)
+            .unwrap_or_else(|| panic!("no disassembly at {pc:#x}"));
+        let (a, b, class) = cycles(ins);
+        lo += u64::from(a) * n;
+        hi += u64::from(b) * n;
+        *classes.entry(class).or_default() += n;
+    }
+    // The SysTick figure (which includes controller_tick's own instructions) agrees.
+    let bench_text = qemu_bench("bench");
+    let c = costs(&bench_text);
+    let rows = lines(&bench_text, "cost");
+    let n: u64 = rows
+        .iter()
+        .map(|m| num(m, "free_n") + num(m, "contact_n"))
+        .sum();
+    let systick: f64 = c
+        .rows
+        .iter()
+        .zip(&rows)
+        .map(|(r, m)| r.2 * num(m, "free_n") as f64 + r.3 * num(m, "contact_n") as f64)
+        .sum::<f64>()
+        / n as f64;
+    // SysTick brackets the call in the bench loop: its argument set-up and the copy of the
+    // returned `Output` come on top of what the trace sees inside the functions.
+    let traced = per_update + 5.0;
+    assert!(
+        traced <= systick + 1.0 && systick - traced <= 16.0,
+        "trace {traced:.1} vs SysTick {systick:.1} instructions per update"
+    );
+    let (lo, hi) = (lo as f64 / calls as f64, hi as f64 / calls as f64);
+    let mut t = format!(
+        "Instruction mix of `Controller::update` over its {calls} calls in `bench` (QEMU \
+         `-singlestep -d in_asm,exec` restricted to the controller's functions): \
+         {per_update:.1} instructions per call inside the controller's functions (SysTick, with \
+         the bench loop's call and result copy: {systick:.1}).\n\n\
+         | class | share |\n|---|---:|\n"
+    );
+    for (class, k) in &classes {
+        t.push_str(&format!(
+            "| {class} | {:.1} % |\n",
+            100.0 * *k as f64 / (total - 5 * tick_calls) as f64
+        ));
+    }
+    t.push_str(&format!(
+        "\nEstimated Cortex-M4F cycles per update: {lo:.0} to {hi:.0} (best: every load \
+         pipelined, every branch not taken or refilled in one cycle; worst: no pipelining, \
+         3-cycle refills), {:.2} to {:.2} us at 168 MHz.\n",
+        lo / 168.0,
+        hi / 168.0
+    ));
+    std::fs::write(summary_path().with_extension("mix"), t).unwrap();
+}
+
 // ---- hardware in the loop: the firmware's controller against the host's device emulator ----
 
 use contact_core::controller::{Controller, Kinematics, Measurement};
@@ -387,12 +616,51 @@ fn rig_f64() -> SimConfig<f64> {
     c
 }
 
-/// QEMU running `hil`, its UART0 on a fresh pseudo-terminal: the process, the pty's path,
-/// and a thread collecting everything QEMU prints (the pty line, then the firmware's output).
-fn qemu_hil() -> (Child, String, std::thread::JoinHandle<String>) {
+/// The host's end of the firmware's UART: a TCP connection from QEMU
+/// (`-serial tcp:127.0.0.1:PORT`). A pseudo-terminal (`-serial pty`) works too, but QEMU
+/// polls a pty's connection state on a timer and stalls delivery now and then, which a
+/// lockstep test cannot tell from a lost frame.
+struct Line(std::net::TcpStream);
+
+impl Read for Line {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.0.read(buf)
+    }
+}
+
+impl Write for Line {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl Port for Line {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.0
+            .set_read_timeout(Some(timeout.max(Duration::from_millis(1))))
+    }
+}
+
+/// QEMU running `hil`, its UART0 connected to a TCP listener on 127.0.0.1: the process, the
+/// line, and a thread collecting what the firmware prints.
+fn qemu_hil() -> (Child, Line, std::thread::JoinHandle<String>) {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
     let mut child = Command::new("qemu-system-arm")
-        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
-        .args(["-monitor", "none", "-serial", "pty"])
+        .args([
+            "-M",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-nographic",
+            "-monitor",
+            "none",
+        ])
+        .arg("-serial")
+        .arg(format!("tcp:127.0.0.1:{port},nodelay=on"))
         .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
         .arg(elf("hil"))
         .stdin(Stdio::null())
@@ -401,28 +669,15 @@ fn qemu_hil() -> (Child, String, std::thread::JoinHandle<String>) {
         .spawn()
         .expect("qemu-system-arm runs (scripts/embedded.sh installs it)");
     let mut stdout = child.stdout.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel();
     let reader = std::thread::spawn(move || {
-        // QEMU prints "char device redirected to /dev/pts/N (label serial0)" without a
-        // newline: read byte by byte until the label.
-        let mut text = Vec::new();
-        let mut byte = [0u8; 1];
-        let mut sent = false;
-        while let Ok(1) = stdout.read(&mut byte) {
-            text.push(byte[0]);
-            let s = String::from_utf8_lossy(&text);
-            if !sent && s.contains("(label serial0)") {
-                let pty = s.split("redirected to ").nth(1).unwrap();
-                let _ = tx.send(pty.split_whitespace().next().unwrap().to_string());
-                sent = true;
-            }
-        }
-        String::from_utf8_lossy(&text).into_owned()
+        let mut text = String::new();
+        let _ = stdout.read_to_string(&mut text);
+        text
     });
-    let pty = rx
-        .recv_timeout(Duration::from_secs(20))
-        .expect("qemu printed its pty");
-    (child, pty, reader)
+    listener.set_nonblocking(false).unwrap();
+    let (stream, _) = listener.accept().unwrap();
+    stream.set_nodelay(true).unwrap();
+    (child, Line(stream), reader)
 }
 
 /// What the firmware printed, once QEMU has exited (killed after `limit`).
@@ -449,21 +704,11 @@ fn finish(
 
 /// One session: the emulator (with `faults`) on QEMU's UART; the tapped traffic, the emulator's
 /// report and the firmware's counters.
-fn hil_session(
-    faults: Faults,
-) -> (
-    Tap<serialport::TTYPort>,
-    EmulatorReport,
-    BTreeMap<String, String>,
-) {
-    let (child, pty, reader) = qemu_hil();
-    let mut port = serialport::new(&pty, 115_200)
-        .timeout(Duration::from_millis(100))
-        .open_native()
-        .unwrap();
+fn hil_session(faults: Faults) -> (Tap<Line>, EmulatorReport, BTreeMap<String, String>) {
+    let (child, mut line, reader) = qemu_hil();
     // The firmware waits for a first byte: an empty frame, ignored by every decoder.
-    port.write_all(&[0]).unwrap();
-    let mut tap = Tap::new(port);
+    line.write_all(&[0]).unwrap();
+    let mut tap = Tap::new(line);
     let config = EmulatorConfig::lockstep().with_faults(faults);
     let report = Emulator::new(&rig_f64(), config).unwrap().run(&mut tap);
     let counters = finish(child, reader, Duration::from_secs(20));

@@ -18,7 +18,6 @@
 use contact_core::controller::{Controller, Feedback, Kinematics, Measurement};
 use contact_core::scenario::{self, Surface};
 use contact_firmware::console::Console;
-use contact_firmware::count::Counter;
 use contact_firmware::hash::Fnv1a;
 use contact_firmware::uart::Uart0;
 use contact_firmware::{exit, stack};
@@ -26,7 +25,23 @@ use contact_wire::{
     flags, CommandFrame, Decoder, DeviceMsg, ErrorClass, FrameBuf, HostMsg, SequenceCheck,
     MAX_FRAME, VERSION,
 };
-use cortex_m_rt::entry;
+use core::sync::atomic::{AtomicU32, Ordering};
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::{entry, exception};
+
+/// Control periods elapsed (SysTick interrupts, one per period).
+static PERIODS: AtomicU32 = AtomicU32::new(0);
+
+#[exception]
+fn SysTick() {
+    PERIODS.fetch_add(1, Ordering::Relaxed);
+}
+
+/// Every other interrupt: the UART's receive interrupt, which only wakes the core.
+#[exception]
+unsafe fn DefaultHandler(_irqn: i16) {
+    Uart0::clear_interrupt();
+}
 
 #[cfg(not(feature = "panic-never"))]
 #[panic_handler]
@@ -42,8 +57,8 @@ const TICKS: u32 = 500;
 /// Generous because here the far end is an emulator on a time-shared host, which can stall
 /// for a hundred periods; a rig with a real-time device would set a few periods.
 const LOST_PERIODS: u32 = 500;
-/// Time to let the last frame leave the UART before the program ends, SysTick steps (0.2 s).
-const DRAIN_STEPS: u32 = 5_000_000;
+/// Periods to let the last frame leave the UART before the program ends.
+const DRAIN_PERIODS: u32 = 200;
 /// SysTick steps per second without `-icount` (QEMU clocks SysTick at 25 MHz on this board).
 const SYSTICK_HZ: u32 = 25_000_000;
 
@@ -65,7 +80,6 @@ fn main() -> ! {
     let Some(p) = cortex_m::Peripherals::take() else {
         exit(false)
     };
-    let counter = Counter::new(p.SYST);
     let mut uart = Uart0::new();
 
     let cfg = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
@@ -78,10 +92,19 @@ fn main() -> ! {
         exit(false)
     };
     let f_d = cfg.force.f_d;
-    let period_steps = (cfg.dt * f64::from(SYSTICK_HZ)) as u32;
+    // SysTick interrupts once per control period (host time: QEMU runs without -icount here).
+    let mut syst = p.SYST;
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(((cfg.dt * f64::from(SYSTICK_HZ)) as u32).clamp(2, 0x00FF_FFFF) - 1);
+    syst.clear_current();
+    syst.enable_interrupt();
+    syst.enable_counter();
+    uart.enable_rx_interrupt();
 
     // 1. The host is there once it sends something.
-    while uart.try_recv().is_none() {}
+    while uart.try_recv().is_none() {
+        cortex_m::asm::wfi();
+    }
     send(&mut uart, &HostMsg::Connect { version: VERSION });
 
     let mut decoder = Decoder::<DeviceMsg>::new();
@@ -91,17 +114,16 @@ fn main() -> ! {
     let mut connected = false;
     let mut ticks = 0u32;
     let mut last_seq = 0u32;
-    // SysTick steps since the last good frame.
-    let mut quiet = 0u32;
-    let mut mark = counter.now();
+    // The period count at the last good frame.
+    let mut heard = PERIODS.load(Ordering::Relaxed);
     let lost = loop {
-        let now = counter.now();
-        quiet = quiet.saturating_add(mark.wrapping_sub(now) & 0x00FF_FFFF);
-        mark = now;
-        if quiet / period_steps.max(1) >= LOST_PERIODS {
+        if PERIODS.load(Ordering::Relaxed).wrapping_sub(heard) >= LOST_PERIODS {
             break true;
         }
         let Some(byte) = uart.try_recv() else {
+            // Sleep until the next byte or period. A byte that lands between the check and
+            // the `wfi` is picked up at the next period's interrupt at the latest.
+            cortex_m::asm::wfi();
             continue;
         };
         let Some(frame) = decoder.feed(byte) else {
@@ -125,7 +147,7 @@ fn main() -> ! {
                 connected = h.version == VERSION;
                 seq = SequenceCheck::expecting(0);
                 controller.reset();
-                quiet = 0;
+                heard = PERIODS.load(Ordering::Relaxed);
             }
             DeviceMsg::Sensor(s) if connected => {
                 if seq.check(s.seq).is_err() {
@@ -136,7 +158,7 @@ fn main() -> ! {
                     n.non_finite += 1;
                     continue;
                 }
-                quiet = 0;
+                heard = PERIODS.load(Ordering::Relaxed);
                 last_seq = s.seq;
                 if ticks == TICKS {
                     break false;
@@ -172,12 +194,9 @@ fn main() -> ! {
             flags: flags::STOP,
         }),
     );
-    let mut waited = 0u32;
-    let mut mark = counter.now();
-    while waited < DRAIN_STEPS {
-        let now = counter.now();
-        waited = waited.saturating_add(mark.wrapping_sub(now) & 0x00FF_FFFF);
-        mark = now;
+    let start = PERIODS.load(Ordering::Relaxed);
+    while PERIODS.load(Ordering::Relaxed).wrapping_sub(start) < DRAIN_PERIODS {
+        cortex_m::asm::wfi();
     }
     out.str("hil")
         .kv("ticks", u64::from(ticks))
