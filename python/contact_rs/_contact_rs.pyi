@@ -39,6 +39,7 @@ __all__ = [
     "loop_bandwidth_hz",
     "read_run",
     "simulate",
+    "spectral_radius",
     "sweep",
     "tustin",
 ]
@@ -168,6 +169,8 @@ class Scenario:
     """Lower command limit (anti-windup on G_f); -inf: none."""
     command_max: float
     """Upper command limit; inf: none."""
+    post_contact_gain: float
+    """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch)."""
     prewarp_hz: float | None
     """Tustin prewarp frequency of every law, Hz; None: plain bilinear."""
     # Plant.
@@ -236,6 +239,10 @@ class Scenario:
     @classmethod
     def pulse(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long)."""
+    @classmethod
+    def robust(cls, environment: str, **fields: Any) -> Scenario:
+        """The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+        override fields (the pulse fields give the Figs. 9-10 run)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of fields (as `to_dict` returns); missing fields take the values
@@ -352,6 +359,10 @@ class SweepResult:
     def traces(self) -> list[Run] | None:
         """One `Run` per row when `traces=True`, else None."""
     @property
+    def base(self) -> Scenario:
+        """The scenario the grid's values are applied to (row `i` is `base` with the values of row
+        `i`, applied in the field table's order)."""
+    @property
     def rows(self) -> range:
         """The rows of the grid these results hold, `range(start, stop)` (the whole grid unless
         the sweep ran with `rows=`)."""
@@ -419,6 +430,10 @@ def frequency_response(
 def loop_bandwidth_hz(scenario: Scenario, loop: str) -> float | None:
     """The 3-dB bandwidth of a closed loop of `scenario`, Hz (the lowest frequency where the gain
     falls to 1/sqrt(2) of its DC value), or None if it does not below Nyquist."""
+
+def spectral_radius(scenario: Scenario, loop: str) -> float | None:
+    """The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None
+    when the loop has no state."""
 
 def read_run(path: str | PathLike[str]) -> Run:
     """Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
