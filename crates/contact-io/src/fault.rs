@@ -2,8 +2,8 @@
 //! records what the runner commanded, so a test can check that a fault ends in zero torque.
 
 use crate::hal::{Error, ErrorKind, ErrorType, Rig};
-use contact_core::metrics::EnergyTerms;
 use contact_core::controller::Measurement;
+use contact_core::metrics::EnergyTerms;
 use contact_core::sim::Truth;
 use core::fmt;
 use std::time::Duration;

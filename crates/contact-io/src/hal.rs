@@ -4,8 +4,8 @@
 //! The loop is read (state) -> update -> write (command): a [`Rig`] bundles the capabilities
 //! the runner needs; [`Bundle`] builds one from separate sensors and an actuator.
 
-use contact_core::metrics::EnergyTerms;
 use contact_core::controller::Measurement;
+use contact_core::metrics::EnergyTerms;
 use contact_core::sim::Truth;
 use core::convert::Infallible;
 use core::fmt;
