@@ -42,6 +42,9 @@ LD_LIBRARY_PATH="$pylib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" cargo test -p cont
 step "cargo package (the library crates, verified from their packaged sources)"
 cargo package --workspace --exclude contact-py --exclude contact-rs --quiet
 
+step "firmware on QEMU's Cortex-M4F (scripts/embedded.sh)"
+bash scripts/embedded.sh
+
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 

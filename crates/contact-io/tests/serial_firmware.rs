@@ -1,0 +1,928 @@
+//! The firmware on QEMU's Cortex-M4F board (`firmware/`), checked against the host.
+//!
+//! These tests need the firmware built for `thumbv7em-none-eabihf` and `qemu-system-arm`;
+//! `bash scripts/embedded.sh` builds, installs and runs them (`cargo test -- --ignored`), and
+//! writes the summary line it prints last. They are `#[ignore]`d in the plain workspace run,
+//! which has neither.
+
+use contact_core::controller::Feedback;
+use contact_core::scenario::{self, Surface};
+use contact_core::sim::{SimConfig, Simulation};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Length of the target's runs, s (as in `firmware/src/bin/bench.rs`).
+const DURATION: f64 = 0.5;
+/// The flash and stack budgets of the firmware.
+const FLASH_LIMIT: u64 = 64 * 1024;
+const STACK_LIMIT: u64 = 8 * 1024;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn elf(bin: &str) -> PathBuf {
+    let p = repo()
+        .join("firmware/target/thumbv7em-none-eabihf/release")
+        .join(bin);
+    assert!(
+        p.exists(),
+        "{} missing: build it with `bash scripts/embedded.sh`",
+        p.display()
+    );
+    p
+}
+
+/// Run `bin` on QEMU with instruction counting; its semihosting output.
+fn qemu_bench(bin: &str) -> String {
+    let out = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(["-monitor", "none", "-serial", "null"])
+        .args(["-icount", "shift=0,sleep=off"])
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(elf(bin))
+        .output()
+        .expect("qemu-system-arm runs (scripts/embedded.sh installs it)");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "firmware failed: {text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
+/// The lines starting with `tag`, as key=value maps.
+fn lines(text: &str, tag: &str) -> Vec<BTreeMap<String, String>> {
+    text.lines()
+        .filter(|l| l.split_whitespace().next() == Some(tag))
+        .map(|l| {
+            l.split_whitespace()
+                .skip(1)
+                .filter_map(|kv| kv.split_once('='))
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(m: &BTreeMap<String, String>, key: &str) -> u64 {
+    let v = m.get(key).unwrap_or_else(|| panic!("no {key} in {m:?}"));
+    match v.strip_prefix("0x") {
+        Some(h) => u64::from_str_radix(h, 16).unwrap(),
+        None => v.parse().unwrap(),
+    }
+}
+
+fn f32_of(m: &BTreeMap<String, String>, key: &str) -> f32 {
+    f32::from_bits(num(m, key) as u32)
+}
+
+/// FNV-1a 64 over the little-endian bytes of every tick's command bits (as the firmware).
+fn fnv1a(commands: impl IntoIterator<Item = f32>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for c in commands {
+        for b in c.to_bits().to_le_bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn steel_f32() -> SimConfig<f32> {
+    let mut c = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
+    c.duration = DURATION;
+    c
+}
+
+/// The host's run of the target's scenario: hash and the metrics report.
+fn host_run() -> (u64, contact_core::metrics::Report<f32>) {
+    let mut sim = Simulation::new(&steel_f32()).unwrap();
+    let mut commands = Vec::new();
+    let report = sim.run(|r| commands.push(r.output.command));
+    (fnv1a(commands), report)
+}
+
+#[test]
+fn fnv1a_matches_the_reference_vectors() {
+    // FNV-1a 64 of "" and of "a" (the published test vectors), through the same loop.
+    let raw = |bytes: &[u8]| {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    };
+    assert_eq!(raw(b""), 0xcbf2_9ce4_8422_2325);
+    assert_eq!(raw(b"a"), 0xaf63_dc4c_8601_ec8c);
+    assert_eq!(fnv1a([f32::from_bits(0x6463_6261)]), raw(b"abcd"));
+}
+
+/// A function or object of an ELF's symbol table.
+struct Symbol {
+    name: String,
+    address: u64,
+    size: u64,
+}
+
+/// Section name -> (size, flags).
+type Sections = BTreeMap<String, (u64, u64)>;
+
+/// The sections and symbols of a 32-bit little-endian ELF.
+fn sections(path: &Path) -> (Sections, Vec<Symbol>) {
+    let b = std::fs::read(path).unwrap();
+    let u16_at = |o: usize| u16::from_le_bytes([b[o], b[o + 1]]) as usize;
+    let u32_at = |o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as u64;
+    assert_eq!(&b[..5], b"\x7fELF\x01", "a 32-bit ELF");
+    let (shoff, shentsize, shnum, shstrndx) = (
+        u32_at(0x20) as usize,
+        u16_at(0x2e),
+        u16_at(0x30),
+        u16_at(0x32),
+    );
+    let sh = |i: usize| shoff + i * shentsize;
+    let cstr = |o: usize| {
+        let end = b[o..].iter().position(|&c| c == 0).unwrap();
+        String::from_utf8_lossy(&b[o..o + end]).into_owned()
+    };
+    let strtab = u32_at(sh(shstrndx) + 0x10) as usize;
+    let mut out = BTreeMap::new();
+    let mut symbols = Vec::new();
+    for i in 0..shnum {
+        let s = sh(i);
+        let name = cstr(strtab + u32_at(s) as usize);
+        let (kind, flags, offset, size, link, entsize) = (
+            u32_at(s + 4),
+            u32_at(s + 8),
+            u32_at(s + 0x10) as usize,
+            u32_at(s + 0x14),
+            u32_at(s + 0x18) as usize,
+            u32_at(s + 0x24) as usize,
+        );
+        if kind == 2 {
+            // SYMTAB: (name, size) of every function and object.
+            let names = u32_at(sh(link) + 0x10) as usize;
+            for k in 0..size as usize / entsize {
+                let e = offset + k * entsize;
+                let info = b[e + 12] & 0xF;
+                if info == 1 || info == 2 {
+                    symbols.push(Symbol {
+                        name: cstr(names + u32_at(e) as usize),
+                        address: u32_at(e + 4),
+                        size: u32_at(e + 8),
+                    });
+                }
+            }
+        }
+        out.insert(name, (size, flags));
+    }
+    (out, symbols)
+}
+
+/// Flash (text + rodata + vectors + data's load image), RAM (data + bss + uninit) and
+/// contact-core's share of flash (its symbols, by mangled name).
+fn footprint(path: &Path) -> (u64, u64, u64) {
+    let (s, symbols) = sections(path);
+    let size = |n: &str| s.get(n).map_or(0, |v| v.0);
+    let flash = size(".vector_table") + size(".text") + size(".rodata") + size(".data");
+    let ram = size(".data") + size(".bss") + size(".uninit");
+    let core: u64 = symbols
+        .iter()
+        .filter(|s| s.name.contains("contact_core"))
+        .map(|s| s.size)
+        .sum();
+    (flash, ram, core)
+}
+
+/// Instruction figures from the bench output: per configuration (surface, feedback) the mean
+/// instructions of a free and an in-contact controller update and of a plant period.
+struct Costs {
+    per_step: f64,
+    rows: Vec<(String, String, f64, f64, f64)>,
+}
+
+fn costs(text: &str) -> Costs {
+    let cal = &lines(text, "calibration")[0];
+    let per_step = num(cal, "instructions") as f64 / num(cal, "steps") as f64;
+    let oh = &lines(text, "overhead")[0];
+    let overhead = num(oh, "steps") as f64 / num(oh, "n") as f64;
+    let mean = |m: &BTreeMap<String, String>, k: &str| {
+        let n = num(m, &format!("{k}_n"));
+        assert!(n > 0, "no {k} ticks in {m:?}");
+        (num(m, &format!("{k}_steps")) as f64 / n as f64 - overhead) * per_step
+    };
+    let rows = lines(text, "cost")
+        .iter()
+        .map(|m| {
+            (
+                m["surface"].clone(),
+                m["feedback"].clone(),
+                mean(m, "free"),
+                mean(m, "contact"),
+                mean(m, "plant"),
+            )
+        })
+        .collect();
+    Costs { per_step, rows }
+}
+
+fn summary_path() -> PathBuf {
+    repo().join("firmware/target/embedded-summary.txt")
+}
+
+/// The target's self-contained run equals the host's bit for bit; the footprint and stack are
+/// within budget; the figures in docs/embedded.md are the measured ones.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn target_run_equals_host_and_fits() {
+    let text = qemu_bench("bench");
+    let run = &lines(&text, "run")[0];
+    let target_hash = num(run, "hash");
+    let (host_hash, report) = host_run();
+    assert_eq!(num(run, "ticks"), steel_f32().ticks());
+    assert_eq!(
+        target_hash, host_hash,
+        "command bits differ between the Cortex-M4F and the host"
+    );
+    // The metrics agree bit for bit too.
+    let m = &lines(&text, "metrics")[0];
+    assert_eq!(
+        f32_of(m, "peak_force").to_bits(),
+        report.peak_force.to_bits()
+    );
+    assert_eq!(f32_of(m, "overshoot").to_bits(), report.overshoot.to_bits());
+    assert_eq!(
+        f32_of(m, "settling_time").to_bits(),
+        report.settling_time.unwrap_or(f32::NAN).to_bits()
+    );
+    assert_eq!(num(m, "bounces"), u64::from(report.bounces));
+    assert_eq!(m["verdict"], report.verdict.name());
+
+    let c = costs(&text);
+    assert!(
+        (c.per_step - 40.0).abs() < 0.5,
+        "SysTick step {} instructions",
+        c.per_step
+    );
+    assert_eq!(c.rows.len(), 9);
+    let worst = c
+        .rows
+        .iter()
+        .map(|r| r.2.max(r.3))
+        .fold(0.0f64, f64::max)
+        .round() as u64;
+
+    let stack = &lines(&text, "stack")[0];
+    let high_water = num(stack, "high_water");
+    assert!(
+        high_water <= STACK_LIMIT,
+        "stack {high_water} B > {STACK_LIMIT} B"
+    );
+    let (bench_flash, bench_ram, bench_core) = footprint(&elf("bench"));
+    // The deployable firmware (controller and codec; the rig is behind the UART).
+    let (flash, ram, core) = footprint(&elf("hil"));
+    assert!(
+        flash <= FLASH_LIMIT,
+        "hil flash {flash} B > {FLASH_LIMIT} B"
+    );
+
+    let summary = format!(
+        "target_hash={target_hash:016x} host_hash={host_hash:016x} insn_per_tick={worst} \
+         bench_flash={bench_flash} bench_ram={bench_ram} bench_core={bench_core} \
+         bench_stack={high_water} flash={flash} ram={ram} core={core}"
+    );
+    std::fs::write(summary_path().with_extension("bench"), &summary).unwrap();
+    let table = docs_table(
+        &c,
+        (bench_flash, bench_ram, bench_core, high_water),
+        (flash, ram, core),
+    );
+    std::fs::write(summary_path().with_extension("table"), &table).unwrap();
+}
+
+fn docs_table(c: &Costs, bench: (u64, u64, u64, u64), hil: (u64, u64, u64)) -> String {
+    let mut t = String::new();
+    t.push_str("Instructions (mean per call, QEMU `-icount shift=0`, SysTick step ");
+    t.push_str(&format!("{:.1} instructions):\n\n", c.per_step));
+    t.push_str("| surface | feedback | `Controller::update`, free | `Controller::update`, in contact | plant period |\n");
+    t.push_str("|---|---|---:|---:|---:|\n");
+    for (surface, feedback, free, contact, plant) in &c.rows {
+        t.push_str(&format!(
+            "| {surface} | {feedback} | {free:.0} | {contact:.0} | {plant:.0} |\n"
+        ));
+    }
+    t.push_str(&format!(
+        "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss):\n\n\
+         | firmware | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
+         |---|---:|---:|---:|---:|\n\
+         | `hil` (controller + codec; the deployable part) | {} | {} | {} | see `embedded:` line |\n\
+         | `bench` (controller + plant + metrics, nine runs) | {} | {} | {} | {} |\n",
+        hil.0, hil.1, hil.2, bench.0, bench.1, bench.2, bench.3
+    ));
+    t
+}
+
+/// Cortex-M4 cycles of one instruction, (best, worst), from its disassembly: ARM Cortex-M4
+/// Technical Reference Manual r0p1, Table 3-1 (integer: 1 for data processing and multiply,
+/// 2 for a load or store, 1 when pipelined behind another, 1 + N for multiple transfers,
+/// 1 + P for a taken branch with P = 1 to 3 pipeline refill) and Table 7-1 (FPU: 1 for
+/// VADD/VSUB/VMUL/VABS/VNEG/VCMP/VCVT/VMOV/VMRS, 3 for VMLA/VMLS/VFMA/VFMS, 14 for
+/// VDIV/VSQRT, 2 for VLDR/VSTR, 1 + N for VLDM/VSTM/VPUSH/VPOP). Zero flash wait states
+/// (at 168 MHz an STM32F4's ART accelerator hides most of them).
+fn cycles(text: &str) -> (u32, u32, &'static str) {
+    let mut it = text.split_whitespace();
+    let mnemonic = it.next().unwrap_or("");
+    let operands: String = it.collect::<Vec<_>>().join(" ");
+    let base = mnemonic.trim_end_matches(".w").trim_end_matches(".n");
+    let registers = || {
+        // {r4, r5, r7, lr} or {d8-d9}: words transferred.
+        let inner = operands
+            .split('{')
+            .nth(1)
+            .and_then(|r| r.split('}').next())
+            .unwrap_or("");
+        inner
+            .split(',')
+            .map(|r| {
+                let r = r.trim();
+                let words = if r.starts_with('d') { 2 } else { 1 };
+                match r.split_once('-') {
+                    Some((a, b)) => {
+                        let n = |x: &str| {
+                            x.trim_start_matches(|c: char| c.is_alphabetic())
+                                .parse::<u32>()
+                                .unwrap_or(0)
+                        };
+                        words * (n(b) + 1).saturating_sub(n(a))
+                    }
+                    None => words,
+                }
+            })
+            .sum::<u32>()
+    };
+    let conditional_branch =
+        base.len() == 3 && base.starts_with('b') && !matches!(base, "bic" | "blx");
+    match base {
+        _ if base.starts_with("vdiv") || base.starts_with("vsqrt") => (14, 14, "fp div/sqrt"),
+        _ if ["vmla", "vmls", "vfma", "vfms", "vnml", "vfnm"]
+            .iter()
+            .any(|p| base.starts_with(p)) =>
+        {
+            (3, 3, "fp multiply-accumulate")
+        }
+        _ if base.starts_with("vldr") || base.starts_with("vstr") => (2, 2, "fp load/store"),
+        _ if ["vldm", "vstm", "vpush", "vpop"]
+            .iter()
+            .any(|p| base.starts_with(p)) =>
+        {
+            let n = registers();
+            (1 + n, 1 + n, "fp load/store")
+        }
+        _ if base.starts_with('v') => (1, 1, "fp arithmetic/move"),
+        "push" | "pop" | "ldm" | "ldmia" | "stm" | "stmia" | "stmdb" | "ldmdb" => {
+            let n = registers();
+            if base == "pop" && operands.contains("pc") {
+                (2 + n, 4 + n, "load/store multiple")
+            } else {
+                (1 + n, 1 + n, "load/store multiple")
+            }
+        }
+        "b" | "bl" | "bx" | "blx" => (2, 4, "branch"),
+        "cbz" | "cbnz" => (1, 4, "branch"),
+        _ if conditional_branch => (1, 4, "branch"),
+        _ if base.starts_with("ldrd") || base.starts_with("strd") => (2, 3, "load/store"),
+        _ if base.starts_with("ldr") || base.starts_with("str") => (1, 2, "load/store"),
+        _ if base.starts_with("sdiv") || base.starts_with("udiv") => (2, 12, "integer divide"),
+        _ => (1, 1, "integer"),
+    }
+}
+
+/// The dynamic instruction mix of `Controller::update` (every call of the bench: nine
+/// configurations plus the self-contained run), from QEMU's per-instruction trace restricted
+/// to the controller's functions; cross-checked against the SysTick count.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn target_instruction_mix_gives_cycle_estimate() {
+    let bench = elf("bench");
+    let (_, symbols) = sections(&bench);
+    let find = |needle: &str| {
+        symbols
+            .iter()
+            .find(|s| s.name.contains(needle))
+            .unwrap_or_else(|| panic!("no symbol {needle}"))
+    };
+    let update = find("Controller$LT$T$GT$6update");
+    let tick = find("controller_tick");
+    let path: Vec<&Symbol> = symbols
+        .iter()
+        .filter(|s| {
+            [
+                "Controller$LT$T$GT$6update",
+                "Controller$LT$T$GT$8switched",
+                "Controller$LT$T$GT$5fault",
+                "controller_tick",
+            ]
+            .iter()
+            .any(|n| s.name.contains(n))
+        })
+        .collect();
+    assert_eq!(path.len(), 4, "update, switched, fault, controller_tick");
+    let ranges: Vec<String> = path
+        .iter()
+        .map(|s| format!("0x{:x}+0x{:x}", s.address & !1, s.size))
+        .collect();
+    let log = repo().join("firmware/target/mix.log");
+    let out = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(["-monitor", "none", "-serial", "null"])
+        .args(["-icount", "shift=0,sleep=off", "-singlestep"])
+        .args(["-d", "in_asm,exec,nochain", "-dfilter", &ranges.join(",")])
+        .arg("-D")
+        .arg(&log)
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(&bench)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    let _ = std::fs::remove_file(&log);
+    // "0x000009c0:  b5f0       push     {r4, r5, r6, r7, lr}" once per translation;
+    // "Trace 0: 0x... [00800400/000009c0/...] symbol" once per execution.
+    let mut disasm: BTreeMap<u64, String> = BTreeMap::new();
+    let mut executed: BTreeMap<u64, u64> = BTreeMap::new();
+    for line in text.lines() {
+        if let Some(rest) = line.strip_prefix("0x") {
+            if let Some((addr, ins)) = rest.split_once(":  ") {
+                let a = u64::from_str_radix(addr, 16).unwrap();
+                // Skip the encoding (hex halfwords) to the mnemonic.
+                let ins = ins
+                    .split_whitespace()
+                    .skip_while(|w| w.len() == 4 && w.chars().all(|c| c.is_ascii_hexdigit()))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                disasm.insert(a, ins);
+            }
+        } else if line.starts_with("Trace ") {
+            let pc = line
+                .split('[')
+                .nth(1)
+                .and_then(|r| r.split('/').nth(1))
+                .unwrap();
+            *executed
+                .entry(u64::from_str_radix(pc, 16).unwrap())
+                .or_default() += 1;
+        }
+    }
+    let calls = executed[&(update.address & !1)];
+    let tick_calls = executed[&(tick.address & !1)];
+    let total: u64 = executed.values().sum();
+    let per_update = (total - 5 * tick_calls) as f64 / calls as f64;
+    let (mut lo, mut hi) = (0u64, 0u64);
+    let mut classes: BTreeMap<&str, u64> = BTreeMap::new();
+    for (pc, n) in &executed {
+        if (tick.address & !1..(tick.address & !1) + tick.size).contains(pc) {
+            continue;
+        }
+        let ins = disasm
+            .get(pc)
+            .unwrap_or_else(|| panic!("no disassembly at {pc:#x}"));
+        let (a, b, class) = cycles(ins);
+        lo += u64::from(a) * n;
+        hi += u64::from(b) * n;
+        *classes.entry(class).or_default() += n;
+    }
+    // The SysTick figure (which includes controller_tick's own instructions) agrees.
+    let bench_text = qemu_bench("bench");
+    let c = costs(&bench_text);
+    let rows = lines(&bench_text, "cost");
+    let n: u64 = rows
+        .iter()
+        .map(|m| num(m, "free_n") + num(m, "contact_n"))
+        .sum();
+    let systick: f64 = c
+        .rows
+        .iter()
+        .zip(&rows)
+        .map(|(r, m)| r.2 * num(m, "free_n") as f64 + r.3 * num(m, "contact_n") as f64)
+        .sum::<f64>()
+        / n as f64;
+    // SysTick brackets the call in the bench loop: its argument set-up and the copy of the
+    // returned `Output` come on top of what the trace sees inside the functions.
+    let traced = per_update + 5.0;
+    assert!(
+        traced <= systick + 1.0 && systick - traced <= 16.0,
+        "trace {traced:.1} vs SysTick {systick:.1} instructions per update"
+    );
+    let (lo, hi) = (lo as f64 / calls as f64, hi as f64 / calls as f64);
+    let mut t = format!(
+        "Instruction mix of `Controller::update` over its {calls} calls in `bench` (QEMU \
+         `-singlestep -d in_asm,exec` restricted to the controller's functions): \
+         {per_update:.1} instructions per call inside the controller's functions (SysTick, with \
+         the bench loop's call and result copy: {systick:.1}).\n\n\
+         | class | share |\n|---|---:|\n"
+    );
+    for (class, k) in &classes {
+        t.push_str(&format!(
+            "| {class} | {:.1} % |\n",
+            100.0 * *k as f64 / (total - 5 * tick_calls) as f64
+        ));
+    }
+    t.push_str(&format!(
+        "\nEstimated Cortex-M4F cycles per update: {lo:.0} to {hi:.0} (best: every load \
+         pipelined, every branch not taken or refilled in one cycle; worst: no pipelining, \
+         3-cycle refills), {:.2} to {:.2} us at 168 MHz.\n",
+        lo / 168.0,
+        hi / 168.0
+    ));
+    std::fs::write(summary_path().with_extension("mix"), t).unwrap();
+}
+
+// ---- hardware in the loop: the firmware's controller against the host's device emulator ----
+
+use contact_core::controller::{Controller, Kinematics, Measurement};
+use contact_core::plant::Plant;
+use contact_core::sim::{TickRecord, Truth};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults};
+use contact_io::recorder::{run_metadata, Recorder, RecorderOptions, StateMsg};
+use contact_io::serial::Port;
+use contact_io::wire::{CommandFrame, Decoder, DeviceMsg, HostMsg, SensorFrame};
+use std::io::{self, Read, Write};
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// Control periods of the firmware's run (as `firmware/src/bin/hil.rs`).
+const HIL_TICKS: usize = 500;
+
+/// A port that copies what crosses it: the sensor frames the emulator sends and the commands
+/// the firmware answers, decoded with the same codec.
+struct Tap<P> {
+    inner: P,
+    from_device: Decoder<DeviceMsg>,
+    from_host: Decoder<HostMsg>,
+    sensors: Vec<SensorFrame>,
+    commands: Vec<CommandFrame>,
+}
+
+impl<P> Tap<P> {
+    fn new(inner: P) -> Self {
+        Self {
+            inner,
+            from_device: Decoder::new(),
+            from_host: Decoder::new(),
+            sensors: Vec::new(),
+            commands: Vec::new(),
+        }
+    }
+}
+
+impl<P: Read> Read for Tap<P> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            if let Some(Ok(HostMsg::Command(c))) = self.from_host.feed(b) {
+                self.commands.push(c);
+            }
+        }
+        Ok(n)
+    }
+}
+
+impl<P: Write> Write for Tap<P> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        for &b in &buf[..n] {
+            if let Some(Ok(DeviceMsg::Sensor(s))) = self.from_device.feed(b) {
+                self.sensors.push(s);
+            }
+        }
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl<P: Port> Port for Tap<P> {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.inner.set_read_timeout(timeout)
+    }
+}
+
+/// The rig the emulator serves: the paper's steel impact (`f64` plant).
+fn rig_f64() -> SimConfig<f64> {
+    let mut c = scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    c.duration = DURATION;
+    c
+}
+
+/// The host's end of the firmware's UART: a TCP connection from QEMU
+/// (`-serial tcp:127.0.0.1:PORT`). A pseudo-terminal (`-serial pty`) works too, but QEMU
+/// polls a pty's connection state on a timer and stalls delivery now and then, which a
+/// lockstep test cannot tell from a lost frame.
+struct Line(std::net::TcpStream);
+
+impl Read for Line {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.0.read(buf)
+    }
+}
+
+impl Write for Line {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl Port for Line {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.0
+            .set_read_timeout(Some(timeout.max(Duration::from_millis(1))))
+    }
+}
+
+/// QEMU running `hil`, its UART0 connected to a TCP listener on 127.0.0.1: the process, the
+/// line, and a thread collecting what the firmware prints.
+fn qemu_hil() -> (Child, Line, std::thread::JoinHandle<String>) {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let mut child = Command::new("qemu-system-arm")
+        .args([
+            "-M",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-nographic",
+            "-monitor",
+            "none",
+        ])
+        .arg("-serial")
+        .arg(format!("tcp:127.0.0.1:{port},nodelay=on"))
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(elf("hil"))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("qemu-system-arm runs (scripts/embedded.sh installs it)");
+    let mut stdout = child.stdout.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = stdout.read_to_string(&mut text);
+        text
+    });
+    listener.set_nonblocking(false).unwrap();
+    let (stream, _) = listener.accept().unwrap();
+    stream.set_nodelay(true).unwrap();
+    (child, Line(stream), reader)
+}
+
+/// What the firmware printed, once QEMU has exited (killed after `limit`).
+fn finish(
+    mut child: Child,
+    reader: std::thread::JoinHandle<String>,
+    limit: Duration,
+) -> BTreeMap<String, String> {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = child.wait().unwrap();
+    let text = reader.join().unwrap();
+    assert!(status.success(), "firmware failed ({status}): {text}");
+    lines(&text, "hil")
+        .pop()
+        .unwrap_or_else(|| panic!("no counters from the firmware: {text}"))
+}
+
+/// One session: the emulator (with `faults`) on QEMU's UART; the tapped traffic, the emulator's
+/// report and the firmware's counters.
+fn hil_session(faults: Faults) -> (Tap<Line>, EmulatorReport, BTreeMap<String, String>) {
+    let (child, mut line, reader) = qemu_hil();
+    // The firmware waits for a first byte: an empty frame, ignored by every decoder.
+    line.write_all(&[0]).unwrap();
+    let mut tap = Tap::new(line);
+    let config = EmulatorConfig::lockstep().with_faults(faults);
+    let report = Emulator::new(&rig_f64(), config).unwrap().run(&mut tap);
+    let counters = finish(child, reader, Duration::from_secs(20));
+    (tap, report, counters)
+}
+
+/// The in-process simulation of the same arrangement: the `f64` plant, an `f32` controller fed
+/// the readings rounded to `f32`, its command widened to `f64`. Per tick: the sensor frame's
+/// measurement, the command, and the record for the recording.
+fn in_process(ticks: usize) -> Vec<(Measurement<f64>, f64, TickRecord<f64>)> {
+    let rig = rig_f64();
+    let cfg = steel_f32();
+    let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
+    let kinematics = Kinematics {
+        link_length: f64::from(cfg.plant.link.length),
+        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
+    };
+    let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
+    let mut out = Vec::new();
+    for k in 0..ticks {
+        let m = plant.measurement();
+        let m32 = Measurement {
+            position: m.position as f32,
+            velocity: m.velocity as f32,
+            acceleration: m.acceleration as f32,
+            force: m.force as f32,
+        };
+        let o = controller.update(&m32, cfg.force.f_d);
+        let command = f64::from(o.command);
+        let t = k as f64 * rig.dt;
+        let record = TickRecord {
+            tick: k as u64,
+            t,
+            measurement: m,
+            force_desired: rig.force.f_d,
+            disturbance: 0.0,
+            output: contact_core::controller::Output {
+                command,
+                mode: o.mode,
+                event: o.event,
+                terms: contact_core::controller::Terms {
+                    u_f: f64::from(o.terms.u_f),
+                    u_p: f64::from(o.terms.u_p),
+                    u_v: f64::from(o.terms.u_v),
+                    u_a: f64::from(o.terms.u_a),
+                    theta_ref: f64::from(o.terms.theta_ref),
+                    unsaturated: f64::from(o.terms.unsaturated),
+                    saturated: o.terms.saturated,
+                },
+            },
+            truth: Truth::of(plant.state()),
+        };
+        out.push((m, command, record));
+        plant.step(command, 0.0);
+    }
+    out
+}
+
+fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
+    let r = s.measurement();
+    [r.position, r.velocity, r.acceleration, r.force]
+        .iter()
+        .zip([m.position, m.velocity, m.acceleration, m.force])
+        .all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
+/// The paper's arrangement over a real (emulated) serial line: the Cortex-M4F runs the
+/// controller, the host's emulator the rig. Every command equals the in-process simulation's
+/// bit for bit; the run is recorded to MCAP and reads back.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_run_equals_in_process_simulation() {
+    let (tap, report, counters) = hil_session(Faults::default());
+    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert!(report.stop_received);
+    assert_eq!(num(&counters, "ticks"), HIL_TICKS as u64, "{counters:?}");
+    for k in [
+        "framing",
+        "checksum",
+        "sequence",
+        "non_finite",
+        "restarts",
+        "lost",
+    ] {
+        assert_eq!(num(&counters, k), 0, "{k}: {counters:?}");
+    }
+    assert_eq!(
+        report.wire_errors + report.sequence_errors + report.bad_commands,
+        0
+    );
+
+    let reference = in_process(HIL_TICKS);
+    // HIL_TICKS commands, then the STOP answering the last frame.
+    assert_eq!(tap.commands.len(), HIL_TICKS + 1);
+    let stop = tap.commands[HIL_TICKS];
+    assert!(stop.is_stop() && stop.command == 0.0);
+    let mut differ = None;
+    for (k, (m, command, _)) in reference.iter().enumerate() {
+        assert!(
+            same_measurement(&tap.sensors[k], m),
+            "sensor frame {k} differs"
+        );
+        assert_eq!(tap.commands[k].seq, k as u32);
+        if tap.commands[k].command.to_bits() != command.to_bits() && differ.is_none() {
+            differ = Some(k);
+        }
+    }
+    let hil = if differ.is_none() { "equal" } else { "differ" };
+    let target_hash = num(&counters, "hash");
+    assert_eq!(
+        target_hash,
+        fnv1a(reference.iter().map(|r| r.1 as f32)),
+        "firmware hash"
+    );
+
+    // Record on the host, as a lab run would be, and read it back.
+    let path = repo().join("firmware/target/hil.mcap");
+    let config = contact_io::config_json(&rig_f64());
+    let meta = run_metadata(
+        rig_f64().dt,
+        &[("backend", "qemu-mps2-an386-uart0".to_string())],
+    );
+    let recorder = Recorder::create(&path, &config, &meta, RecorderOptions::default()).unwrap();
+    for (k, (_, _, record)) in reference.iter().enumerate() {
+        let mut r = *record;
+        // What crossed the line: the frame's readings and the firmware's command.
+        r.measurement = tap.sensors[k].measurement();
+        r.output.command = tap.commands[k].command;
+        assert!(recorder.record_state(StateMsg {
+            record: r,
+            has_truth: false
+        }));
+    }
+    let summary = recorder.finish();
+    let _ = summary;
+    let run = contact_io::read_run(&path).unwrap();
+    assert_eq!(run.ticks.len(), HIL_TICKS);
+    for (k, t) in run.ticks.iter().enumerate() {
+        assert_eq!(
+            t.output.command.to_bits(),
+            tap.commands[k].command.to_bits()
+        );
+    }
+    std::fs::write(
+        summary_path().with_extension("hil"),
+        format!(
+            "hil={hil} hil_stack={} mcap={}",
+            num(&counters, "stack"),
+            path.display()
+        ),
+    )
+    .unwrap();
+    assert_eq!(differ, None, "first differing command at tick {differ:?}");
+}
+
+/// Bad frames from the emulator reach the firmware over the UART: it counts them, never acts
+/// on them (no command answers them), and after `LOST_PERIODS` without a good frame commands
+/// zero torque with STOP.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_bad_frames_are_counted_and_end_in_zero_torque() {
+    const AT: u64 = 200;
+    let cases = [
+        (
+            "corrupt_crc",
+            Faults {
+                corrupt_crc: Some(AT),
+                ..Faults::default()
+            },
+            "checksum",
+        ),
+        (
+            "nan_force",
+            Faults {
+                nan_force: Some(AT),
+                ..Faults::default()
+            },
+            "non_finite",
+        ),
+        (
+            "drop_frame",
+            Faults {
+                drop_frame: Some(AT),
+                ..Faults::default()
+            },
+            "",
+        ),
+    ];
+    let reference = in_process(AT as usize);
+    for (name, faults, counter) in cases {
+        let (tap, report, counters) = hil_session(faults);
+        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(
+            report.ticks, AT,
+            "{name}: the plant advanced past the bad frame"
+        );
+        assert_eq!(num(&counters, "lost"), 1, "{name}: {counters:?}");
+        assert_eq!(num(&counters, "ticks"), AT, "{name}: {counters:?}");
+        if !counter.is_empty() {
+            assert_eq!(num(&counters, counter), 1, "{name}: {counters:?}");
+        }
+        // Commands up to the fault are the simulation's; the last is zero torque with STOP,
+        // and nothing answered the bad frame.
+        assert_eq!(tap.commands.len(), AT as usize + 1, "{name}");
+        for (k, (_, command, _)) in reference.iter().enumerate() {
+            assert_eq!(
+                tap.commands[k].command.to_bits(),
+                command.to_bits(),
+                "{name} tick {k}"
+            );
+        }
+        let last = tap.commands[AT as usize];
+        assert!(last.is_stop() && last.command == 0.0, "{name}: {last:?}");
+        assert_eq!(last.seq, AT as u32 - 1, "{name}");
+        assert_eq!(report.last_command, Some(last));
+    }
+}
