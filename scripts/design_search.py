@@ -566,9 +566,10 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
     return table(header, rows) + "\n\n" + limits, figs
 
 
-def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
+def mc_draws(env: str, seed: int, noise: bool = True) -> list[cr.Scenario]:
     rng = np.random.default_rng(seed)
-    base = noisy(cr.Scenario.robust(env))
+    base = cr.Scenario.robust(env)
+    base = noisy(base) if noise else base
     out = []
     for i in range(MC_DRAWS):
         f = {k: getattr(base, k) * (1.0 + rng.uniform(-MC_SPREAD, MC_SPREAD)) for k in MC_FIELDS}
@@ -602,15 +603,15 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
 
 def section_montecarlo(ref: Figures) -> str:
     rows = []
-    for n, env in enumerate(SURFACES):
-        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n)]
+    for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
+        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n, noise)]
         ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
         settle = np.array([f.settle[env] for f in figs])
         bounces = np.array([f.bounces[env] for f in figs])
         cells = [
-            env,
+            env if noise else f"{env}, no noise",
             f"{sum(ok)}/{len(figs)}",
             f"{sum(a and b for a, b in zip(ok, fast))}/{len(figs)}",
             f"{fmt_s(float(np.median(settle)))} / {fmt_s(float(np.max(settle)))}",
@@ -630,6 +631,8 @@ def section_montecarlo(ref: Figures) -> str:
             cells.append("-")
         cells.append(f"{max(f.command for f in figs):.1f}")
         rows.append(cells)
+        if env == "steel" and not noise:
+            steel = (mc_draws(env, SEED + n, noise), figs)
     header = [
         "surface",
         "settled, no bounce",
@@ -642,7 +645,20 @@ def section_montecarlo(ref: Figures) -> str:
         "pulse dev. median / worst (limit)",
         "peak demand",
     ]
-    return table(header, rows)
+    # Which rig factor goes with a bounce on steel: the mean factor of the draws that bounce
+    # against those that do not.
+    draws, figs = steel
+    nominal = cr.Scenario.robust("steel")
+    bounced = np.array([f.bounces["steel"] > 0 for f in figs])
+    parts = []
+    for k in MC_FIELDS:
+        x = np.array([getattr(d, k) / getattr(nominal, k) for d in draws])
+        parts.append(f"{k} {x[bounced].mean():.2f} against {x[~bounced].mean():.2f}")
+    note = (
+        f"\n\nOn steel without noise, {int(bounced.sum())} of {len(draws)} draws bounce. Their mean "
+        "factors, against those of the draws that do not: " + "; ".join(parts) + "."
+    )
+    return table(header, rows) + note
 
 
 def section_bounds(points: list[MapPoint]) -> str:
