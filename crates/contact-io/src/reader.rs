@@ -15,8 +15,8 @@ use crate::recorder::schema::{
     parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
     STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
 };
-use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::controller::Measurement;
+use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::sim::{TickRecord, Truth};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -124,6 +124,20 @@ pub struct RecordedRun {
     /// Why reading stopped before the end of a whole file (`None` when complete): the file
     /// ended inside a record, or the first damaged record and its byte offset.
     pub damage: Option<String>,
+}
+
+impl RecordedRun {
+    /// The configuration the run was made with, read back from the recording (see
+    /// [`crate::config::from_json`]): running it again replays the recorded ticks bit for bit.
+    pub fn config(&self) -> Result<contact_core::sim::SimConfig<f64>, crate::config::ConfigError> {
+        match &self.config_json {
+            Some(json) => crate::config::from_json(json),
+            None => Err(crate::config::ConfigError {
+                missing: vec!["contact_rs.config".into()],
+                ..Default::default()
+            }),
+        }
+    }
 }
 
 fn schema_err(topic: &str, detail: impl Into<String>) -> ReadError {

@@ -115,6 +115,74 @@ fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
 }
 
 #[test]
+fn a_recording_replays_from_its_own_configuration_bit_for_bit() {
+    let dir = common::tmp_dir("replay");
+    let mut noisy = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    noisy.plant.sensors.force.noise = 0.02;
+    noisy.plant.sensors.accelerometer.noise = 1e-3;
+    noisy.plant.seed = u64::MAX - 2;
+    let mut configs = vec![noisy];
+    for s in Surface::ALL {
+        for f in Feedback::ALL {
+            configs.push(paper::<f64>(s, f));
+        }
+    }
+    configs.push(contact_core::scenario::pulse::<f64>(
+        Surface::Cardboard,
+        Feedback::AccelVelocity,
+    ));
+    for (i, c) in configs.iter().enumerate() {
+        let path = dir.join(format!("run{i}.mcap"));
+        run_simulation(c, Some(&path)).unwrap();
+        let rec = read_run(&path).unwrap();
+        let back = rec.config().unwrap();
+        assert_eq!(&back, c, "run {i}: the configuration reads back equal");
+        // Replayed without contact-io: the plain simulation of the recorded configuration.
+        let mut sim = contact_core::sim::Simulation::new(&back).unwrap();
+        let mut replay = Vec::new();
+        sim.run(|r| replay.push(*r));
+        assert_eq!(replay.len(), rec.ticks.len());
+        for (a, b) in rec.ticks.iter().zip(&replay) {
+            common::assert_bits_eq(a, b, &format!("replay of run {i}"));
+        }
+    }
+}
+
+#[test]
+fn non_finite_values_read_back_bit_for_bit() {
+    // The force turns NaN at tick 300: the controller faults and the NaN is in the file.
+    let c = cfg();
+    let dir = common::tmp_dir("nonfinite");
+    let path = dir.join("nan.mcap");
+    let recorder = Recorder::create(
+        &path,
+        &config_json(&c),
+        &run_metadata(c.dt, &[]),
+        RecorderOptions::default(),
+    )
+    .unwrap();
+    let mut rig = FaultRig::new(SimRig::new(&c).unwrap(), Fault::NonFinite { after: 300 });
+    let mut ctl = controller_for(&c).unwrap();
+    let mut trace = Vec::new();
+    Runner::new(RunnerConfig::from_sim(&c))
+        .unwrap()
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r));
+    let nan_force = trace
+        .iter()
+        .filter(|r| r.measurement.force.is_nan())
+        .count();
+    assert!(nan_force > 0, "the fault put a NaN in the trace");
+    let run = read_run(&path).unwrap();
+    assert!(run.complete, "{:?}", run.damage);
+    assert_eq!(run.ticks.len(), trace.len());
+    for (a, b) in run.ticks.iter().zip(&trace) {
+        common::assert_bits_eq(a, b, "non-finite read_run");
+    }
+    // Unlimited command limits (inf) come back from the configuration too.
+    assert_eq!(run.config().unwrap(), c);
+}
+
+#[test]
 fn the_python_halves_fail_rather_than_skip_when_contact_python_is_set() {
     let no_python =
         std::panic::catch_unwind(|| common::python_for(Some("/nonexistent/bin/python3".into())));
