@@ -126,6 +126,20 @@ pub struct RecordedRun {
     pub damage: Option<String>,
 }
 
+impl RecordedRun {
+    /// The configuration the run was made with, read back from the recording (see
+    /// [`crate::config::from_json`]): running it again replays the recorded ticks bit for bit.
+    pub fn config(&self) -> Result<contact_core::sim::SimConfig<f64>, crate::config::ConfigError> {
+        match &self.config_json {
+            Some(json) => crate::config::from_json(json),
+            None => Err(crate::config::ConfigError {
+                missing: vec!["contact_rs.config".into()],
+                ..Default::default()
+            }),
+        }
+    }
+}
+
 fn schema_err(topic: &str, detail: impl Into<String>) -> ReadError {
     ReadError::Schema {
         topic: topic.into(),
