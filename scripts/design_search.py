@@ -661,6 +661,29 @@ def section_montecarlo(ref: Figures) -> str:
     return table(header, rows) + note
 
 
+def section_margin(ref: Figures) -> str:
+    """The trade the nominal optimum makes: the preset with its damping gains (k_v, k_a)
+    scaled, judged nominally and over the Monte Carlo's gain draws (no noise)."""
+    rows = []
+    for scale in (1.0, 1.25, 1.5):
+        def damped(s: cr.Scenario) -> cr.Scenario:
+            (kv,), den_v = s.g_v
+            (ka,), den_a = s.g_a
+            return s.replace(g_v=((kv * scale,), den_v), g_a=((ka * scale,), den_a))
+
+        nominal = damped(cr.Scenario.robust("steel"))
+        f = evaluate_constraints(nominal, one(nominal))[0]
+        cells = [f"{scale:g}", f"{f.violation(ref):.3f}", "; ".join(f.failed(ref)) or "none"]
+        for n, env in enumerate(SURFACES):
+            figs = [evaluate_constraints(damped(d), one(d))[0] for d in mc_draws(env, SEED + n, noise=False)]
+            ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
+            cells.append(f"{ok}/{len(figs)}")
+        rows.append(cells)
+    header = ["k_v, k_a x", "nominal violation", "nominal constraints missed"]
+    header += [f"{e}: settled, no bounce (Monte Carlo, no noise)" for e in SURFACES]
+    return table(header, rows)
+
+
 def section_bounds(points: list[MapPoint]) -> str:
     r = cr.Scenario.robust("steel")
     variants = [
@@ -776,6 +799,7 @@ def cmd_evaluate(args) -> None:
     sections["headline"] = section_headline(maps, figs, ref, len(points))
     sections["figures"] = section_figures(confs)
     sections["montecarlo"] = section_montecarlo(ref)
+    sections["margin"] = section_margin(ref)
     sections["bounds"] = section_bounds(points)
     sections["limits"] = section_limits(points)
     doc = DOC.read_text()
