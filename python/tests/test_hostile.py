@@ -190,7 +190,7 @@ def test_analysis_of_a_valid_scenario_is_finite() -> None:
     ],
 )
 def test_command_limit_errors_name_the_limit_set(fields: dict[str, float], field: str) -> None:
-    with pytest.raises(cr.UnorderedError) as e:
+    with pytest.raises((cr.UnorderedError, cr.OutOfRangeError)) as e:
         S(**fields).validate()
     assert e.value.field == field and str(e.value).startswith(f"{field} = "), str(e.value)
 
@@ -269,3 +269,10 @@ def test_sweep_values_and_progress_may_edit_the_scenario() -> None:
 
     r = cr.sweep(s, {"seed": Writes()}, progress=progress)
     assert len(r) == 2 and s.duration == 0.04
+
+
+def test_a_subnormal_period_is_blamed_not_the_laws() -> None:
+    # At dt = 5e-324 every law's Tustin image overflows; the field set is dt.
+    with pytest.raises(cr.ConfigError) as e:
+        cr.simulate(cr.Scenario.paper("cardboard", "velocity", dt=5e-324))
+    assert e.value.field == "dt", str(e.value)

@@ -125,6 +125,10 @@ def one(case):
         bad = problem(case, run)
         if bad is None and path is not None and len(cr.read_run(path)) != len(run):
             bad = "the recording holds %d of %d ticks" % (len(cr.read_run(path)), len(run))
+        if bad is None and path is not None:
+            plain = cr.simulate(s)
+            if (len(plain), plain.metrics["verdict"]) != (len(run), run.metrics["verdict"]):
+                bad = "recording changes the run: %d ticks, %s without" % (len(plain), plain.metrics["verdict"])
         return {"outcome": "run", "problem": bad, "verdict": run.metrics.get("verdict")}
     except CaseTimeout as e:
         return {"outcome": "hang", "step": step, "message": str(e)}

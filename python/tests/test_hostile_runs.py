@@ -48,8 +48,12 @@ def test_a_period_too_long_to_record_names_dt(tmp_path: pathlib.Path) -> None:
     with pytest.raises(cr.OutOfRangeError, match=r"^dt = 1e\+20: too long a period to record") as e:
         cr.simulate(s, record=tmp_path / "run.mcap")
     assert e.value.field == "dt"
-    r = cr.simulate(s.replace(dt=1e10, duration=1e11, accelerometer_bandwidth_hz=1e-12), record=tmp_path / "ok.mcap")
-    assert len(r) == 10
+    s = s.replace(dt=1e10, duration=1e11, accelerometer_bandwidth_hz=1e-12)
+    r = cr.simulate(s, record=tmp_path / "ok.mcap")
+    # Recording changes nothing: the whole run, even one that faults (zero torque to the end).
+    plain = cr.simulate(s)
+    assert len(r) == len(plain) == 10 and r.metrics["verdict"] == plain.metrics["verdict"]
+    assert np.array_equal(r.mode, plain.mode) and len(cr.read_run(tmp_path / "ok.mcap")) == 10
 
 
 def test_memory_limit_gives_memory_error_not_an_abort() -> None:

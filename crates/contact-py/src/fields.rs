@@ -210,10 +210,9 @@ pub struct Field {
     pub set: Set,
 }
 
-/// The most RK4 sub-steps per control period a scenario accepts. Building the plant and every
-/// tick cost O(substeps); beyond this a run is far slower than a smaller `dt` would be, and a
-/// typo such as `2**31` would hang in the plant construction.
-pub const MAX_SUBSTEPS: u64 = 10_000;
+/// The most RK4 sub-steps per control period a scenario accepts (contact-core's bound, checked
+/// when the field is set, so a typo such as `2**31` fails at once with the bound in the message).
+pub const MAX_SUBSTEPS: u64 = contact_core::plant::MAX_SUBSTEPS as u64;
 
 /// Names accepted by `environment`.
 pub const ENVIRONMENTS: &[&str] = &["sponge", "cardboard", "steel", "custom"];

@@ -129,8 +129,10 @@ pub fn tustin<'py>(
     let f = Iir::<f64, M>::tustin(&tf, dt, prewarp_hz).map_err(|e| {
         // A finite period with coefficients whose discrete form overflows: name them.
         let which = match e {
-            Error::NonFinite { param: "dt" } | Error::Singular { param: "dt" }
-                if dt.is_finite() =>
+            // Finite coefficients whose discrete image overflows (contact-core may name the
+            // polynomial or the period): say so.
+            Error::NonFinite { param: "dt" | "num" | "den" } | Error::Singular { param: "dt" }
+                if dt.is_finite() && n.iter().chain(&d).all(|x| x.is_finite()) =>
             {
                 overflowing(&n, &d, dt, prewarp_hz)
             }

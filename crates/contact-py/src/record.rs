@@ -5,6 +5,7 @@ use crate::fields::{Config, Model};
 use crate::interrupt::interruptible;
 use crate::scenario::PyScenario;
 use crate::trace::{metrics_dict, PyRun, Trace};
+use contact_core::controller::ModeEvent;
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
 use contact_io::recorder::{self, Recorder, RecorderOptions};
@@ -41,26 +42,37 @@ pub fn run_recorded(
     // One flag for the runner and for Ctrl-C.
     let stop = Arc::new(AtomicBool::new(false));
     let runner_stop = Arc::clone(&stop);
-    let run = move || -> Result<RunSummary, IoError> {
+    let run = move || -> Result<(RunSummary, Option<ModeEvent>), IoError> {
         let mut rig = SimRig::new(sim)?;
         let mut controller = contact_io::controller_for(sim)?;
-        let runner = Runner::new(RunnerConfig::from_sim(sim))?.with_stop(runner_stop);
+        // The whole run, as `simulate` without a recording gives it: a controller fault is part
+        // of the run (zero torque to the end), not a reason to stop recording it.
+        let config = RunnerConfig {
+            stop_on_controller_fault: false,
+            ..RunnerConfig::from_sim(sim)
+        };
+        let runner = Runner::new(config)?.with_stop(runner_stop);
         let recorder = Recorder::create(
             path,
             &contact_io::config_json(sim),
             &recorder::run_metadata(sim.dt, &[(CONTACT_MODELS, contact_models(scenario))]),
             RecorderOptions::default(),
         )?;
-        Ok(runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r)))
+        let summary = runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r));
+        Ok((summary, controller.fault()))
     };
-    let summary = interruptible(py, &stop, run)?.map_err(|e| match &e {
+    let (summary, fault) = interruptible(py, &stop, run)?.map_err(|e| match &e {
         IoError::Config(c) => errors::core(py, c, None),
         _ => recording_error(py, path, &e),
     })?;
     if let Some(err) = summary.recording.as_ref().and_then(|r| r.error.as_ref()) {
         return Err(recording_error(py, path, err));
     }
-    Ok(summary.report)
+    // As `Simulation::report`: a faulted run's verdict is the fault.
+    Ok(match fault {
+        Some(e) => summary.report.with_fault(e.tick as f64 * sim.dt),
+        None => summary.report,
+    })
 }
 
 /// Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)

@@ -320,6 +320,10 @@ pub fn validate(c: &Config) -> Result<SimConfig<f64>, Error> {
                     Error::Singular { .. } => Error::Singular { param: den },
                     Error::Improper { param: "num" } => Error::Improper { param: num },
                     Error::Improper { .. } => Error::Improper { param: den },
+                    Error::NonFinite { param: "num" } => Error::NonFinite { param: num },
+                    Error::NonFinite { param: "den" } => Error::NonFinite { param: den },
+                    Error::OrderTooHigh { param: "num" } => Error::OrderTooHigh { param: num },
+                    Error::OrderTooHigh { param: "den" } => Error::OrderTooHigh { param: den },
                     e => e,
                 }
             })?;
