@@ -632,3 +632,79 @@ proptest! {
         prop_assert_eq!(a.report(), ra);
     }
 }
+
+/// A trace built from pieces a contact transition is made of: decaying or growing sines around
+/// f_d, bounces (force zero, out of contact), offsets and flat stretches, in random order.
+fn transition_trace() -> impl Strategy<Value = Vec<(f64, bool)>> {
+    let piece = (
+        0usize..5,
+        20usize..400,
+        -3.0..3.0f64,
+        0.5..40.0f64,
+        -8.0..8.0f64,
+    );
+    proptest::collection::vec(piece, 1..8).prop_map(|pieces| {
+        let mut out = Vec::new();
+        for (kind, len, amp, hz, rate) in pieces {
+            for i in 0..len {
+                let t = i as f64 * DT;
+                let s = match kind {
+                    0 => (
+                        F_D + amp * (-rate * t).exp() * (2.0 * PI * hz * t).sin(),
+                        true,
+                    ),
+                    1 => (0.0, false),
+                    2 => (F_D + 0.2 * amp, true),
+                    3 => (F_D, true),
+                    _ => ((F_D + amp * (2.0 * PI * hz * t).sin()).max(0.0), amp > -2.0),
+                };
+                out.push(s);
+            }
+        }
+        out
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The settling time (and the RMS error since settling) is reported exactly when the
+    /// verdict is `settled`; a settled record ends in contact inside the band, and settled
+    /// before its tail window began (so the whole tail was in the band).
+    #[test]
+    fn verdict_and_settling_time_agree(trace in transition_trace(), lead in 0usize..50) {
+        let mut m = Metrics::new(MetricsConfig::new(F_D, DT)).unwrap();
+        let n = lead + trace.len();
+        let mut last = (0.0, false);
+        for i in 0..n {
+            let (force, in_contact) = if i < lead { (0.0, false) } else { trace[i - lead] };
+            m.update(&Sample {
+                t: i as f64 * DT,
+                force,
+                force_desired: F_D,
+                in_contact,
+                energy: None,
+            });
+            last = (force, in_contact);
+        }
+        let r = m.report();
+        let settled = r.verdict == Verdict::Settled;
+        prop_assert_eq!(r.settling_time.is_some(), settled, "{:?}", r);
+        prop_assert_eq!(r.rms_error.is_some() && !settled, false, "{:?}", r);
+        if let (Some(ts), Some(t0)) = (r.settling_time, r.first_contact) {
+            prop_assert!(last.1 && (last.0 - F_D).abs() <= 0.05 * F_D, "{:?}", r);
+            let end = (n - 1) as f64 * DT;
+            // With a full tail window after first contact, the force entered the band no later
+            // than the window's start (to a block).
+            if r.steady_state_error.is_some() {
+                let block = 0.2 / 16.0;
+                prop_assert!(t0 + ts <= end - 0.2 + block + 1e-9, "{:?} end {}", r, end);
+            }
+        }
+        // A fault overrides everything judged on the settled tail.
+        let f = r.with_fault(0.5);
+        prop_assert_eq!(f.verdict, Verdict::Fault);
+        prop_assert_eq!((f.settling_time, f.steady_state_error, f.rms_error), (None, None, None));
+        prop_assert_eq!(f.verdict.name(), "fault");
+    }
+}

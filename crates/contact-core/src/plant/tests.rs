@@ -351,6 +351,91 @@ fn validation_names_every_field() {
     .is_ok());
 }
 
+/// Settings that pass the field checks but would give a non-finite state at the first tick, or
+/// a sub-step no count could stabilise, are refused naming the field the user set, not
+/// `substeps`; `substeps` itself is bounded (building the plant is O(substeps)).
+#[test]
+fn extreme_settings_are_refused_naming_the_field() {
+    let ok = PlantConfig::<f64>::default();
+    let err = |c: PlantConfig<f64>| Plant::new(&c, DT).unwrap_err();
+    let out_of_range = |param| Error::OutOfRange { param };
+    assert_eq!(
+        err(PlantConfig {
+            substeps: MAX_SUBSTEPS + 1,
+            ..ok
+        }),
+        out_of_range("substeps")
+    );
+    assert_eq!(
+        err(PlantConfig {
+            substeps: u32::MAX,
+            ..ok
+        }),
+        out_of_range("substeps")
+    );
+    assert!(Plant::new(
+        &PlantConfig {
+            substeps: MAX_SUBSTEPS,
+            ..ok
+        },
+        DT
+    )
+    .is_ok());
+    // Stiff enough that 20 sub-steps are unstable but more would do: substeps is to blame.
+    assert_eq!(err(kv(1e11, 0.0)), out_of_range("substeps"));
+    let mut c = ok;
+    c.link.inertia = 1e-300;
+    assert_eq!(err(c), out_of_range("link.inertia"));
+    let mut c = ok;
+    c.link.length = 1e308;
+    assert_eq!(err(c), out_of_range("link.length"));
+    assert_eq!(err(kv(1e308, 0.0)), out_of_range("environment.k_e"));
+    assert_eq!(err(kv(1e5, 1e300)), out_of_range("environment.b_e"));
+    let mut c = ok;
+    c.link.friction = 1e300;
+    assert_eq!(err(c), out_of_range("link.friction"));
+    // The initial state.
+    assert_eq!(
+        err(PlantConfig { gap: 1e308, ..ok }),
+        Error::NonFinite { param: "gap" }
+    );
+    assert_eq!(
+        err(PlantConfig {
+            approach_speed: 1e308,
+            ..ok
+        }),
+        Error::NonFinite {
+            param: "approach_speed"
+        }
+    );
+    assert_eq!(
+        err(PlantConfig {
+            approach_speed: 1e200,
+            ..ok
+        }),
+        Error::NonFinite {
+            param: "approach_speed"
+        }
+    );
+    // Sensor scales and steps.
+    let mut c = ok;
+    c.sensors.accelerometer.resolution = 1e-320;
+    assert_eq!(err(c), out_of_range("sensors.accelerometer.resolution"));
+    let mut c = ok;
+    c.sensors.force.noise = 1e308;
+    assert_eq!(err(c), out_of_range("sensors.force.noise"));
+    let mut c = ok;
+    c.sensors.force.gain = 1e308;
+    assert_eq!(err(c), out_of_range("sensors.force.gain"));
+    // A fine but normal resolution is fine, and its reading stays finite.
+    let mut c = ok;
+    c.sensors.accelerometer.resolution = 1e-300;
+    let mut p = Plant::new(&c, DT).unwrap();
+    for _ in 0..50 {
+        assert!(p.step(1.0, 0.0).acceleration.is_finite());
+    }
+}
+
 /// Pressed against an undamped spring from rest at `x = 0` the tip acceleration is a cosine of
 /// amplitude `l tau / J` at the contact frequency: the joint accelerometer reading should have
 /// amplitude `|H(j w)| tau / J`.
