@@ -26,13 +26,13 @@ fn trace() -> (contact_core::sim::SimConfig<f64>, Vec<TickRecord<f64>>) {
 }
 
 /// The cost on the control thread of `Recorder::record_state` (the runner's per-tick
-/// `try_send` into the bounded queue), each send made with the queue empty and the writer
+/// push into the wait-free ring), each push made with the ring empty and the writer
 /// idle, as at 1 kHz. Timed with the thread's CPU clock around each call; `clock_only` is the
 /// same timing around nothing, to subtract. `record_state_burst64` sends back to back.
 fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
     let (config, trace) = trace();
     let path = std::env::temp_dir().join(format!("contact-bench-{}.mcap", std::process::id()));
-    let recorder = Recorder::create(
+    let mut recorder = Recorder::create(
         &path,
         &config_json(&config),
         &run_metadata(config.dt, &[]),
@@ -44,7 +44,7 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
     let mut sent = 0u64;
     let mut k = 0usize;
     let wait_idle = |sent: u64| {
-        // The writer has taken everything: the next send finds it waiting on the queue.
+        // The writer has taken everything: the next push finds the ring empty.
         while monitor.written() < sent {
             std::thread::yield_now();
         }

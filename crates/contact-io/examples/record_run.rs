@@ -2,77 +2,201 @@
 //!
 //! ```text
 //! cargo run -p contact-io --release --example record_run -- [steel|cardboard|sponge] \
-//!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit]
+//!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit] \
+//!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--serial PATH]
 //! ```
-//! `--realtime` paces the loop at 1 kHz from the host clock; `--forever` runs until Ctrl-C;
-//! `--no-miss-limit` keeps running through any number of consecutive deadline misses.
+//! Unpaced by default (as fast as possible, nothing dropped); `--realtime` paces the loop at
+//! 1 kHz from the host clock under the real-time policy (default best effort); `--forever`
+//! runs until Ctrl-C; `--serial PATH` runs over the serial line to a `contact-emulator`
+//! (or a rig) on PATH, paced by the device.
 
+use clap::{Parser, ValueEnum};
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
+use contact_io::realtime::{Realtime, RealtimeConfig};
 use contact_io::recorder::run_metadata;
+use contact_io::serial::SerialRig;
 use contact_io::{
-    config_json, controller_for, stop_on_ctrl_c, LoopPacing, Recorder, RecorderOptions, Runner,
-    RunnerConfig, SimRig,
+    config_json, controller_for, stop_on_ctrl_c, LoopPacing, Recorder, RecorderOptions, RunSummary,
+    Runner, RunnerConfig, SimRig,
 };
 use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let flag = |f: &str| args.iter().any(|a| a == f);
-    let pos: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
-    let surface = Surface::from_name(pos.first().map_or("steel", |s| s.as_str()))
-        .ok_or("surface: sponge | cardboard | steel")?;
-    let feedback = Feedback::from_name(pos.get(1).map_or("accel_velocity", |s| s.as_str()))
-        .ok_or("feedback: integral | velocity | accel_velocity")?;
-    let path = PathBuf::from(pos.get(2).map_or("run.mcap", |s| s.as_str()));
+/// The contact surface of the paper's experiments.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SurfaceArg {
+    Sponge,
+    Cardboard,
+    Steel,
+}
 
+/// The feedback structure of the force law.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum FeedbackArg {
+    Integral,
+    Velocity,
+    AccelVelocity,
+}
+
+/// Real-time policy of the control thread.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum PolicyArg {
+    Enforce,
+    BestEffort,
+    Off,
+}
+
+/// Run a paper scenario of Xu, Han and Tso (2000) through contact-io's runner and record
+/// every tick to MCAP (open it in Foxglove).
+#[derive(Debug, Parser)]
+#[command(name = "record_run")]
+struct Args {
+    /// Contact surface.
+    #[arg(value_enum, default_value = "steel")]
+    surface: SurfaceArg,
+    /// Force-law feedback.
+    #[arg(value_enum, default_value = "accel_velocity")]
+    feedback: FeedbackArg,
+    /// The recording to write.
+    #[arg(default_value = "run.mcap")]
+    out: PathBuf,
+    /// Pace the loop at the scenario's rate (1 kHz) from the host clock.
+    #[arg(long)]
+    realtime: bool,
+    /// Run until Ctrl-C (host-paced).
+    #[arg(long)]
+    forever: bool,
+    /// Run for this many seconds instead of the scenario's duration.
+    #[arg(long, value_name = "S")]
+    seconds: Option<f64>,
+    /// Keep running through any number of consecutive deadline misses.
+    #[arg(long)]
+    no_miss_limit: bool,
+    /// Real-time policy of the control thread (paced runs; default best_effort).
+    #[arg(long, value_enum)]
+    policy: Option<PolicyArg>,
+    /// SCHED_FIFO priority of the control thread.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
+    priority: u8,
+    /// Pin the control thread to this CPU.
+    #[arg(long, value_name = "N")]
+    cpu: Option<usize>,
+    /// Run over the serial line to a device (e.g. a running `contact-emulator`) on PATH.
+    #[arg(long, value_name = "PATH")]
+    serial: Option<String>,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(s) if s.end.is_fault() => ExitCode::from(2),
+        Ok(_) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("record_run: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
+    let surface = match args.surface {
+        SurfaceArg::Sponge => Surface::Sponge,
+        SurfaceArg::Cardboard => Surface::Cardboard,
+        SurfaceArg::Steel => Surface::Steel,
+    };
+    let feedback = match args.feedback {
+        FeedbackArg::Integral => Feedback::Integral,
+        FeedbackArg::Velocity => Feedback::Velocity,
+        FeedbackArg::AccelVelocity => Feedback::AccelVelocity,
+    };
     let cfg = paper::<f64>(surface, feedback);
     let mut rc = RunnerConfig::from_sim(&cfg);
-    if flag("--realtime") || flag("--forever") {
+    let paced = args.realtime || args.forever || args.serial.is_some();
+    if args.realtime || args.forever {
         rc.pacing = LoopPacing::HostClock;
-        rc.watchdog = Some(std::time::Duration::from_millis(50));
+        rc.watchdog = Some(Duration::from_millis(50));
     }
-    if flag("--forever") {
+    if args.serial.is_some() {
+        rc.pacing = LoopPacing::Backend;
+    }
+    if let Some(s) = args.seconds {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(format!("--seconds must be positive, got {s}").into());
+        }
+        rc.ticks = Some((s / cfg.dt).round() as u64);
+    }
+    if args.forever {
         rc.ticks = None;
     }
-    if flag("--no-miss-limit") {
+    if args.no_miss_limit {
         rc.max_consecutive_misses = 0;
     }
+    let mode = match args.policy {
+        Some(PolicyArg::Enforce) => Realtime::Enforce,
+        Some(PolicyArg::BestEffort) => Realtime::BestEffort,
+        Some(PolicyArg::Off) => Realtime::Off,
+        None if paced => Realtime::BestEffort,
+        None => Realtime::Off,
+    };
+    rc.realtime = RealtimeConfig {
+        priority: args.priority,
+        cpu: args.cpu,
+        ..RealtimeConfig::new(mode)
+    };
     let scenario = format!("{}/{}", surface.name(), feedback.name());
     let recorder = Recorder::create(
-        &path,
+        &args.out,
         &config_json(&cfg),
         &run_metadata(cfg.dt, &[("scenario", scenario.clone())]),
         RecorderOptions::default(),
     )?;
     let runner = Runner::new(rc)?.with_stop(stop_on_ctrl_c()?);
-    let mut rig = SimRig::new(&cfg)?;
     let mut controller = controller_for(&cfg)?;
-    let s = runner.run(&mut rig, &mut controller, Some(recorder), |_| {});
+    let s = match &args.serial {
+        Some(path) => {
+            let mut rig = SerialRig::open(path, 115_200)?;
+            runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
+        }
+        None => {
+            let mut rig = SimRig::new(&cfg)?;
+            runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
+        }
+    };
+    let via = args.serial.as_deref().unwrap_or("simulated rig");
+    println!("{scenario} over {via}: {} ticks, end: {}", s.ticks, s.end);
+    println!("{}", s.realtime);
+    let us = |ns: u64| ns as f64 / 1e3;
     let j = s.timing.period_jitter;
     let c = s.timing.compute;
-    println!("{scenario}: {} ticks, end: {}", s.ticks, s.end);
+    let jitter = if j.count == 0 {
+        "no period jitter (unpaced)".to_string()
+    } else {
+        format!(
+            "period jitter p50/p99/max {:.3}/{:.3}/{:.3} us",
+            us(j.p50_ns),
+            us(j.p99_ns),
+            us(j.max_ns)
+        )
+    };
     println!(
-        "deadline misses {} (longest run {}), period jitter p50/p99/max {:.1}/{:.1}/{:.1} us, compute p50/p99/max {:.1}/{:.1}/{:.1} us",
+        "deadline misses {} (longest run {}), {jitter}, compute p50/p99/max {:.3}/{:.3}/{:.3} us",
         s.timing.deadline_misses,
         s.timing.max_consecutive_misses,
-        j.p50_ns as f64 / 1e3,
-        j.p99_ns as f64 / 1e3,
-        j.max_ns as f64 / 1e3,
-        c.p50_ns as f64 / 1e3,
-        c.p99_ns as f64 / 1e3,
-        c.max_ns as f64 / 1e3
+        us(c.p50_ns),
+        us(c.p99_ns),
+        us(c.max_ns)
     );
     println!(
-        "recorded {} ({} messages, {} dropped); peak force {:.3}, verdict {:?}",
-        path.display(),
+        "recorded {} ({} messages, {} dropped); peak force {:.3}, verdict {}",
+        args.out.display(),
         s.recording.as_ref().map_or(0, |r| r.written),
         s.dropped_records,
         s.report.peak_force,
-        s.report.verdict
+        s.report.verdict.name()
     );
-    if s.end.is_fault() {
-        std::process::exit(2);
-    }
-    Ok(())
+    Ok(s)
 }

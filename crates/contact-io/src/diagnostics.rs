@@ -3,6 +3,7 @@
 //! messages. Neither module depends on the other for these types.
 
 use crate::hal::ErrorKind;
+use crate::realtime::RealtimeStatus;
 use contact_core::controller::Cause;
 use core::fmt;
 
@@ -172,8 +173,13 @@ pub struct Diagnostics {
     pub kind: DiagnosticsKind,
     /// The timing figures so far.
     pub timing: Timing,
-    /// Records dropped so far because the queue was full.
+    /// Records dropped so far because the recorder's ring was full (clock-paced runs only).
     pub dropped: u64,
+    /// Mode events beyond the run's event capacity, not kept in the run's event list (they
+    /// are still recorded on `/contact/events`).
+    pub dropped_events: u64,
+    /// The real-time policy and what the control thread got.
+    pub realtime: RealtimeStatus,
     /// How the run ended (fault and final messages).
     pub end: Option<RunEnd>,
     /// The error of the final zero-torque command, if it failed.

@@ -10,8 +10,11 @@
 //! - [`runner`]: the real-time loop: host-clock pacing with absolute deadlines, or the
 //!   backend's clock; deadline, jitter and compute-time statistics; watchdog; stop request; on
 //!   every fault zero torque, a typed [`RunEnd`] and a finished recording.
-//! - [`recorder`]: every run to MCAP (zstd chunks, JSON Schema), written off the control
-//!   thread through a bounded queue; [`reader`] reads it back.
+//! - [`realtime`]: `SCHED_FIFO`, locked memory, CPU affinity and a pre-faulted stack for the
+//!   control thread, enforced or best effort, and a report of what was granted.
+//! - [`diagnostics`]: how a run ended and its timing figures, shared by runner and recorder.
+//! - [`recorder`]: every run to MCAP (zstd chunks, JSON Schema, wall-clock log times), written
+//!   off the control thread through a wait-free ring; [`reader`] reads it back.
 //! - [`fault`]: fault injection for tests.
 //!
 //! [`run_simulation`] ties them together for examples and the Python bindings.
@@ -24,6 +27,7 @@ pub mod emulator;
 pub mod fault;
 pub mod hal;
 pub mod reader;
+pub mod realtime;
 pub mod recorder;
 pub mod runner;
 pub mod serial;
@@ -57,6 +61,8 @@ pub enum IoError {
     Read(reader::ReadError),
     /// The Ctrl-C handler could not be installed.
     Signal(String),
+    /// The run could not start (real-time policy refused, watchdog thread).
+    Start(runner::StartError),
 }
 
 impl fmt::Display for IoError {
@@ -66,6 +72,7 @@ impl fmt::Display for IoError {
             IoError::Record(e) => e.fmt(f),
             IoError::Read(e) => e.fmt(f),
             IoError::Signal(e) => write!(f, "cannot install the Ctrl-C handler: {e}"),
+            IoError::Start(e) => e.fmt(f),
         }
     }
 }
@@ -77,6 +84,7 @@ impl std::error::Error for IoError {
             IoError::Record(e) => Some(e),
             IoError::Read(e) => Some(e),
             IoError::Signal(_) => None,
+            IoError::Start(e) => Some(e),
         }
     }
 }
@@ -93,6 +101,12 @@ impl From<recorder::RecordError> for IoError {
     }
 }
 
+impl From<runner::StartError> for IoError {
+    fn from(e: runner::StartError) -> Self {
+        IoError::Start(e)
+    }
+}
+
 impl From<reader::ReadError> for IoError {
     fn from(e: reader::ReadError) -> Self {
         IoError::Read(e)
@@ -104,7 +118,8 @@ impl From<reader::ReadError> for IoError {
 pub struct RunOutput {
     /// Every tick.
     pub trace: Vec<TickRecord<f64>>,
-    /// The mode events, in order.
+    /// The mode events, in order (at most [`RunnerConfig::max_events`]; the rest are counted
+    /// in `summary.dropped_events`).
     pub events: Vec<ModeEvent>,
     /// How the run went (end reason, timing, recording).
     pub summary: RunSummary,
@@ -150,17 +165,13 @@ pub fn run_simulation_with(
     };
     // Preallocated, so the sink never allocates on the tick path.
     let mut trace = Vec::with_capacity(usize::try_from(config.ticks()).unwrap_or(0));
-    let mut events = Vec::with_capacity(1024);
     let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
         trace.push(*r);
-        if let Some(e) = r.output.event {
-            events.push(e);
-        }
-    });
+    })?;
     let report = summary.report;
     Ok(RunOutput {
         trace,
-        events,
+        events: summary.events.clone(),
         summary,
         report,
     })

@@ -15,8 +15,8 @@ use crate::recorder::schema::{
     parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
     STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
 };
-use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::controller::Measurement;
+use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
 use contact_core::sim::{TickRecord, Truth};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -118,9 +118,13 @@ pub struct RecordedRun {
     pub config_json: Option<String>,
     /// The run metadata (`contact_rs.run`: crate version, dt, start time).
     pub metadata: BTreeMap<String, String>,
-    /// True for a whole file whose every CRC checked; false when it was cut short (a killed
-    /// process, a full disk) or damaged.
+    /// True for a whole file whose every CRC checked and that lost no record; false when it
+    /// was cut short (a killed process, a full disk), damaged, or when the run dropped records
+    /// (see `dropped_records`).
     pub complete: bool,
+    /// Records the run dropped before they reached the file (a clock-paced run whose
+    /// recorder ring was full), from the last diagnostics message.
+    pub dropped_records: u64,
     /// Why reading stopped before the end of a whole file (`None` when complete): the file
     /// ended inside a record, or the first damaged record and its byte offset.
     pub damage: Option<String>,
@@ -458,6 +462,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         config_json: scan.config_json,
         metadata: scan.metadata,
         complete: scan.damage.is_none(),
+        dropped_records: 0,
         damage: scan.damage,
     };
     let mut has_truth = true;
@@ -477,6 +482,9 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         }
     }
     run.has_truth = has_truth && !run.ticks.is_empty();
+    // A run that dropped records is not a complete recording of it.
+    run.dropped_records = run.diagnostics.iter().map(|d| d.dropped).max().unwrap_or(0);
+    run.complete &= run.dropped_records == 0;
     // Merge events back into the records of their ticks (ticks are in order, so search).
     for e in &run.events {
         if let Ok(i) = run.ticks.binary_search_by_key(&e.event.tick, |r| r.tick) {

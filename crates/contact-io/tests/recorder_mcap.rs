@@ -33,7 +33,8 @@ fn run_with(
     let mut trace = Vec::new();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r));
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .expect("the run starts");
     (s, trace, rig)
 }
 
@@ -239,14 +240,19 @@ fn a_full_disk_ends_the_run_with_zero_torque_and_a_readable_file() {
 #[test]
 fn a_full_queue_counts_every_lost_record() {
     let c = cfg();
-    // A disk stalling 5 x 200 ms stalls the writer thread; the tick never waits for it.
+    // A disk stalling 5 x 200 ms stalls the writer thread; a clock-paced tick never waits for
+    // it (an unpaced run would wait and lose nothing).
     let disk = Disk::new(u64::MAX, Duration::from_millis(200));
     let options = RecorderOptions {
         queue: 8,
         flush_every: Duration::from_millis(1),
         ..RecorderOptions::default()
     };
-    let rc = RunnerConfig::from_sim(&c); // unpaced
+    let rc = RunnerConfig {
+        pacing: LoopPacing::HostClock,
+        max_consecutive_misses: 0,
+        ..RunnerConfig::from_sim(&c)
+    };
     let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, &c, options));
     assert_eq!(s.end, RunEnd::Completed);
     let rec = s.recording.as_ref().unwrap();
@@ -259,9 +265,10 @@ fn a_full_queue_counts_every_lost_record() {
         attempted,
         "every record written or counted"
     );
-    // The loss is in the file's final diagnostics too.
+    // The loss is in the file's final diagnostics too, and the file does not read complete.
     let run = read_bytes(&disk.bytes()).unwrap();
-    assert!(run.complete);
+    assert!(!run.complete);
+    assert_eq!(run.dropped_records, s.dropped_records);
     let fin = run.diagnostics.last().unwrap();
     assert_eq!(fin.kind, "final");
     assert!(fin.dropped > 100 && fin.dropped <= s.dropped_records);

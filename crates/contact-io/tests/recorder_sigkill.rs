@@ -60,7 +60,8 @@ fn child_records_forever() {
     let mut ctl = controller_for(&c).unwrap();
     Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |_| {});
+        .run(&mut rig, &mut ctl, Some(recorder), |_| {})
+        .expect("the run starts");
 }
 
 #[test]

@@ -23,9 +23,12 @@ fn run_fault(fault: Fault, rc: RunnerConfig) -> (RunSummary, FaultRig<SimRig>, V
     let mut rig = FaultRig::new(SimRig::new(&c).unwrap(), fault);
     let mut ctl = controller_for(&c).unwrap();
     let mut commands = Vec::new();
-    let s = Runner::new(rc).unwrap().run(&mut rig, &mut ctl, None, |r| {
-        commands.push(r.output.command)
-    });
+    let s = Runner::new(rc)
+        .unwrap()
+        .run(&mut rig, &mut ctl, None, |r| {
+            commands.push(r.output.command)
+        })
+        .expect("the run starts");
     (s, rig, commands)
 }
 
@@ -114,7 +117,8 @@ fn a_stalled_read_trips_the_watchdog_and_its_hook() {
         .with_watchdog_hook(Arc::new(move || {
             h.fetch_add(1, Ordering::SeqCst);
         }))
-        .run(&mut rig, &mut ctl, None, |_| {});
+        .run(&mut rig, &mut ctl, None, |_| {})
+        .expect("the run starts");
     assert_eq!(s.end, RunEnd::Watchdog { tick: 50 });
     assert_eq!(hits.load(Ordering::SeqCst), 1, "hook ran once");
     assert_eq!((rig.stops, rig.last_command), (1, Some(0.0)));
@@ -144,7 +148,9 @@ fn a_stop_request_ends_the_run_cleanly() {
         stop.store(true, Ordering::SeqCst);
     });
     let t0 = Instant::now();
-    let s = runner.run(&mut rig, &mut ctl, None, |_| {});
+    let s = runner
+        .run(&mut rig, &mut ctl, None, |_| {})
+        .expect("the run starts");
     assert!(matches!(s.end, RunEnd::Stopped { tick } if tick == s.ticks));
     assert!(!s.end.is_fault());
     assert!(t0.elapsed() < Duration::from_secs(2));
@@ -185,7 +191,8 @@ fn consecutive_deadline_misses_stop_the_run() {
         let mut ctl = controller_for(&c).unwrap();
         let s = Runner::new(rc)
             .unwrap()
-            .run(&mut rig, &mut ctl, None, |_| {});
+            .run(&mut rig, &mut ctl, None, |_| {})
+            .expect("the run starts");
         // Backend-driven: the tick starts when the frame arrives, so a slow read is no miss.
         if drives {
             assert_eq!(s.end, RunEnd::Completed, "backend clock");
@@ -222,7 +229,8 @@ fn host_paced_one_khz_keeps_time_and_reports_jitter() {
     let t0 = Instant::now();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, None, |_| {});
+        .run(&mut rig, &mut ctl, None, |_| {})
+        .expect("the run starts");
     let wall = t0.elapsed().as_secs_f64();
     assert_eq!(s.end, RunEnd::Completed);
     assert_eq!(s.ticks, 2000);

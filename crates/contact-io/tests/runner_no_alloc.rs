@@ -37,13 +37,15 @@ fn run_counting(ticks: u64, pacing: LoopPacing, record: bool, allocating_sink: b
     let mut sum = 0.0;
     let mut count = 0u64;
     let info = allocation_counter::measure(|| {
-        let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
-            sum += r.output.command;
-            count += 1;
-            if allocating_sink {
-                std::hint::black_box(vec![r.output.command; 4]);
-            }
-        });
+        let summary = runner
+            .run(&mut rig, &mut controller, recorder, |r| {
+                sum += r.output.command;
+                count += 1;
+                if allocating_sink {
+                    std::hint::black_box(vec![r.output.command; 4]);
+                }
+            })
+            .expect("the run starts");
         std::hint::black_box(summary);
     });
     let _ = std::fs::remove_file(&dir);

@@ -43,30 +43,32 @@ fn run(faults: Faults) -> (RunSummary, EmulatorReport, u64) {
     .unwrap();
     let mut sim = Simulation::new(&cfg).unwrap();
     let mut matched = 0u64;
-    let summary = runner.run(&mut rig, &mut controller(&cfg), None, |rec| {
-        let s = sim.step().unwrap();
-        assert_eq!(rec.tick, s.tick);
-        assert_eq!(rec.t.to_bits(), s.t.to_bits(), "t at {}", s.tick);
-        assert_eq!(
-            rec.measurement.force.to_bits(),
-            s.measurement.force.to_bits()
-        );
-        assert_eq!(
-            rec.measurement.position.to_bits(),
-            s.measurement.position.to_bits()
-        );
-        assert_eq!(
-            rec.measurement.velocity.to_bits(),
-            s.measurement.velocity.to_bits()
-        );
-        assert_eq!(
-            rec.measurement.acceleration.to_bits(),
-            s.measurement.acceleration.to_bits()
-        );
-        assert_eq!(rec.output.command.to_bits(), s.output.command.to_bits());
-        assert_eq!(rec.output.mode, s.output.mode);
-        matched += 1;
-    });
+    let summary = runner
+        .run(&mut rig, &mut controller(&cfg), None, |rec| {
+            let s = sim.step().unwrap();
+            assert_eq!(rec.tick, s.tick);
+            assert_eq!(rec.t.to_bits(), s.t.to_bits(), "t at {}", s.tick);
+            assert_eq!(
+                rec.measurement.force.to_bits(),
+                s.measurement.force.to_bits()
+            );
+            assert_eq!(
+                rec.measurement.position.to_bits(),
+                s.measurement.position.to_bits()
+            );
+            assert_eq!(
+                rec.measurement.velocity.to_bits(),
+                s.measurement.velocity.to_bits()
+            );
+            assert_eq!(
+                rec.measurement.acceleration.to_bits(),
+                s.measurement.acceleration.to_bits()
+            );
+            assert_eq!(rec.output.command.to_bits(), s.output.command.to_bits());
+            assert_eq!(rec.output.mode, s.output.mode);
+            matched += 1;
+        })
+        .expect("the run starts");
     (summary, emulator.join(), matched)
 }
 

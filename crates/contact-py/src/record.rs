@@ -48,7 +48,7 @@ pub fn run_recorded(
             &recorder::run_metadata(sim.dt, &[]),
             RecorderOptions::default(),
         )?;
-        Ok(runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r)))
+        Ok(runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?)
     };
     let summary = interruptible(py, &stop, run)?.map_err(|e| match &e {
         IoError::Config(c) => errors::core(py, c, None),

@@ -1,26 +1,93 @@
 //! A rig device on a pseudo-terminal, speaking the contact-io wire protocol
-//! (`docs/wire-protocol.md`): prints the terminal's path, then serves one session.
+//! (`docs/wire-protocol.md`): prints the terminal's path and the command that drives it, then
+//! serves one session.
 //!
 //! ```text
 //! contact-emulator [--surface sponge|cardboard|steel] [--feedback integral|velocity|accel_velocity]
-//!                  [--free-running] [--drop-frame N] [--corrupt-crc N] [--nan-force N]
-//!                  [--go-silent N] [--hang-up N] [--idle-ms MS] [--keep-on-stop]
+//!                  [--free-running] [--policy enforce|best_effort|off] [--drop-frame N] ...
 //! ```
 
+use clap::{Parser, ValueEnum};
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
 use contact_io::emulator::{Emulator, EmulatorConfig, Faults, Pacing};
+use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Duration;
 
-const USAGE: &str = "usage: contact-emulator [--surface sponge|cardboard|steel] \
-[--feedback integral|velocity|accel_velocity] [--free-running] [--drop-frame N] [--corrupt-crc N] \
-[--nan-force N] [--go-silent N] [--hang-up N] [--idle-ms MS] [--keep-on-stop]\n\
-Prints the pseudo-terminal path, serves one session of the paper scenario, prints a report.";
+/// The contact surface of the paper's experiments.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SurfaceArg {
+    Sponge,
+    Cardboard,
+    Steel,
+}
+
+/// The feedback structure of the force law.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum FeedbackArg {
+    Integral,
+    Velocity,
+    AccelVelocity,
+}
+
+/// Real-time policy of the device thread.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum PolicyArg {
+    Enforce,
+    BestEffort,
+    Off,
+}
+
+/// Play a contact rig of Xu, Han and Tso (2000) on a pseudo-terminal: prints its path, serves
+/// one session of the paper scenario over the wire protocol, then prints a report.
+#[derive(Debug, Parser)]
+#[command(name = "contact-emulator")]
+struct Args {
+    /// Contact surface.
+    #[arg(long, value_enum, default_value = "steel")]
+    surface: SurfaceArg,
+    /// Force-law feedback of the scenario.
+    #[arg(long, value_enum, default_value = "accel_velocity")]
+    feedback: FeedbackArg,
+    /// Stream a frame every period of host time (like a real device) instead of lockstep.
+    #[arg(long)]
+    free_running: bool,
+    /// Real-time policy of the device thread (default: best_effort when free-running, else off).
+    #[arg(long, value_enum)]
+    policy: Option<PolicyArg>,
+    /// SCHED_FIFO priority of the device thread.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
+    priority: u8,
+    /// Do not send this tick's frame.
+    #[arg(long, value_name = "N")]
+    drop_frame: Option<u64>,
+    /// Send this tick's frame with a wrong CRC.
+    #[arg(long, value_name = "N")]
+    corrupt_crc: Option<u64>,
+    /// Send NaN as this tick's force.
+    #[arg(long, value_name = "N")]
+    nan_force: Option<u64>,
+    /// From this tick on send nothing.
+    #[arg(long, value_name = "N")]
+    go_silent: Option<u64>,
+    /// Close the line at this tick.
+    #[arg(long, value_name = "N")]
+    hang_up: Option<u64>,
+    /// End the session after this long without a word from the host, ms.
+    #[arg(long, value_name = "MS", default_value_t = 60_000)]
+    idle_ms: u64,
+    /// Keep serving after a STOP command.
+    #[arg(long)]
+    keep_on_stop: bool,
+}
 
 fn main() -> ExitCode {
-    match run() {
+    let args = Args::parse();
+    match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("contact-emulator: {e}");
@@ -29,54 +96,65 @@ fn main() -> ExitCode {
     }
 }
 
-fn run() -> Result<(), String> {
-    let mut surface = Surface::Steel;
-    let mut feedback = Feedback::AccelVelocity;
-    let mut config = EmulatorConfig::lockstep();
-    let mut faults = Faults::default();
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        let mut value = || args.next().ok_or_else(|| format!("{arg} needs a value"));
-        let mut tick = || -> Result<Option<u64>, String> {
-            let v = value()?;
-            v.parse()
-                .map(Some)
-                .map_err(|_| format!("{arg}: not a tick: {v}"))
-        };
-        match arg.as_str() {
-            "--surface" => {
-                let v = value()?;
-                surface = Surface::from_name(&v).ok_or(format!("unknown surface {v}"))?;
-            }
-            "--feedback" => {
-                let v = value()?;
-                feedback = Feedback::from_name(&v).ok_or(format!("unknown feedback {v}"))?;
-            }
-            "--free-running" => config.pacing = Pacing::FreeRunning,
-            "--drop-frame" => faults.drop_frame = tick()?,
-            "--corrupt-crc" => faults.corrupt_crc = tick()?,
-            "--nan-force" => faults.nan_force = tick()?,
-            "--go-silent" => faults.go_silent = tick()?,
-            "--hang-up" => faults.hang_up = tick()?,
-            "--idle-ms" => {
-                let v = value()?;
-                let ms = v
-                    .parse()
-                    .map_err(|_| format!("--idle-ms: not a number: {v}"))?;
-                config.idle_timeout = Duration::from_millis(ms);
-            }
-            "--keep-on-stop" => config.exit_on_stop = false,
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            _ => return Err(format!("unknown argument {arg}")),
-        }
-    }
+fn run(args: &Args) -> Result<(), String> {
+    let surface = match args.surface {
+        SurfaceArg::Sponge => Surface::Sponge,
+        SurfaceArg::Cardboard => Surface::Cardboard,
+        SurfaceArg::Steel => Surface::Steel,
+    };
+    let feedback = match args.feedback {
+        FeedbackArg::Integral => Feedback::Integral,
+        FeedbackArg::Velocity => Feedback::Velocity,
+        FeedbackArg::AccelVelocity => Feedback::AccelVelocity,
+    };
+    let mut config = if args.free_running {
+        EmulatorConfig::free_running()
+    } else {
+        EmulatorConfig::lockstep()
+    };
+    config.idle_timeout = Duration::from_millis(args.idle_ms);
+    config.exit_on_stop = !args.keep_on_stop;
+    let faults = Faults {
+        drop_frame: args.drop_frame,
+        corrupt_crc: args.corrupt_crc,
+        nan_force: args.nan_force,
+        go_silent: args.go_silent,
+        hang_up: args.hang_up,
+    };
+    let mode = match args.policy {
+        Some(PolicyArg::Enforce) => Realtime::Enforce,
+        Some(PolicyArg::BestEffort) => Realtime::BestEffort,
+        Some(PolicyArg::Off) => Realtime::Off,
+        None if config.pacing == Pacing::FreeRunning => Realtime::BestEffort,
+        None => Realtime::Off,
+    };
+    // Applied to this thread before the device thread starts: Linux threads inherit the
+    // scheduling policy and affinity of the thread that creates them.
+    let (status, _restore) = realtime::apply(&RealtimeConfig {
+        priority: args.priority,
+        ..RealtimeConfig::new(mode)
+    })
+    .map_err(|e| e.to_string())?;
     let sim = scenario::paper::<f64>(surface, feedback);
     let emulator = Emulator::new(&sim, config.with_faults(faults)).map_err(|e| e.to_string())?;
     let handle = emulator.spawn_pty().map_err(|e| e.to_string())?;
+    let pacing = if config.pacing == Pacing::FreeRunning {
+        "free-running"
+    } else {
+        "lockstep"
+    };
+    // The path alone on the first line, for scripts; then what to do with it.
     println!("{}", handle.path());
+    eprintln!(
+        "contact-emulator: {} {} rig, {pacing}, {status}; waiting {} ms for a host. Run:\n  \
+         cargo run -p contact-io --release --example record_run -- {} {} --serial {}",
+        surface.name(),
+        feedback.name(),
+        args.idle_ms,
+        surface.name(),
+        feedback.name(),
+        handle.path()
+    );
     std::io::stdout().flush().map_err(|e| e.to_string())?;
     let report = handle.join();
     eprintln!("{report:?}");

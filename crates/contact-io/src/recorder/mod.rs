@@ -1,10 +1,15 @@
 //! The recorder: every run to an MCAP file, written off the control thread.
 //!
-//! The loop hands each record to the recorder with a non-blocking `try_send` into a
-//! bounded queue (preallocated, so the tick never allocates nor waits on I/O); a full queue
-//! counts the record as dropped, reported in diagnostics and in the run summary. A writer thread
-//! encodes JSON, writes zstd chunks and flushes every [`RecorderOptions::flush_every`], ending
-//! the chunk, so a killed process leaves a file readable up to the last flush.
+//! The loop hands each record to a wait-free single-producer ring ([`rtrb`], preallocated):
+//! a push is a few stores and one atomic, no lock, no system call, no wake-up. The writer thread
+//! drains the ring on its own period ([`RecorderOptions::drain_every`]), encodes JSON, writes
+//! zstd chunks and flushes every [`RecorderOptions::flush_every`], ending the chunk, so a killed
+//! process leaves a file readable up to the last flush. A loop paced by a clock never waits: a
+//! full ring counts the record as dropped, reported in the diagnostics, in the run summary and
+//! in the file. A loop not paced by a clock waits for room instead, and drops nothing.
+//!
+//! Log times are wall-clock: the Unix time of the run's start plus the tick time, so Foxglove
+//! shows the real date; the run time stays the `t` field.
 
 pub mod schema;
 mod writer;
@@ -17,7 +22,6 @@ use std::fmt;
 use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{self, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -31,7 +35,7 @@ pub struct StateMsg {
     pub has_truth: bool,
 }
 
-/// What crosses the queue: plain `Copy` data, no allocation.
+/// What crosses the ring: plain `Copy` data, no allocation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Msg {
     State(StateMsg),
@@ -42,8 +46,10 @@ pub(crate) enum Msg {
 /// Recorder settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RecorderOptions {
-    /// Queue length, records (default 16384: 16 s at 1 kHz of writer stall).
+    /// Ring length, records (default 16384: 16 s at 1 kHz of writer stall).
     pub queue: usize,
+    /// The writer drains the ring this often (default 5 ms).
+    pub drain_every: Duration,
     /// Flush period (ends the current chunk; default 200 ms).
     pub flush_every: Duration,
     /// zstd level (default 3).
@@ -54,6 +60,7 @@ impl Default for RecorderOptions {
     fn default() -> Self {
         Self {
             queue: 16384,
+            drain_every: Duration::from_millis(5),
             flush_every: Duration::from_millis(200),
             zstd_level: 3,
         }
@@ -116,7 +123,15 @@ pub(crate) struct Shared {
     written: AtomicU64,
     flushed: AtomicU64,
     failed: AtomicBool,
+    /// Unix time of the run's start, ns: the log times' origin.
+    epoch_ns: AtomicU64,
     error: Mutex<Option<String>>,
+}
+
+fn unix_now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }
 
 /// A live view of a recorder's progress (for monitors and tests).
@@ -132,7 +147,7 @@ impl RecorderMonitor {
     pub fn flushed(&self) -> u64 {
         self.0.flushed.load(Ordering::Acquire)
     }
-    /// Records dropped because the queue was full.
+    /// Records dropped because the ring was full.
     pub fn dropped(&self) -> u64 {
         self.0.dropped.load(Ordering::Acquire)
     }
@@ -149,7 +164,7 @@ pub struct RecorderSummary {
     pub path: Option<PathBuf>,
     /// Messages written (all channels).
     pub written: u64,
-    /// Records dropped because the queue was full (or writing had failed).
+    /// Records dropped because the ring was full.(or writing had failed).
     pub dropped: u64,
     /// The write error, if writing failed.
     pub error: Option<String>,
@@ -157,7 +172,7 @@ pub struct RecorderSummary {
 
 /// An MCAP recording in progress.
 pub struct Recorder {
-    tx: Option<SyncSender<Msg>>,
+    tx: Option<rtrb::Producer<Msg>>,
     shared: Arc<Shared>,
     thread: Option<JoinHandle<()>>,
     path: Option<PathBuf>,
@@ -214,12 +229,13 @@ impl Recorder {
         options: RecorderOptions,
     ) -> Result<Self, RecordError> {
         let mcap = writer::open(w, config_json, run, options)?;
-        let (tx, rx) = mpsc::sync_channel(options.queue.max(1));
+        let (tx, rx) = rtrb::RingBuffer::new(options.queue.max(1));
         let shared = Arc::new(Shared::default());
+        shared.epoch_ns.store(unix_now_ns(), Ordering::Release);
         let s = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
             .name("contact-recorder".into())
-            .spawn(move || writer::run(mcap, rx, &s, options.flush_every))
+            .spawn(move || writer::run(mcap, rx, &s, &options))
             .map_err(|e| RecordError::Write(e.to_string()))?;
         Ok(Self {
             tx: Some(tx),
@@ -234,27 +250,52 @@ impl Recorder {
         RecorderMonitor(Arc::clone(&self.shared))
     }
 
-    /// Queue a record without blocking; a full queue (or a failed writer) counts it as dropped.
+    /// Set the log times' origin to now (the runner calls it just before the first tick).
+    pub fn mark_start(&self) {
+        self.shared.epoch_ns.store(unix_now_ns(), Ordering::Release);
+    }
+
+    /// Unix time of the log times' origin, ns.
+    pub fn epoch_ns(&self) -> u64 {
+        self.shared.epoch_ns.load(Ordering::Acquire)
+    }
+
+    /// Push a record without waiting (wait-free); a full ring (or a failed writer) counts it as
+    /// dropped.
     #[inline]
-    pub(crate) fn try_record(&self, msg: Msg) -> bool {
-        let sent = match &self.tx {
-            Some(tx) => match tx.try_send(msg) {
-                Ok(()) => true,
-                Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => false,
-            },
-            None => false,
-        };
+    pub(crate) fn try_record(&mut self, msg: Msg) -> bool {
+        let sent = !self.failed() && self.tx.as_mut().is_some_and(|tx| tx.push(msg).is_ok());
         if !sent {
             self.shared.dropped.fetch_add(1, Ordering::Relaxed);
         }
         sent
     }
 
-    /// Queue one `/contact/state` record without blocking, as the runner does every tick;
-    /// `false` when it was dropped (full queue or failed writer). For loops other than
+    /// Push a record, waiting for room while the ring is full (a loop not paced by a clock
+    /// must lose nothing); only a failed writer drops it.
+    pub(crate) fn record_waiting(&mut self, mut msg: Msg) -> bool {
+        loop {
+            if self.failed() {
+                break;
+            }
+            let Some(tx) = self.tx.as_mut() else { break };
+            match tx.push(msg) {
+                Ok(()) => return true,
+                Err(rtrb::PushError::Full(m)) => {
+                    msg = m;
+                    std::thread::sleep(Duration::from_micros(200));
+                }
+            }
+        }
+        self.shared.dropped.fetch_add(1, Ordering::Relaxed);
+        false
+    }
+
+    /// Push one `/contact/state` record without waiting, as a clock-paced runner does every
+    /// tick; `false` when it was dropped (full ring or failed writer). For loops other than
     /// [`crate::Runner`] and for the benches.
     #[inline]
-    pub fn record_state(&self, state: StateMsg) -> bool {
+    pub fn record_state(&mut self, state: StateMsg) -> bool {
         self.try_record(Msg::State(state))
     }
 
@@ -270,13 +311,11 @@ impl Recorder {
         self.shared.failed.load(Ordering::Acquire)
     }
 
-    /// Queue `last` (blocking: the loop is over), then finish the file (summary, footer) and
-    /// join the writer thread.
+    /// Push `last` (waiting for room: the loop is over), then finish the file (summary,
+    /// footer) and join the writer thread.
     pub(crate) fn finish_with(mut self, last: Option<Msg>) -> RecorderSummary {
-        if let (Some(tx), Some(m)) = (&self.tx, last) {
-            if tx.send(m).is_err() {
-                self.shared.dropped.fetch_add(1, Ordering::Relaxed);
-            }
+        if let Some(m) = last {
+            self.record_waiting(m);
         }
         self.close()
     }
@@ -287,7 +326,7 @@ impl Recorder {
     }
 
     fn close(&mut self) -> RecorderSummary {
-        self.tx = None; // hang up: the writer drains the queue, then finishes
+        self.tx = None; // hang up: the writer drains the ring, then finishes
         if let Some(t) = self.thread.take() {
             if t.join().is_err() {
                 self.shared.failed.store(true, Ordering::Release);

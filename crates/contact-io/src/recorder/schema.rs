@@ -246,7 +246,7 @@ pub fn diagnostics_schema() -> &'static str {
     concat!(
         r##"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.Diagnostics","description":"Loop timing (durations in ns), faults and recorder losses","type":"object","$defs":{"q":{"type":"object","properties":{"count":{"type":"integer"},"p50_ns":{"type":"integer"},"p99_ns":{"type":"integer"},"max_ns":{"type":"integer"}}}},"properties":{"tick":{"type":"integer"},"t":{"##,
         number_type!(),
-        r##"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
+        r##"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"dropped_events":{"type":"integer"},"realtime":{"type":"object","properties":{"mode":{"type":"string","enum":["enforce","best_effort","off"]},"priority":{"type":["integer","null"]},"memory_locked":{"type":"boolean"},"cpu":{"type":["integer","null"]},"stack_prefaulted":{"type":"integer"},"refused":{"type":"array","items":{"type":"string"}}}},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
     )
 }
 
@@ -317,6 +317,27 @@ fn opt_str(out: &mut String, name: &str, v: Option<String>) {
     }
 }
 
+/// `"dropped_events":N,"realtime":{...},`: what the control thread got.
+fn realtime(out: &mut String, d: &Diagnostics) {
+    let r = &d.realtime;
+    let opt = |v: Option<u64>| v.map_or("null".to_string(), |v| v.to_string());
+    let _ = write!(
+        out,
+        r#""dropped_events":{},"realtime":{{"mode":"{}","priority":{},"memory_locked":{},"cpu":{},"stack_prefaulted":{},"refused":["#,
+        d.dropped_events,
+        r.mode.name(),
+        opt(r.priority.map(u64::from)),
+        r.memory_locked,
+        opt(r.cpu.map(|c| c as u64)),
+        r.stack_prefaulted
+    );
+    for (i, refusal) in r.refusals().enumerate() {
+        // Display texts here are ASCII without quotes or backslashes.
+        let _ = write!(out, r#"{}"{refusal}""#, if i > 0 { "," } else { "" });
+    }
+    out.push_str("]},");
+}
+
 /// Encode diagnostics into `out` (cleared first).
 pub fn encode_diagnostics(out: &mut String, d: &Diagnostics) {
     out.clear();
@@ -338,6 +359,7 @@ pub fn encode_diagnostics(out: &mut String, d: &Diagnostics) {
     );
     quantiles(out, "period_jitter", &period_jitter);
     quantiles(out, "compute", &compute);
+    realtime(out, d);
     opt_str(out, "end_reason", d.end.map(|e| e.name().to_string()));
     out.push(',');
     opt_str(out, "end_detail", d.end.map(|e| e.to_string()));

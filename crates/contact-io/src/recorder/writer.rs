@@ -1,4 +1,5 @@
-//! The writer thread: drains the queue, encodes, writes chunks, flushes on a timer.
+//! The writer thread: drains the ring on its own period, encodes, writes chunks, flushes on a
+//! timer. Log times are the run's Unix start time plus the tick time.
 
 use super::schema::{self, CONFIG_METADATA, RUN_METADATA};
 use super::{Msg, RecordError, RecorderOptions, Shared};
@@ -7,8 +8,7 @@ use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 use std::sync::atomic::Ordering;
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// An open file with its three channels.
 pub(super) struct Open<W: Write + Seek> {
@@ -70,46 +70,62 @@ fn fail(shared: &Shared, e: RecordError) {
     shared.failed.store(true, Ordering::Release);
 }
 
-/// The thread body: runs until the sender hangs up or a write fails.
+/// Write one message; its log time is `epoch_ns` plus its run time.
+fn write_one<W: Write + Seek>(
+    open: &mut Open<W>,
+    buf: &mut String,
+    seq: &mut [u32; 3],
+    epoch_ns: u64,
+    msg: &Msg,
+) -> Result<(), RecordError> {
+    let (ch, run_ns) = schema::encode(buf, msg);
+    let log_time = epoch_ns.saturating_add(run_ns);
+    let header = MessageHeader {
+        channel_id: open.channels[ch],
+        sequence: seq[ch],
+        log_time,
+        publish_time: log_time,
+    };
+    seq[ch] = seq[ch].wrapping_add(1);
+    open.writer
+        .write_to_known_channel(&header, buf.as_bytes())
+        .map_err(RecordError::from)
+}
+
+/// The thread body: drains the ring every `drain_every` until the producer hangs up (and the
+/// ring is empty) or a write fails.
 pub(super) fn run<W: Write + Seek>(
     mut open: Open<W>,
-    rx: Receiver<Msg>,
+    mut rx: rtrb::Consumer<Msg>,
     shared: &Shared,
-    flush_every: Duration,
+    options: &RecorderOptions,
 ) {
     let mut buf = String::with_capacity(1024);
     let mut seq = [0u32; 3];
     let mut written = 0u64;
     let mut last_flush = Instant::now();
-    let result: Result<(), RecordError> = loop {
-        let wait = flush_every.saturating_sub(last_flush.elapsed());
-        let msg = match rx.recv_timeout(wait) {
-            Ok(m) => Some(m),
-            Err(RecvTimeoutError::Timeout) => None,
-            Err(RecvTimeoutError::Disconnected) => break Ok(()),
-        };
-        if let Some(m) = msg {
-            let (ch, log_time) = schema::encode(&mut buf, &m);
-            let header = MessageHeader {
-                channel_id: open.channels[ch],
-                sequence: seq[ch],
-                log_time,
-                publish_time: log_time,
-            };
-            seq[ch] = seq[ch].wrapping_add(1);
-            if let Err(e) = open.writer.write_to_known_channel(&header, buf.as_bytes()) {
-                break Err(e.into());
+    let result: Result<(), RecordError> = 'run: loop {
+        // Read before draining: a hang-up seen here comes after every push.
+        let hung_up = rx.is_abandoned();
+        let epoch_ns = shared.epoch_ns.load(Ordering::Acquire);
+        while let Ok(m) = rx.pop() {
+            if let Err(e) = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m) {
+                break 'run Err(e);
             }
             written += 1;
             shared.written.store(written, Ordering::Release);
         }
-        if last_flush.elapsed() >= flush_every {
+        if hung_up {
+            break Ok(());
+        }
+        if last_flush.elapsed() >= options.flush_every {
             if let Err(e) = open.writer.flush() {
                 break Err(e.into());
             }
             shared.flushed.store(written, Ordering::Release);
             last_flush = Instant::now();
         }
+        std::thread::sleep(options.drain_every);
     };
     match result {
         Ok(()) => match open.writer.finish() {
@@ -119,8 +135,8 @@ pub(super) fn run<W: Write + Seek>(
         // Stop taking records: the loop sees `failed` and ends the run. What was flushed
         // stays a readable (unfinished) MCAP file.
         Err(e) => {
-            drop(rx);
             fail(shared, e);
+            drop(rx);
         }
     }
 }

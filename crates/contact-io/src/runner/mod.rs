@@ -2,6 +2,12 @@
 //! the backend, with deadline statistics, a watchdog, a stop request, and a safe end: on every
 //! fault (and at every end) the rig is commanded zero torque, the run ends with a typed
 //! [`RunEnd`] and the recording is finished.
+//!
+//! A run has three steps: [`Runner::run`] starts (watchdog, real-time policy: either failure
+//! is a typed [`StartError`] before the first tick), runs the ticks, then finishes (zero
+//! torque, diagnostics, the recording closed). On a clock-paced run a tick makes no system
+//! call and takes no lock apart from the pacing sleep: the clock is read through the vDSO, the
+//! recorder hand-off is a wait-free ring, the watchdog is fed with one atomic increment.
 
 pub mod pacing;
 pub mod stats;
@@ -10,17 +16,18 @@ pub mod watchdog;
 use crate::diagnostics::{Diagnostics, DiagnosticsKind, Timing};
 pub use crate::diagnostics::{Phase, RunEnd};
 use crate::hal::{Error as _, ErrorKind, Rig};
+use crate::realtime::{self, RealtimeConfig, RealtimeError, RealtimeStatus};
 use crate::recorder::{Msg, Recorder, RecorderSummary, StateMsg};
-use contact_core::controller::{Cause, Controller, Mode};
+use contact_core::controller::{Cause, Controller, Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::{ForceProfile, SimConfig, TickRecord, Truth};
 use core::fmt;
 pub use pacing::LoopPacing;
-use pacing::{release, wait_until, Clock};
+use pacing::{now_ns, release, wait_until, Clock};
 use stats::TimingStats;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use watchdog::{Watchdog, WatchdogHook};
 
 /// Runner settings.
@@ -34,7 +41,7 @@ pub struct RunnerConfig {
     pub force: ForceProfile<f64>,
     /// Who sets the rate.
     pub pacing: LoopPacing,
-    /// Host pacing: busy-wait this long before each release instead of sleeping.
+    /// Host pacing: spin on the clock this long before each release instead of sleeping.
     pub spin: Duration,
     /// Stop after this many consecutive deadline misses (0: never).
     pub max_consecutive_misses: u32,
@@ -44,6 +51,11 @@ pub struct RunnerConfig {
     pub diagnostics_every: u64,
     /// End the run when the controller latches [`Mode::Fault`] (a non-finite sensor value).
     pub stop_on_controller_fault: bool,
+    /// Real-time scheduling of the control thread (the thread that calls [`Runner::run`]).
+    pub realtime: RealtimeConfig,
+    /// Mode events kept in [`RunSummary::events`] (preallocated; beyond it events are counted
+    /// as dropped from the list, never allocated on the tick path).
+    pub max_events: usize,
 }
 
 impl RunnerConfig {
@@ -59,6 +71,8 @@ impl RunnerConfig {
             watchdog: None,
             diagnostics_every: 1000,
             stop_on_controller_fault: true,
+            realtime: RealtimeConfig::off(),
+            max_events: 1024,
         }
     }
 }
@@ -74,8 +88,15 @@ pub struct RunSummary {
     pub stop_error: Option<ErrorKind>,
     /// Deadline misses, period jitter and compute time.
     pub timing: Timing,
-    /// Records the recorder dropped (queue full); 0 without a recorder.
+    /// Records the recorder dropped (ring full on a clock-paced run); 0 without a recorder and
+    /// on unpaced runs, which wait for the writer instead.
     pub dropped_records: u64,
+    /// The mode events, in order (at most [`RunnerConfig::max_events`]).
+    pub events: Vec<ModeEvent>,
+    /// Mode events beyond [`RunnerConfig::max_events`], not in `events`.
+    pub dropped_events: u64,
+    /// The real-time policy and what the control thread got.
+    pub realtime: RealtimeStatus,
     /// The recorder's account, when recording.
     pub recording: Option<RecorderSummary>,
     /// The transition metrics of the run.
@@ -88,6 +109,7 @@ pub struct Runner {
     metrics: Metrics<f64>,
     stop: Arc<AtomicBool>,
     hook: Option<WatchdogHook>,
+    watchdog_stack: usize,
 }
 
 impl fmt::Debug for Runner {
@@ -130,6 +152,7 @@ impl Runner {
             metrics,
             stop: Arc::new(AtomicBool::new(false)),
             hook: None,
+            watchdog_stack: watchdog::DEFAULT_STACK,
         })
     }
 
@@ -156,178 +179,381 @@ impl Runner {
         self
     }
 
+    /// Give the watchdog thread a stack of `bytes` (default 64 KiB).
+    pub fn with_watchdog_stack(mut self, bytes: usize) -> Self {
+        self.watchdog_stack = bytes;
+        self
+    }
+
     /// Run the loop over `rig` with `controller` until the configured ticks, a stop request or a
     /// fault; hand every tick to `sink` and to `recorder`. Always ends with `rig.stop()`.
+    ///
+    /// Fails before the first tick (with the recording finished, empty) if the watchdog
+    /// thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
     pub fn run<R: Rig>(
         &self,
         rig: &mut R,
         controller: &mut Controller<f64>,
-        recorder: Option<Recorder>,
+        mut recorder: Option<Recorder>,
         mut sink: impl FnMut(&TickRecord<f64>),
+    ) -> Result<RunSummary, StartError> {
+        let started = match self.start() {
+            Ok(s) => s,
+            Err(e) => {
+                if let Some(r) = recorder {
+                    r.finish();
+                }
+                return Err(e);
+            }
+        };
+        let clock = self.config.pacing.resolve(rig.drives_clock());
+        let mut ticks = TickLoop::new(self, clock, started.realtime);
+        if let Some(r) = &recorder {
+            r.mark_start();
+        }
+        let end = ticks.run(rig, controller, &mut recorder, &started, &mut sink);
+        Ok(self.finish(rig, ticks, end, recorder, started))
+    }
+
+    /// Start the watchdog (at ordinary priority) and apply the real-time policy to this thread.
+    fn start(&self) -> Result<Started, StartError> {
+        let watchdog = match self.config.watchdog {
+            Some(t) => Some(
+                Watchdog::start_with_stack(t, self.hook.clone(), self.watchdog_stack)
+                    .map_err(StartError::Watchdog)?,
+            ),
+            None => None,
+        };
+        let (realtime, restore) =
+            realtime::apply(&self.config.realtime).map_err(StartError::Realtime)?;
+        Ok(Started {
+            watchdog,
+            realtime,
+            restore,
+        })
+    }
+
+    /// Zero torque, the last diagnostics, the recording finished, the thread's scheduling put
+    /// back.
+    fn finish<R: Rig>(
+        &self,
+        rig: &mut R,
+        ticks: TickLoop,
+        end: RunEnd,
+        recorder: Option<Recorder>,
+        started: Started,
     ) -> RunSummary {
-        let cfg = &self.config;
-        let clock = cfg.pacing.resolve(rig.drives_clock());
-        let period = Duration::from_secs_f64(cfg.dt);
-        let period_ns = u64::try_from(period.as_nanos()).unwrap_or(u64::MAX);
-        let mut stats = TimingStats::new();
-        let mut metrics = self.metrics.clone();
-        let watchdog = cfg
-            .watchdog
-            .and_then(|t| Watchdog::start(t, self.hook.clone()).ok());
-        let dropped = |r: &Option<Recorder>| r.as_ref().map_or(0, Recorder::dropped);
-        let start = Instant::now();
-        let mut prev_start: Option<Instant> = None;
-        let mut tick = 0u64;
-        let mut t_last = 0.0;
-        let mut next_diagnostics = match cfg.diagnostics_every {
-            0 => u64::MAX,
-            n => n,
-        };
-        let end = loop {
-            if cfg.ticks.is_some_and(|n| tick >= n) {
-                break RunEnd::Completed;
-            }
-            if self.stop.load(Ordering::Relaxed) {
-                break RunEnd::Stopped { tick };
-            }
-            if clock == Clock::Host {
-                wait_until(release(start, period_ns, tick), cfg.spin);
-            }
-            let released = Instant::now();
-            let measurement = match rig.read() {
-                Ok(m) => m,
-                Err(e) => {
-                    break RunEnd::Backend {
-                        tick,
-                        phase: Phase::Read,
-                        kind: e.kind(),
-                    }
-                }
-            };
-            if watchdog.as_ref().is_some_and(Watchdog::tripped) {
-                break RunEnd::Watchdog { tick };
-            }
-            // With the backend's clock the tick starts when its frame arrives.
-            let tick_start = if clock == Clock::Backend {
-                Instant::now()
-            } else {
-                released
-            };
-            if let Some(p) = prev_start {
-                stats.period(tick_start - p, period);
-            }
-            prev_start = Some(tick_start);
-            // Everything the backend knows about this tick, before `write` advances it.
-            let t = rig.time().unwrap_or(tick as f64 * cfg.dt);
-            let disturbance = rig.disturbance().unwrap_or(0.0);
-            let truth = rig.truth();
-            let energy = rig.energy();
-            let force_desired = cfg.force.at(t);
-            let output = controller.update(&measurement, force_desired);
-            if let Err(e) = rig.write(output.command) {
-                break RunEnd::Backend {
-                    tick,
-                    phase: Phase::Write,
-                    kind: e.kind(),
-                };
-            }
-            let record = TickRecord {
-                tick,
-                t,
-                measurement,
-                force_desired,
-                disturbance,
-                output,
-                truth: truth.unwrap_or_else(nan_truth),
-            };
-            metrics.update(&Sample {
-                t,
-                force: measurement.force,
-                force_desired,
-                in_contact: truth.map_or(output.mode != Mode::Free, |s| s.in_contact),
-                energy,
-            });
-            sink(&record);
-            if let Some(r) = &recorder {
-                r.try_record(Msg::State(StateMsg {
-                    record,
-                    has_truth: truth.is_some(),
-                }));
-                if let Some(event) = output.event {
-                    r.try_record(Msg::Event { t, event });
-                }
-            }
-            t_last = t;
-            let done = Instant::now();
-            let missed = match clock {
-                Clock::Host => done > release(start, period_ns, tick + 1),
-                Clock::Backend => done - tick_start > period,
-                Clock::None => false,
-            };
-            let consecutive = stats.tick(done - tick_start, missed);
-            if let Some(w) = &watchdog {
-                w.feed();
-            }
-            tick += 1;
-            if cfg.stop_on_controller_fault && output.mode == Mode::Fault {
-                let cause = output.event.map_or(Cause::NonFiniteSensor, |e| e.cause);
-                break RunEnd::ControllerFault {
-                    tick: tick - 1,
-                    cause,
-                };
-            }
-            if recorder.as_ref().is_some_and(Recorder::failed) {
-                break RunEnd::Recorder { tick: tick - 1 };
-            }
-            if cfg.max_consecutive_misses > 0 && consecutive >= cfg.max_consecutive_misses {
-                break RunEnd::DeadlineMisses {
-                    tick: tick - 1,
-                    consecutive,
-                };
-            }
-            if tick == next_diagnostics {
-                next_diagnostics = next_diagnostics.saturating_add(cfg.diagnostics_every);
-                if let Some(r) = &recorder {
-                    r.try_record(Msg::Diagnostics(Diagnostics {
-                        tick,
-                        t,
-                        kind: DiagnosticsKind::Periodic,
-                        timing: stats.timing(),
-                        dropped: r.dropped(),
-                        end: None,
-                        stop_error: None,
-                    }));
-                }
-            }
-        };
         // Zero torque on every end, fault or not.
         let stop_error = rig.stop().err().map(|e| e.kind());
+        let Started {
+            watchdog, restore, ..
+        } = started;
         drop(watchdog);
-        let timing = stats.timing();
-        let diagnostics = |kind| Diagnostics {
-            tick,
-            t: t_last,
-            kind,
-            timing,
-            dropped: dropped(&recorder),
-            end: Some(end),
-            stop_error,
-        };
+        restore.restore();
+        let mut recorder = recorder;
         if end.is_fault() {
-            if let Some(r) = &recorder {
-                r.try_record(Msg::Diagnostics(diagnostics(DiagnosticsKind::Fault)));
+            if let Some(r) = recorder.as_mut() {
+                let d = ticks.diagnostics(DiagnosticsKind::Fault, r, Some(end), stop_error);
+                r.record_waiting(Msg::Diagnostics(d));
             }
         }
-        let last = Msg::Diagnostics(diagnostics(DiagnosticsKind::Final));
-        let recording = recorder.map(|r| r.finish_with(Some(last)));
+        let recording = recorder.map(|r| {
+            let last = ticks.diagnostics(DiagnosticsKind::Final, &r, Some(end), stop_error);
+            r.finish_with(Some(Msg::Diagnostics(last)))
+        });
         RunSummary {
-            ticks: tick,
+            ticks: ticks.tick,
             end,
             stop_error,
-            timing,
+            timing: ticks.stats.timing(),
             dropped_records: recording.as_ref().map_or(0, |r| r.dropped),
             recording,
-            report: metrics.report(),
+            report: ticks.metrics.report(),
+            events: ticks.events,
+            dropped_events: ticks.dropped_events,
+            realtime: ticks.realtime,
+        }
+    }
+}
+
+/// A run that could not start: nothing ran, no command was written.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum StartError {
+    /// [`crate::realtime::Realtime::Enforce`] was refused.
+    Realtime(RealtimeError),
+    /// The watchdog thread could not be started.
+    Watchdog(std::io::Error),
+}
+
+impl fmt::Display for StartError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StartError::Realtime(e) => write!(f, "run not started: {e}"),
+            StartError::Watchdog(e) => {
+                write!(f, "run not started: cannot start the watchdog thread: {e}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for StartError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            StartError::Realtime(e) => Some(e),
+            StartError::Watchdog(e) => Some(e),
+        }
+    }
+}
+
+/// What [`Runner::start`] set up, undone by [`Runner::finish`].
+struct Started {
+    watchdog: Option<Watchdog>,
+    realtime: RealtimeStatus,
+    restore: realtime::Restore,
+}
+
+/// The loop's state across ticks.
+struct TickLoop {
+    config: RunnerConfig,
+    clock: Clock,
+    period_ns: u64,
+    start_ns: u64,
+    prev_start: Option<u64>,
+    stats: TimingStats,
+    metrics: Metrics<f64>,
+    tick: u64,
+    t_last: f64,
+    next_diagnostics: u64,
+    events: Vec<ModeEvent>,
+    dropped_events: u64,
+    realtime: RealtimeStatus,
+    stop: Arc<AtomicBool>,
+}
+
+impl TickLoop {
+    fn new(runner: &Runner, clock: Clock, realtime: RealtimeStatus) -> Self {
+        let config = runner.config;
+        let period = Duration::from_secs_f64(config.dt);
+        Self {
+            config,
+            clock,
+            period_ns: u64::try_from(period.as_nanos()).unwrap_or(u64::MAX),
+            start_ns: now_ns(),
+            prev_start: None,
+            stats: TimingStats::new(),
+            metrics: runner.metrics.clone(),
+            tick: 0,
+            t_last: 0.0,
+            next_diagnostics: match config.diagnostics_every {
+                0 => u64::MAX,
+                n => n,
+            },
+            events: Vec::with_capacity(config.max_events),
+            dropped_events: 0,
+            realtime,
+            stop: Arc::clone(&runner.stop),
+        }
+    }
+
+    /// Ticks until one of them ends the run.
+    fn run<R: Rig>(
+        &mut self,
+        rig: &mut R,
+        controller: &mut Controller<f64>,
+        recorder: &mut Option<Recorder>,
+        started: &Started,
+        sink: &mut impl FnMut(&TickRecord<f64>),
+    ) -> RunEnd {
+        self.start_ns = now_ns();
+        loop {
+            if let Err(end) = self.tick(rig, controller, recorder, started, sink) {
+                return end;
+            }
+        }
+    }
+
+    /// One tick: release, read, update, write, hand off, account; `Err` ends the run.
+    fn tick<R: Rig>(
+        &mut self,
+        rig: &mut R,
+        controller: &mut Controller<f64>,
+        recorder: &mut Option<Recorder>,
+        started: &Started,
+        sink: &mut impl FnMut(&TickRecord<f64>),
+    ) -> Result<(), RunEnd> {
+        let tick = self.tick;
+        if self.config.ticks.is_some_and(|n| tick >= n) {
+            return Err(RunEnd::Completed);
+        }
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(RunEnd::Stopped { tick });
+        }
+        if self.clock == Clock::Host {
+            let spin = u64::try_from(self.config.spin.as_nanos()).unwrap_or(u64::MAX);
+            wait_until(release(self.start_ns, self.period_ns, tick), spin);
+        }
+        let released = now_ns();
+        let backend = |phase, e: R::Error| RunEnd::Backend {
+            tick,
+            phase,
+            kind: e.kind(),
+        };
+        let measurement = rig.read().map_err(|e| backend(Phase::Read, e))?;
+        if started.watchdog.as_ref().is_some_and(Watchdog::tripped) {
+            return Err(RunEnd::Watchdog { tick });
+        }
+        // With the backend's clock the tick starts when its frame arrives.
+        let tick_start = if self.clock == Clock::Backend {
+            now_ns()
+        } else {
+            released
+        };
+        // An unpaced run has no period to keep: no jitter to report.
+        if self.clock != Clock::None {
+            if let Some(p) = self.prev_start {
+                self.stats
+                    .period_ns(tick_start.saturating_sub(p), self.period_ns);
+            }
+        }
+        self.prev_start = Some(tick_start);
+        // Everything the backend knows about this tick, before `write` advances it.
+        let t = rig.time().unwrap_or(tick as f64 * self.config.dt);
+        let disturbance = rig.disturbance().unwrap_or(0.0);
+        let truth = rig.truth();
+        let energy = rig.energy();
+        let force_desired = self.config.force.at(t);
+        let output = controller.update(&measurement, force_desired);
+        rig.write(output.command)
+            .map_err(|e| backend(Phase::Write, e))?;
+        let record = TickRecord {
+            tick,
+            t,
+            measurement,
+            force_desired,
+            disturbance,
+            output,
+            truth: truth.unwrap_or_else(nan_truth),
+        };
+        self.metrics.update(&Sample {
+            t,
+            force: measurement.force,
+            force_desired,
+            in_contact: truth.map_or(output.mode != Mode::Free, |s| s.in_contact),
+            energy,
+        });
+        sink(&record);
+        if let Some(event) = output.event {
+            self.keep_event(event);
+        }
+        if let Some(r) = recorder.as_mut() {
+            self.hand_off(
+                r,
+                Msg::State(StateMsg {
+                    record,
+                    has_truth: truth.is_some(),
+                }),
+            );
+            if let Some(event) = output.event {
+                self.hand_off(r, Msg::Event { t, event });
+            }
+        }
+        self.t_last = t;
+        self.account(tick_start, started);
+        self.tick += 1;
+        self.check_end(output.mode, output.event, recorder.as_ref())?;
+        self.periodic_diagnostics(recorder);
+        Ok(())
+    }
+
+    /// Keep `event` in the preallocated list, or count it as dropped from the list.
+    fn keep_event(&mut self, event: ModeEvent) {
+        if self.events.len() < self.events.capacity() {
+            self.events.push(event);
+        } else {
+            self.dropped_events += 1;
+        }
+    }
+
+    /// Give `msg` to the recorder: never waiting on a clock-paced run (a full ring drops it),
+    /// waiting for the writer on an unpaced one (nothing is dropped).
+    #[inline]
+    fn hand_off(&self, recorder: &mut Recorder, msg: Msg) {
+        if self.clock == Clock::None {
+            recorder.record_waiting(msg);
+        } else {
+            recorder.try_record(msg);
+        }
+    }
+
+    /// Deadline and compute-time accounting, and the watchdog fed.
+    fn account(&mut self, tick_start: u64, started: &Started) {
+        let done = now_ns();
+        let missed = match self.clock {
+            Clock::Host => done > release(self.start_ns, self.period_ns, self.tick + 1),
+            Clock::Backend => done.saturating_sub(tick_start) > self.period_ns,
+            Clock::None => false,
+        };
+        self.stats.tick_ns(done.saturating_sub(tick_start), missed);
+        if let Some(w) = &started.watchdog {
+            w.feed();
+        }
+    }
+
+    /// A fault latched, the recording failed, or too many deadlines missed in a row.
+    fn check_end(
+        &self,
+        mode: Mode,
+        event: Option<ModeEvent>,
+        recorder: Option<&Recorder>,
+    ) -> Result<(), RunEnd> {
+        let tick = self.tick - 1;
+        if self.config.stop_on_controller_fault && mode == Mode::Fault {
+            let cause = event.map_or(Cause::NonFiniteSensor, |e| e.cause);
+            return Err(RunEnd::ControllerFault { tick, cause });
+        }
+        if recorder.is_some_and(Recorder::failed) {
+            return Err(RunEnd::Recorder { tick });
+        }
+        let consecutive = self.stats.consecutive_misses();
+        let limit = self.config.max_consecutive_misses;
+        if limit > 0 && consecutive >= limit {
+            return Err(RunEnd::DeadlineMisses { tick, consecutive });
+        }
+        Ok(())
+    }
+
+    /// A diagnostics message every `diagnostics_every` ticks.
+    fn periodic_diagnostics(&mut self, recorder: &mut Option<Recorder>) {
+        if self.tick != self.next_diagnostics {
+            return;
+        }
+        self.next_diagnostics = self
+            .next_diagnostics
+            .saturating_add(self.config.diagnostics_every);
+        if let Some(r) = recorder.as_mut() {
+            let d = self.diagnostics(DiagnosticsKind::Periodic, r, None, None);
+            self.hand_off(r, Msg::Diagnostics(d));
+        }
+    }
+
+    fn diagnostics(
+        &self,
+        kind: DiagnosticsKind,
+        recorder: &Recorder,
+        end: Option<RunEnd>,
+        stop_error: Option<ErrorKind>,
+    ) -> Diagnostics {
+        Diagnostics {
+            tick: self.tick,
+            t: self.t_last,
+            kind,
+            timing: self.stats.timing(),
+            dropped: recorder.dropped(),
+            dropped_events: self.dropped_events,
+            realtime: self.realtime,
+            end,
+            stop_error,
         }
     }
 }

@@ -1,7 +1,9 @@
-//! LoopPacing of the loop: host clock with absolute deadlines (sleep, then spin for the last
-//! part), the backend's clock, or none.
+//! Pacing of the loop: the host's `CLOCK_MONOTONIC` with absolute deadlines
+//! (`clock_nanosleep(TIMER_ABSTIME)` until shortly before the release, then a spin on the
+//! clock for the rest), the backend's clock, or none.
 
-use std::time::{Duration, Instant};
+use rustix::thread::{clock_nanosleep_absolute, ClockId};
+use rustix::time::{clock_gettime, Timespec};
 
 /// Who sets the loop's rate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -13,7 +15,7 @@ pub enum LoopPacing {
     HostClock,
     /// The backend's clock: `read` blocks until the device's next frame.
     Backend,
-    /// As fast as possible (simulations, tests): no deadlines.
+    /// As fast as possible (simulations, tests): no deadlines, no period jitter.
     Unpaced,
 }
 
@@ -36,25 +38,34 @@ impl LoopPacing {
     }
 }
 
-/// Release time of tick `k`: computed from the start each time, so errors never accumulate.
+/// `CLOCK_MONOTONIC` now, ns (the vDSO: no system call).
 #[inline]
-pub(crate) fn release(start: Instant, period_ns: u64, k: u64) -> Instant {
-    start + Duration::from_nanos(period_ns.saturating_mul(k))
+pub(crate) fn now_ns() -> u64 {
+    let t = clock_gettime(ClockId::Monotonic);
+    (t.tv_sec as u64).wrapping_mul(1_000_000_000) + t.tv_nsec as u64
 }
 
-/// Wait until `deadline`: sleep until `spin` before it (the OS wakes late by tens of
-/// microseconds), then busy-wait the rest.
+/// Release time of tick `k`, ns: computed from the start each time, so errors never accumulate.
 #[inline]
-pub(crate) fn wait_until(deadline: Instant, spin: Duration) {
-    let now = Instant::now();
-    if deadline <= now {
-        return;
+pub(crate) fn release(start_ns: u64, period_ns: u64, k: u64) -> u64 {
+    start_ns.saturating_add(period_ns.saturating_mul(k))
+}
+
+/// Wait until `deadline_ns`: sleep on the absolute deadline less `spin_ns` (the OS wakes late
+/// by tens of microseconds; an absolute sleep cannot drift when interrupted), then spin on
+/// the clock for the rest. Returns at or after the deadline.
+#[inline]
+pub(crate) fn wait_until(deadline_ns: u64, spin_ns: u64) {
+    let wake = deadline_ns.saturating_sub(spin_ns);
+    if now_ns() < wake {
+        let ts = Timespec {
+            tv_sec: (wake / 1_000_000_000) as _,
+            tv_nsec: (wake % 1_000_000_000) as _,
+        };
+        // EINTR (a signal) only ends the sleep early: the spin below still waits.
+        let _ = clock_nanosleep_absolute(ClockId::Monotonic, &ts);
     }
-    let left = deadline - now;
-    if left > spin {
-        std::thread::sleep(left - spin);
-    }
-    while Instant::now() < deadline {
+    while now_ns() < deadline_ns {
         std::hint::spin_loop();
     }
 }
@@ -73,14 +84,25 @@ mod tests {
 
     #[test]
     fn releases_are_absolute() {
-        let s = Instant::now();
-        assert_eq!(release(s, 1_000_000, 1000) - s, Duration::from_secs(1));
+        assert_eq!(release(5, 1_000_000, 1000), 5 + 1_000_000_000);
+    }
+
+    #[test]
+    fn the_clock_is_std_monotonic() {
+        // Instant is CLOCK_MONOTONIC on Linux: both advance together.
+        let (a, i) = (now_ns(), std::time::Instant::now());
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        let (b, j) = (now_ns(), std::time::Instant::now());
+        let d = (j - i).as_nanos() as i128 - i128::from(b - a);
+        assert!(d.abs() < 1_000_000, "{d}");
     }
 
     #[test]
     fn wait_until_does_not_return_early() {
-        let d = Instant::now() + Duration::from_millis(3);
-        wait_until(d, Duration::from_micros(200));
-        assert!(Instant::now() >= d);
+        for spin in [0, 200_000, 10_000_000] {
+            let d = now_ns() + 3_000_000;
+            wait_until(d, spin);
+            assert!(now_ns() >= d);
+        }
     }
 }

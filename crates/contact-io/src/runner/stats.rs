@@ -121,8 +121,17 @@ impl TimingStats {
     /// current run of consecutive misses.
     #[inline]
     pub fn tick(&mut self, compute: Duration, missed: bool) -> u32 {
+        self.tick_ns(
+            u64::try_from(compute.as_nanos()).unwrap_or(u64::MAX),
+            missed,
+        )
+    }
+
+    /// [`TimingStats::tick`] in nanoseconds.
+    #[inline]
+    pub fn tick_ns(&mut self, compute_ns: u64, missed: bool) -> u32 {
         self.ticks += 1;
-        self.compute.record_duration(compute);
+        self.compute.record(compute_ns);
         if missed {
             self.misses += 1;
             self.consecutive += 1;
@@ -131,6 +140,18 @@ impl TimingStats {
             self.consecutive = 0;
         }
         self.consecutive
+    }
+
+    /// The current run of consecutive misses.
+    #[inline]
+    pub fn consecutive_misses(&self) -> u32 {
+        self.consecutive
+    }
+
+    /// [`TimingStats::period`] in nanoseconds.
+    #[inline]
+    pub fn period_ns(&mut self, actual_ns: u64, period_ns: u64) {
+        self.jitter.record(actual_ns.abs_diff(period_ns));
     }
 
     /// Record one period: `actual` between two tick starts against the nominal `period`.

@@ -7,6 +7,9 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+/// The watchdog thread's stack: it needs little, and with locked memory every byte is locked.
+pub const DEFAULT_STACK: usize = 64 * 1024;
+
 /// Called from the watchdog thread when it trips.
 pub type WatchdogHook = Arc<dyn Fn() + Send + Sync>;
 
@@ -24,13 +27,24 @@ pub struct Watchdog {
 }
 
 impl Watchdog {
-    /// Start watching with `timeout`.
+    /// Start watching with `timeout`, on a thread with the default stack (64 KiB).
     pub fn start(timeout: Duration, hook: Option<WatchdogHook>) -> std::io::Result<Self> {
+        Self::start_with_stack(timeout, hook, DEFAULT_STACK)
+    }
+
+    /// [`Watchdog::start`] with a thread stack of `stack` bytes; fails when the thread cannot
+    /// be started.
+    pub fn start_with_stack(
+        timeout: Duration,
+        hook: Option<WatchdogHook>,
+        stack: usize,
+    ) -> std::io::Result<Self> {
         let shared = Arc::new(Shared::default());
         let s = Arc::clone(&shared);
         let poll = (timeout / 4).max(Duration::from_micros(100));
         let thread = std::thread::Builder::new()
             .name("contact-watchdog".into())
+            .stack_size(stack)
             .spawn(move || {
                 let mut seen = s.heartbeat.load(Ordering::Acquire);
                 let mut since = Instant::now();
