@@ -4,10 +4,12 @@
 use crate::errors::{self, Exc};
 use crate::fields::Config;
 use crate::filters::float_vector;
+use crate::interrupt::interruptible;
 use crate::scenario::{config_error, unknown_name, validate, PyScenario};
 use contact_core::analysis::{self as core_analysis, ClosedLoop, Loop};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Names accepted as `loop`.
 const LOOPS: [&str; 4] = [
@@ -92,14 +94,17 @@ pub fn frequency_response<'py>(
             f
         }
     };
-    let (mag, phase): (Vec<f64>, Vec<f64>) = py.detach(|| {
+    // Off the GIL and interruptible: a grid of millions of points takes seconds.
+    let stop = AtomicBool::new(false);
+    let (mag, phase): (Vec<f64>, Vec<f64>) = interruptible(py, &stop, || {
         f.iter()
+            .take_while(|_| !stop.load(Ordering::Relaxed))
             .map(|&x| {
                 let h = cl.response(x);
                 (20.0 * h.norm().log10(), h.arg())
             })
             .unzip()
-    });
+    })?;
     Ok((
         f.into_pyarray(py),
         mag.into_pyarray(py),
@@ -118,4 +123,17 @@ pub fn loop_bandwidth_hz(
 ) -> PyResult<Option<f64>> {
     let config = PyScenario::config_of(scenario)?;
     Ok(closed(py, &config, r#loop)?.bandwidth_hz())
+}
+
+/// The spectral radius of a discrete closed loop of `scenario` (below 1: stable), or None when
+/// the loop has no state.
+#[pyfunction]
+#[pyo3(signature = (scenario, r#loop))]
+pub fn spectral_radius(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    r#loop: &str,
+) -> PyResult<Option<f64>> {
+    let config = PyScenario::config_of(scenario)?;
+    Ok(closed(py, &config, r#loop)?.spectral_radius())
 }
