@@ -46,6 +46,29 @@ PULSE_START, PULSE_LEN, PULSE_AFTER = 1.0, 0.05, 0.1
 DWELLS = (0.01, 0.02)  # settle dwells searched, s (the paper's machine: 20 ms)
 
 
+#: Keyword arguments of every sweep: `executor=` when the script runs on an executor.
+SWEEP_KW: dict[str, Any] = {}
+
+
+def run_sweep(scenario: cr.Scenario, grid: dict[str, list[Any]], **kw: Any) -> cr.SweepResult:
+    """`contact_rs.sweep`, locally or on the executor of `--processes` / `--dask`. Traced
+    sweeps stay local: their `Run` objects do not cross processes."""
+    if kw.get("traces"):
+        return cr.sweep(scenario, grid, **kw)
+    return cr.sweep(scenario, grid, **SWEEP_KW, **kw)
+
+
+def use_executor(args: argparse.Namespace) -> None:
+    if getattr(args, "dask", None):
+        from dask.distributed import Client
+
+        SWEEP_KW["executor"] = Client(args.dask).get_executor()
+    elif getattr(args, "processes", None):
+        from concurrent.futures import ProcessPoolExecutor
+
+        SWEEP_KW["executor"] = ProcessPoolExecutor(args.processes)
+
+
 def tf(num: list[float], den: list[float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return (tuple(float(x) for x in num), tuple(float(x) for x in den))
 
@@ -107,7 +130,7 @@ def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[Map
     """Every grid candidate at every map point: one `sweep` per point over the candidates."""
     cols = []
     for p in points:
-        c = cr.sweep(at_point(base, p), grid).columns
+        c = run_sweep(at_point(base, p), grid).columns
         cols.append(c)
     n = len(cols[0]["verdict"])
     ok = np.stack([(c["verdict"] == "settled") & (c["bounces"] == 0) for c in cols], axis=1)
@@ -115,7 +138,7 @@ def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[Map
     verdicts = np.stack([np.array([v[0].upper() for v in c["verdict"]]) for c in cols], axis=1)
     radius = np.zeros((n, len(points)))
     # The linear loops need the candidate scenarios: rebuild them from the grid order.
-    res = cr.sweep(base.replace(duration=1e-3), grid)
+    res = run_sweep(base.replace(duration=1e-3), grid)
     for i in range(n):
         s = res.scenario(i).replace(duration=base.duration)
         for j, p in enumerate(points):
@@ -222,7 +245,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
         part = dict(grid, **{first: [value]})
         chunk: list[Figures] = []
         for env in SURFACES:
-            res = cr.sweep(base.replace(environment=env), part, traces=True)
+            res = run_sweep(base.replace(environment=env), part, traces=True)
             if not chunk:
                 chunk = [Figures() for _ in range(len(res))]
             for f, run in zip(chunk, res.traces or []):
@@ -235,7 +258,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
                 f.osc[env] = osc_rms(run)
                 f.command = max(f.command, peak_command(run))
         for env in PULSE_SURFACES:
-            res = cr.sweep(with_pulse(base.replace(environment=env)), part, traces=True)
+            res = run_sweep(with_pulse(base.replace(environment=env)), part, traces=True)
             for f, run in zip(chunk, res.traces or []):
                 f.pulse[env] = pulse_deviation(run)
                 f.command = max(f.command, peak_command(run))
@@ -543,9 +566,10 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
     return table(header, rows) + "\n\n" + limits, figs
 
 
-def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
+def mc_draws(env: str, seed: int, noise: bool = True) -> list[cr.Scenario]:
     rng = np.random.default_rng(seed)
-    base = noisy(cr.Scenario.robust(env))
+    base = cr.Scenario.robust(env)
+    base = noisy(base) if noise else base
     out = []
     for i in range(MC_DRAWS):
         f = {k: getattr(base, k) * (1.0 + rng.uniform(-MC_SPREAD, MC_SPREAD)) for k in MC_FIELDS}
@@ -553,17 +577,41 @@ def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
     return out
 
 
+FEEDBACKS = ("integral", "velocity", "accel_velocity")
+
+
+def section_figures(confs: dict[str, cr.Scenario]) -> str:
+    """Figs. 4, 5 and 7: each feedback configuration of the paper with the robust laws, beside
+    the eq. (24) filters (one sweep each over surface x feedback)."""
+    rows = []
+    for name in ("eq. (24)", "robust"):
+        c = run_sweep(confs[name], {"feedback": list(FEEDBACKS), "environment": list(SURFACES)}).columns
+        for i in range(len(c["verdict"])):
+            st = c["settling_time"][i]
+            rows.append(
+                [
+                    f"{name}, {c['feedback'][i]}",
+                    str(c["environment"][i]),
+                    str(c["verdict"][i]),
+                    str(int(c["bounces"][i])),
+                    f"{c['peak_force'][i]:.2f} N",
+                    "-" if not np.isfinite(st) else f"{st * 1000:.0f} ms",
+                ]
+            )
+    return table(["laws, feedback", "surface", "verdict", "bounces", "peak force", "settles"], rows)
+
+
 def section_montecarlo(ref: Figures) -> str:
     rows = []
-    for n, env in enumerate(SURFACES):
-        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n)]
+    for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
+        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n, noise)]
         ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
         settle = np.array([f.settle[env] for f in figs])
         bounces = np.array([f.bounces[env] for f in figs])
         cells = [
-            env,
+            env if noise else f"{env}, no noise",
             f"{sum(ok)}/{len(figs)}",
             f"{sum(a and b for a, b in zip(ok, fast))}/{len(figs)}",
             f"{fmt_s(float(np.median(settle)))} / {fmt_s(float(np.max(settle)))}",
@@ -583,6 +631,8 @@ def section_montecarlo(ref: Figures) -> str:
             cells.append("-")
         cells.append(f"{max(f.command for f in figs):.1f}")
         rows.append(cells)
+        if env == "steel" and not noise:
+            steel = (mc_draws(env, SEED + n, noise), figs)
     header = [
         "surface",
         "settled, no bounce",
@@ -595,6 +645,42 @@ def section_montecarlo(ref: Figures) -> str:
         "pulse dev. median / worst (limit)",
         "peak demand",
     ]
+    # Which rig factor goes with a bounce on steel: the mean factor of the draws that bounce
+    # against those that do not.
+    draws, figs = steel
+    nominal = cr.Scenario.robust("steel")
+    bounced = np.array([f.bounces["steel"] > 0 for f in figs])
+    parts = []
+    for k in MC_FIELDS:
+        x = np.array([getattr(d, k) / getattr(nominal, k) for d in draws])
+        parts.append(f"{k} {x[bounced].mean():.2f} against {x[~bounced].mean():.2f}")
+    note = (
+        f"\n\nOn steel without noise, {int(bounced.sum())} of {len(draws)} draws bounce. Their mean "
+        "factors, against those of the draws that do not: " + "; ".join(parts) + "."
+    )
+    return table(header, rows) + note
+
+
+def section_margin(ref: Figures) -> str:
+    """The trade the nominal optimum makes: the preset with its damping gains (k_v, k_a)
+    scaled, judged nominally and over the Monte Carlo's gain draws (no noise)."""
+    rows = []
+    for scale in (1.0, 1.25, 1.5):
+        def damped(s: cr.Scenario) -> cr.Scenario:
+            (kv,), den_v = s.g_v
+            (ka,), den_a = s.g_a
+            return s.replace(g_v=((kv * scale,), den_v), g_a=((ka * scale,), den_a))
+
+        nominal = damped(cr.Scenario.robust("steel"))
+        f = evaluate_constraints(nominal, one(nominal))[0]
+        cells = [f"{scale:g}", f"{f.violation(ref):.3f}", "; ".join(f.failed(ref)) or "none"]
+        for n, env in enumerate(SURFACES):
+            figs = [evaluate_constraints(damped(d), one(d))[0] for d in mc_draws(env, SEED + n, noise=False)]
+            ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
+            cells.append(f"{ok}/{len(figs)}")
+        rows.append(cells)
+    header = ["k_v, k_a x", "nominal violation", "nominal constraints missed"]
+    header += [f"{e}: settled, no bounce (Monte Carlo, no noise)" for e in SURFACES]
     return table(header, rows)
 
 
@@ -711,7 +797,9 @@ def cmd_evaluate(args) -> None:
     sections["map"], maps = section_map(confs, points)
     sections["constraints"], figs = section_constraints(confs, ref)
     sections["headline"] = section_headline(maps, figs, ref, len(points))
+    sections["figures"] = section_figures(confs)
     sections["montecarlo"] = section_montecarlo(ref)
+    sections["margin"] = section_margin(ref)
     sections["bounds"] = section_bounds(points)
     sections["limits"] = section_limits(points)
     doc = DOC.read_text()
@@ -773,20 +861,21 @@ def cmd_figures(args) -> None:
     fig.savefig(out / "design_map.png", dpi=110)
     plt.close(fig)
 
-    # Figs. 4/5/7 layout: the three surfaces under the robust law, against the paper's eq. (24).
-    fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
-    for col, env in enumerate(SURFACES):
-        for name, colour in (("eq. (24)", "0.6"), ("robust", "C0")):
-            run = cr.simulate(confs[name].replace(environment=env))
-            t = 1000 * run.t
-            axes[0, col].plot(t, run.force, color=colour, label=name)
-            axes[1, col].plot(t, run.command, color=colour, label=name)
-        axes[0, col].axhline(F_D, color="k", lw=0.5)
-        axes[0, col].set_title(env)
-        axes[1, col].set_xlabel("t, ms")
-        axes[0, col].set_xlim(0, 600)
-    axes[0, 0].set_ylabel("f_f, N")
-    axes[1, 0].set_ylabel("command")
+    # Figs. 4/5/7 layout: each feedback configuration on the three surfaces, robust laws against
+    # the paper's eq. (24) filters.
+    fig, axes = plt.subplots(3, 3, figsize=(15, 8.5), sharex=True)
+    for row, fb in enumerate(FEEDBACKS):
+        for col, env in enumerate(SURFACES):
+            ax = axes[row, col]
+            for name, colour in (("eq. (24)", "0.6"), ("robust", "C0")):
+                run = cr.simulate(confs[name].replace(environment=env, feedback=fb))
+                ax.plot(1000 * run.t, run.force, color=colour, label=name)
+            ax.axhline(F_D, color="k", lw=0.5)
+            ax.set_title(f"{env}, {fb}")
+            ax.set_xlim(0, 600)
+        axes[row, 0].set_ylabel("f_f, N")
+    for col in range(3):
+        axes[2, col].set_xlabel("t, ms")
     axes[0, 0].legend()
     fig.tight_layout()
     fig.savefig(out / "design_transitions.png", dpi=110)
@@ -824,7 +913,11 @@ def main() -> None:
     e.add_argument("--write", action="store_true")
     e.add_argument("--check", action="store_true")
     sub.add_parser("figures", help="docs/figures/design_*.png")
+    for p in (s, e):
+        p.add_argument("--processes", type=int, help="run the sweeps on a local process pool")
+        p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a Dask cluster")
     args = ap.parse_args()
+    use_executor(args)
     if args.cmd == "search":
         cmd_search(args)
     elif args.cmd == "evaluate":
