@@ -167,7 +167,8 @@ fn non_finite_values_read_back_bit_for_bit() {
     let mut trace = Vec::new();
     Runner::new(RunnerConfig::from_sim(&c))
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r));
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .expect("the run starts");
     let nan_force = trace
         .iter()
         .filter(|r| r.measurement.force.is_nan())

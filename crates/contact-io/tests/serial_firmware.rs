@@ -831,7 +831,7 @@ fn hil_run_equals_in_process_simulation() {
         rig_f64().dt,
         &[("backend", "qemu-mps2-an386-uart0".to_string())],
     );
-    let recorder = Recorder::create(&path, &config, &meta, RecorderOptions::default()).unwrap();
+    let mut recorder = Recorder::create(&path, &config, &meta, RecorderOptions::default()).unwrap();
     for (k, (_, _, record)) in reference.iter().enumerate() {
         let mut r = *record;
         // What crossed the line: the frame's readings and the firmware's command.
