@@ -28,7 +28,7 @@ pub const FORCE_LOOP_GAIN: f64 = 15.0;
 /// 3-dB bandwidth.
 pub const VELOCITY_LOOP_GAIN: f64 = 1.040_213_613_5;
 /// Acceleration-loop gain `k_amp k_acc / J`, fitted so the acceleration loop of Fig. 8 has
-/// seven times the velocity loop's bandwidth.
+/// seven times the velocity loop's bandwidth (eq. (13): `omega_ca >> omega_cv`).
 pub const ACCELERATION_LOOP_GAIN: f64 = 0.034_870_949_65;
 /// Amplifier gain, N m per volt of command.
 pub const AMPLIFIER_GAIN: f64 = FORCE_LOOP_GAIN * LINK_LENGTH / 48.0;

@@ -1,7 +1,9 @@
 //! Linear analysis of the controller and rig: frequency responses and 3-dB
 //! bandwidths of the discrete closed loops of Figs. 6 and 8 and of the force loop of
-//! eqs. (16)-(17), and the stability bounds on k_f of eqs. (19) and (23), continuous and
-//! discrete.
+//! eqs. (16)-(17) (eq. (20) with eq. (21)'s G_fc for the integral law alone), the disturbance path
+//! `tau_n -> f_f` of eqs. (16), (18) and (22) ([`disturbance_response`]), and the stability
+//! bounds on k_f of eqs. (19) and (23), continuous and discrete. The bandwidths show eq. (13),
+//! `omega_ca >> omega_cv`: the acceleration loop is several times faster than the velocity loop.
 //!
 //! The loops are discrete, as the controller runs them: the plant is discretised exactly under
 //! the zero-order hold of the command ([`DiscretePlant`]: link, amplifier gain, tachometer,
@@ -144,6 +146,34 @@ pub fn frequency_response(
 /// As [`closed_loop`].
 pub fn bandwidth_hz(cfg: &SimConfig<f64>, loop_: Loop) -> Result<Option<f64>, Error> {
     Ok(closed_loop(cfg, loop_)?.bandwidth_hz())
+}
+
+/// The response of the sensed force `f_f` to the torque disturbance `tau_n` of eq. (1), in
+/// contact, at `f_hz`: the disturbance path `G_rc` of eq. (16) (eq. (18) with the velocity and
+/// acceleration feedback, eq. (22) with the integral law alone), for the discrete loop of
+/// [`Loop::Force`] with the configuration's laws.
+///
+/// `tau_n` is held over each period like the command and enters eq. (1) against the actuator
+/// torque (`J theta'' = tau_a - l f_e - tau_n`), i.e. as a command of `-tau_n / k_amp`, so
+/// `f_f / tau_n = -(P_f / k_amp) / (1 + L)` with `P_f` the command-to-force ZOH response and `L`
+/// the force loop's return ratio ([`open_loop_response`]). The paper writes `G_rc` with the
+/// opposite sign of `tau_n`; magnitudes agree. With an integral force law the response vanishes
+/// at DC (the factor `s` of eqs. (18), (22)): a constant disturbance leaves no force error.
+///
+/// # Errors
+/// As [`closed_loop`] for [`Loop::Force`], and [`Error::OutOfRange`] (`"actuator.gain"`) for a
+/// zero amplifier gain, through which no command could oppose the disturbance.
+pub fn disturbance_response(cfg: &SimConfig<f64>, f_hz: f64) -> Result<Complex<f64>, Error> {
+    let k_amp = cfg.plant.actuator.gain;
+    if k_amp == 0.0 {
+        return Err(Error::OutOfRange {
+            param: "actuator.gain",
+        });
+    }
+    let l = open_loop_response(cfg, Loop::Force, f_hz)?;
+    let (plant, _) = parts(cfg, Loop::Force)?;
+    let p_f = plant.response(Signal::Force, f_hz);
+    Ok(-(p_f / k_amp) / (Complex::new(1.0, 0.0) + l))
 }
 
 /// The return ratio `L(z)` at the command of `loop_` (the loop broken at the amplifier input;

@@ -319,3 +319,74 @@ fn loops_reject_a_mismatched_plant_and_bad_configs() {
         assert_eq!(Loop::from_name(l.name()), Some(l));
     }
 }
+
+/// The disturbance path against its continuous form, eq. (22) (integral law alone) and eq. (18)
+/// without acceleration feedback, written in this model's constants: with `G_f = k_f / s`,
+/// `G_v = k_v`, `J theta'' = k_amp u - l f_e - tau_n - c theta'`, `f_e = l (B_e s + k_e) theta`,
+/// `f_f = k_s f_e`, `y_v = k_t s theta`:
+/// `f_f / tau_n = -s k_s l E / (s (J s^2 + c s + k_amp k_v k_t s + l^2 E) + k_amp k_f k_s l E)`
+/// with `E = B_e s + k_e`. At frequencies far below the sampling rate the discrete loop agrees;
+/// at DC the integral law rejects the disturbance completely.
+#[test]
+fn disturbance_path_matches_eqs_18_and_22() {
+    for (feedback, k_v) in [(Feedback::Integral, 0.0), (Feedback::Velocity, 40.0)] {
+        let mut cfg = paper::<f64>(Surface::Cardboard, feedback);
+        cfg.controller.laws = Laws::analytic(48.0, 0.0, k_v, 0.0).unwrap();
+        let p = &cfg.plant;
+        let (k_e, b_e) = p.environment.linear().unwrap();
+        let (j, l, c) = (p.link.inertia, p.link.length, p.link.friction);
+        let (k_amp, k_s, k_t) = (
+            p.actuator.gain,
+            p.sensors.force.gain,
+            p.sensors.tachometer.gain,
+        );
+        let continuous = |f: f64| {
+            let s = Complex::new(0.0, core::f64::consts::TAU * f);
+            let env = s * b_e + k_e;
+            let num = -(s * env * (k_s * l));
+            let den = s * (s * s * j + s * c + s * (k_amp * k_v * k_t) + env * (l * l))
+                + env * (k_amp * 48.0 * k_s * l);
+            num / den
+        };
+        for f in [0.5, 1.0, 2.0, 5.0] {
+            let d = disturbance_response(&cfg, f).unwrap();
+            let want = continuous(f);
+            assert!(close(d, want, 0.03), "{feedback:?} {f} Hz: {d} vs {want}");
+        }
+        let dc = disturbance_response(&cfg, 1e-7).unwrap();
+        assert!(abs(dc) < 1e-6 * abs(disturbance_response(&cfg, 5.0).unwrap()));
+    }
+    let mut cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    cfg.plant.actuator.gain = 0.0;
+    assert_eq!(
+        disturbance_response(&cfg, 1.0),
+        Err(Error::OutOfRange {
+            param: "actuator.gain"
+        })
+    );
+}
+
+/// Eq. (18) against eq. (22): the paper reads the added k_v and k_a terms as more damping of
+/// the disturbance path. In this model, with the eq. (24) filters on the cardboard, the
+/// acceleration feedback raises the path's resonant peak instead (the same disagreement as the
+/// f_d pulse of Figs. 9-10 in docs/reproduction.md: G_f enters where the acceleration loop
+/// acts). Pinned so a change in the model is noticed; every configuration still rejects a
+/// constant disturbance.
+#[test]
+fn disturbance_peak_with_and_without_acceleration_feedback() {
+    let peak = |feedback| {
+        let cfg = paper::<f64>(Surface::Cardboard, feedback);
+        let dc = abs(disturbance_response(&cfg, 1e-7).unwrap());
+        let peak = (1..400)
+            .map(|k| abs(disturbance_response(&cfg, k as f64 * 0.5).unwrap()))
+            .fold(0.0f64, f64::max);
+        (dc, peak)
+    };
+    let (dc_i, integral) = peak(Feedback::Integral);
+    let (dc_b, both) = peak(Feedback::AccelVelocity);
+    assert!(dc_i < 1e-6 * integral && dc_b < 1e-6 * both);
+    assert!(
+        both > integral,
+        "accel_velocity {both} vs integral {integral}"
+    );
+}

@@ -7,9 +7,9 @@
 //! `u = K1 G_f (f_d - f_f) + K2 G_p (theta_ref - theta) + K3 feedback`, where `feedback` is
 //! `G_v (omega_ref - theta')` when only velocity feedback is used and, with both, eq. (9)'s
 //! `G_a (G_v (omega_ref - theta') - theta'')` (cascade) or `G_v (omega_ref - theta') - G_a theta''`
-//! (parallel). `omega_ref` is the approach speed in free motion and zero in contact. In
-//! contact this is the force law of eq. (11) (with eq. (15)'s laws, the closed loop of
-//! eq. (16)).
+//! (parallel). `omega_ref` is the approach speed in free motion and zero in contact. With a
+//! static G_f and G_v and velocity feedback alone this is the proportional law of eq. (4); with
+//! eq. (15)'s laws the closed loop in contact is eq. (16) (eq. (20) with the integral law alone).
 //!
 //! One tick ([`Controller::update`]) runs these steps, each a small function below:
 //! check the readings against their ranges, advance the mode machine, reconnect the feedback

@@ -120,7 +120,8 @@ pub struct PlantState<T> {
     pub work_actuator: T,
     /// Work of the reaction force `E_c = ∫ l f_e θ' dt`, eq. (6), J.
     pub work_contact: T,
-    /// Work dissipated by joint friction `∫ c θ'^2 dt`, J.
+    /// Work dissipated by joint friction `∫ c θ'^2 dt = c x̂`, J, with `x̂ = ∫ θ'^2 dt` of
+    /// eq. (11) (the paper's measure of the dissipation by a velocity-proportional term).
     pub work_friction: T,
     /// Work of the disturbance `∫ τ_n θ' dt`, J.
     pub work_disturbance: T,
