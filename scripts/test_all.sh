@@ -21,6 +21,9 @@ step "python venv (.venv)"
 .venv/bin/python -m pip install --quiet -r python/requirements-dev.txt
 export CONTACT_PYTHON="$PWD/.venv/bin/python"
 
+step "strace (the runner's syscall-count test traces itself)"
+command -v strace >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq strace >/dev/null; }
+
 step "format"
 cargo fmt --all --check
 

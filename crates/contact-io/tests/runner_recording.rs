@@ -54,7 +54,11 @@ impl ErrorType for Chattering {
 impl Rig for Chattering {
     fn read(&mut self) -> Result<Measurement<f64>, Self::Error> {
         let mut m = self.0.read()?;
-        m.force = if (self.1 / 10).is_multiple_of(2) { 0.0 } else { 20.0 };
+        m.force = if (self.1 / 10).is_multiple_of(2) {
+            0.0
+        } else {
+            20.0
+        };
         self.1 += 1;
         Ok(m)
     }
