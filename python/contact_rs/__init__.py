@@ -129,7 +129,7 @@ def sweep(
     iterator without a length, such as ``itertools.count()``, is refused). Rows follow
     ``itertools.product`` order over the grid's keys (last key fastest); the values of one row
     are applied in the field table's order, so ``environment`` is applied before an explicit
-    ``k_e``. A sweep has at most 100,000,000 runs; rows are built and validated on worker
+    ``k_e``. A sweep has at most 10,000,000 runs (about 6 GB at the peak of one call); rows are built and validated on worker
     threads (GIL released), and an invalid row raises the error ``simulate`` would, naming the
     row and its values, before anything runs.
 

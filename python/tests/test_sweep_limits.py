@@ -22,14 +22,16 @@ S = lambda **kw: cr.Scenario.paper("steel", "accel_velocity", **kw)  # noqa: E73
 def test_a_grid_whose_run_count_would_wrap_is_refused_at_once() -> None:
     start = time.monotonic()
     grid = {"seed": range(2**16), "substeps": range(1, 2**16 + 1), "k_e": np.linspace(1e4, 1e6, 2**16), "b_e": np.linspace(1.0, 10.0, 2**16)}
-    with pytest.raises(cr.OutOfRangeError, match="more than 100000000 runs") as e:
+    with pytest.raises(cr.OutOfRangeError, match="more than 10000000 runs") as e:
         cr.sweep(S(), grid)
     assert e.value.field == "grid"
     five = {name: range(10**4) for name in ["seed", "substeps"]} | {name: np.ones(10**4) for name in ["k_e", "b_e", "f_d"]}
     with pytest.raises(cr.OutOfRangeError, match="seed: 10000"):
         cr.sweep(S(), five)
     with pytest.raises(cr.OutOfRangeError):
-        cr.check_grid(S(), {"seed": range(10**9)})
+        cr.check_grid(S(), {"seed": range(10**7 + 1)})
+    with pytest.raises(cr.OutOfRangeError):
+        cr.sweep(S(), {"seed": range(10**7), "f_d": [1.0, 2.0]})
     assert time.monotonic() - start < 5.0  # nothing was built
 
 
@@ -131,7 +133,7 @@ def test_ctrl_c_stops_runs_in_progress() -> None:
 def test_ctrl_c_stops_a_long_validation() -> None:
     sigint = SigintAfter(0.3)
     with pytest.raises(KeyboardInterrupt):
-        cr.check_grid(S(), {"seed": range(10**7), "f_d": np.linspace(1.0, 3.0, 9)}, threads=1)
+        cr.check_grid(S(), {"seed": range(10**6), "f_d": np.linspace(1.0, 3.0, 9)}, threads=1)
     assert sigint.latency() < 1.0
 
 

@@ -25,9 +25,10 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// The most runs one `sweep` call accepts (its result columns take about 200 bytes a run);
-/// a larger study is cut into several calls, or into chunks on an executor.
-pub const MAX_RUNS: usize = 100_000_000;
+/// The most runs one `sweep` call accepts: a call holds about 600 bytes a run at its peak
+/// (the runs' metrics, then the columns, about 250 bytes a run), 6 GB at the limit. A larger
+/// study is cut into several calls (`rows=`), each written out (`to_parquet`) before the next.
+pub const MAX_RUNS: usize = 10_000_000;
 
 /// The most threads a sweep may ask for; the pool never has more threads than runs.
 pub const MAX_THREADS: usize = 1024;
@@ -500,10 +501,11 @@ enum Out {
 }
 
 impl Out {
-    fn metrics(&self) -> [Metric; 19] {
+    /// Metric `j` (in [`METRICS`] order).
+    fn metric(&self, j: usize) -> Metric {
         match self {
-            Out::Metrics(m) => **m,
-            Out::Traced(b) => metrics(&b.1),
+            Out::Metrics(m) => m[j],
+            Out::Traced(b) => metrics(&b.1)[j],
         }
     }
 }
@@ -632,33 +634,35 @@ fn collect<'py>(
         let vals = rows.clone().map(|i| a.values.get(grid.index(i, k)));
         columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
     }
-    let table: Vec<[Metric; 19]> = outs.iter().map(Out::metrics).collect();
+    // Column by column straight from the runs' results (no second copy of every row).
     let np = py.import("numpy")?;
     for (j, name) in METRICS.iter().enumerate() {
-        match table.first().map(|m| m[j]) {
+        match outs.first().map(|o| o.metric(j)) {
             Some(Metric::U(_)) => {
-                let v: Vec<u64> = table
+                let v: Vec<u64> = outs
                     .iter()
-                    .map(|m| if let Metric::U(x) = m[j] { x } else { 0 })
+                    .map(|o| if let Metric::U(x) = o.metric(j) { x } else { 0 })
                     .collect();
                 columns.set_item(name, v.into_pyarray(py))?;
             }
             Some(Metric::V(_)) => {
-                let codes: Vec<u8> = table
+                let codes = outs
                     .iter()
-                    .map(|m| match m[j] {
+                    .map(|o| match o.metric(j) {
                         Metric::V(v) => crate::run::verdict_code(v),
                         _ => 0,
                     })
-                    .collect();
-                let names: Vec<&str> = codes.iter().map(|&c| VERDICTS[c as usize]).collect();
-                columns.set_item(name, np.call_method1("asarray", (names,))?)?;
-                columns.set_item("verdict_code", codes.into_pyarray(py))?;
+                    .collect::<Vec<u8>>()
+                    .into_pyarray(py);
+                // The names by numpy indexing: no Python string per row.
+                let names = np.call_method1("asarray", (VERDICTS.to_vec(),))?;
+                columns.set_item(name, names.call_method1("take", (&codes,))?)?;
+                columns.set_item("verdict_code", codes)?;
             }
             _ => {
-                let v: Vec<f64> = table
+                let v: Vec<f64> = outs
                     .iter()
-                    .map(|m| match m[j] {
+                    .map(|o| match o.metric(j) {
                         Metric::F(x) => x.unwrap_or(f64::NAN),
                         _ => f64::NAN,
                     })
@@ -673,7 +677,9 @@ fn collect<'py>(
             if !columns.contains(name)? {
                 let empty = match name {
                     "bounces" | "samples" => Vec::<u64>::new().into_pyarray(py).into_any(),
-                    "verdict" => np.call_method1("asarray", (Vec::<&str>::new(),))?,
+                    "verdict" => np
+                        .call_method1("asarray", (VERDICTS.to_vec(),))?
+                        .call_method1("take", (Vec::<u8>::new().into_pyarray(py),))?,
                     _ => Vec::<f64>::new().into_pyarray(py).into_any(),
                 };
                 columns.set_item(name, empty)?;
