@@ -566,9 +566,10 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
     return table(header, rows) + "\n\n" + limits, figs
 
 
-def mc_draws(env: str, seed: int) -> list[cr.Scenario]:
+def mc_draws(env: str, seed: int, noise: bool = True) -> list[cr.Scenario]:
     rng = np.random.default_rng(seed)
-    base = noisy(cr.Scenario.robust(env))
+    base = cr.Scenario.robust(env)
+    base = noisy(base) if noise else base
     out = []
     for i in range(MC_DRAWS):
         f = {k: getattr(base, k) * (1.0 + rng.uniform(-MC_SPREAD, MC_SPREAD)) for k in MC_FIELDS}
@@ -602,15 +603,15 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
 
 def section_montecarlo(ref: Figures) -> str:
     rows = []
-    for n, env in enumerate(SURFACES):
-        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n)]
+    for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
+        figs = [evaluate_constraints(s, one(s))[0] for s in mc_draws(env, SEED + n, noise)]
         ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
         settle = np.array([f.settle[env] for f in figs])
         bounces = np.array([f.bounces[env] for f in figs])
         cells = [
-            env,
+            env if noise else f"{env}, no noise",
             f"{sum(ok)}/{len(figs)}",
             f"{sum(a and b for a, b in zip(ok, fast))}/{len(figs)}",
             f"{fmt_s(float(np.median(settle)))} / {fmt_s(float(np.max(settle)))}",
@@ -630,6 +631,8 @@ def section_montecarlo(ref: Figures) -> str:
             cells.append("-")
         cells.append(f"{max(f.command for f in figs):.1f}")
         rows.append(cells)
+        if env == "steel" and not noise:
+            steel = (mc_draws(env, SEED + n, noise), figs)
     header = [
         "surface",
         "settled, no bounce",
@@ -642,6 +645,42 @@ def section_montecarlo(ref: Figures) -> str:
         "pulse dev. median / worst (limit)",
         "peak demand",
     ]
+    # Which rig factor goes with a bounce on steel: the mean factor of the draws that bounce
+    # against those that do not.
+    draws, figs = steel
+    nominal = cr.Scenario.robust("steel")
+    bounced = np.array([f.bounces["steel"] > 0 for f in figs])
+    parts = []
+    for k in MC_FIELDS:
+        x = np.array([getattr(d, k) / getattr(nominal, k) for d in draws])
+        parts.append(f"{k} {x[bounced].mean():.2f} against {x[~bounced].mean():.2f}")
+    note = (
+        f"\n\nOn steel without noise, {int(bounced.sum())} of {len(draws)} draws bounce. Their mean "
+        "factors, against those of the draws that do not: " + "; ".join(parts) + "."
+    )
+    return table(header, rows) + note
+
+
+def section_margin(ref: Figures) -> str:
+    """The trade the nominal optimum makes: the preset with its damping gains (k_v, k_a)
+    scaled, judged nominally and over the Monte Carlo's gain draws (no noise)."""
+    rows = []
+    for scale in (1.0, 1.25, 1.5):
+        def damped(s: cr.Scenario) -> cr.Scenario:
+            (kv,), den_v = s.g_v
+            (ka,), den_a = s.g_a
+            return s.replace(g_v=((kv * scale,), den_v), g_a=((ka * scale,), den_a))
+
+        nominal = damped(cr.Scenario.robust("steel"))
+        f = evaluate_constraints(nominal, one(nominal))[0]
+        cells = [f"{scale:g}", f"{f.violation(ref):.3f}", "; ".join(f.failed(ref)) or "none"]
+        for n, env in enumerate(SURFACES):
+            figs = [evaluate_constraints(damped(d), one(d))[0] for d in mc_draws(env, SEED + n, noise=False)]
+            ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
+            cells.append(f"{ok}/{len(figs)}")
+        rows.append(cells)
+    header = ["k_v, k_a x", "nominal violation", "nominal constraints missed"]
+    header += [f"{e}: settled, no bounce (Monte Carlo, no noise)" for e in SURFACES]
     return table(header, rows)
 
 
@@ -760,6 +799,7 @@ def cmd_evaluate(args) -> None:
     sections["headline"] = section_headline(maps, figs, ref, len(points))
     sections["figures"] = section_figures(confs)
     sections["montecarlo"] = section_montecarlo(ref)
+    sections["margin"] = section_margin(ref)
     sections["bounds"] = section_bounds(points)
     sections["limits"] = section_limits(points)
     doc = DOC.read_text()

@@ -118,12 +118,30 @@ pub struct RecordedRun {
     pub config_json: Option<String>,
     /// The run metadata (`contact_rs.run`: crate version, dt, start time).
     pub metadata: BTreeMap<String, String>,
-    /// True for a whole file whose every CRC checked; false when it was cut short (a killed
-    /// process, a full disk) or damaged.
+    /// True for a whole file whose every CRC checked and that lost no record; false when it
+    /// was cut short (a killed process, a full disk), damaged, or when the run dropped records
+    /// (see `dropped_records`).
     pub complete: bool,
+    /// Records the run dropped before they reached the file (a clock-paced run whose
+    /// recorder ring was full), from the last diagnostics message.
+    pub dropped_records: u64,
     /// Why reading stopped before the end of a whole file (`None` when complete): the file
     /// ended inside a record, or the first damaged record and its byte offset.
     pub damage: Option<String>,
+}
+
+impl RecordedRun {
+    /// The configuration the run was made with, read back from the recording (see
+    /// [`crate::config::from_json`]): running it again replays the recorded ticks bit for bit.
+    pub fn config(&self) -> Result<contact_core::sim::SimConfig<f64>, crate::config::ConfigError> {
+        match &self.config_json {
+            Some(json) => crate::config::from_json(json),
+            None => Err(crate::config::ConfigError {
+                missing: vec!["contact_rs.config".into()],
+                ..Default::default()
+            }),
+        }
+    }
 }
 
 fn schema_err(topic: &str, detail: impl Into<String>) -> ReadError {
@@ -158,14 +176,7 @@ fn mode(code: u64, topic: &str) -> Result<Mode, ReadError> {
 }
 
 fn cause(name: &str) -> Option<Cause> {
-    [
-        Cause::Contact,
-        Cause::Settled,
-        Cause::ContactLost,
-        Cause::NonFiniteSensor,
-    ]
-    .into_iter()
-    .find(|c| c.name() == name)
+    Cause::from_name(name)
 }
 
 /// A record with every number NaN, to be filled from the tables.
@@ -458,6 +469,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         config_json: scan.config_json,
         metadata: scan.metadata,
         complete: scan.damage.is_none(),
+        dropped_records: 0,
         damage: scan.damage,
     };
     let mut has_truth = true;
@@ -477,6 +489,9 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         }
     }
     run.has_truth = has_truth && !run.ticks.is_empty();
+    // A run that dropped records is not a complete recording of it.
+    run.dropped_records = run.diagnostics.iter().map(|d| d.dropped).max().unwrap_or(0);
+    run.complete &= run.dropped_records == 0;
     // Merge events back into the records of their ticks (ticks are in order, so search).
     for e in &run.events {
         if let Ok(i) = run.ticks.binary_search_by_key(&e.event.tick, |r| r.tick) {
