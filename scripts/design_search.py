@@ -459,6 +459,12 @@ def cmd_search(args) -> None:
             if markers(doc).get("search") != body:
                 raise SystemExit("docs/design.md: the search section is stale (search --write)")
             print("docs/design.md: the search section is current")
+            preset = cr.Scenario.robust("steel")
+            found = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, c.settle_dwell)
+            have = (preset.g_f, preset.g_a, preset.g_v, preset.post_contact_gain, preset.settle_dwell)
+            if found != have:
+                raise SystemExit(f"Laws::robust() is not the law the search finds: {have} != {found}")
+            print("Laws::robust() is the law the search finds")
         else:
             DOC.write_text(replace_sections(doc, {"search": body}))
 
@@ -772,7 +778,7 @@ def section_headline(maps: dict[str, MapResult], figs: dict[str, Figures], ref: 
 
 def section_preset() -> str:
     s = cr.Scenario.robust("steel")
-    rows = [[f"`{k}`", f"`{getattr(s, k)!r}`"] for k in ("g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "command_min", "command_max")]
+    rows = [[f"`{k}`", f"`{getattr(s, k)!r}`"] for k in ("g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell", "command_min", "command_max")]
     return table(["field", "value (`Scenario.robust`)"], rows)
 
 
