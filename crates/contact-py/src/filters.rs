@@ -131,7 +131,10 @@ pub fn tustin<'py>(
         let which = match e {
             // Finite coefficients whose discrete image overflows (contact-core may name the
             // polynomial or the period): say so.
-            Error::NonFinite { param: "dt" | "num" | "den" } | Error::Singular { param: "dt" }
+            Error::NonFinite {
+                param: "dt" | "num" | "den",
+            }
+            | Error::Singular { param: "dt" }
                 if dt.is_finite() && n.iter().chain(&d).all(|x| x.is_finite()) =>
             {
                 overflowing(&n, &d, dt, prewarp_hz)
