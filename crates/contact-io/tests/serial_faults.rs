@@ -195,3 +195,75 @@ fn free_running_streams_at_the_period() {
     stopped(&report);
     assert!(report.commands >= u64::from(n / 2));
 }
+
+/// A port that blocks once, for `pause`, before its `at`-th write: the emulator's thread really
+/// stops, as the whole process would under SIGSTOP.
+struct Pausing<P> {
+    inner: P,
+    writes: u32,
+    at: u32,
+    pause: Duration,
+}
+
+impl<P: std::io::Read> std::io::Read for Pausing<P> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.inner.read(buf)
+    }
+}
+
+impl<P: std::io::Write> std::io::Write for Pausing<P> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writes += 1;
+        if self.writes == self.at {
+            std::thread::sleep(self.pause);
+        }
+        self.inner.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl<P: contact_io::serial::Port> contact_io::serial::Port for Pausing<P> {
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        self.inner.set_read_timeout(timeout)
+    }
+}
+
+/// The device stops for a second mid-run (free-running, the host's frame timeout is 100 ms):
+/// the host times out and sends STOP; it repeats STOP until the device, back, reads it and
+/// acknowledges. `stop()` returns only after the acknowledgement, and the device has seen the
+/// STOP and holds zero torque.
+#[test]
+fn stop_is_acknowledged_after_the_device_pauses() {
+    const PAUSE: Duration = Duration::from_secs(1);
+    let (master, slave) = serialport::TTYPort::pair().unwrap();
+    let device = Pausing {
+        inner: master,
+        writes: 0,
+        at: 200,
+        pause: PAUSE,
+    };
+    let mut emulator = Emulator::new(&cfg(), EmulatorConfig::free_running()).unwrap();
+    let thread = std::thread::spawn(move || emulator.run(device));
+    let mut rig = SerialRig::connect(slave, TIMEOUT).unwrap();
+    let e = loop {
+        match rig.read() {
+            Ok(_) => rig.write(0.5).unwrap(),
+            Err(e) => break e,
+        }
+    };
+    assert_eq!(e.kind(), ErrorKind::Timeout, "{e:?}");
+    let t0 = Instant::now();
+    rig.stop().unwrap();
+    let waited = t0.elapsed();
+    let report = thread.join().unwrap();
+    assert!(
+        waited >= PAUSE - 2 * TIMEOUT,
+        "stop() returned after {waited:?}, before the device was back"
+    );
+    assert!(report.stop_received, "{report:?}");
+    assert_eq!(report.end, EndReason::Stopped);
+    let last = report.last_command.unwrap();
+    assert!(last.is_stop() && last.command == 0.0, "{last:?}");
+}

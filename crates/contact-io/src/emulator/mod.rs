@@ -16,7 +16,10 @@
 //!
 //! [`Faults`] injects link faults at chosen ticks: a dropped frame, a corrupted CRC, a NaN
 //! force, going silent (the sensor is gone), hanging up the line. A STOP command makes the
-//! device hold zero torque (and, with [`EmulatorConfig::exit_on_stop`], end the session).
+//! device hold zero torque and acknowledge it at once with a sensor frame carrying
+//! [`status::STOPPED`] (and, with [`EmulatorConfig::exit_on_stop`], end the session). Each
+//! wait for the host reads the line before checking its deadline, so after a pause the
+//! emulator sees what the host sent before it writes again.
 
 use crate::serial::Port;
 use crate::wire::{
@@ -29,6 +32,10 @@ use core::convert::Infallible;
 use std::io;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+
+/// How long the emulator keeps the line open after acknowledging a STOP that ends the
+/// session, waiting for the host to hang up.
+pub const LINGER: Duration = Duration::from_millis(250);
 
 /// How the emulated device advances time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -259,7 +266,7 @@ impl Emulator {
                     self.start(port)?;
                 }
                 HostMsg::Command(c) => {
-                    if !self.accept(&c)? {
+                    if !self.accept(port, &c)? {
                         continue;
                     }
                     if c.seq != self.tick as u32 {
@@ -298,7 +305,7 @@ impl Emulator {
                 }
                 Some(HostMsg::Command(c)) => {
                     heard = Instant::now();
-                    self.accept(&c)?;
+                    self.accept(port, &c)?;
                 }
                 None if !self.connected => return Err(EndReason::Idle),
                 None => {
@@ -335,15 +342,17 @@ impl Emulator {
     }
 
     /// Record a command and hold it; `Ok(false)` if it does not drive the plant (not
-    /// connected yet, or a STOP without exit).
-    fn accept(&mut self, c: &CommandFrame) -> Result<bool, End> {
+    /// connected yet, or a STOP without exit). A STOP is acknowledged at once.
+    fn accept<P: Port>(&mut self, port: &mut P, c: &CommandFrame) -> Result<bool, End> {
         self.report.commands += 1;
         self.report.last_command = Some(*c);
         if c.is_stop() {
             self.report.stop_received = true;
             self.stopped = true;
             self.command = 0.0;
+            self.acknowledge_stop(port);
             if self.config.exit_on_stop {
+                self.linger(port);
                 return Err(EndReason::Stopped);
             }
         }
@@ -387,6 +396,45 @@ impl Emulator {
             s |= status::BAD_COMMAND;
         }
         s
+    }
+
+    /// Acknowledge a STOP: the current tick's frame with [`status::STOPPED`] set, sent whatever
+    /// faults are configured (the acknowledgement is the link's, not a sensor's). The host
+    /// repeats its STOP until it sees this; a write error here means the host has gone, which
+    /// the next read reports.
+    fn acknowledge_stop<P: Port>(&mut self, port: &mut P) {
+        let frame = SensorFrame::new(
+            self.tick as u32,
+            self.time(),
+            &self.plant.measurement(),
+            self.status(),
+        );
+        let mut buf: FrameBuf = [0; MAX_FRAME];
+        if let Ok(bytes) = wire::encode(&DeviceMsg::Sensor(frame), &mut buf) {
+            let _ = write(port, bytes);
+        }
+    }
+
+    /// After acknowledging STOP, before ending the session: keep the line open until the host
+    /// hangs up or has been quiet for [`LINGER`], acknowledging any repeated STOP. Closing at
+    /// once could take the acknowledgement with it (a pseudo-terminal discards unread bytes
+    /// when its other side closes).
+    fn linger<P: Port>(&mut self, port: &mut P) {
+        let mut decoder = Decoder::<HostMsg>::new();
+        let mut rx = [0u8; 256];
+        let mut pending = (0usize, 0usize);
+        loop {
+            let deadline = Instant::now() + LINGER;
+            match self.next_message(port, &mut decoder, &mut rx, &mut pending, deadline) {
+                Ok(Some(HostMsg::Command(c))) if c.is_stop() => {
+                    self.report.commands += 1;
+                    self.report.last_command = Some(c);
+                    self.acknowledge_stop(port);
+                }
+                Ok(Some(_)) => {}
+                Ok(None) | Err(_) => return,
+            }
+        }
     }
 
     /// Send the current tick's sensor frame, with any fault due.
@@ -447,20 +495,33 @@ impl Emulator {
                     None => {}
                 }
             }
+            // Read before giving up on the deadline: after a pause (the process stopped, the
+            // machine busy) the deadline has long passed, and what the host sent meanwhile (a
+            // STOP) must be seen before another frame is written.
             let now = Instant::now();
-            if now >= deadline {
-                return Ok(None);
-            }
-            port.set_read_timeout(deadline - now)
+            let late = now >= deadline;
+            let wait = if late {
+                // A poll: whatever has arrived, no waiting.
+                Duration::from_micros(100)
+            } else {
+                deadline - now
+            };
+            port.set_read_timeout(wait)
                 .map_err(|e| EndReason::Io(e.kind()))?;
             match port.read(rx) {
                 Ok(0) => return Err(EndReason::HostHungUp),
-                Ok(n) => *pending = (0, n),
+                Ok(n) => {
+                    *pending = (0, n);
+                    continue;
+                }
                 Err(e) => {
                     if let Some(end) = classify(&e) {
                         return Err(end);
                     }
                 }
+            }
+            if late {
+                return Ok(None);
             }
         }
     }

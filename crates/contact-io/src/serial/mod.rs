@@ -29,7 +29,7 @@ pub use port::Port;
 
 use crate::hal::{self, ErrorKind, ErrorType, Rig};
 use crate::wire::{
-    self, flags, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
+    self, flags, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
     SequenceCheck, WireError, MAX_FRAME, VERSION,
 };
 use contact_core::controller::Measurement;
@@ -43,6 +43,13 @@ pub const DEFAULT_TIMEOUT: Duration = Duration::from_millis(50);
 
 /// Time to wait for the device's [`Hello`] after a connect request.
 pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// How long [`Rig::stop`] keeps repeating STOP while the device does not acknowledge it
+/// (long enough for a device that was paused for a second or two to come back).
+pub const STOP_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// How long [`Rig::stop`] waits for the acknowledgement before sending STOP again.
+pub const STOP_RETRY: Duration = Duration::from_millis(20);
 
 /// A serial-backend error. [`hal::Error::kind`] classifies it.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,6 +73,11 @@ pub enum SerialError {
     },
     /// A [`Hello`] in the middle of the stream: the device restarted.
     Restarted,
+    /// The device did not acknowledge STOP within the stop timeout (the line stayed up).
+    StopUnacknowledged {
+        /// STOP commands sent.
+        attempts: u32,
+    },
     /// Another operating-system error on the line.
     Io(io::ErrorKind),
     /// The port could not be opened.
@@ -83,6 +95,9 @@ impl fmt::Display for SerialError {
                 write!(f, "device protocol version {device}, host {VERSION}")
             }
             SerialError::Restarted => f.write_str("device restarted (hello mid-stream)"),
+            SerialError::StopUnacknowledged { attempts } => {
+                write!(f, "STOP not acknowledged after {attempts} attempts")
+            }
             SerialError::Io(k) => write!(f, "serial I/O: {k}"),
             SerialError::Open(s) => write!(f, "cannot open serial port: {s}"),
         }
@@ -100,6 +115,7 @@ impl hal::Error for SerialError {
             SerialError::NonFinite { .. } => ErrorKind::NonFinite,
             SerialError::Version { .. } => ErrorKind::Other,
             SerialError::Restarted => ErrorKind::Sequence,
+            SerialError::StopUnacknowledged { .. } => ErrorKind::Timeout,
             SerialError::Io(_) | SerialError::Open(_) => ErrorKind::Io,
         }
     }
@@ -138,6 +154,7 @@ pub struct SerialRig<P: Port = serialport::TTYPort> {
     sequence: SequenceCheck,
     hello: Hello,
     last: Option<SensorFrame>,
+    stop_timeout: Duration,
 }
 
 impl<P: Port> fmt::Debug for SerialRig<P> {
@@ -190,6 +207,7 @@ impl<P: Port> SerialRig<P> {
                 status: 0,
             },
             last: None,
+            stop_timeout: STOP_TIMEOUT,
         };
         rig.send(&HostMsg::Connect { version: VERSION })?;
         let deadline = Instant::now() + HANDSHAKE_TIMEOUT;
@@ -232,6 +250,11 @@ impl<P: Port> SerialRig<P> {
     /// Change the frame timeout.
     pub fn set_timeout(&mut self, timeout: Duration) {
         self.timeout = timeout;
+    }
+
+    /// Change how long [`Rig::stop`] repeats an unacknowledged STOP.
+    pub fn set_stop_timeout(&mut self, timeout: Duration) {
+        self.stop_timeout = timeout;
     }
 
     /// The port.
@@ -321,9 +344,34 @@ impl<P: Port> Rig for SerialRig<P> {
         self.send_command(command, 0)
     }
 
-    /// Send a zero command with the STOP flag.
+    /// Send a zero command with the STOP flag and wait for the device's acknowledgement (a
+    /// sensor frame with [`status::STOPPED`]), repeating STOP every [`STOP_RETRY`]. `Ok` once
+    /// acknowledged; [`SerialError::Disconnected`] (or another line error) if the line went
+    /// away first; [`SerialError::StopUnacknowledged`] after the stop timeout
+    /// ([`STOP_TIMEOUT`] unless [`SerialRig::set_stop_timeout`] changed it).
     fn stop(&mut self) -> Result<(), SerialError> {
-        self.send_command(0.0, flags::STOP)
+        let give_up = Instant::now() + self.stop_timeout;
+        let mut attempts = 0u32;
+        loop {
+            self.send_command(0.0, flags::STOP)?;
+            attempts += 1;
+            let retry = (Instant::now() + STOP_RETRY).min(give_up);
+            loop {
+                match self.receive(retry) {
+                    Ok(DeviceMsg::Sensor(f)) if f.status & status::STOPPED != 0 => return Ok(()),
+                    // Frames still in flight, or noise: keep waiting for the acknowledgement.
+                    Ok(_) | Err(SerialError::Wire(_)) => {}
+                    Err(SerialError::Timeout) => break,
+                    Err(e) => return Err(e),
+                }
+                if Instant::now() >= retry {
+                    break;
+                }
+            }
+            if Instant::now() >= give_up {
+                return Err(SerialError::StopUnacknowledged { attempts });
+            }
+        }
     }
 
     fn drives_clock(&self) -> bool {

@@ -71,6 +71,23 @@ fn sensor(seq: u32, force: f64) -> Vec<u8> {
     }))
 }
 
+/// The device's acknowledgement of a STOP: a frame with the STOPPED bit.
+fn ack(seq: u32) -> Vec<u8> {
+    bytes(&DeviceMsg::Sensor(SensorFrame {
+        seq,
+        time: seq as f64 * 1e-3,
+        position: 0.1,
+        velocity: -0.2,
+        acceleration: 0.3,
+        force: 0.0,
+        status: status::LOCKSTEP | status::STOPPED,
+    }))
+}
+
+fn timed_out() -> io::Result<Vec<u8>> {
+    Err(io::Error::new(io::ErrorKind::TimedOut, "timeout"))
+}
+
 fn rig(reads: Vec<io::Result<Vec<u8>>>) -> SerialRig<Script> {
     let mut all = vec![Ok(hello())];
     all.extend(reads);
@@ -144,7 +161,7 @@ fn frames_split_across_reads_and_commands_answer_them() {
     let mut two = sensor(0, 1.5);
     two.extend(sensor(1, 2.5));
     let (a, b) = two.split_at(7);
-    let mut r = rig(vec![Ok(a.to_vec()), Ok(b.to_vec())]);
+    let mut r = rig(vec![Ok(a.to_vec()), Ok(b.to_vec()), Ok(ack(1))]);
     let m = r.read().unwrap();
     assert_eq!(
         (m.position, m.velocity, m.acceleration, m.force),
@@ -243,4 +260,47 @@ fn non_finite_command_is_refused_and_not_sent() {
         assert_eq!(r.write(c).unwrap_err().kind(), ErrorKind::NonFinite);
     }
     assert_eq!(sent(&r).len(), 1);
+}
+
+#[test]
+fn stop_repeats_until_acknowledged() {
+    // Two silent waits, a frame still in flight, then the acknowledgement.
+    let mut r = rig(vec![
+        Ok(sensor(0, 1.0)),
+        timed_out(),
+        timed_out(),
+        Ok(sensor(1, 1.0)),
+        Ok(ack(1)),
+    ]);
+    r.read().unwrap();
+    r.stop().unwrap();
+    let stops: Vec<_> = sent(&r)
+        .into_iter()
+        .filter(|m| matches!(m, HostMsg::Command(c) if c.is_stop() && c.command == 0.0))
+        .collect();
+    assert_eq!(stops.len(), 3);
+}
+
+#[test]
+fn stop_reports_a_vanished_line() {
+    let mut r = rig(vec![
+        Ok(sensor(0, 1.0)),
+        Err(io::Error::from(io::ErrorKind::BrokenPipe)),
+    ]);
+    r.read().unwrap();
+    let e = r.stop().unwrap_err();
+    assert_eq!(e, SerialError::Disconnected);
+}
+
+#[test]
+fn stop_reports_no_acknowledgement() {
+    let mut r = rig(vec![Ok(sensor(0, 1.0))]);
+    r.read().unwrap();
+    r.set_stop_timeout(Duration::from_millis(60));
+    let e = r.stop().unwrap_err();
+    assert!(
+        matches!(e, SerialError::StopUnacknowledged { attempts } if attempts >= 2),
+        "{e:?}"
+    );
+    assert_eq!(e.kind(), ErrorKind::Timeout);
 }
