@@ -33,7 +33,8 @@ fn run_with(
     let mut trace = Vec::new();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r));
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .expect("the run starts");
     (s, trace, rig)
 }
 
@@ -112,6 +113,75 @@ fn a_recorded_run_reads_back_bit_for_bit_in_rust_and_in_python() {
         serde_json::from_str(meta["contact_rs.config"]["json"].as_str().unwrap()).unwrap();
     assert_eq!(conf["controller"]["feedback"], "accel_velocity");
     assert_eq!(conf["dt"], c.dt);
+}
+
+#[test]
+fn a_recording_replays_from_its_own_configuration_bit_for_bit() {
+    let dir = common::tmp_dir("replay");
+    let mut noisy = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    noisy.plant.sensors.force.noise = 0.02;
+    noisy.plant.sensors.accelerometer.noise = 1e-3;
+    noisy.plant.seed = u64::MAX - 2;
+    let mut configs = vec![noisy];
+    for s in Surface::ALL {
+        for f in Feedback::ALL {
+            configs.push(paper::<f64>(s, f));
+        }
+    }
+    configs.push(contact_core::scenario::pulse::<f64>(
+        Surface::Cardboard,
+        Feedback::AccelVelocity,
+    ));
+    for (i, c) in configs.iter().enumerate() {
+        let path = dir.join(format!("run{i}.mcap"));
+        run_simulation(c, Some(&path)).unwrap();
+        let rec = read_run(&path).unwrap();
+        let back = rec.config().unwrap();
+        assert_eq!(&back, c, "run {i}: the configuration reads back equal");
+        // Replayed without contact-io: the plain simulation of the recorded configuration.
+        let mut sim = contact_core::sim::Simulation::new(&back).unwrap();
+        let mut replay = Vec::new();
+        sim.run(|r| replay.push(*r));
+        assert_eq!(replay.len(), rec.ticks.len());
+        for (a, b) in rec.ticks.iter().zip(&replay) {
+            common::assert_bits_eq(a, b, &format!("replay of run {i}"));
+        }
+    }
+}
+
+#[test]
+fn non_finite_values_read_back_bit_for_bit() {
+    // The force turns NaN at tick 300: the controller faults and the NaN is in the file.
+    let c = cfg();
+    let dir = common::tmp_dir("nonfinite");
+    let path = dir.join("nan.mcap");
+    let recorder = Recorder::create(
+        &path,
+        &config_json(&c),
+        &run_metadata(c.dt, &[]),
+        RecorderOptions::default(),
+    )
+    .unwrap();
+    let mut rig = FaultRig::new(SimRig::new(&c).unwrap(), Fault::NonFinite { after: 300 });
+    let mut ctl = controller_for(&c).unwrap();
+    let mut trace = Vec::new();
+    Runner::new(RunnerConfig::from_sim(&c))
+        .unwrap()
+        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .expect("the run starts");
+    let nan_force = trace
+        .iter()
+        .filter(|r| r.measurement.force.is_nan())
+        .count();
+    assert!(nan_force > 0, "the fault put a NaN in the trace");
+    let run = read_run(&path).unwrap();
+    assert!(run.complete, "{:?}", run.damage);
+    assert_eq!(run.ticks.len(), trace.len());
+    for (a, b) in run.ticks.iter().zip(&trace) {
+        common::assert_bits_eq(a, b, "non-finite read_run");
+    }
+    // Unlimited command limits (inf) come back from the configuration too.
+    assert_eq!(run.config().unwrap(), c);
 }
 
 #[test]
@@ -249,14 +319,19 @@ fn a_full_disk_ends_the_run_with_zero_torque_and_a_readable_file() {
 #[test]
 fn a_full_queue_counts_every_lost_record() {
     let c = cfg();
-    // A disk stalling 5 x 200 ms stalls the writer thread; the tick never waits for it.
+    // A disk stalling 5 x 200 ms stalls the writer thread; a clock-paced tick never waits for
+    // it (an unpaced run would wait and lose nothing).
     let disk = Disk::new(u64::MAX, Duration::from_millis(200));
     let options = RecorderOptions {
         queue: 8,
         flush_every: Duration::from_millis(1),
         ..RecorderOptions::default()
     };
-    let rc = RunnerConfig::from_sim(&c); // unpaced
+    let rc = RunnerConfig {
+        pacing: LoopPacing::HostClock,
+        max_consecutive_misses: 0,
+        ..RunnerConfig::from_sim(&c)
+    };
     let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, &c, options));
     assert_eq!(s.end, RunEnd::Completed);
     let rec = s.recording.as_ref().unwrap();
@@ -269,9 +344,10 @@ fn a_full_queue_counts_every_lost_record() {
         attempted,
         "every record written or counted"
     );
-    // The loss is in the file's final diagnostics too.
+    // The loss is in the file's final diagnostics too, and the file does not read complete.
     let run = read_bytes(&disk.bytes()).unwrap();
-    assert!(run.complete);
+    assert!(!run.complete);
+    assert_eq!(run.dropped_records, s.dropped_records);
     let fin = run.diagnostics.last().unwrap();
     assert_eq!(fin.kind, "final");
     assert!(fin.dropped > 100 && fin.dropped <= s.dropped_records);
