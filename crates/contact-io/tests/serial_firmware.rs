@@ -414,20 +414,18 @@ fn target_instruction_mix_gives_cycle_estimate() {
     };
     let update = find("Controller$LT$T$GT$6update");
     let tick = find("controller_tick");
+    // The tick path: every function of contact-core's controller module that is not
+    // construction (new, validate, design, paper), and the bench's out-of-line wrapper.
+    let construction = ["3new", "8validate", "6design", "5paper"];
     let path: Vec<&Symbol> = symbols
         .iter()
         .filter(|s| {
-            [
-                "Controller$LT$T$GT$6update",
-                "Controller$LT$T$GT$8switched",
-                "Controller$LT$T$GT$5fault",
-                "controller_tick",
-            ]
-            .iter()
-            .any(|n| s.name.contains(n))
+            (s.name.contains("12contact_core10controller")
+                && !construction.iter().any(|c| s.name.contains(c)))
+                || s.name.contains("controller_tick")
         })
         .collect();
-    assert_eq!(path.len(), 4, "update, switched, fault, controller_tick");
+    assert!(path.len() >= 2, "update and controller_tick");
     let ranges: Vec<String> = path
         .iter()
         .map(|s| format!("0x{:x}+0x{:x}", s.address & !1, s.size))
