@@ -19,7 +19,7 @@
 //!
 //! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear
 //! spring (peak force, duration, rebound speed) within 2e-5 relative from 1e3 to 1e7 N/m, and
-//! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 10 is the least that keeps
+//! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 6 is the least that keeps
 //! 1e7 N/m within 0.5 %. RK4 stays stable for undamped Kelvin-Voigt contact up to
 //! `k_e l^2 / J` of about `(2.8 / h)^2`, i.e. about 1.6e9 N/m with the default link.
 
