@@ -134,3 +134,15 @@ def test_sweep_traces_are_bounded_in_total() -> None:
     with pytest.raises(cr.OutOfRangeError, match="traces of 2 runs"):
         cr.sweep(S(duration=1.0), {"duration": [1.0, 3e4 * 1.5]}, traces=True)
     assert len(cr.sweep(S(duration=0.2), {"seed": range(3)}, traces=True).traces or []) == 3
+
+
+def test_a_faulted_run_reports_the_fault_verdict_everywhere(tmp_path: pathlib.Path) -> None:
+    # A period so long that the free-motion tip leaves the sensors' range at the first tick.
+    s = S(dt=1e10, duration=1e11, accelerometer_bandwidth_hz=1e-12, k_e=0.0, b_e=0.0)
+    assert cr.VERDICTS.index("fault") == 4
+    run = cr.simulate(s)
+    assert (run.mode == 3).any() and run.events[-1]["to"] == "fault"
+    assert run.metrics["verdict"] == "fault" and run.metrics["settling_time"] is None
+    assert cr.simulate(s, record=tmp_path / "f.mcap").metrics["verdict"] == "fault"
+    col = cr.sweep(s, {"seed": [1, 2]}).columns
+    assert list(col["verdict"]) == ["fault", "fault"] and list(col["verdict_code"]) == [4, 4]
