@@ -1,8 +1,8 @@
 """A property over every Scenario field: set one to three fields to values drawn from the
 extremes (0, negatives, subnormals, 1e308, inf, nan, huge integers, wrong types, objects with
 odd ``__index__`` / ``__float__``), then validate, simulate (sometimes recording) or analyse.
-The outcome must be a project exception naming a field, or a Run whose arrays are finite and
-whose verdict agrees with its events; never a crash, a hang, a PanicException or a bare
+The outcome must be a project exception naming a field the case set, or a Run whose arrays are
+finite and whose verdict agrees with its events (and a recorded run equal to the unrecorded one); never a crash, a hang, a PanicException or a bare
 Python error.
 
 Cases run in a child interpreter under a memory cap, many per child with a per-case alarm
@@ -133,7 +133,10 @@ def one(case):
     except CaseTimeout as e:
         return {"outcome": "hang", "step": step, "message": str(e)}
     except BaseException as e:
-        ok = isinstance(e, cr.ContactError) and getattr(e, "field", None) in FIELDS
+        # The error names a field this case set (the memory bound always names duration).
+        field = getattr(e, "field", None)
+        named = field in [f for f, _ in case["fields"]] or (field == "duration" and "trace" in str(e))
+        ok = isinstance(e, cr.ContactError) and field in FIELDS and named
         if isinstance(e, MemoryError) and str(e).startswith("duration = "):
             ok = True
         return {"outcome": "error", "step": step, "ok": ok, "class": type(e).__name__,
@@ -269,6 +272,9 @@ FINDINGS = [
     ([("duration", "1e300")], "record"),
     ([("dt", "1e20"), ("duration", "1e21")], "record"),
     ([("dt", "1e20"), ("duration", "1e21"), ("accelerometer_bandwidth_hz", "1e-22"), ("k_e", "0.0")], "record"),
+    ([("dt", "1e20"), ("duration", "1e21"), ("accelerometer_bandwidth_hz", "1e-22"), ("k_e", "0.0"), ("b_e", "0.0")],
+     "record"),
+    ([("inertia", "5e-324"), ("b_e", "1e308")], "analyse"),
     ([("substeps", "2**31")], "validate"),
     ([("substeps", "True")], "validate"),
     ([("tachometer_gain", "0.0")], "analyse"),

@@ -95,10 +95,18 @@ impl Config {
         s
     }
 
-    /// The preset this configuration reads as an edit of: its surface (steel when custom), its
-    /// feedback, and the pulse run when it has a pulse. `repr` lists the fields that differ.
+    /// The preset this configuration reads as an edit of: its surface (for a custom one, the
+    /// surface it shares k_e or b_e with, else steel), its feedback, and the pulse run when it
+    /// has a pulse. `repr` lists the fields that differ.
     pub fn preset_base(&self) -> Config {
-        let surface = Surface::from_name(self.environment_name()).unwrap_or(Surface::Steel);
+        // A custom surface reads as an edit of the surface it shares k_e or b_e with.
+        let shares = |s: &Surface| match s.environment::<f64>().model {
+            ContactModel::KelvinVoigt { k_e, b_e } => k_e == self.kv.0 || b_e == self.kv.1,
+            ContactModel::HuntCrossley { .. } => false,
+        };
+        let surface = Surface::from_name(self.environment_name())
+            .or_else(|| Surface::ALL.into_iter().find(shares))
+            .unwrap_or(Surface::Steel);
         let pulse = self.sim.force.pulse.is_some();
         preset(surface, self.sim.controller.feedback, pulse)
     }

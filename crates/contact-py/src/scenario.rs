@@ -229,44 +229,59 @@ fn field_error(py: Python<'_>, field: &Field, value: Py<PyAny>, e: &Error) -> Py
     )
 }
 
-/// The field the user set that causes `e`, when contact-core names another one that still has
+/// The fields the user set that cause `e`, when contact-core names another one that still has
 /// its preset value: e.g. a vanishing `inertia` makes the plant too stiff for RK4 and core
-/// reports `substeps`, which the user never touched. The culprit is the one changed field
-/// whose preset value makes this error go away; when none or several do, `None`.
-fn culprit(c: &Config, e: &Error, named: &Field) -> Option<&'static Field> {
+/// reports `substeps`, which the user never touched. The culprits are the changed fields whose
+/// preset value alone makes this error go away, or else those that alone on the preset are
+/// refused, in table order (empty when none is).
+fn culprits(c: &Config, e: &Error, named: &Field) -> Vec<&'static Field> {
     let base = c.preset_base();
     if (named.get)(c) != (named.get)(&base) {
-        return None;
+        return Vec::new();
     }
-    let mut found = None;
     // `environment` only echoes k_e / b_e, which are candidates themselves.
-    for f in FIELDS.iter().filter(|f| f.name != "environment") {
-        let preset = (f.get)(&base);
-        if (f.get)(c) == preset {
-            continue;
-        }
-        let mut t = *c;
-        if (f.set)(&mut t, preset).is_ok() && validate(&t).err().as_ref() != Some(e) {
-            if found.is_some() {
-                return None;
-            }
-            found = Some(f);
-        }
+    let changed: Vec<&'static Field> = FIELDS
+        .iter()
+        .filter(|f| f.name != "environment" && (f.get)(c) != (f.get)(&base))
+        .collect();
+    let fixes: Vec<&'static Field> = changed
+        .iter()
+        .copied()
+        .filter(|f| {
+            let mut t = *c;
+            (f.set)(&mut t, (f.get)(&base)).is_ok() && validate(&t).err().as_ref() != Some(e)
+        })
+        .collect();
+    if !fixes.is_empty() {
+        return fixes;
     }
-    found
+    // Several changes cause it together: those that alone on the preset are refused.
+    changed
+        .into_iter()
+        .filter(|f| {
+            let mut t = base;
+            (f.set)(&mut t, (f.get)(c)).is_ok() && validate(&t).is_err()
+        })
+        .collect()
 }
 
 /// A contact-core error raised while building `c`, naming the flat field and its value.
 pub fn config_error(py: Python<'_>, c: &Config, e: &Error) -> PyErr {
     match fields::field_of_error(c, e) {
-        Some(named) => match culprit(c, e, named) {
-            Some(field) => {
+        Some(named) => match culprits(c, e, named).as_slice() {
+            [field, others @ ..] => {
                 let value = to_py(py, &(field.get)(c)).unwrap_or_else(|_| py.None());
+                let also = others.iter().map(|f| f.name).collect::<Vec<_>>();
+                let also = if also.is_empty() {
+                    String::new()
+                } else {
+                    format!("; so would {}'s", also.join(" or "))
+                };
                 errors::raise(
                     py,
                     errors::class_of(e),
                     format!(
-                        "{} = {}: {e} with this value (the preset value works)",
+                        "{} = {}: {e} with this value (the preset value works{also})",
                         field.name,
                         errors::shown(value.bind(py))
                     ),
@@ -274,7 +289,7 @@ pub fn config_error(py: Python<'_>, c: &Config, e: &Error) -> PyErr {
                     Some(value),
                 )
             }
-            None => {
+            [] => {
                 let value = to_py(py, &(named.get)(c)).unwrap_or_else(|_| py.None());
                 field_error(py, named, value, e)
             }
