@@ -12,8 +12,9 @@
 
 use crate::diagnostics::{Quantiles, Timing};
 use crate::recorder::schema::{
-    parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, MODE, RUN_METADATA, SATURATED,
-    STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT, TRUTH_NUMBERS,
+    metadata_crc, parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, METADATA_CRC,
+    MODE, RUN_METADATA, SATURATED, STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT,
+    TRUTH_NUMBERS,
 };
 use contact_core::controller::Measurement;
 use contact_core::controller::{Cause, Mode, ModeEvent, Output, Terms};
@@ -116,13 +117,15 @@ pub struct RecordedRun {
     pub diagnostics: Vec<RecordedDiagnostics>,
     /// The configuration JSON (`contact_rs.config` metadata).
     pub config_json: Option<String>,
-    /// The run metadata (`contact_rs.run`: crate version, dt, start time).
+    /// The run metadata (`contact_rs.run`: crate version, dt, start time); empty when it was
+    /// damaged.
     pub metadata: BTreeMap<String, String>,
     /// True for a whole file whose every CRC checked; false when it was cut short (a killed
     /// process, a full disk) or damaged.
     pub complete: bool,
-    /// Why reading stopped before the end of a whole file (`None` when complete): the file
-    /// ended inside a record, or the first damaged record and its byte offset.
+    /// What is wrong with the file (`None` for a whole, undamaged file): it ends inside a
+    /// record, or the first damaged record and its byte offset (a chunk, or a metadata record
+    /// failing its CRC, which is then not used).
     pub damage: Option<String>,
 }
 
@@ -381,24 +384,23 @@ fn scan(bytes: &[u8]) -> Scan {
             }
             Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
             Err(mcap::McapError::UnexpectedEof) => {
-                out.damage = Some(format!(
-                    "the file ends inside a record ({} bytes)",
-                    bytes.len()
-                ));
+                out.damage.get_or_insert_with(|| {
+                    format!("the file ends inside a record ({} bytes)", bytes.len())
+                });
                 break;
             }
             Err(e) => {
-                out.damage = Some(format!("{e} ({})", at(fed)));
+                out.damage
+                    .get_or_insert_with(|| format!("{e} ({})", at(fed)));
                 break;
             }
         };
         let record = match mcap::parse_record(opcode, data) {
             Ok(r) => r,
             Err(e) => {
-                out.damage = Some(format!(
-                    "bad record, opcode 0x{opcode:02x}: {e} ({})",
-                    at(fed)
-                ));
+                out.damage.get_or_insert_with(|| {
+                    format!("bad record, opcode 0x{opcode:02x}: {e} ({})", at(fed))
+                });
                 break;
             }
         };
@@ -410,28 +412,40 @@ fn scan(bytes: &[u8]) -> Scan {
             Record::Message { header, data } => match out.channels.get(&header.channel_id) {
                 Some(topic) => out.messages.push((topic.clone(), data.into_owned())),
                 None => {
-                    out.damage = Some(format!(
-                        "a message on undeclared channel {} ({})",
-                        header.channel_id,
-                        at(fed)
-                    ));
+                    out.damage.get_or_insert_with(|| {
+                        format!(
+                            "a message on undeclared channel {} ({})",
+                            header.channel_id,
+                            at(fed)
+                        )
+                    });
                     break;
                 }
             },
-            Record::Metadata(m) => {
+            Record::Metadata(mut m) if m.name == CONFIG_METADATA || m.name == RUN_METADATA => {
+                // Files written before the metadata CRC have none to check.
+                if let Some(saved) = m.metadata.remove(METADATA_CRC) {
+                    if saved != metadata_crc(&m.metadata) {
+                        // Not part of the trace: the messages are still read, but the file is
+                        // not whole, and a damaged configuration is not used.
+                        out.damage.get_or_insert_with(|| {
+                            format!("metadata `{}` fails its CRC ({})", m.name, at(fed))
+                        });
+                        continue;
+                    }
+                }
                 if m.name == CONFIG_METADATA {
                     out.config_json = m.metadata.get("json").cloned();
-                } else if m.name == RUN_METADATA {
+                } else {
                     out.metadata = m.metadata;
                 }
             }
             Record::Footer(_) => out.footer = true,
             Record::Unknown { opcode, .. } => {
                 // This crate writes none: a damaged opcode (it would otherwise be skipped).
-                out.damage = Some(format!(
-                    "unknown record opcode 0x{opcode:02x} ({})",
-                    at(fed)
-                ));
+                out.damage.get_or_insert_with(|| {
+                    format!("unknown record opcode 0x{opcode:02x} ({})", at(fed))
+                });
                 break;
             }
             _ => {}
@@ -460,7 +474,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
     }
     if scan.config_json.is_none() {
         return Err(ReadError::NotARecording(match &scan.damage {
-            Some(d) => format!("no contact_rs.config metadata before the file stops ({d})"),
+            Some(d) => format!("no usable contact_rs.config metadata ({d})"),
             None => "no contact_rs.config metadata".into(),
         }));
     }

@@ -112,6 +112,8 @@ fn judge(bytes: &[u8], truth: &RunOutput, config: &str, what: &str) -> Option<Re
     for (got, want) in run.events.iter().zip(&truth.events) {
         assert_eq!(got.event, *want, "{what}: an event differs");
     }
+    // The configuration is the recorded one, whatever else is damaged (its CRC guards it).
+    assert_eq!(run.config_json.as_deref(), Some(config), "{what}");
     if run.complete {
         assert_eq!(run.damage, None);
         assert_eq!(
@@ -119,7 +121,6 @@ fn judge(bytes: &[u8], truth: &RunOutput, config: &str, what: &str) -> Option<Re
             truth.trace.len(),
             "{what}: complete but short"
         );
-        assert_eq!(run.config_json.as_deref(), Some(config), "{what}");
     } else {
         let d = run
             .damage
@@ -327,6 +328,38 @@ fn with_foreign_topic(truth: &RunOutput, config: &str) -> Vec<u8> {
     w.finish().unwrap();
     drop(w);
     out.into_inner()
+}
+
+#[test]
+fn damaged_metadata_is_caught_by_its_own_crc_even_in_a_cut_file() {
+    let (bytes, truth, c) = recording();
+    let config = config_json(&c);
+    let recs = records(&bytes);
+    let meta: Vec<Rec> = recs.iter().copied().filter(|r| r.op == METADATA).collect();
+    assert_eq!(meta.len(), 2, "configuration and run metadata");
+    let data_end = recs.iter().find(|r| r.op == DATA_END).unwrap().start;
+    // A digit of the configuration JSON changed, in a file cut before its summary (no
+    // data-section CRC to catch it): refused, never a wrong configuration.
+    let dt_at = meta[0].start
+        + bytes[meta[0].start..meta[0].end]
+            .windows(5)
+            .position(|w| w == b"\"dt\":")
+            .unwrap()
+        + 7;
+    let mut damaged = bytes[..data_end].to_vec();
+    damaged[dt_at] ^= 0x02;
+    let e = read_bytes(&damaged).unwrap_err().to_string();
+    assert!(e.contains("fails its CRC"), "{e}");
+    // The run metadata damaged: the trace is read, the metadata is not used.
+    let mut damaged = bytes.clone();
+    damaged[meta[1].end - 3] ^= 0x01;
+    let run = judge(&damaged, &truth, &config, "run metadata").unwrap();
+    assert!(run.metadata.is_empty() && !run.complete);
+    assert!(run.damage.unwrap().contains("contact_rs.run"));
+    assert_eq!(run.ticks.len(), truth.trace.len());
+    // Undamaged, the CRC entry is checked and not shown.
+    let whole = read_bytes(&bytes).unwrap();
+    assert!(!whole.metadata.contains_key("crc32") && whole.metadata.contains_key("dt"));
 }
 
 #[test]

@@ -218,6 +218,33 @@ fn number_prop(out: &mut String, name: &str, desc: &str) {
     let _ = write!(out, r#""{name}":{{{NUMBER_TYPE},"description":"{desc}"}},"#);
 }
 
+/// Key of the CRC-32 each metadata record of this crate carries over its other entries: the
+/// file's own CRCs cover metadata only in a whole file, and not where the damage is.
+pub const METADATA_CRC: &str = "crc32";
+
+/// CRC-32 (ISO-HDLC, as MCAP's) over every entry but [`METADATA_CRC`], each as `key NUL value
+/// NUL`, in key order; eight lower-case hex digits.
+pub fn metadata_crc(m: &std::collections::BTreeMap<String, String>) -> String {
+    let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+    let mut d = crc.digest();
+    for (k, v) in m.iter().filter(|(k, _)| *k != METADATA_CRC) {
+        d.update(k.as_bytes());
+        d.update(&[0]);
+        d.update(v.as_bytes());
+        d.update(&[0]);
+    }
+    format!("{:08x}", d.finalize())
+}
+
+/// `m` with its [`METADATA_CRC`] entry.
+pub fn with_crc(
+    mut m: std::collections::BTreeMap<String, String>,
+) -> std::collections::BTreeMap<String, String> {
+    let crc = metadata_crc(&m);
+    m.insert(METADATA_CRC.into(), crc);
+    m
+}
+
 /// JSON Schema of `/contact/state`.
 pub fn state_schema() -> String {
     let mut s = String::from(
@@ -504,6 +531,21 @@ mod tests {
         for s in [events_schema(), diagnostics_schema()] {
             serde_json::from_str::<Value>(s).unwrap();
         }
+    }
+
+    #[test]
+    fn metadata_crc_covers_keys_and_values() {
+        let mut m = std::collections::BTreeMap::new();
+        m.insert("json".to_string(), "{\"dt\":0.001}".to_string());
+        let signed = with_crc(m.clone());
+        assert_eq!(metadata_crc(&signed), signed[METADATA_CRC]);
+        let mut value = signed.clone();
+        value.insert("json".into(), "{\"dt\":0.003}".into());
+        assert_ne!(metadata_crc(&value), signed[METADATA_CRC]);
+        let mut key = m;
+        key.insert("jsom".into(), key["json"].clone());
+        key.remove("json");
+        assert_ne!(metadata_crc(&key), signed[METADATA_CRC]);
     }
 
     #[test]

@@ -52,11 +52,11 @@ pub(super) fn open<W: Write + Seek>(
     config.insert("json".to_string(), config_json.to_string());
     writer.write_metadata(&Metadata {
         name: CONFIG_METADATA.into(),
-        metadata: config,
+        metadata: schema::with_crc(config),
     })?;
     writer.write_metadata(&Metadata {
         name: RUN_METADATA.into(),
-        metadata: run.clone(),
+        metadata: schema::with_crc(run.clone()),
     })?;
     writer.flush()?;
     Ok(Open { writer, channels })
