@@ -180,21 +180,23 @@ impl Map {
         format!("```\n{}```\n", grids.join("\n"))
     }
 
-    /// How many points each configuration settles (without a bounce), sustains, diverges.
+    /// How many points each configuration settles (without a bounce), sustains, diverges, or
+    /// faults (a reading grew beyond its sensor's valid range).
     pub fn counts_block(&self) -> String {
         let n = self.k_e.len() * self.zeta.len();
         let mut t = format!(
-            "Out of the {n} points:\n\n| configuration | settled | sustained | diverging | settled without a bounce | linear loop unstable |\n|---|---|---|---|---|---|\n"
+            "Out of the {n} points:\n\n| configuration | settled | sustained | diverging | fault | settled without a bounce | linear loop unstable |\n|---|---|---|---|---|---|---|\n"
         );
         for f in Feedback::ALL {
             let count = |p: &dyn Fn(&Cell) -> bool| self.of(f).filter(|c| p(c)).count();
             let _ = writeln!(
                 t,
-                "| {} | {} | {} | {} | **{}** | {} |",
+                "| {} | {} | {} | {} | {} | **{}** | {} |",
                 f.name(),
                 count(&|c| c.report.verdict == Verdict::Settled),
                 count(&|c| c.report.verdict == Verdict::SustainedOscillation),
                 count(&|c| c.report.verdict == Verdict::Diverging),
+                count(&|c| c.report.verdict == Verdict::Fault),
                 count(&|c| c.report.verdict == Verdict::Settled && c.report.bounces == 0),
                 count(&|c| c.spectral_radius.is_none_or(|r| r >= 1.0)),
             );
@@ -218,5 +220,6 @@ pub fn letter(v: Verdict) -> char {
         Verdict::SustainedOscillation => 'O',
         Verdict::Diverging => 'D',
         Verdict::NoContact => '-',
+        Verdict::Fault => 'F',
     }
 }

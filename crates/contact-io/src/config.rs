@@ -6,7 +6,7 @@
 //! `"inf"`, `"-inf"`, `"nan"`, and every value reads back bit for bit.
 
 use crate::recorder::schema::{number_value as number, parse_number};
-use contact_core::controller::{ControllerConfig, Laws, ModeConfig};
+use contact_core::controller::{ControllerConfig, Laws, ModeConfig, SensorRange};
 use contact_core::controller::{Feedback, Topology};
 use contact_core::filter::TransferFunction;
 use contact_core::plant::{
@@ -117,6 +117,13 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         command_min,
         command_max,
         prewarp_hz,
+        sensor_range:
+            SensorRange {
+                position,
+                velocity,
+                acceleration,
+                force,
+            },
         post_contact_gain,
     } = c;
     json!({
@@ -130,6 +137,8 @@ pub fn controller_json(c: &ControllerConfig) -> Value {
         "command_min": number(*command_min),
         "command_max": number(*command_max),
         "prewarp_hz": prewarp_hz.map_or(Value::Null, number),
+        "sensor_range": {"position": number(*position), "velocity": number(*velocity),
+            "acceleration": number(*acceleration), "force": number(*force)},
         "post_contact_gain": number(*post_contact_gain),
     })
 }
@@ -501,6 +510,14 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
     let command_min = c.num("command_min", err);
     let command_max = c.num("command_max", err);
     let prewarp_hz = c.opt_num("prewarp_hz", err);
+    let mut r = c.obj("sensor_range", err);
+    let sensor_range = SensorRange {
+        position: r.num("position", err),
+        velocity: r.num("velocity", err),
+        acceleration: r.num("acceleration", err),
+        force: r.num("force", err),
+    };
+    r.finish(err);
     let post_contact_gain = c.num("post_contact_gain", err);
     c.finish(err);
     Some(ControllerConfig {
@@ -512,6 +529,7 @@ fn read_controller(mut c: Obj<'_>, err: &mut ConfigError) -> Option<ControllerCo
         command_min,
         command_max,
         prewarp_hz,
+        sensor_range,
         post_contact_gain,
     })
 }
@@ -594,7 +612,9 @@ mod tests {
         }
         // link 3, environment 4, sensors 9, actuator 2, substeps/gap/approach/seed 4.
         assert_eq!(leaves(&v["plant"]), 22);
-        assert_eq!(leaves(&v["controller"]), 4 * 6 + 12);
+        // laws 4 x 6, mode 5, feedback, topology, approach, limits 2, prewarp, sensor range 4,
+        // post-contact gain.
+        assert_eq!(leaves(&v["controller"]), 4 * 6 + 16);
         assert!(v["force"].get("pulse").is_some());
     }
 

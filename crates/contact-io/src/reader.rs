@@ -120,9 +120,13 @@ pub struct RecordedRun {
     /// The run metadata (`contact_rs.run`: crate version, dt, start time); empty when it was
     /// damaged.
     pub metadata: BTreeMap<String, String>,
-    /// True for a whole file whose every CRC checked; false when it was cut short (a killed
-    /// process, a full disk) or damaged.
+    /// True for a whole file whose every CRC checked and that lost no record; false when it
+    /// was cut short (a killed process, a full disk), damaged, or when the run dropped records
+    /// (see `dropped_records`).
     pub complete: bool,
+    /// Records the run dropped before they reached the file (a clock-paced run whose
+    /// recorder ring was full), from the last diagnostics message.
+    pub dropped_records: u64,
     /// What is wrong with the file (`None` for a whole, undamaged file): it ends inside a
     /// record, or the first damaged record and its byte offset (a chunk, or a metadata record
     /// failing its CRC, which is then not used).
@@ -175,14 +179,7 @@ fn mode(code: u64, topic: &str) -> Result<Mode, ReadError> {
 }
 
 fn cause(name: &str) -> Option<Cause> {
-    [
-        Cause::Contact,
-        Cause::Settled,
-        Cause::ContactLost,
-        Cause::NonFiniteSensor,
-    ]
-    .into_iter()
-    .find(|c| c.name() == name)
+    Cause::from_name(name)
 }
 
 /// A record with every number NaN, to be filled from the tables.
@@ -486,6 +483,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         config_json: scan.config_json,
         metadata: scan.metadata,
         complete: scan.damage.is_none(),
+        dropped_records: 0,
         damage: scan.damage,
     };
     let mut has_truth = true;
@@ -505,6 +503,9 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
         }
     }
     run.has_truth = has_truth && !run.ticks.is_empty();
+    // A run that dropped records is not a complete recording of it.
+    run.dropped_records = run.diagnostics.iter().map(|d| d.dropped).max().unwrap_or(0);
+    run.complete &= run.dropped_records == 0;
     // Merge events back into the records of their ticks (ticks are in order, so search).
     for e in &run.events {
         if let Ok(i) = run.ticks.binary_search_by_key(&e.event.tick, |r| r.tick) {
