@@ -1,6 +1,6 @@
 //! A watchdog thread: trips when the loop stops feeding it for longer than its timeout (a hung
 //! device read, a stalled tick), runs an optional hook at once (e.g. cut the amplifier), and the
-//! loop ends the run with [`super::EndReason::Watchdog`] as soon as it regains control.
+//! loop ends the run with [`super::RunEnd::Watchdog`] as soon as it regains control.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
