@@ -19,7 +19,7 @@
 //!
 //! Sub-steps: the default 20 (50 µs at 1 kHz) reproduces the half-sine impact of a linear
 //! spring (peak force, duration, rebound speed) within 2e-5 relative from 1e3 to 1e7 N/m, and
-//! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 10 is the least that keeps
+//! within 0.3 % at 1e8 N/m (see `tests/plant_closed_form.rs`); 6 is the least that keeps
 //! 1e7 N/m within 0.5 %. RK4 stays stable for undamped Kelvin-Voigt contact up to
 //! `k_e l^2 / J` of about `(2.8 / h)^2`, i.e. about 1.6e9 N/m with the default link.
 
@@ -120,7 +120,8 @@ pub struct PlantState<T> {
     pub work_actuator: T,
     /// Work of the reaction force `E_c = ∫ l f_e θ' dt`, eq. (6), J.
     pub work_contact: T,
-    /// Work dissipated by joint friction `∫ c θ'^2 dt`, J.
+    /// Work dissipated by joint friction `∫ c θ'^2 dt = c x̂`, J, with `x̂ = ∫ θ'^2 dt` of
+    /// eq. (11) (the paper's measure of the dissipation by a velocity-proportional term).
     pub work_friction: T,
     /// Work of the disturbance `∫ τ_n θ' dt`, J.
     pub work_disturbance: T,
