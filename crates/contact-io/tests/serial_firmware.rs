@@ -19,7 +19,8 @@ const FLASH_LIMIT: u64 = 64 * 1024;
 const STACK_LIMIT: u64 = 8 * 1024;
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    root.canonicalize().unwrap_or(root)
 }
 
 fn elf(bin: &str) -> PathBuf {
