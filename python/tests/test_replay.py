@@ -136,3 +136,10 @@ def test_a_bad_pickle_state_is_refused() -> None:
         ctor(short)
     with pytest.raises(KeyError):
         ctor({k: v for k, v in state.items() if k != "t"})
+
+
+def test_the_documented_replay_recipe_runs_as_pasted(tmp_path: pathlib.Path) -> None:
+    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "foxglove.md").read_text()
+    code = doc.split("<!-- replay-recipe -->", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True)
+    assert (tmp_path / "sponge.mcap").stat().st_size > 0
