@@ -51,6 +51,9 @@ pub struct Controller<T> {
     command_max: T,
     range: Range<T>,
     post_contact_gain: T,
+    /// The factor on the force error in the current mode: `post_contact_gain` in post-contact,
+    /// else 1 (set on each switch, so the common tick multiplies without a test).
+    force_scale: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -127,6 +130,7 @@ impl<T: Float + Default> Controller<T> {
                 force: to_t("sensor_range.force", r.force)?,
             },
             post_contact_gain: to_t("post_contact_gain", config.post_contact_gain)?,
+            force_scale: T::one(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -167,6 +171,7 @@ impl<T: Float + Default> Controller<T> {
         self.last_u_f = T::zero();
         self.tick = 0;
         self.fault = None;
+        self.force_scale = T::one();
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
@@ -243,6 +248,11 @@ impl<T: Float + Default> Controller<T> {
     #[inline(never)]
     fn switched(&mut self, m: &Measurement<T>, f_d: T, from: Mode, cause: Cause) -> Output<T> {
         let mode = self.machine.mode();
+        self.force_scale = if mode == Mode::PostContact {
+            self.post_contact_gain
+        } else {
+            T::one()
+        };
         let event = ModeEvent {
             tick: self.tick,
             from,
@@ -268,7 +278,7 @@ impl<T: Float + Default> Controller<T> {
             self.reconnect_feedback();
         }
         let theta_ref = self.advance_reference(sw, entered_free, m.position);
-        let input = self.errors(sw, mode, m, f_d, theta_ref);
+        let input = self.errors(sw, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
                 &self.laws,
@@ -342,20 +352,9 @@ impl<T: Float + Default> Controller<T> {
     /// which scales G_f), position error, velocity error (against the approach speed in free
     /// motion, against rest in contact), and the acceleration.
     #[inline(always)]
-    fn errors(
-        &self,
-        sw: Switches,
-        mode: Mode,
-        m: &Measurement<T>,
-        f_d: T,
-        theta_ref: T,
-    ) -> Inputs<T> {
-        let mut force_error = f_d - m.force;
-        if mode == Mode::PostContact {
-            force_error = force_error * self.post_contact_gain;
-        }
+    fn errors(&self, sw: Switches, m: &Measurement<T>, f_d: T, theta_ref: T) -> Inputs<T> {
         Inputs {
-            force_error,
+            force_error: (f_d - m.force) * self.force_scale,
             position_error: theta_ref - m.position,
             velocity_error: if sw.k2 {
                 self.velocity_ref - m.velocity
