@@ -92,6 +92,9 @@ fn a_nan_sensor_latches_the_controller_fault_and_ends_the_run() {
         }
     );
     assert_eq!(commands.len(), 101);
+    // The run's verdict says so too (as the simulation's does).
+    assert_eq!(s.report.verdict, contact_core::metrics::Verdict::Fault);
+    assert_eq!(s.report.fault_time, Some(100.0 * cfg().dt));
     assert_eq!(commands[100], 0.0, "fault tick commands zero, never NaN");
     assert!(commands.iter().all(|c| c.is_finite()));
     assert_eq!((rig.stops, rig.last_command), (1, Some(0.0)));

@@ -212,7 +212,12 @@ impl Runner {
             r.mark_start();
         }
         let end = ticks.run(rig, controller, &mut recorder, &started, &mut sink);
-        Ok(self.finish(rig, ticks, end, recorder, started))
+        let mut summary = self.finish(rig, ticks, end, recorder, started);
+        // As `Simulation::report`: a faulted run's verdict is the fault.
+        if let Some(e) = controller.fault() {
+            summary.report = summary.report.with_fault(e.tick as f64 * self.config.dt);
+        }
+        Ok(summary)
     }
 
     /// Start the watchdog (at ordinary priority) and apply the real-time policy to this thread.
