@@ -800,10 +800,13 @@ fn hil_run_equals_in_process_simulation() {
     );
 
     let reference = in_process(HIL_TICKS);
-    // HIL_TICKS commands, then the STOP answering the last frame.
-    assert_eq!(tap.commands.len(), HIL_TICKS + 1);
-    let stop = tap.commands[HIL_TICKS];
-    assert!(stop.is_stop() && stop.command == 0.0);
+    // HIL_TICKS commands, then the STOP answering the last frame (repeated until the emulator
+    // acknowledged it).
+    assert!(tap.commands.len() > HIL_TICKS);
+    assert!(tap.commands[HIL_TICKS..]
+        .iter()
+        .all(|c| c.is_stop() && c.command == 0.0));
+    assert_eq!(num(&counters, "stop_acked"), 1, "{counters:?}");
     let mut differ = None;
     for (k, (m, command, _)) in reference.iter().enumerate() {
         assert!(
@@ -911,7 +914,8 @@ fn hil_bad_frames_are_counted_and_end_in_zero_torque() {
         }
         // Commands up to the fault are the simulation's; the last is zero torque with STOP,
         // and nothing answered the bad frame.
-        assert_eq!(tap.commands.len(), AT as usize + 1, "{name}");
+        assert!(tap.commands.len() > AT as usize, "{name}");
+        assert_eq!(num(&counters, "stop_acked"), 1, "{name}: {counters:?}");
         for (k, (_, command, _)) in reference.iter().enumerate() {
             assert_eq!(
                 tap.commands[k].command.to_bits(),
@@ -919,9 +923,11 @@ fn hil_bad_frames_are_counted_and_end_in_zero_torque() {
                 "{name} tick {k}"
             );
         }
-        let last = tap.commands[AT as usize];
-        assert!(last.is_stop() && last.command == 0.0, "{name}: {last:?}");
-        assert_eq!(last.seq, AT as u32 - 1, "{name}");
+        for last in &tap.commands[AT as usize..] {
+            assert!(last.is_stop() && last.command == 0.0, "{name}: {last:?}");
+            assert_eq!(last.seq, AT as u32 - 1, "{name}");
+        }
+        let last = tap.commands[tap.commands.len() - 1];
         assert_eq!(report.last_command, Some(last));
     }
 }

@@ -9,8 +9,9 @@
 //! 3. Bad frames (framing, CRC, sequence, non-finite values) are counted and never acted on.
 //!    When no good frame has come for `LOST_PERIODS` control periods, the firmware commands
 //!    zero torque with STOP and ends.
-//! 4. After `TICKS` periods it sends STOP (zero torque) and ends. Either way it prints its
-//!    counters (semihosting) and the stack high-water mark.
+//! 4. After `TICKS` periods it sends STOP (zero torque). Either way it repeats STOP until the
+//!    device acknowledges it (a sensor frame with `STOPPED`), then prints its counters
+//!    (semihosting) and the stack high-water mark, and ends.
 
 #![no_std]
 #![no_main]
@@ -22,7 +23,7 @@ use contact_firmware::hash::Fnv1a;
 use contact_firmware::uart::Uart0;
 use contact_firmware::{exit, stack};
 use contact_wire::{
-    flags, CommandFrame, Decoder, DeviceMsg, ErrorClass, FrameBuf, HostMsg, SequenceCheck,
+    flags, status, CommandFrame, Decoder, DeviceMsg, ErrorClass, FrameBuf, HostMsg, SequenceCheck,
     MAX_FRAME, VERSION,
 };
 use core::sync::atomic::{AtomicU32, Ordering};
@@ -57,8 +58,9 @@ const TICKS: u32 = 500;
 /// Generous because here the far end is an emulator on a time-shared host, which can stall
 /// for a hundred periods; a rig with a real-time device would set a few periods.
 const LOST_PERIODS: u32 = 500;
-/// Periods to let the last frame leave the UART before the program ends.
-const DRAIN_PERIODS: u32 = 200;
+/// Periods to wait for the device to acknowledge STOP, and between two STOPs.
+const STOP_PERIODS: u32 = 2000;
+const STOP_RETRY: u32 = 20;
 /// SysTick steps per second without `-icount` (QEMU clocks SysTick at 25 MHz on this board).
 const SYSTICK_HZ: u32 = 25_000_000;
 
@@ -185,18 +187,39 @@ fn main() -> ! {
             DeviceMsg::Sensor(_) => n.sequence += 1,
         }
     };
-    // Zero torque, held: STOP answering the last good frame.
-    send(
-        &mut uart,
-        &HostMsg::Command(CommandFrame {
-            seq: last_seq,
-            command: 0.0,
-            flags: flags::STOP,
-        }),
-    );
+    // Zero torque, held: STOP answering the last good frame, repeated every STOP_RETRY
+    // periods until the device acknowledges it (a sensor frame with STOPPED) or
+    // STOP_PERIODS pass.
+    let stop = HostMsg::Command(CommandFrame {
+        seq: last_seq,
+        command: 0.0,
+        flags: flags::STOP,
+    });
     let start = PERIODS.load(Ordering::Relaxed);
-    while PERIODS.load(Ordering::Relaxed).wrapping_sub(start) < DRAIN_PERIODS {
-        cortex_m::asm::wfi();
+    let mut sent_at = start;
+    let mut stop_attempts = 1u64;
+    let mut stop_acked = false;
+    send(&mut uart, &stop);
+    loop {
+        let now = PERIODS.load(Ordering::Relaxed);
+        if now.wrapping_sub(start) >= STOP_PERIODS {
+            break;
+        }
+        if now.wrapping_sub(sent_at) >= STOP_RETRY {
+            send(&mut uart, &stop);
+            sent_at = now;
+            stop_attempts += 1;
+        }
+        let Some(byte) = uart.try_recv() else {
+            cortex_m::asm::wfi();
+            continue;
+        };
+        if let Some(Ok(DeviceMsg::Sensor(s))) = decoder.feed(byte) {
+            if s.status & status::STOPPED != 0 {
+                stop_acked = true;
+                break;
+            }
+        }
     }
     out.str("hil")
         .kv("ticks", u64::from(ticks))
@@ -207,6 +230,8 @@ fn main() -> ! {
         .kv("non_finite", n.non_finite)
         .kv("restarts", n.restarts)
         .kv("lost", u64::from(lost))
+        .kv("stop_attempts", stop_attempts)
+        .kv("stop_acked", u64::from(stop_acked))
         .str(" hash=")
         .hex(hash.0, 16)
         .kv("stack", stack::high_water() as u64)
