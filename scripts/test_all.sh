@@ -43,10 +43,11 @@ pylib="$(python3 -c 'import sysconfig; print(sysconfig.get_config_var("LIBDIR") 
 LD_LIBRARY_PATH="$pylib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" cargo test -p contact-py --release --lib
 
 step "cargo package (the library crates, verified from their packaged sources)"
-# cargo unpacks the freshly packed path dependencies into a local-registry source directory that
-# it does not refresh when the version stays 0.1.0: clear those copies so verification builds
-# today's sources, not an earlier run's.
-rm -rf target/package/tmp-registry "${CARGO_HOME:-$HOME/.cargo}"/registry/src/-*/contact-{core,wire,io}-*
+# Verification builds the packed crates as registry crates, which cargo never rebuilds while the
+# version stays 0.1.0: clear the earlier run's unpacked copies and their debug artifacts so it
+# builds today's sources.
+rm -rf target/package "${CARGO_HOME:-$HOME/.cargo}"/registry/src/-*/contact-{core,wire,io}-* \
+    target/debug/.fingerprint/contact-{core,wire,io}-* target/debug/deps/libcontact_{core,wire,io}-*
 cargo package --workspace --exclude contact-py --exclude contact-rs --quiet
 
 step "firmware on QEMU's Cortex-M4F (scripts/embedded.sh)"
