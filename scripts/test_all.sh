@@ -35,7 +35,10 @@ cargo build -p contact-core --release --target thumbv7em-none-eabihf
 cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "cargo test (unit, property, golden, integration, benches in test mode)"
-cargo test --workspace --exclude contact-py --release --all-targets
+# The command-line tests run the examples' own binaries, which `cargo test --all-targets` builds
+# only as test harnesses: build them as programs first.
+cargo build --workspace --exclude contact-py --release --examples
+cargo test --workspace --exclude contact-py --release --all-targets --no-fail-fast
 cargo test --workspace --exclude contact-py --release --doc
 # contact-py's unit tests link against libpython (the `extension-module` feature is maturin's);
 # the interpreter's LIBDIR lets the test binary load it where it is not on the default path.

@@ -13,7 +13,7 @@ fn example(name: &str) -> PathBuf {
     let path = dir.join("examples").join(name);
     assert!(
         path.exists(),
-        "{} not built: run `cargo test --all-targets`",
+        "{} not built: run `cargo build --release --examples` first (as scripts/test_all.sh does)",
         path.display()
     );
     path
