@@ -143,6 +143,10 @@ impl Runner {
         if config.dt <= 0.0 {
             return Err(Error::NotPositive { param: "dt" });
         }
+        // The pacing clock counts whole nanoseconds of a `Duration`.
+        if Duration::try_from_secs_f64(config.dt).is_err() {
+            return Err(Error::OutOfRange { param: "dt" });
+        }
         if config.force.f_d < 0.0 {
             return Err(Error::Negative { param: "f_d" });
         }
@@ -339,7 +343,8 @@ struct TickLoop {
 impl TickLoop {
     fn new(runner: &Runner, clock: Clock, realtime: RealtimeStatus) -> Self {
         let config = runner.config;
-        let period = Duration::from_secs_f64(config.dt);
+        // `Runner::new` has checked that `dt` is a representable span.
+        let period = Duration::try_from_secs_f64(config.dt).unwrap_or(Duration::MAX);
         Self {
             config,
             clock,
@@ -560,5 +565,26 @@ impl TickLoop {
             end,
             stop_error,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_period_too_long_for_the_clock_is_refused_naming_dt() {
+        let sim = contact_core::scenario::paper::<f64>(
+            contact_core::scenario::Surface::Steel,
+            contact_core::controller::Feedback::AccelVelocity,
+        );
+        let mut config = RunnerConfig::from_sim(&sim);
+        config.dt = 1e20;
+        assert_eq!(
+            Runner::new(config).err(),
+            Some(contact_core::Error::OutOfRange { param: "dt" })
+        );
+        config.dt = 1e-3;
+        assert!(Runner::new(config).is_ok());
     }
 }
