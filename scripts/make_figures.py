@@ -136,7 +136,7 @@ def pulse_figure(data: Path, figs: Path, feedback: str, name: str, title: str) -
     plt.close(fig)
 
 
-VERDICTS = ["settled", "sustained_oscillation", "diverging"]
+VERDICTS = ["settled", "sustained_oscillation", "diverging", "fault"]
 VERDICT_COLORS = ListedColormap(["#4caf50", "#ffb300", "#e53935", "#9e9e9e"])
 
 
@@ -196,8 +196,8 @@ def stability_map_figure(data: Path, figs: Path) -> None:
         ax.set_xlabel("environment stiffness $k_e$ [N/m]")
         ax.set_title(FEEDBACK_LABEL[fb], fontsize=10)
     axes[0].set_ylabel(r"environment damping ratio $\zeta = B_e / (2\sqrt{k_e m})$")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=VERDICT_COLORS(i)) for i in range(3)]
-    fig.legend(handles, VERDICTS, loc="upper right", ncol=3, fontsize=8)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=VERDICT_COLORS(i)) for i in range(len(VERDICTS))]
+    fig.legend(handles, VERDICTS, loc="upper right", ncol=4, fontsize=8)
     fig.suptitle("Stability map, eq. (24) filters unchanged, 1 s runs (cell: bounces; "
                  "* = discrete linear force loop unstable)", fontsize=10, x=0.4)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
