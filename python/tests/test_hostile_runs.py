@@ -144,5 +144,6 @@ def test_a_faulted_run_reports_the_fault_verdict_everywhere(tmp_path: pathlib.Pa
     assert (run.mode == 3).any() and run.events[-1]["to"] == "fault"
     assert run.metrics["verdict"] == "fault" and run.metrics["settling_time"] is None
     assert cr.simulate(s, record=tmp_path / "f.mcap").metrics["verdict"] == "fault"
+    assert cr.read_run(tmp_path / "f.mcap").metrics["verdict"] == "fault"
     col = cr.sweep(s, {"seed": [1, 2]}).columns
     assert list(col["verdict"]) == ["fault", "fault"] and list(col["verdict_code"]) == [4, 4]

@@ -5,7 +5,7 @@ use crate::fields::{Config, Model};
 use crate::interrupt::interruptible;
 use crate::scenario::PyScenario;
 use crate::trace::{metrics_dict, PyRun, Trace};
-use contact_core::controller::ModeEvent;
+use contact_core::controller::{Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
 use contact_io::recorder::{self, Recorder, RecorderOptions};
@@ -98,6 +98,12 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     let report = py.detach(|| {
         let mut trace = Trace::with_capacity(rec.ticks.len());
         let mut m = Metrics::new(MetricsConfig::new(f_d, dt)).ok();
+        // A run that faulted reads back with the fault verdict, as it was reported when run.
+        let fault_at = rec
+            .ticks
+            .iter()
+            .find(|r| r.output.mode == Mode::Fault)
+            .map(|r| r.t);
         for r in &rec.ticks {
             trace.push(r);
             if let Some(m) = m.as_mut() {
@@ -115,7 +121,11 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
                 });
             }
         }
-        (trace, m.map(|m| m.report()))
+        let report = m.map(|m| match fault_at {
+            Some(t) => m.report().with_fault(t),
+            None => m.report(),
+        });
+        (trace, report)
     });
     let (mut trace, report) = report;
     // The reader merges events back into the ticks; keep the recorded list as the source.
