@@ -16,7 +16,7 @@ import numpy as np
 import contact_rs as cr
 
 ENVIRONMENTS = ["sponge", "cardboard", "steel"]
-MARK = {"no_contact": "0", "sustained_oscillation": "~", "diverging": "x"}
+MARK = {"no_contact": "0", "sustained_oscillation": "~", "diverging": "x", "fault": "F"}
 
 
 def scaled(tf: tuple[tuple[float, ...], tuple[float, ...]], k: float) -> tuple[list[float], list[float]]:
@@ -75,7 +75,7 @@ def main() -> None:
         ax.plot([1.0], [1.0], "r+", ms=10)  # the paper's eq. (24)
     axes[0].set_ylabel("G_f scale (k_f / 48)")
     fig.colorbar(im, ax=axes, label="settling time (ms)")
-    fig.suptitle("grey: not settled (~ sustained oscillation, x diverging); + eq. (24)", fontsize=9)
+    fig.suptitle("grey: not settled (~ sustained oscillation, x diverging, F fault: a reading left its sensor range); + eq. (24)", fontsize=9)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
