@@ -45,6 +45,10 @@ cargo test --workspace --exclude contact-py --release --doc
 pylib="$(python3 -c 'import sysconfig; print(sysconfig.get_config_var("LIBDIR") or "")')"
 LD_LIBRARY_PATH="$pylib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" cargo test -p contact-py --release --lib
 
+step "contact-io live view (feature live: Foxglove WebSocket, a real client on 127.0.0.1)"
+cargo clippy -p contact-io --features live --release --all-targets -- -D warnings
+cargo test -p contact-io --features live --release --test live_view
+
 step "cargo package (the library crates, verified from their packaged sources)"
 # Verification builds the packed crates as registry crates, which cargo never rebuilds while the
 # version stays 0.1.0: clear the earlier run's unpacked copies and their debug artifacts so it

@@ -3,18 +3,19 @@
 //! ```text
 //! cargo run -p contact-io --release --example record_run -- [steel|cardboard|sponge] \
 //!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit] \
-//!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--serial PATH]
+//!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--serial PATH] [--live]
 //! ```
 //! Unpaced by default (as fast as possible, nothing dropped); `--realtime` paces the loop at
 //! 1 kHz from the host clock under the real-time policy (default best effort); `--forever`
 //! runs until Ctrl-C; `--serial PATH` runs over the serial line to a `contact-emulator`
-//! (or a rig) on PATH, paced by the device.
+//! (or a rig) on PATH, paced by the device; `--live` (with `--features live`) streams the run
+//! to Foxglove on ws://127.0.0.1:8765.
 
 use clap::{Parser, ValueEnum};
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::realtime::{Realtime, RealtimeConfig};
-use contact_io::recorder::run_metadata;
+use contact_io::recorder::{run_metadata, Tap};
 use contact_io::serial::SerialRig;
 use contact_io::{
     config_json, controller_for, stop_on_ctrl_c, LoopPacing, Recorder, RecorderOptions, RunSummary,
@@ -88,6 +89,12 @@ struct Args {
     /// Run over the serial line to a device (e.g. a running `contact-emulator`) on PATH.
     #[arg(long, value_name = "PATH")]
     serial: Option<String>,
+    /// Stream the run live to Foxglove over WebSocket on 127.0.0.1 (needs `--features live`).
+    #[arg(long)]
+    live: bool,
+    /// Port of the live view.
+    #[arg(long, default_value_t = 8765)]
+    live_port: u16,
 }
 
 fn main() -> ExitCode {
@@ -100,6 +107,38 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The live view, when asked for, and the recorder tap that feeds it.
+#[cfg(feature = "live")]
+type Live = Option<contact_io::live::LiveView>;
+#[cfg(not(feature = "live"))]
+type Live = ();
+
+#[cfg(feature = "live")]
+fn live_view(args: &Args) -> Result<(Live, Option<Tap>), Box<dyn std::error::Error>> {
+    if !args.live {
+        return Ok((None, None));
+    }
+    let live = contact_io::live::LiveView::start(args.live_port)?;
+    println!(
+        "live view on ws://127.0.0.1:{} (Foxglove: Open connection, Foxglove WebSocket)",
+        live.port()
+    );
+    let tap = live.tap();
+    Ok((Some(live), Some(tap)))
+}
+
+#[cfg(not(feature = "live"))]
+fn live_view(args: &Args) -> Result<(Live, Option<Tap>), Box<dyn std::error::Error>> {
+    if args.live {
+        return Err(
+            "--live needs the live feature: cargo run -p contact-io --release \
+            --features live --example record_run -- ... --live"
+                .into(),
+        );
+    }
+    Ok(((), None))
 }
 
 fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
@@ -148,11 +187,13 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         ..RealtimeConfig::new(mode)
     };
     let scenario = format!("{}/{}", surface.name(), feedback.name());
-    let recorder = Recorder::create(
+    let (_live, tap) = live_view(args)?;
+    let recorder = Recorder::create_with_tap(
         &args.out,
         &config_json(&cfg),
         &run_metadata(cfg.dt, &[("scenario", scenario.clone())]),
         RecorderOptions::default(),
+        tap,
     )?;
     let runner = Runner::new(rc)?.with_stop(stop_on_ctrl_c()?);
     let mut controller = controller_for(&cfg)?;

@@ -15,6 +15,8 @@
 //! - [`diagnostics`]: how a run ended and its timing figures, shared by runner and recorder.
 //! - [`recorder`]: every run to MCAP (zstd chunks, JSON Schema, wall-clock log times), written
 //!   off the control thread through a wait-free ring; [`reader`] reads it back.
+//! - `live` (feature `live`): the recorded channels streamed to Foxglove over WebSocket, fed
+//!   from the writer thread.
 //! - [`fault`]: fault injection for tests.
 //!
 //! [`run_simulation`] ties them together for examples and the Python bindings.
@@ -26,6 +28,8 @@ pub mod diagnostics;
 pub mod emulator;
 pub mod fault;
 pub mod hal;
+#[cfg(feature = "live")]
+pub mod live;
 pub mod reader;
 pub mod realtime;
 pub mod recorder;

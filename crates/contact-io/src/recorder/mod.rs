@@ -170,6 +170,10 @@ pub struct RecorderSummary {
     pub error: Option<String>,
 }
 
+/// Receives every message the writer thread writes: its topic, JSON payload and log time (Unix
+/// ns). Runs on the writer thread, never on the control thread (the live view is one).
+pub type Tap = Box<dyn FnMut(&str, &[u8], u64) + Send>;
+
 /// An MCAP recording in progress.
 pub struct Recorder {
     tx: Option<rtrb::Producer<Msg>>,
@@ -212,11 +216,28 @@ impl Recorder {
         run: &BTreeMap<String, String>,
         options: RecorderOptions,
     ) -> Result<Self, RecordError> {
+        Self::create_with_tap(path, config_json, run, options, None)
+    }
+
+    /// [`Recorder::create`], handing every message written to `tap` as well.
+    pub fn create_with_tap(
+        path: &Path,
+        config_json: &str,
+        run: &BTreeMap<String, String>,
+        options: RecorderOptions,
+        tap: Option<Tap>,
+    ) -> Result<Self, RecordError> {
         let file = std::fs::File::create(path).map_err(|source| RecordError::Create {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut r = Self::from_writer(std::io::BufWriter::new(file), config_json, run, options)?;
+        let mut r = Self::from_writer_with_tap(
+            std::io::BufWriter::new(file),
+            config_json,
+            run,
+            options,
+            tap,
+        )?;
         r.path = Some(path.to_path_buf());
         Ok(r)
     }
@@ -228,6 +249,17 @@ impl Recorder {
         run: &BTreeMap<String, String>,
         options: RecorderOptions,
     ) -> Result<Self, RecordError> {
+        Self::from_writer_with_tap(w, config_json, run, options, None)
+    }
+
+    /// [`Recorder::from_writer`] with a [`Tap`].
+    pub fn from_writer_with_tap<W: Write + Seek + Send + 'static>(
+        w: W,
+        config_json: &str,
+        run: &BTreeMap<String, String>,
+        options: RecorderOptions,
+        tap: Option<Tap>,
+    ) -> Result<Self, RecordError> {
         let mcap = writer::open(w, config_json, run, options)?;
         let (tx, rx) = rtrb::RingBuffer::new(options.queue.max(1));
         let shared = Arc::new(Shared::default());
@@ -235,7 +267,7 @@ impl Recorder {
         let s = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
             .name("contact-recorder".into())
-            .spawn(move || writer::run(mcap, rx, &s, &options))
+            .spawn(move || writer::run(mcap, rx, &s, &options, tap))
             .map_err(|e| RecordError::Write(e.to_string()))?;
         Ok(Self {
             tx: Some(tx),

@@ -2,7 +2,7 @@
 //! timer. Log times are the run's Unix start time plus the tick time.
 
 use super::schema::{self, CONFIG_METADATA, RUN_METADATA};
-use super::{Msg, RecordError, RecorderOptions, Shared};
+use super::{Msg, RecordError, RecorderOptions, Shared, Tap};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
@@ -77,6 +77,7 @@ fn write_one<W: Write + Seek>(
     seq: &mut [u32; 3],
     epoch_ns: u64,
     msg: &Msg,
+    tap: &mut Option<Tap>,
 ) -> Result<(), RecordError> {
     let (ch, run_ns) = schema::encode(buf, msg);
     let log_time = epoch_ns.saturating_add(run_ns);
@@ -89,8 +90,19 @@ fn write_one<W: Write + Seek>(
     seq[ch] = seq[ch].wrapping_add(1);
     open.writer
         .write_to_known_channel(&header, buf.as_bytes())
-        .map_err(RecordError::from)
+        .map_err(RecordError::from)?;
+    if let Some(tap) = tap {
+        tap(TOPICS[ch], buf.as_bytes(), log_time);
+    }
+    Ok(())
 }
+
+/// The topics by channel index, as [`schema::encode`] numbers them.
+const TOPICS: [&str; 3] = [
+    schema::STATE_TOPIC,
+    schema::EVENTS_TOPIC,
+    schema::DIAGNOSTICS_TOPIC,
+];
 
 /// The thread body: drains the ring every `drain_every` until the producer hangs up (and the
 /// ring is empty) or a write fails.
@@ -99,6 +111,7 @@ pub(super) fn run<W: Write + Seek>(
     mut rx: rtrb::Consumer<Msg>,
     shared: &Shared,
     options: &RecorderOptions,
+    mut tap: Option<Tap>,
 ) {
     let mut buf = String::with_capacity(1024);
     let mut seq = [0u32; 3];
@@ -109,7 +122,7 @@ pub(super) fn run<W: Write + Seek>(
         let hung_up = rx.is_abandoned();
         let epoch_ns = shared.epoch_ns.load(Ordering::Acquire);
         while let Ok(m) = rx.pop() {
-            if let Err(e) = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m) {
+            if let Err(e) = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m, &mut tap) {
                 break 'run Err(e);
             }
             written += 1;
