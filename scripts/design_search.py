@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Design of the robust law (docs/design.md): a seeded search over law families inside the
+"""Design of the robust law (docs/robust-law.md): a seeded search over law families inside the
 structure of Fig. 2, and the evaluation of the chosen law (the stability map, the constraints,
 the Monte Carlo over the rig, the bounds), all through ``contact_rs.sweep``.
 
     python scripts/design_search.py search            # the seeded search (a few minutes)
-    python scripts/design_search.py evaluate --write  # tables of the preset into docs/design.md
-    python scripts/design_search.py evaluate --check  # fail if docs/design.md is stale
+    python scripts/design_search.py evaluate --write  # tables of the preset into docs/robust-law.md
+    python scripts/design_search.py evaluate --check  # fail if docs/robust-law.md is stale
     python scripts/design_search.py figures           # docs/figures/design_*.png
 
 ``search`` prints the best law found; ``Laws::robust()`` (crates/contact-core/src/controller/
@@ -29,13 +29,13 @@ import numpy as np
 import contact_rs as cr
 
 ROOT = Path(__file__).resolve().parent.parent
-DOC = ROOT / "docs" / "design.md"
+DOC = ROOT / "docs" / "robust-law.md"
 SEED = 2000
 SURFACES = ("sponge", "cardboard", "steel")
 PULSE_SURFACES = ("sponge", "steel")
 F_D = 2.9
 
-# Constraints (docs/design.md, "Objective and constraints").
+# Constraints (docs/robust-law.md, "Objective and constraints").
 SETTLE_MAX = 0.150  # s after first contact, within +-5 % of f_d, no bounce
 POST_MAX = 0.100  # s from first contact to the switch to post-contact
 PULSE_RATIO = 0.5  # pulse deviation against velocity feedback only
@@ -457,8 +457,8 @@ def cmd_search(args) -> None:
         doc = DOC.read_text()
         if args.check:
             if markers(doc).get("search") != body:
-                raise SystemExit("docs/design.md: the search section is stale (search --write)")
-            print("docs/design.md: the search section is current")
+                raise SystemExit("docs/robust-law.md: the search section is stale (search --write)")
+            print("docs/robust-law.md: the search section is current")
             preset = cr.Scenario.robust("steel")
             found = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, c.settle_dwell)
             have = (preset.g_f, preset.g_a, preset.g_v, preset.post_contact_gain, preset.settle_dwell)
@@ -790,7 +790,7 @@ def replace_sections(text: str, sections: dict[str, str]) -> str:
     for name, body in sections.items():
         pat = re.compile(rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S)
         if not pat.search(text):
-            raise SystemExit(f"docs/design.md has no markers for {name!r}")
+            raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
         text = pat.sub(lambda m: m.group(1) + body + m.group(2), text)
     return text
 
@@ -814,12 +814,12 @@ def cmd_evaluate(args) -> None:
         stale = [k for k, v in sections.items() if have.get(k) != v]
         if stale:
             for k in stale:
-                print(f"--- docs/design.md [{k}] is stale; regenerated:\n{sections[k]}\n")
-            raise SystemExit(f"docs/design.md is stale ({', '.join(stale)}): run scripts/design_search.py evaluate --write")
-        print("docs/design.md: every table is current")
+                print(f"--- docs/robust-law.md [{k}] is stale; regenerated:\n{sections[k]}\n")
+            raise SystemExit(f"docs/robust-law.md is stale ({', '.join(stale)}): run scripts/design_search.py evaluate --write")
+        print("docs/robust-law.md: every table is current")
     elif args.write:
         DOC.write_text(replace_sections(doc, sections))
-        print("docs/design.md: tables written")
+        print("docs/robust-law.md: tables written")
     else:
         for k, v in sections.items():
             print(f"[{k}]\n{v}\n")
@@ -913,8 +913,8 @@ def main() -> None:
     s = sub.add_parser("search", help="the seeded search")
     s.add_argument("--seed", type=int, default=SEED)
     s.add_argument("--quick", action="store_true", help="a smaller search (for a smoke test)")
-    s.add_argument("--write", action="store_true", help="the summary into docs/design.md")
-    s.add_argument("--check", action="store_true", help="fail if docs/design.md's summary is stale")
+    s.add_argument("--write", action="store_true", help="the summary into docs/robust-law.md")
+    s.add_argument("--check", action="store_true", help="fail if docs/robust-law.md's summary is stale")
     e = sub.add_parser("evaluate", help="the preset's tables")
     e.add_argument("--write", action="store_true")
     e.add_argument("--check", action="store_true")

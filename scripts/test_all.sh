@@ -63,7 +63,7 @@ bash scripts/embedded.sh
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
-step "docs/design.md tables current (scripts/design_search.py evaluate --check)"
+step "docs/robust-law.md tables current (scripts/design_search.py evaluate --check)"
 .venv/bin/python scripts/design_search.py evaluate --check
 
 step "all tests passed"

@@ -1,4 +1,4 @@
-//! The robust law (docs/design.md): `Laws::robust()` and `scenario::robust`, pinned at the
+//! The robust law (docs/robust-law.md): `Laws::robust()` and `scenario::robust`, pinned at the
 //! headline numbers that `scripts/design_search.py evaluate` writes into the document.
 
 use contact_core::analysis::{self, Loop};
@@ -10,7 +10,7 @@ use contact_core::scenario::{paper, robust, tip_mass, Surface, F_D};
 use contact_core::sim::{SimConfig, Simulation};
 
 /// Bounce-free settled points of the 153-point stability map under the robust law
-/// (docs/design.md, "The stability map"; eq. (24): 51).
+/// (docs/robust-law.md, "The stability map"; eq. (24): 51).
 const MAP_SETTLED_WITHOUT_BOUNCE: usize = 64;
 
 /// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.

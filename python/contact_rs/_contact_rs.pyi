@@ -241,7 +241,7 @@ class Scenario:
         """The f_d pulse run of Figs. 9-10 (50 ms pulse of +f_d at 0.6 s, in post-contact, 1.5 s long)."""
     @classmethod
     def robust(cls, environment: str, **fields: Any) -> Scenario:
-        """The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+        """The robust law of docs/robust-law.md on `environment` (1 s, no pulse); keyword arguments
         override fields (the pulse fields give the Figs. 9-10 run)."""
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Scenario:

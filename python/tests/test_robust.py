@@ -1,4 +1,4 @@
-"""`Scenario.robust`: the robust law of docs/design.md, the same controller on every surface,
+"""`Scenario.robust`: the robust law of docs/robust-law.md, the same controller on every surface,
 its fields settable as on any scenario, and its headline figures (pinned; the document's tables
 come from scripts/design_search.py, whose evaluation these tests reuse)."""
 
@@ -20,7 +20,7 @@ CONTROLLER = (
     "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
     "command_min", "command_max",
 )
-# Headline figures of docs/design.md.
+# Headline figures of docs/robust-law.md.
 MAP_SETTLED_WITHOUT_BOUNCE = 64
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
 

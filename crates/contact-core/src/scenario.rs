@@ -163,7 +163,7 @@ pub fn pulse<T: Float>(surface: Surface, feedback: Feedback) -> SimConfig<T> {
     c
 }
 
-/// The robust law of `docs/design.md` ([`ControllerConfig::robust`]) on `surface`, 1 s: the
+/// The robust law of `docs/robust-law.md` ([`ControllerConfig::robust`]) on `surface`, 1 s: the
 /// same controller on every surface, with the paper's rig, approach and f_d.
 pub fn robust<T: Float>(surface: Surface) -> SimConfig<T> {
     let mut c = paper(surface, Feedback::AccelVelocity);

@@ -520,7 +520,7 @@ impl PyScenario {
         Self::preset(py, environment, feedback, true, fields)
     }
 
-    /// The robust law of docs/design.md on `environment` (1 s, no pulse); keyword arguments
+    /// The robust law of docs/robust-law.md on `environment` (1 s, no pulse); keyword arguments
     /// override fields (the pulse fields give the Figs. 9-10 run).
     #[classmethod]
     #[pyo3(signature = (environment, **fields))]

@@ -1,4 +1,4 @@
-//! The robust preset of `docs/design.md`: one controller for every surface, found by the seeded
+//! The robust preset of `docs/robust-law.md`: one controller for every surface, found by the seeded
 //! search of `scripts/design_search.py` inside the structure of Fig. 2.
 
 use super::config::{ControllerConfig, Feedback};
