@@ -99,6 +99,7 @@ def test_record_writes_mcap_and_read_run_gives_the_same_run(steel: cr.Scenario, 
             assert back.metrics[k] == v, k
     assert back.scenario == steel  # rebuilt from the recorded configuration
     assert back.info["complete"] is True and back.info["has_truth"] is True
+    assert back.info["dropped_records"] == 0
     assert '"k_e"' in back.info["config_json"] or "k_e" in back.info["config_json"]
 
 

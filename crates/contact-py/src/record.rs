@@ -77,11 +77,12 @@ pub fn run_recorded(
 
 /// Reads an MCAP recording (written by `simulate(..., record=path)` or by contact-io's runner)
 /// back into a `Run`. Its metrics are recomputed from the recorded ticks (energy terms are not
-/// recorded, so they are None); `info` holds the configuration JSON and whether the file was
-/// complete. A file cut short or damaged reads up to its first damaged chunk (`info["damage"]`
-/// says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
-/// from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
-/// for bit; a configuration with missing or unknown fields raises `RecordingError` naming them.
+/// recorded, so they are None); `info` holds the configuration JSON, whether the file was
+/// complete and how many records a clock-paced run dropped (`dropped_records`). A file cut
+/// short or damaged reads up to its first damaged chunk (`info["damage"]` says where); a file
+/// that is not a recording raises `RecordingError`. `scenario` is rebuilt from the recorded
+/// configuration: `simulate(read_run(p).scenario)` replays the recording bit for bit; a
+/// configuration with missing or unknown fields raises `RecordingError` naming them.
 #[pyfunction]
 pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     let rec = py
@@ -138,6 +139,7 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     info.set_item("path", path.to_string_lossy())?;
     info.set_item("config_json", rec.config_json.as_deref())?;
     info.set_item("complete", rec.complete)?;
+    info.set_item("dropped_records", rec.dropped_records)?;
     info.set_item("damage", rec.damage.as_deref())?;
     info.set_item("has_truth", rec.has_truth)?;
     let meta = PyDict::new(py);
