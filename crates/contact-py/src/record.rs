@@ -17,6 +17,16 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> PyErr {
+    recording_error_at(py, path, e, "record")
+}
+
+/// A `RecordingError` for `path` naming `field` (the argument or recorded field at fault).
+fn recording_error_at(
+    py: Python<'_>,
+    path: &Path,
+    e: &dyn std::fmt::Display,
+    field: &str,
+) -> PyErr {
     let shown = pyo3::types::PyString::new(py, &path.to_string_lossy())
         .into_any()
         .unbind();
@@ -24,7 +34,7 @@ fn recording_error(py: Python<'_>, path: &Path, e: &dyn std::fmt::Display) -> Py
         py,
         Exc::Recording,
         format!("{e} ({})", path.display()),
-        Some("record"),
+        Some(field),
         Some(shown),
     )
 }
@@ -205,16 +215,7 @@ fn replay_scenario(
             .chain(e.invalid.iter().map(|(p, _)| p))
             .next()
             .cloned();
-        let shown = pyo3::types::PyString::new(py, &path.to_string_lossy())
-            .into_any()
-            .unbind();
-        errors::raise(
-            py,
-            Exc::Recording,
-            format!("{e} ({})", path.display()),
-            field.as_deref().or(Some("config_json")),
-            Some(shown),
-        )
+        recording_error_at(py, path, &e, field.as_deref().unwrap_or("config_json"))
     })?;
     let mut config = Config::from_sim(sim);
     if let Some(text) = metadata.get(CONTACT_MODELS) {
