@@ -1,4 +1,4 @@
-//! contact-io on the control thread: the recorder's tick-side cost (handing one
+//! contact-io on the control thread: the recorder's tick-side cost (handing one tick's
 //! `/contact/state` record to the writer thread, which runs to a temporary MCAP file) and the
 //! wire codec (postcard + CRC-32 + COBS) encoding and decoding a frame.
 //!
@@ -7,11 +7,13 @@
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{Simulation, TickRecord};
+use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use contact_io::recorder::{run_metadata, StateMsg};
 use contact_io::wire::{self, CommandFrame, Decoder, DeviceMsg, FrameBuf, HostMsg, SensorFrame};
 use contact_io::{config_json, Recorder, RecorderOptions};
 use criterion::measurement::Measurement as Clock;
 use criterion::{black_box, Criterion};
+use std::time::{Duration, Instant};
 mod common;
 
 use common::Stopwatch;
@@ -25,12 +27,41 @@ fn trace() -> (contact_core::sim::SimConfig<f64>, Vec<TickRecord<f64>>) {
     (config, trace)
 }
 
-/// The cost on the control thread of `Recorder::record_state` (the runner's per-tick
-/// push into the wait-free ring), each push made with the ring empty and the writer
-/// idle, as at 1 kHz. Timed with the thread's CPU clock around each call; `clock_only` is the
-/// same timing around nothing, to subtract. `record_state_burst64` sends back to back.
+/// The pacing spin of `record_state` (shorter than the runner's 150 us default: what matters
+/// is that the lines stay warm across it).
+const SPIN: Duration = Duration::from_micros(20);
+
+/// Wall-clock nanoseconds (`CLOCK_MONOTONIC` through the vDSO: no system call, about 20 ns a
+/// reading here, against several hundred for the thread CPU clock's system call).
+fn wall_ns(origin: Instant) -> u64 {
+    u64::try_from(origin.elapsed().as_nanos()).unwrap_or(u64::MAX)
+}
+
+/// What a tick pays to hand its record to the writer thread: `Recorder::record_state`, the
+/// runner's per-tick push into the wait-free ring, with the writer thread draining the ring
+/// every 5 ms into a temporary MCAP file, as in a run.
+///
+/// - `record_state`: one push per 1 ms, as the runner makes it: the loop sleeps, wakes
+///   [`SPIN`] before the release, calls `Recorder::prepare` (the next slot and the flag
+///   touched) and spins, then pushes.
+/// - `record_state_cold`: the same without `prepare`, the push straight after the sleep (a
+///   system call and a millisecond of other work on the machine: the ring's lines and pages
+///   as cold as a tick without the warm-up finds them).
+/// - `record_state_burst64`: 64 pushes back to back, one clock reading per 64 (the copy alone,
+///   every line hot).
+///
+/// Each push (or burst) is timed alone with the wall clock; the cost of the clock readings,
+/// measured the same way in the same iteration, is subtracted, so the figure is the push.
+/// `clock_only` is that correction. The benchmarking thread runs as a control thread does,
+/// under the best-effort real-time policy (`SCHED_FIFO` 80 and memory locked where granted,
+/// printed), so other processes on this shared machine do not preempt it mid-push; the writer
+/// keeps its ordinary priority. A push that found the ring full would be a drop: none is
+/// (asserted).
 fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
     let (config, trace) = trace();
+    let (status, restore) = realtime::apply(&RealtimeConfig::new(Realtime::BestEffort))
+        .expect("best effort never refuses");
+    eprintln!("recorder benches: {status}");
     let path = std::env::temp_dir().join(format!("contact-bench-{}.mcap", std::process::id()));
     let mut recorder = Recorder::create(
         &path,
@@ -39,37 +70,47 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
         RecorderOptions::default(),
     )
     .expect("a temporary recording");
-    let monitor = recorder.monitor();
     let mut group = c.benchmark_group("recorder");
-    let mut sent = 0u64;
     let mut k = 0usize;
-    let wait_idle = |sent: u64| {
-        // The writer has taken everything: the next push finds the ring empty.
-        while monitor.written() < sent {
-            std::thread::yield_now();
-        }
-    };
+    let origin = Instant::now();
     let clock = M::instance();
-    group.bench_function("record_state", |b| {
-        b.iter_custom(|iters| {
-            let mut total = 0u64;
-            for _ in 0..iters {
-                wait_idle(sent);
-                let state = StateMsg {
-                    record: trace[k],
-                    has_truth: true,
-                };
-                k = (k + 1) % trace.len();
-                let t0 = clock.now_ns();
-                let queued = recorder.record_state(black_box(state));
-                total += clock.now_ns() - t0;
-                sent += u64::from(black_box(queued));
-            }
-            clock.value_of(total)
-        })
-    });
-    // Back to back, 64 at a time (the writer busy with the earlier ones): the send without
-    // the wake-up of an idle writer, one clock reading per 64 sends.
+    // The figure of one timed section less the cost of timing an empty one.
+    let timed = |f: &mut dyn FnMut()| {
+        let a = wall_ns(origin);
+        let b = wall_ns(origin);
+        f();
+        let c = wall_ns(origin);
+        (c - b).saturating_sub(b - a)
+    };
+    let mut dropped = 0u64;
+    // One push per 1 ms tick: `prepared` as the runner does it (the record's slot touched
+    // in the pacing spin, `SPIN` before the push), `cold` straight after the sleep.
+    for (name, prepare) in [("record_state", true), ("record_state_cold", false)] {
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = 0u64;
+                for _ in 0..iters {
+                    std::thread::sleep(Duration::from_millis(1));
+                    if prepare {
+                        recorder.prepare();
+                        let t = Instant::now();
+                        while t.elapsed() < SPIN {
+                            std::hint::spin_loop();
+                        }
+                    }
+                    let state = StateMsg {
+                        record: trace[k],
+                        has_truth: true,
+                    };
+                    k = (k + 1) % trace.len();
+                    total += timed(&mut || {
+                        dropped += u64::from(!recorder.record_state(black_box(state)));
+                    });
+                }
+                clock.value_of(total)
+            })
+        });
+    }
     group.bench_function("record_state_burst64", |b| {
         b.iter_custom(|iters| {
             let mut total = 0u64;
@@ -77,17 +118,18 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
             while left > 0 {
                 let n = left.min(64);
                 left -= n;
-                wait_idle(sent);
-                let t0 = clock.now_ns();
-                for _ in 0..n {
-                    let state = StateMsg {
-                        record: trace[k],
-                        has_truth: true,
-                    };
-                    k = (k + 1) % trace.len();
-                    sent += u64::from(recorder.record_state(black_box(state)));
-                }
-                total += clock.now_ns() - t0;
+                // Room for the burst: the writer drains every 5 ms.
+                std::thread::sleep(Duration::from_millis(6));
+                total += timed(&mut || {
+                    for _ in 0..n {
+                        let state = StateMsg {
+                            record: trace[k],
+                            has_truth: true,
+                        };
+                        k = (k + 1) % trace.len();
+                        dropped += u64::from(!recorder.record_state(black_box(state)));
+                    }
+                });
             }
             clock.value_of(total)
         })
@@ -96,16 +138,17 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
         b.iter_custom(|iters| {
             let mut total = 0u64;
             for _ in 0..iters {
-                let t0 = clock.now_ns();
-                total += black_box(clock.now_ns()) - t0;
+                let t0 = wall_ns(origin);
+                total += black_box(wall_ns(origin)) - t0;
             }
             clock.value_of(total)
         })
     });
     group.finish();
     let summary = recorder.finish();
-    assert_eq!(summary.dropped, 0, "{summary:?}");
+    assert_eq!((dropped, summary.dropped), (0, 0), "{summary:?}");
     let _ = std::fs::remove_file(&path);
+    restore.restore();
 }
 
 fn bench_wire<M: Clock>(c: &mut Criterion<M>) {

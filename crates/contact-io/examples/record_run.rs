@@ -3,7 +3,8 @@
 //! ```text
 //! cargo run -p contact-io --release --example record_run -- [steel|cardboard|sponge] \
 //!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit] \
-//!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--serial PATH] [--live]
+//!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--writer-cpu N] [--spin-us US] \
+//!     [--serial PATH] [--live]
 //! ```
 //! Unpaced by default (as fast as possible, nothing dropped); `--realtime` paces the loop at
 //! 1 kHz from the host clock under the real-time policy (default best effort); `--forever`
@@ -86,6 +87,12 @@ struct Args {
     /// Pin the control thread to this CPU.
     #[arg(long, value_name = "N")]
     cpu: Option<usize>,
+    /// Pin the recorder's writer thread to this CPU (put it beside, not on, the control CPU).
+    #[arg(long, value_name = "N")]
+    writer_cpu: Option<usize>,
+    /// Host pacing: spin this many microseconds before each release (default 150).
+    #[arg(long, value_name = "US")]
+    spin_us: Option<u64>,
     /// Run over the serial line to a device (e.g. a running `contact-emulator`) on PATH.
     #[arg(long, value_name = "PATH")]
     serial: Option<String>,
@@ -174,6 +181,9 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
     if args.no_miss_limit {
         rc.max_consecutive_misses = 0;
     }
+    if let Some(us) = args.spin_us {
+        rc.spin = Duration::from_micros(us);
+    }
     let mode = match args.policy {
         Some(PolicyArg::Enforce) => Realtime::Enforce,
         Some(PolicyArg::BestEffort) => Realtime::BestEffort,
@@ -192,7 +202,10 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         &args.out,
         &config_json(&cfg),
         &run_metadata(cfg.dt, &[("scenario", scenario.clone())]),
-        RecorderOptions::default(),
+        RecorderOptions {
+            writer_cpu: args.writer_cpu,
+            ..RecorderOptions::default()
+        },
         tap,
     )?;
     let runner = Runner::new(rc)?.with_stop(stop_on_ctrl_c()?);
@@ -231,6 +244,28 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         us(c.p99_ns),
         us(c.max_ns)
     );
+    let w = s.wakeup;
+    if w.count > 0 {
+        println!(
+            "wake-up latency p50/p99/p99.9/max {:.3}/{:.3}/{:.3}/{:.3} us over {} sleeps, {} later than the {:.0} us spin",
+            us(w.p50_ns),
+            us(w.p99_ns),
+            us(w.p999_ns),
+            us(w.max_ns),
+            w.count,
+            w.late,
+            us(w.spin_ns)
+        );
+    }
+    if let Some(t) = s.thread {
+        println!(
+            "control thread over the run: {} minor and {} major page faults, {} voluntary and {} involuntary context switches",
+            t.minor_faults, t.major_faults, t.voluntary_switches, t.involuntary_switches
+        );
+    }
+    if let Some(cpu) = args.writer_cpu {
+        println!("recorder writer thread on CPU {cpu}");
+    }
     println!(
         "recorded {} ({} messages, {} dropped); peak force {:.3}, verdict {}",
         args.out.display(),

@@ -254,6 +254,7 @@ impl fmt::Display for RealtimeStatus {
 pub struct Restore {
     policy: Option<(ThreadSchedulePolicy, i32)>,
     affinity: Option<rustix::thread::CpuSet>,
+    timer_slack_ns: Option<u64>,
 }
 
 impl Restore {
@@ -267,6 +268,9 @@ impl Restore {
         }
         if let Some(set) = self.affinity {
             let _ = rustix::thread::sched_setaffinity(None, &set);
+        }
+        if let Some(slack) = self.timer_slack_ns {
+            let _ = rustix::thread::set_current_timer_slack(std::num::NonZeroU64::new(slack));
         }
     }
 }
@@ -319,11 +323,19 @@ pub fn apply(config: &RealtimeConfig) -> Result<(RealtimeStatus, Restore), Realt
     let mut restore = Restore {
         policy: None,
         affinity: None,
+        timer_slack_ns: None,
     };
     if config.mode == Realtime::Off {
         return Ok((status, restore));
     }
     let enforce = config.mode == Realtime::Enforce;
+    // The pacing sleep ends on time, not up to the default 50 us late. (The kernel gives a
+    // SCHED_FIFO thread no slack anyway; this matters when SCHED_FIFO is refused.)
+    if let Ok(slack) = rustix::thread::current_timer_slack() {
+        if rustix::thread::set_current_timer_slack(std::num::NonZeroU64::new(1)).is_ok() {
+            restore.timer_slack_ns = Some(slack);
+        }
+    }
     let mut refused = Vec::with_capacity(3);
     if let Some(cpu) = config.cpu {
         let before = rustix::thread::sched_getaffinity(None).ok();

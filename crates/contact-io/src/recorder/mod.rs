@@ -1,7 +1,10 @@
 //! The recorder: every run to an MCAP file, written off the control thread.
 //!
-//! The loop hands each record to a wait-free single-producer ring ([`rtrb`], preallocated):
-//! a push is a few stores and one atomic, no lock, no system call, no wake-up. The writer thread
+//! The loop hands each record to a wait-free single-producer ring ([`rtrb`], preallocated and
+//! pre-faulted): a push is one copy of the record into its slot and one atomic store, no lock,
+//! no system call, no wake-up. The counters the loop reads on every tick (`failed`) and writes
+//! (`dropped`) sit on cache lines of their own, apart from the ones the writer updates, so a
+//! tick does not pull a line back from the writer's CPU. The writer thread
 //! drains the ring on its own period ([`RecorderOptions::drain_every`]), encodes JSON, writes
 //! zstd chunks and flushes every [`RecorderOptions::flush_every`], ending the chunk, so a killed
 //! process leaves a file readable up to the last flush. A loop paced by a clock never waits: a
@@ -54,6 +57,10 @@ pub struct RecorderOptions {
     pub flush_every: Duration,
     /// zstd level (default 3).
     pub zstd_level: u32,
+    /// Pin the writer thread to this CPU (`None`: any CPU). A real-time loop pinned to one CPU
+    /// puts its writer on another, so the writer's system calls and page faults (it encodes,
+    /// compresses and writes files) never hold the control CPU.
+    pub writer_cpu: Option<usize>,
 }
 
 impl Default for RecorderOptions {
@@ -63,6 +70,7 @@ impl Default for RecorderOptions {
             drain_every: Duration::from_millis(5),
             flush_every: Duration::from_millis(200),
             zstd_level: 3,
+            writer_cpu: None,
         }
     }
 }
@@ -80,6 +88,13 @@ pub enum RecordError {
     },
     /// Writing failed (disk full, device gone, ...).
     Write(String),
+    /// The writer thread could not be pinned to [`RecorderOptions::writer_cpu`].
+    WriterCpu {
+        /// The CPU asked for.
+        cpu: usize,
+        /// The OS error (`None`: no such CPU).
+        source: Option<std::io::Error>,
+    },
 }
 
 impl fmt::Display for RecordError {
@@ -89,6 +104,16 @@ impl fmt::Display for RecordError {
                 write!(f, "cannot create recording {}: {source}", path.display())
             }
             RecordError::Write(e) => write!(f, "recording failed: {e}"),
+            RecordError::WriterCpu { cpu, source } => match source {
+                Some(e) => write!(
+                    f,
+                    "cannot pin the recorder's writer thread to CPU {cpu}: {e}"
+                ),
+                None => write!(
+                    f,
+                    "cannot pin the recorder's writer thread to CPU {cpu}: no such CPU"
+                ),
+            },
         }
     }
 }
@@ -97,7 +122,10 @@ impl std::error::Error for RecordError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             RecordError::Create { source, .. } => Some(source),
-            RecordError::Write(_) => None,
+            RecordError::WriterCpu {
+                source: Some(e), ..
+            } => Some(e),
+            RecordError::Write(_) | RecordError::WriterCpu { .. } => None,
         }
     }
 }
@@ -116,13 +144,28 @@ impl From<mcap::McapError> for RecordError {
     }
 }
 
-/// Counters shared between the loop, the writer thread and any monitor.
+/// A value on cache lines of its own (128 bytes: x86 prefetches lines in pairs).
+#[derive(Debug, Default)]
+#[repr(align(128))]
+pub(crate) struct Padded<T>(T);
+
+impl<T> std::ops::Deref for Padded<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+/// Counters shared between the loop, the writer thread and any monitor. The loop reads
+/// `failed` every tick and writes `dropped` only on a drop; the writer writes `written` and
+/// `flushed` every drain: on separate lines, the writer's stores never invalidate the line
+/// the loop reads.
 #[derive(Debug, Default)]
 pub(crate) struct Shared {
-    dropped: AtomicU64,
-    written: AtomicU64,
+    dropped: Padded<AtomicU64>,
+    failed: Padded<AtomicBool>,
+    written: Padded<AtomicU64>,
     flushed: AtomicU64,
-    failed: AtomicBool,
     /// Unix time of the run's start, ns: the log times' origin.
     epoch_ns: AtomicU64,
     error: Mutex<Option<String>>,
@@ -188,6 +231,43 @@ impl fmt::Debug for Recorder {
             .field("path", &self.path)
             .finish()
     }
+}
+
+/// A message written into slots that are never committed (by [`prefault`] and
+/// [`Recorder::prepare`]): never read by the writer.
+const PREPARE_FILLER: Msg = {
+    use contact_core::controller::{Cause, Mode};
+    Msg::Event {
+        t: 0.0,
+        event: ModeEvent {
+            tick: 0,
+            from: Mode::Free,
+            to: Mode::Free,
+            cause: Cause::Contact,
+        },
+    }
+};
+
+/// Write every slot of the ring once (popped again at once, before the writer starts), so its
+/// pages are mapped before the first tick: a tick's push never takes a page fault, locked
+/// memory or not.
+fn prefault(tx: &mut rtrb::Producer<Msg>, rx: &mut rtrb::Consumer<Msg>) {
+    while tx.push(PREPARE_FILLER).is_ok() {}
+    while rx.pop().is_ok() {}
+}
+
+/// Pin the calling thread to `cpu`.
+fn pin_to(cpu: usize) -> Result<(), RecordError> {
+    use rustix::thread::{sched_setaffinity, CpuSet};
+    if cpu >= CpuSet::MAX_CPU {
+        return Err(RecordError::WriterCpu { cpu, source: None });
+    }
+    let mut set = CpuSet::new();
+    set.set(cpu);
+    sched_setaffinity(None, &set).map_err(|e| RecordError::WriterCpu {
+        cpu,
+        source: Some(e.into()),
+    })
 }
 
 /// The run-level metadata every recording carries, plus caller-supplied entries.
@@ -261,14 +341,27 @@ impl Recorder {
         tap: Option<Tap>,
     ) -> Result<Self, RecordError> {
         let mcap = writer::open(w, config_json, run, options)?;
-        let (tx, rx) = rtrb::RingBuffer::new(options.queue.max(1));
+        let (mut tx, mut rx) = rtrb::RingBuffer::new(options.queue.max(1));
+        prefault(&mut tx, &mut rx);
         let shared = Arc::new(Shared::default());
         shared.epoch_ns.store(unix_now_ns(), Ordering::Release);
         let s = Arc::clone(&shared);
+        let (pinned_tx, pinned) = std::sync::mpsc::sync_channel(1);
         let thread = std::thread::Builder::new()
             .name("contact-recorder".into())
-            .spawn(move || writer::run(mcap, rx, &s, &options, tap))
+            .spawn(move || {
+                let pin = options.writer_cpu.map_or(Ok(()), pin_to);
+                let ok = pin.is_ok();
+                let _ = pinned_tx.send(pin);
+                if ok {
+                    writer::run(mcap, rx, &s, &options, tap);
+                }
+            })
             .map_err(|e| RecordError::Write(e.to_string()))?;
+        if let Ok(Err(e)) = pinned.recv() {
+            let _ = thread.join();
+            return Err(e);
+        }
         Ok(Self {
             tx: Some(tx),
             shared,
@@ -321,6 +414,22 @@ impl Recorder {
         }
         self.shared.dropped.fetch_add(1, Ordering::Relaxed);
         false
+    }
+
+    /// Touch what the next push writes (its slot in the ring, the `failed` flag), without
+    /// pushing anything: call it off the deadline (the runner does, in the pacing spin before
+    /// each release), so the push in the tick finds its cache lines and page mappings warm
+    /// instead of refetching them after the pacing sleep. Wait-free, no system call.
+    #[inline]
+    pub fn prepare(&mut self) {
+        std::hint::black_box(self.failed());
+        if let Some(Ok(mut chunk)) = self.tx.as_mut().map(|tx| tx.write_chunk_uninit(1)) {
+            let (slot, _) = chunk.as_mut_slices();
+            if let Some(slot) = slot.first_mut() {
+                // Overwritten by the next push; never committed, so never read.
+                slot.write(PREPARE_FILLER);
+            }
+        }
     }
 
     /// Push one `/contact/state` record without waiting, as a clock-paced runner does every

@@ -121,12 +121,18 @@ pub(super) fn run<W: Write + Seek>(
         // Read before draining: a hang-up seen here comes after every push.
         let hung_up = rx.is_abandoned();
         let epoch_ns = shared.epoch_ns.load(Ordering::Acquire);
+        let mut drained = Ok(());
         while let Ok(m) = rx.pop() {
-            if let Err(e) = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m, &mut tap) {
-                break 'run Err(e);
+            drained = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m, &mut tap);
+            if drained.is_err() {
+                break;
             }
             written += 1;
-            shared.written.store(written, Ordering::Release);
+        }
+        // Once per drain, not per message: fewer stores to a line a monitor may read.
+        shared.written.store(written, Ordering::Release);
+        if let Err(e) = drained {
+            break 'run Err(e);
         }
         if hung_up {
             break Ok(());

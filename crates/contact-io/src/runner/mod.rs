@@ -9,6 +9,7 @@
 //! call and takes no lock apart from the pacing sleep: the clock is read through the vDSO, the
 //! recorder hand-off is a wait-free ring, the watchdog is fed with one atomic increment.
 
+pub mod counters;
 pub mod pacing;
 pub mod stats;
 pub mod watchdog;
@@ -22,9 +23,10 @@ use contact_core::controller::{Cause, Controller, Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::{ForceProfile, SimConfig, TickRecord, Truth};
 use core::fmt;
+use counters::ThreadCounters;
 pub use pacing::LoopPacing;
 use pacing::{now_ns, release, wait_until, Clock};
-use stats::TimingStats;
+use stats::{TimingStats, Wakeup};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -41,7 +43,9 @@ pub struct RunnerConfig {
     pub force: ForceProfile<f64>,
     /// Who sets the rate.
     pub pacing: LoopPacing,
-    /// Host pacing: spin on the clock this long before each release instead of sleeping.
+    /// Host pacing: spin on the clock this long before each release instead of sleeping
+    /// (default [`RunnerConfig::DEFAULT_SPIN`]). A wake-up later than the spin starts the tick
+    /// late; [`RunSummary::wakeup`] measures the latencies to choose it from.
     pub spin: Duration,
     /// Stop after this many consecutive deadline misses (0: never).
     pub max_consecutive_misses: u32,
@@ -59,6 +63,9 @@ pub struct RunnerConfig {
 }
 
 impl RunnerConfig {
+    /// The default [`RunnerConfig::spin`].
+    pub const DEFAULT_SPIN: Duration = Duration::from_micros(150);
+
     /// The run of a [`SimConfig`]: its period, length and f_d; unpaced.
     pub fn from_sim(config: &SimConfig<f64>) -> Self {
         Self {
@@ -66,7 +73,7 @@ impl RunnerConfig {
             ticks: Some(config.ticks()),
             force: config.force,
             pacing: LoopPacing::Unpaced,
-            spin: Duration::from_micros(150),
+            spin: Self::DEFAULT_SPIN,
             max_consecutive_misses: 10,
             watchdog: None,
             diagnostics_every: 1000,
@@ -88,6 +95,11 @@ pub struct RunSummary {
     pub stop_error: Option<ErrorKind>,
     /// Deadline misses, period jitter and compute time.
     pub timing: Timing,
+    /// The pacing sleep's wake-up latency (host-clock pacing only; `count` 0 otherwise).
+    pub wakeup: Wakeup,
+    /// The control thread's page faults and context switches from the first tick to the
+    /// last (`None` without `/proc`).
+    pub thread: Option<ThreadCounters>,
     /// Records the recorder dropped (ring full on a clock-paced run); 0 without a recorder and
     /// on unpaced runs, which wait for the writer instead.
     pub dropped_records: u64,
@@ -215,6 +227,10 @@ impl Runner {
         if let Some(r) = &recorder {
             r.mark_start();
         }
+        // Arm the watchdog: from here on, a tick that stalls trips it.
+        if let Some(w) = &started.watchdog {
+            w.feed();
+        }
         let end = ticks.run(rig, controller, &mut recorder, &started, &mut sink);
         let mut summary = self.finish(rig, ticks, end, recorder, started);
         // As `Simulation::report`: a faulted run's verdict is the fault.
@@ -275,6 +291,8 @@ impl Runner {
             end,
             stop_error,
             timing: ticks.stats.timing(),
+            wakeup: ticks.stats.wakeup(ticks.spin_ns),
+            thread: ticks.thread,
             dropped_records: recording.as_ref().map_or(0, |r| r.dropped),
             recording,
             report: ticks.metrics.report(),
@@ -327,6 +345,7 @@ struct TickLoop {
     config: RunnerConfig,
     clock: Clock,
     period_ns: u64,
+    spin_ns: u64,
     start_ns: u64,
     prev_start: Option<u64>,
     stats: TimingStats,
@@ -338,6 +357,7 @@ struct TickLoop {
     dropped_events: u64,
     realtime: RealtimeStatus,
     stop: Arc<AtomicBool>,
+    thread: Option<ThreadCounters>,
 }
 
 impl TickLoop {
@@ -349,6 +369,7 @@ impl TickLoop {
             config,
             clock,
             period_ns: u64::try_from(period.as_nanos()).unwrap_or(u64::MAX),
+            spin_ns: u64::try_from(config.spin.as_nanos()).unwrap_or(u64::MAX),
             start_ns: now_ns(),
             prev_start: None,
             stats: TimingStats::new(),
@@ -363,6 +384,7 @@ impl TickLoop {
             dropped_events: 0,
             realtime,
             stop: Arc::clone(&runner.stop),
+            thread: None,
         }
     }
 
@@ -375,12 +397,15 @@ impl TickLoop {
         started: &Started,
         sink: &mut impl FnMut(&TickRecord<f64>),
     ) -> RunEnd {
+        let before = ThreadCounters::now();
         self.start_ns = now_ns();
-        loop {
+        let end = loop {
             if let Err(end) = self.tick(rig, controller, recorder, started, sink) {
-                return end;
+                break end;
             }
-        }
+        };
+        self.thread = before.zip(ThreadCounters::now()).map(|(b, a)| a.since(&b));
+        end
     }
 
     /// One tick: release, read, update, write, hand off, account; `Err` ends the run.
@@ -399,11 +424,22 @@ impl TickLoop {
         if self.stop.load(Ordering::Relaxed) {
             return Err(RunEnd::Stopped { tick });
         }
-        if self.clock == Clock::Host {
-            let spin = u64::try_from(self.config.spin.as_nanos()).unwrap_or(u64::MAX);
-            wait_until(release(self.start_ns, self.period_ns, tick), spin);
-        }
-        let released = now_ns();
+        let released = if self.clock == Clock::Host {
+            let release = release(self.start_ns, self.period_ns, tick);
+            // The spin warms the recorder's next push up (its slot and flag), off the deadline.
+            let wait = wait_until(release, self.spin_ns, || {
+                if let Some(r) = recorder.as_mut() {
+                    r.prepare();
+                }
+            });
+            if let Some(woke) = wait.woke_ns {
+                self.stats
+                    .wakeup_ns(woke.saturating_sub(wait.wake_ns), woke > release);
+            }
+            wait.now_ns
+        } else {
+            now_ns()
+        };
         let backend = |phase, e: R::Error| RunEnd::Backend {
             tick,
             phase,

@@ -51,22 +51,47 @@ pub(crate) fn release(start_ns: u64, period_ns: u64, k: u64) -> u64 {
     start_ns.saturating_add(period_ns.saturating_mul(k))
 }
 
+/// What one [`wait_until`] saw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Wait {
+    /// The clock when the sleep returned (its first reading after it), ns; `None` when the
+    /// wake-up point had already passed and the wait did not sleep.
+    pub woke_ns: Option<u64>,
+    /// The wake-up point the sleep asked for (`deadline - spin`), ns.
+    pub wake_ns: u64,
+    /// The clock when the wait returned: at or after the deadline, ns.
+    pub now_ns: u64,
+}
+
 /// Wait until `deadline_ns`: sleep on the absolute deadline less `spin_ns` (the OS wakes late
-/// by tens of microseconds; an absolute sleep cannot drift when interrupted), then spin on
-/// the clock for the rest. Returns at or after the deadline.
+/// by tens of microseconds; an absolute sleep cannot drift when interrupted), run `on_wake`
+/// (work that warms the tick up, off the deadline), then spin on the clock for the rest.
+/// Returns at or after the deadline, with the clock readings it made (no extra one: the first
+/// reading after the sleep is the wake-up time).
 #[inline]
-pub(crate) fn wait_until(deadline_ns: u64, spin_ns: u64) {
-    let wake = deadline_ns.saturating_sub(spin_ns);
-    if now_ns() < wake {
+pub(crate) fn wait_until(deadline_ns: u64, spin_ns: u64, on_wake: impl FnOnce()) -> Wait {
+    let wake_ns = deadline_ns.saturating_sub(spin_ns);
+    let mut now = now_ns();
+    let mut woke_ns = None;
+    if now < wake_ns {
         let ts = Timespec {
-            tv_sec: (wake / 1_000_000_000) as _,
-            tv_nsec: (wake % 1_000_000_000) as _,
+            tv_sec: (wake_ns / 1_000_000_000) as _,
+            tv_nsec: (wake_ns % 1_000_000_000) as _,
         };
         // EINTR (a signal) only ends the sleep early: the spin below still waits.
         let _ = clock_nanosleep_absolute(ClockId::Monotonic, &ts);
+        now = now_ns();
+        woke_ns = Some(now);
     }
-    while now_ns() < deadline_ns {
+    on_wake();
+    while now < deadline_ns {
         std::hint::spin_loop();
+        now = now_ns();
+    }
+    Wait {
+        woke_ns,
+        wake_ns,
+        now_ns: now,
     }
 }
 
@@ -101,8 +126,18 @@ mod tests {
     fn wait_until_does_not_return_early() {
         for spin in [0, 200_000, 10_000_000] {
             let d = now_ns() + 3_000_000;
-            wait_until(d, spin);
-            assert!(now_ns() >= d);
+            let mut warmed = false;
+            let w = wait_until(d, spin, || warmed = true);
+            assert!(warmed);
+            assert!(w.now_ns >= d && now_ns() >= w.now_ns);
+            assert_eq!(w.wake_ns, d.saturating_sub(spin));
+            // A spin longer than the wait never sleeps; a sleep ends at or after its point.
+            if spin > 3_000_000 {
+                assert_eq!(w.woke_ns, None);
+            }
+            if let Some(t) = w.woke_ns {
+                assert!(t >= w.wake_ns, "{w:?}");
+            }
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Timing statistics of the loop: deadline misses and preallocated log-linear histograms of
-//! period jitter and tick compute time, so recording a tick never allocates.
+//! period jitter, tick compute time and the pacing sleep's wake-up latency, so recording a
+//! tick never allocates.
 
 use crate::diagnostics::{Quantiles, Timing};
 use std::time::Duration;
@@ -89,6 +90,11 @@ impl Histogram {
         self.max
     }
 
+    /// The largest value, ns.
+    pub fn max(&self) -> u64 {
+        self.max
+    }
+
     /// p50, p99 and maximum.
     pub fn quantiles(&self) -> Quantiles {
         Quantiles {
@@ -100,6 +106,28 @@ impl Histogram {
     }
 }
 
+/// The host-clock pacing sleep's wake-up latency, as cyclictest measures it but from the
+/// loop itself: per sleep, how long after the wake-up point it asked for
+/// (`release - RunnerConfig::spin`) `clock_nanosleep` returned. The spin covers latencies up
+/// to the spin; a longer one starts the tick late.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Wakeup {
+    /// Sleeps measured (0 when not paced by the host clock).
+    pub count: u64,
+    /// Median latency, ns.
+    pub p50_ns: u64,
+    /// 99th percentile, ns.
+    pub p99_ns: u64,
+    /// 99.9th percentile, ns.
+    pub p999_ns: u64,
+    /// Maximum, ns.
+    pub max_ns: u64,
+    /// Sleeps that returned after the release itself: the spin did not cover the latency.
+    pub late: u64,
+    /// The spin, ns.
+    pub spin_ns: u64,
+}
+
 /// Live timing statistics (owned by the loop).
 #[derive(Clone, Debug, Default)]
 pub struct TimingStats {
@@ -109,6 +137,8 @@ pub struct TimingStats {
     max_consecutive: u32,
     jitter: Histogram,
     compute: Histogram,
+    wakeup: Histogram,
+    late_wakeups: u64,
 }
 
 impl TimingStats {
@@ -158,6 +188,28 @@ impl TimingStats {
     #[inline]
     pub fn period(&mut self, actual: Duration, period: Duration) {
         self.jitter.record_duration(actual.abs_diff(period));
+    }
+
+    /// Record one pacing sleep: it returned `latency_ns` after its wake-up point; `late` when
+    /// that was after the release.
+    #[inline]
+    pub fn wakeup_ns(&mut self, latency_ns: u64, late: bool) {
+        self.wakeup.record(latency_ns);
+        self.late_wakeups += u64::from(late);
+    }
+
+    /// The wake-up latency so far, for a spin of `spin_ns` (scans the histogram).
+    pub fn wakeup(&self, spin_ns: u64) -> Wakeup {
+        let h = &self.wakeup;
+        Wakeup {
+            count: h.count(),
+            p50_ns: h.quantile(0.5),
+            p99_ns: h.quantile(0.99),
+            p999_ns: h.quantile(0.999),
+            max_ns: h.max(),
+            late: self.late_wakeups,
+            spin_ns,
+        }
     }
 
     /// The figures so far (scans the histograms; no allocation).
@@ -222,5 +274,24 @@ mod tests {
         s.period(Duration::from_micros(1010), Duration::from_millis(1));
         s.period(Duration::from_micros(990), Duration::from_millis(1));
         assert_eq!(s.timing().period_jitter.max_ns, 10_000);
+    }
+
+    #[test]
+    fn wake_up_latency_counts_late_sleeps() {
+        let mut s = TimingStats::new();
+        assert_eq!(s.wakeup(150_000).count, 0);
+        for us in 1..=1000u64 {
+            // 1 us .. 1 ms after the wake-up point; late beyond a 150 us spin.
+            s.wakeup_ns(us * 1000, us > 150);
+        }
+        let w = s.wakeup(150_000);
+        assert_eq!((w.count, w.late, w.spin_ns), (1000, 850, 150_000));
+        assert_eq!(w.max_ns, 1_000_000);
+        let within = |got: u64, want: u64| got >= want && got <= want + want / 32;
+        assert!(within(w.p999_ns, 999_000), "p99.9 {}", w.p999_ns);
+        assert!(
+            within(w.p99_ns, 990_000) && within(w.p50_ns, 500_000),
+            "{w:?}"
+        );
     }
 }

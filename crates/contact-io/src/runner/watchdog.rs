@@ -1,6 +1,7 @@
-//! A watchdog thread: trips when the loop stops feeding it for longer than its timeout (a hung
-//! device read, a stalled tick), runs an optional hook at once (e.g. cut the amplifier), and the
-//! loop ends the run with [`super::RunEnd::Watchdog`] as soon as it regains control.
+//! A watchdog thread, armed by the first feed: trips when the loop stops feeding it for longer
+//! than its timeout (a hung device read, a stalled tick), runs an optional hook at once (e.g.
+//! cut the amplifier), and the loop ends the run with [`super::RunEnd::Watchdog`] as soon as it
+//! regains control.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -51,7 +52,9 @@ impl Watchdog {
                 while !s.done.load(Ordering::Acquire) {
                     std::thread::park_timeout(poll);
                     let beat = s.heartbeat.load(Ordering::Acquire);
-                    if beat != seen {
+                    // Armed by the first feed: the set-up before the first tick (locking
+                    // memory can take longer than the timeout) is not a stalled tick.
+                    if beat != seen || beat == 0 {
                         seen = beat;
                         since = Instant::now();
                     } else if since.elapsed() > timeout && !s.done.load(Ordering::Acquire) {
