@@ -66,4 +66,7 @@ bash scripts/test_python.sh
 step "docs/robust-law.md tables current (scripts/design_search.py evaluate --check)"
 .venv/bin/python scripts/design_search.py evaluate --check
 
+step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
+.venv/bin/python scripts/contact_bound.py --check
+
 step "all tests passed"

@@ -1,0 +1,168 @@
+"""scripts/contact_bound.py: the linear programs that bound the stability map for any
+controller agree with closed forms, their certificates are checked apart from the solver (and
+a wrong one is rejected), and the map's corners come out as the physics says."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+import contact_rs as cr
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def cb() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("contact_bound", ROOT / "scripts" / "contact_bound.py")
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["contact_bound"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def rig(cb: ModuleType):
+    return cb.Rig.of(cr.Scenario.robust("steel"))
+
+
+def test_rig_follows_the_scenario(cb: ModuleType) -> None:
+    s = cr.Scenario.robust("steel")
+    r = cb.Rig.of(s)
+    l = s.link_length
+    assert r.m == pytest.approx(s.inertia / l**2)
+    assert r.f_hi == pytest.approx(s.amplifier_gain * s.command_max / l)
+    assert r.f_lo == pytest.approx(s.amplifier_gain * s.command_min / l)
+    assert r.v0 == s.approach_speed
+    # The torque limit clamps the range, and the limit factor scales it.
+    tight = cb.Rig.of(s.replace(torque_limit=0.5))
+    assert tight.f_hi == pytest.approx(0.5 / l) and tight.f_lo == pytest.approx(-0.5 / l)
+    assert cb.Rig.of(s, 2.0).f_hi == pytest.approx(2 * r.f_hi)
+
+
+def test_response_matches_the_closed_form(cb: ModuleType, rig) -> None:
+    """The response matrix is the step response of the contact mode: a force held on one cell
+    from the impact, against the damped oscillator's closed form."""
+    c = cb.Contact(2e4, 2.0, rig)
+    p = cb.horizon_constant(c)
+    F = rig.f_hi
+    t = p.times
+    s, w = c.sigma, c.wd
+    step = F / c.k * (1 - np.exp(-s * t) * (np.cos(w * t) + s / w * np.sin(w * t)))
+    free = rig.v0 * np.exp(-s * t) * np.sin(w * t) / w
+    x = (p.x_free + p.G[:, 0] * (F / p.f_s)) * c.scale
+    np.testing.assert_allclose(x, free + step, rtol=1e-9, atol=1e-12 * c.scale)
+
+
+def test_constant_push_on_an_undamped_surface_always_rebounds(cb: ModuleType, rig) -> None:
+    """Held at the limit from the impact, an undamped contact oscillates about F/k with the
+    amplitude sqrt((F/k)^2 + (v0/w)^2) > F/k: the least penetration is F/k minus that, and
+    the program's least violation is its negative (on its grid of times)."""
+    k = 1e4
+    fixed = cb.Rig(rig.m, 0.0, rig.f_hi, rig.f_hi, rig.v0)  # the command held at the limit
+    c = cb.Contact(k, 0.0, fixed)
+    p = cb.horizon_constant(c)
+    viol, y = cb.prove(p)
+    x_e = fixed.f_hi / k
+    least = x_e - math.hypot(x_e, fixed.v0 / c.wn)
+    assert least < 0
+    # Its times sample the trajectory, so the program sees at most the true violation.
+    assert -least / c.scale * 0.99 <= viol <= -least / c.scale * (1 + 1e-9)
+    assert y is not None and cb.certified(p, y)
+
+
+@pytest.mark.parametrize("factor, feasible", [(0.9, True), (1.1, False)])
+def test_undamped_limit_of_any_command(cb: ModuleType, rig, factor: float, feasible: bool) -> None:
+    """No separation is possible iff v0 <= 2 sqrt(2) F / sqrt(k m) (undamped): below it the
+    program finds a command and the simulation of the unilateral model confirms it; above it
+    the certificate proves that no command signal within the limit exists."""
+    k = 2e4
+    v = factor * cb.undamped_speed_limit(rig, k)
+    r = cb.Rig(rig.m, 0.0, rig.f_lo, rig.f_hi, v)
+    (verdict,) = cb.decide([cb.horizon_cells_continuous(cb.Contact(k, 0.0, r))])
+    assert verdict.feasible is feasible
+    if feasible:
+        # The witness pushes out while the tip goes in, then in while it comes back.
+        u = verdict.command
+        assert u.min() <= 0.9 * r.f_lo and u.max() >= 0.9 * r.f_hi
+
+
+def test_a_horizon_before_the_rebound_proves_nothing(cb: ModuleType, rig) -> None:
+    """Before the first half period the tip is still in, whatever the command: constraints
+    that end there are met even at the stiffest, least damped point."""
+    c = cb.Contact(1e7, 2 * 0.01 * math.sqrt(1e7 * rig.m), rig)
+    full = cb.horizon_cells_continuous(c)
+    short = cb.Problem(c, full.edges, full.times[full.times < 0.4 * c.period], True)
+    viol, y = cb.prove(short)
+    assert y is None and viol <= cb.LP_TOL
+    viol, y = cb.prove(full)
+    assert y is not None and viol > 0.5 and cb.certified(full, y)
+
+
+def test_certificate_check_rejects_wrong_certificates(cb: ModuleType, rig) -> None:
+    c = cb.Contact(1e7, 2 * 0.01 * math.sqrt(1e7 * rig.m), rig)
+    p = cb.horizon_cells_sampled(c, 1e-3, 0.359e-3)
+    viol, y = cb.prove(p)
+    assert y is not None and cb.certified(p, y)
+    # Weights on the first constraints only (the tip is still in there): no contradiction.
+    early = np.zeros_like(y)
+    early[:5] = 1.0
+    assert not cb.certified(p, early)
+    # A negative weight is no certificate, whatever it sums to.
+    bad = y.copy()
+    bad[int(np.argmax(y))] *= -1.0
+    assert not cb.certified(p, bad)
+    assert not cb.certified(p, np.zeros_like(y))
+    # The right certificate for a slower impact, where a command exists, fails its check.
+    slow = cb.Contact(1e4, 2 * 0.5 * math.sqrt(1e4 * rig.m), rig)
+    q = cb.horizon_cells_sampled(slow, 1e-3, 0.359e-3)
+    assert cb.prove(q)[1] is None
+    assert not cb.certified(q, np.ones(len(q.times)) / len(q.times))
+
+
+def test_witness_simulation_agrees_with_the_linear_model(cb: ModuleType, rig) -> None:
+    """Where the contact force stays positive, the RK4 of the unilateral model follows the
+    closed form; where the command lets the tip leave, the simulation says so."""
+    c = cb.Contact(1e3, 2 * 0.1 * math.sqrt(1e3 * rig.m), rig)
+    p = cb.horizon_constant(c)
+    u = np.array([rig.f_hi])
+    low = cb.simulate_batch([p], [u])[0]
+    # The simulation's steps: a hundredth of a period, to the horizon and three periods on.
+    t = np.arange(1, round((cb.PERIODS + cb.TAIL + cb.SIM_EXTRA_PERIODS) * 100) + 1) * c.period / 100
+    lin = c.free(t)[0] + rig.f_hi * c.step(t)
+    assert low > 0 and low == pytest.approx(lin.min() / c.scale, rel=1e-6)
+    assert cb.simulate_batch([p], [np.array([rig.f_lo])])[0] < 0
+
+
+def test_map_corners(cb: ModuleType, rig) -> None:
+    """The soft corner keeps the tip on at 1 kHz; 1e7 N/m at zeta 0.01 is certified to bounce
+    for every 1 kHz command within the limit (its own proof, and for any command signal)."""
+    m = rig.m
+    for z in (0.01, 0.5):
+        soft = cb.Contact(1e3, 2 * z * math.sqrt(1e3 * m), rig)
+        (v,) = cb.decide([cb.horizon_cells_sampled(soft, 1e-3, 0.359e-3)])
+        assert v.feasible is True
+    steel = cb.Contact(1e7, 2 * 0.01 * math.sqrt(1e7 * m), rig)
+    (v,) = cb.decide([cb.horizon_cells_sampled(steel, 1e-3, 0.359e-3)])
+    assert v.feasible is False and v.margin > 0
+    (v,) = cb.decide([cb.horizon_cells_continuous(steel)])
+    assert v.feasible is False
+    # The soft, damped corner needs no control at all: a constant push at the limit suffices.
+    (v,) = cb.decide([cb.horizon_constant(cb.Contact(1e3, 2 * 0.5 * math.sqrt(1e3 * m), rig))])
+    assert v.feasible is True
+
+
+def test_impact_phase_is_read_from_a_run(cb: ModuleType) -> None:
+    s = cr.Scenario.robust("steel")
+    t_impact, first = cb.impact_phase(s)
+    # The approach covers the gap at the approach speed; the first sample in contact follows.
+    assert t_impact == pytest.approx(s.gap / s.approach_speed, rel=1e-6)
+    assert 0 < first - t_impact <= s.dt
+    assert cb.s0_of(t_impact, s.dt) == pytest.approx(first - t_impact)
