@@ -77,6 +77,149 @@ fn corrupted_crc_is_checksum_and_host_stops() {
 }
 
 #[test]
+fn truncated_frame_is_framing_and_host_stops() {
+    let faults = Faults {
+        truncate_frame: Some(6),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(tick, 6);
+    assert_eq!(e, SerialError::Wire(WireError::Cobs), "{e:?}");
+    assert_eq!(e.kind(), ErrorKind::Framing);
+    stop.unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!(
+        report.last_command.unwrap().seq,
+        5,
+        "STOP answers the last good frame"
+    );
+    assert_eq!(
+        report.ticks, 6,
+        "the plant did not advance on the cut frame"
+    );
+}
+
+/// Free-running, the frame after a cut one follows on the line and decodes intact: the
+/// truncation costs that one frame (the next read reports the gap it left, frame 21 where 20
+/// was expected).
+#[test]
+fn free_running_truncated_frame_costs_one_frame() {
+    let faults = Faults {
+        truncate_frame: Some(20),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::free_running().with_faults(faults));
+    let (tick, e, _) = {
+        let mut r = None;
+        for tick in 0..1000 {
+            match rig.read() {
+                Ok(_) => rig.write(0.01).unwrap(),
+                Err(e) => {
+                    r = Some((tick, e, ()));
+                    break;
+                }
+            }
+        }
+        r.expect("a fault")
+    };
+    assert_eq!((tick, e.kind()), (20, ErrorKind::Framing), "{e:?}");
+    assert_eq!(
+        rig.read().unwrap_err(),
+        SerialError::Wire(WireError::Sequence {
+            expected: 20,
+            received: 21
+        })
+    );
+    rig.stop().unwrap();
+    stopped(&emulator.join());
+}
+
+#[test]
+fn repeated_frame_is_a_stale_sequence_number() {
+    let faults = Faults {
+        repeat_frame: Some(8),
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(tick, 8);
+    assert_eq!(
+        e,
+        SerialError::Wire(WireError::Sequence {
+            expected: 8,
+            received: 7
+        })
+    );
+    assert_eq!(e.kind(), ErrorKind::Sequence);
+    stop.unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!(report.last_command.unwrap().seq, 7);
+}
+
+#[test]
+fn skipped_sequence_number_is_a_gap() {
+    let faults = Faults {
+        skip_sequence: Some(9),
+        span: 3,
+        ..Faults::default()
+    };
+    let (emulator, mut rig) = start(EmulatorConfig::lockstep().with_faults(faults));
+    let (tick, e, stop) = run_until_fault(&mut rig, 100);
+    assert_eq!(tick, 9);
+    assert_eq!(
+        e,
+        SerialError::Wire(WireError::Sequence {
+            expected: 9,
+            received: 12
+        })
+    );
+    assert_eq!(e.kind(), ErrorKind::Sequence);
+    stop.unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!(report.last_command.unwrap().seq, 8);
+    assert_eq!(report.ticks, 9);
+}
+
+/// With `elapse_lost_periods`, a lockstep device does not wait for answers to frames the host
+/// cannot act on: three corrupted frames elapse three periods with the held command, and the
+/// next frame follows at once.
+#[test]
+fn lockstep_device_elapses_the_periods_of_spoiled_frames() {
+    let faults = Faults {
+        corrupt_crc: Some(5),
+        span: 3,
+        ..Faults::default()
+    };
+    let config = EmulatorConfig::lockstep()
+        .with_faults(faults)
+        .elapsing_lost_periods();
+    let (emulator, mut rig) = start(config);
+    for _ in 0..5 {
+        rig.read().unwrap();
+        rig.write(0.02).unwrap();
+    }
+    for _ in 5..8 {
+        assert_eq!(rig.read().unwrap_err().kind(), ErrorKind::Checksum);
+    }
+    // Frame 8 came without a command for 5, 6 or 7 (the host's own check reports the gap).
+    assert_eq!(
+        rig.read().unwrap_err(),
+        SerialError::Wire(WireError::Sequence {
+            expected: 5,
+            received: 8
+        })
+    );
+    rig.stop().unwrap();
+    let report = emulator.join();
+    stopped(&report);
+    assert_eq!((report.ticks, report.lost_periods), (8, 3));
+}
+
+#[test]
 fn silent_device_is_timeout_and_host_commands_zero() {
     let faults = Faults {
         go_silent: Some(10),

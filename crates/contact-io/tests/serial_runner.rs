@@ -125,6 +125,56 @@ fn corrupted_frame_ends_the_run_with_checksum() {
     zero_stop_last(&device);
 }
 
+/// A frame cut short, a repeated frame and a skipped sequence number each end the run at
+/// their tick with their kind, after a zero-torque STOP; every earlier record equals the
+/// simulation's.
+#[test]
+fn truncated_and_out_of_sequence_frames_end_the_run_with_their_kind() {
+    let cases = [
+        (
+            Faults {
+                truncate_frame: Some(90),
+                ..Faults::default()
+            },
+            ErrorKind::Framing,
+        ),
+        (
+            Faults {
+                repeat_frame: Some(90),
+                ..Faults::default()
+            },
+            ErrorKind::Sequence,
+        ),
+        (
+            Faults {
+                skip_sequence: Some(90),
+                ..Faults::default()
+            },
+            ErrorKind::Sequence,
+        ),
+    ];
+    for (faults, kind) in cases {
+        let (summary, device, matched) = run(faults);
+        assert_eq!(
+            summary.end,
+            RunEnd::Backend {
+                tick: 90,
+                phase: Phase::Read,
+                kind
+            },
+            "{faults:?}"
+        );
+        assert_eq!((summary.ticks, matched), (90, 90), "{faults:?}");
+        assert_eq!(summary.stop_error, None);
+        assert_eq!(device.end, DeviceEnd::Stopped);
+        assert_eq!(
+            device.ticks, 90,
+            "{faults:?}: the plant advanced past the bad frame"
+        );
+        zero_stop_last(&device);
+    }
+}
+
 #[test]
 fn silent_device_ends_the_run_with_timeout() {
     let (summary, device, _) = run(Faults {

@@ -28,6 +28,14 @@ impl SequenceCheck {
         self.next
     }
 
+    /// A frame came where the next one was expected but could not be decoded (cut short,
+    /// corrupted): let it stand for that number, so the frame after it is in sequence and
+    /// one spoiled frame costs one period, not two. Nothing changes while no number is known.
+    #[inline]
+    pub fn skip(&mut self) {
+        self.next = self.next.map(|n| n.wrapping_add(1));
+    }
+
     /// Accept `seq` if it is the next one, otherwise report what was expected.
     #[inline]
     pub fn check(&mut self, seq: u32) -> Result<(), WireError> {

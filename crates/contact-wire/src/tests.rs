@@ -194,6 +194,60 @@ fn sequence_gap_repeat_and_wrap() {
     );
 }
 
+#[test]
+fn an_undecodable_frame_stands_for_the_number_expected() {
+    let mut s = SequenceCheck::expecting(7);
+    s.skip();
+    assert_eq!(s.check(8), Ok(()));
+    s.skip();
+    s.skip();
+    assert_eq!(s.check(11), Ok(()));
+    let mut w = SequenceCheck::expecting(u32::MAX);
+    w.skip();
+    assert_eq!(w.check(0), Ok(()));
+    // Before the first number nothing is known, and nothing is assumed.
+    let mut n = SequenceCheck::new();
+    n.skip();
+    assert_eq!(n.expected(), None);
+}
+
+/// A frame cut short (its delimiter came early, the rest of its bytes lost) is a framing
+/// error at that delimiter, and the frame that follows decodes.
+#[test]
+fn truncated_frame_then_the_next_frame_decodes() {
+    let a = HostMsg::Command(CommandFrame {
+        seq: 41,
+        command: -0.25,
+        flags: 0,
+    });
+    let b = HostMsg::Command(CommandFrame {
+        seq: 42,
+        command: 0.5,
+        flags: 0,
+    });
+    let (mut fa, mut fb) = ([0u8; MAX_FRAME], [0u8; MAX_FRAME]);
+    let fa = encode(&a, &mut fa).unwrap().to_vec();
+    let fb = encode(&b, &mut fb).unwrap().to_vec();
+    // Every cut inside the first frame's body, delimiter early or missing altogether.
+    for cut in 2..fa.len() - 1 {
+        for early_delimiter in [true, false] {
+            let mut line = fa[..cut].to_vec();
+            if early_delimiter {
+                line.push(0);
+            }
+            line.extend_from_slice(&fb);
+            let out = decode_all::<HostMsg>(&line);
+            assert_eq!(out.last(), Some(&Ok(b)), "cut {cut}: {out:?}");
+            assert_eq!(out.len(), 2, "cut {cut}: {out:?}");
+            let e = out[0].unwrap_err();
+            assert!(
+                matches!(e.class(), ErrorClass::Framing | ErrorClass::Checksum),
+                "cut {cut}: {e:?}"
+            );
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 

@@ -77,6 +77,22 @@ struct Args {
     /// Close the line at this tick.
     #[arg(long, value_name = "N")]
     hang_up: Option<u64>,
+    /// Send this tick's frame cut short (its delimiter early, the rest lost).
+    #[arg(long, value_name = "N")]
+    truncate_frame: Option<u64>,
+    /// Send the previous frame again before this tick's (a stale sequence number).
+    #[arg(long, value_name = "N")]
+    repeat_frame: Option<u64>,
+    /// From this tick on number the frames higher (a skipped sequence number).
+    #[arg(long, value_name = "N")]
+    skip_sequence: Option<u64>,
+    /// Ticks each fault lasts from its tick (numbers skipped by --skip-sequence).
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    fault_span: u64,
+    /// Lockstep: a period whose frame the host cannot answer elapses at once with the held
+    /// command, instead of the device waiting for the host.
+    #[arg(long)]
+    elapse_lost_periods: bool,
     /// End the session after this long without a word from the host, ms.
     #[arg(long, value_name = "MS", default_value_t = 60_000)]
     idle_ms: u64,
@@ -120,7 +136,12 @@ fn run(args: &Args) -> Result<(), String> {
         nan_force: args.nan_force,
         go_silent: args.go_silent,
         hang_up: args.hang_up,
+        truncate_frame: args.truncate_frame,
+        repeat_frame: args.repeat_frame,
+        skip_sequence: args.skip_sequence,
+        span: args.fault_span,
     };
+    config.elapse_lost_periods = args.elapse_lost_periods;
     let mode = match args.policy {
         Some(PolicyArg::Enforce) => Realtime::Enforce,
         Some(PolicyArg::BestEffort) => Realtime::BestEffort,

@@ -15,7 +15,12 @@
 //!   command received (zero before the first), like a real device.
 //!
 //! [`Faults`] injects link faults at chosen ticks: a dropped frame, a corrupted CRC, a NaN
-//! force, going silent (the sensor is gone), hanging up the line. A STOP command makes the
+//! force, a frame cut short, a repeated (stale) frame, a skipped sequence number, going silent
+//! (the sensor is gone), hanging up the line. In lockstep the device normally waits for the
+//! answer to every frame, so after a spoiled frame it waits until the host gives up; with
+//! [`EmulatorConfig::elapse_lost_periods`] a period the host cannot answer elapses at once
+//! with the held command, as on a real rig, which makes a controller's lost-period count
+//! deterministic whatever the speed of the machine. A STOP command makes the
 //! device hold zero torque and acknowledge it at once with a sensor frame carrying
 //! [`status::STOPPED`] (and, with [`EmulatorConfig::exit_on_stop`], end the session). Each
 //! wait for the host reads the line before checking its deadline, so after a pause the
@@ -24,7 +29,7 @@
 use crate::serial::Port;
 use crate::wire::{
     self, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
-    WireError, CRC, MAX_FRAME, MAX_MESSAGE, VERSION,
+    SequenceCheck, WireError, CRC, MAX_FRAME, MAX_MESSAGE, VERSION,
 };
 use contact_core::plant::Plant;
 use contact_core::sim::SimConfig;
@@ -60,6 +65,32 @@ pub struct Faults {
     pub go_silent: Option<u64>,
     /// At this tick close the line (the host sees a disconnection).
     pub hang_up: Option<u64>,
+    /// Send this tick's frame cut short: about half its bytes, then the delimiter (the rest
+    /// is lost on the line). The host sees a framing error at that delimiter (the cut falls
+    /// inside a COBS run, so the decoder reports `WireError::Cobs`), and the next frame
+    /// decodes.
+    pub truncate_frame: Option<u64>,
+    /// Send the previous frame again just before this tick's (a repeated, stale sequence
+    /// number; the host sees a sequence error, then this tick's frame in sequence).
+    pub repeat_frame: Option<u64>,
+    /// From this tick on number the frames `span` (at least one) higher: the device's counter
+    /// skipped, and the host sees a sequence gap at this tick's frame.
+    pub skip_sequence: Option<u64>,
+    /// Consecutive ticks each of `drop_frame`, `corrupt_crc`, `nan_force`, `truncate_frame`
+    /// and `repeat_frame` lasts from its tick (0 or 1: that tick alone), and the numbers
+    /// `skip_sequence` skips.
+    pub span: u64,
+}
+
+impl Faults {
+    fn span(&self) -> u64 {
+        self.span.max(1)
+    }
+
+    /// Whether a fault starting at `at` covers `tick`.
+    fn covers(&self, at: Option<u64>, tick: u64) -> bool {
+        at.is_some_and(|a| tick >= a && tick - a < self.span())
+    }
 }
 
 /// How the emulator behaves.
@@ -73,6 +104,13 @@ pub struct EmulatorConfig {
     pub idle_timeout: Duration,
     /// End the session when a STOP command arrives (after recording it).
     pub exit_on_stop: bool,
+    /// In lockstep, let a period whose frame the host cannot act on (dropped, corrupted, cut
+    /// short, non-finite or out of sequence) elapse at once with the held command, and send
+    /// the next frame, instead of waiting for an answer that cannot come. The device follows
+    /// the receiver's sequence check over what it sent (an undecodable frame standing for the
+    /// number expected, as `SequenceCheck::skip`) to know which frames those are. Going
+    /// silent and hanging up still wait. Off in [`EmulatorConfig::lockstep`].
+    pub elapse_lost_periods: bool,
 }
 
 impl EmulatorConfig {
@@ -83,6 +121,7 @@ impl EmulatorConfig {
             faults: Faults::default(),
             idle_timeout: Duration::from_secs(2),
             exit_on_stop: true,
+            elapse_lost_periods: false,
         }
     }
 
@@ -97,6 +136,14 @@ impl EmulatorConfig {
     /// The same with `faults`.
     pub fn with_faults(self, faults: Faults) -> Self {
         Self { faults, ..self }
+    }
+
+    /// The same with [`EmulatorConfig::elapse_lost_periods`] on.
+    pub fn elapsing_lost_periods(self) -> Self {
+        Self {
+            elapse_lost_periods: true,
+            ..self
+        }
     }
 }
 
@@ -134,6 +181,8 @@ pub struct EmulatorReport {
     pub sequence_errors: u64,
     /// Non-finite commands (replaced by zero torque).
     pub bad_commands: u64,
+    /// Periods elapsed without waiting for the host ([`EmulatorConfig::elapse_lost_periods`]).
+    pub lost_periods: u64,
     /// Why the session ended.
     pub end: EndReason,
 }
@@ -148,6 +197,12 @@ pub struct Emulator {
     command: f64,
     stopped: bool,
     connected: bool,
+    /// Added to the tick to number frames ([`Faults::skip_sequence`]).
+    seq_offset: u32,
+    /// The receiver's sequence check, fed what it can decode of what was sent.
+    receiver: SequenceCheck,
+    /// The last frame sent ([`Faults::repeat_frame`] sends it again).
+    last_frame: Option<SensorFrame>,
     report: EmulatorReport,
 }
 
@@ -191,6 +246,9 @@ impl Emulator {
             command: 0.0,
             stopped: false,
             connected: false,
+            seq_offset: 0,
+            receiver: SequenceCheck::expecting(0),
+            last_frame: None,
             report: EmulatorReport {
                 ticks: 0,
                 frames_sent: 0,
@@ -200,6 +258,7 @@ impl Emulator {
                 wire_errors: 0,
                 sequence_errors: 0,
                 bad_commands: 0,
+                lost_periods: 0,
                 end: EndReason::Idle,
             },
         })
@@ -263,21 +322,43 @@ impl Emulator {
             match message {
                 HostMsg::Connect { .. } => {
                     *keep = None;
-                    self.start(port)?;
+                    let answerable = self.start(port)?;
+                    self.elapse_unanswerable(port, answerable)?;
                 }
                 HostMsg::Command(c) => {
                     if !self.accept(port, &c)? {
                         continue;
                     }
-                    if c.seq != self.tick as u32 {
+                    if c.seq != self.seq() {
                         self.report.sequence_errors += 1;
                         continue;
                     }
                     self.step();
-                    self.send_frame(port)?;
+                    let answerable = self.send_frame(port)?;
+                    self.elapse_unanswerable(port, answerable)?;
                 }
             }
         }
+    }
+
+    /// With [`EmulatorConfig::elapse_lost_periods`]: while the frame just sent cannot be
+    /// answered, step the plant with the held command and send the next one.
+    fn elapse_unanswerable<P: Port>(
+        &mut self,
+        port: &mut P,
+        mut answerable: bool,
+    ) -> Result<(), End> {
+        while self.config.elapse_lost_periods && !answerable {
+            self.report.lost_periods += 1;
+            self.step();
+            answerable = self.send_frame(port)?;
+        }
+        Ok(())
+    }
+
+    /// The sequence number of the current tick's frame.
+    fn seq(&self) -> u32 {
+        (self.tick as u32).wrapping_add(self.seq_offset)
     }
 
     fn free_running<P: Port, K>(
@@ -301,7 +382,7 @@ impl Emulator {
                     *keep = None;
                     heard = Instant::now();
                     start = heard;
-                    self.start(port)?;
+                    let _ = self.start(port)?;
                 }
                 Some(HostMsg::Command(c)) => {
                     heard = Instant::now();
@@ -313,14 +394,15 @@ impl Emulator {
                         return Err(EndReason::Idle);
                     }
                     self.step();
-                    self.send_frame(port)?;
+                    let _ = self.send_frame(port)?;
                 }
             }
         }
     }
 
-    /// (Re)start the run at t = 0: fresh plant, hello, frame 0.
-    fn start<P: Port>(&mut self, port: &mut P) -> Result<(), End> {
+    /// (Re)start the run at t = 0: fresh plant, hello, frame 0 (whether the host can answer
+    /// it, as [`Emulator::send_frame`]).
+    fn start<P: Port>(&mut self, port: &mut P) -> Result<bool, End> {
         // Cannot fail: the same configuration was accepted by `new`.
         if let Ok(p) = Plant::new(&self.sim.plant, self.sim.dt) {
             self.plant = p;
@@ -329,6 +411,9 @@ impl Emulator {
         self.command = 0.0;
         self.stopped = false;
         self.connected = true;
+        self.seq_offset = 0;
+        self.receiver = SequenceCheck::expecting(0);
+        self.last_frame = None;
         let hello = DeviceMsg::Hello(Hello {
             version: VERSION,
             period: self.sim.dt,
@@ -404,7 +489,7 @@ impl Emulator {
     /// the next read reports.
     fn acknowledge_stop<P: Port>(&mut self, port: &mut P) {
         let frame = SensorFrame::new(
-            self.tick as u32,
+            self.seq(),
             self.time(),
             &self.plant.measurement(),
             self.status(),
@@ -437,24 +522,42 @@ impl Emulator {
         }
     }
 
-    /// Send the current tick's sensor frame, with any fault due.
-    fn send_frame<P: Port>(&mut self, port: &mut P) -> Result<(), End> {
+    /// Send the current tick's sensor frame, with any fault due. `Ok(true)` when the host
+    /// can act on it (or the device is silent and listens); `Ok(false)` when the frame was
+    /// dropped, spoiled or out of sequence for the receiver.
+    fn send_frame<P: Port>(&mut self, port: &mut P) -> Result<bool, End> {
         let f = self.config.faults;
         let tick = self.tick;
-        let due = |at: Option<u64>| at == Some(tick);
-        if due(f.hang_up) {
+        if f.hang_up == Some(tick) {
             return Err(EndReason::HungUp);
         }
-        if due(f.drop_frame) || f.go_silent.is_some_and(|at| tick >= at) {
-            return Ok(());
+        if f.covers(f.drop_frame, tick) {
+            return Ok(false);
+        }
+        if f.go_silent.is_some_and(|at| tick >= at) {
+            return Ok(true);
+        }
+        if f.covers(f.repeat_frame, tick) {
+            if let Some(previous) = self.last_frame {
+                let mut buf: FrameBuf = [0; MAX_FRAME];
+                let bytes = wire::encode(&DeviceMsg::Sensor(previous), &mut buf)
+                    .map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+                write(port, bytes)?;
+                self.report.frames_sent += 1;
+                let _ = self.receiver.check(previous.seq);
+            }
+        }
+        if f.skip_sequence == Some(tick) {
+            self.seq_offset = self.seq_offset.wrapping_add(f.span() as u32);
         }
         let mut frame = SensorFrame::new(
-            tick as u32,
+            self.seq(),
             self.time(),
             &self.plant.measurement(),
             self.status(),
         );
-        if due(f.nan_force) {
+        let non_finite = f.covers(f.nan_force, tick);
+        if non_finite {
             frame.force = f64::NAN;
         }
         let message = DeviceMsg::Sensor(frame);
@@ -463,15 +566,31 @@ impl Emulator {
             .map_err(|_| EndReason::Io(io::ErrorKind::Other))?
             .len();
         let mut crc = CRC.checksum(&bytes[..len]);
-        if due(f.corrupt_crc) {
+        let corrupt = f.covers(f.corrupt_crc, tick);
+        if corrupt {
             crc ^= 0x0000_0100;
         }
         let mut buf: FrameBuf = [0; MAX_FRAME];
         let out = wire::encode_raw(&bytes[..len], crc, &mut buf)
             .map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
-        write(port, out)?;
+        let truncate = f.covers(f.truncate_frame, tick);
+        if truncate {
+            // The leading delimiter and part of the body, then a delimiter too early.
+            let cut = truncation_point(&out[1..out.len() - 1]);
+            write(port, &out[..1 + cut])?;
+            write(port, &[0])?;
+        } else {
+            write(port, out)?;
+        }
         self.report.frames_sent += 1;
-        Ok(())
+        self.last_frame = Some(frame);
+        // What the receiver makes of it.
+        if corrupt || truncate {
+            self.receiver.skip();
+            return Ok(false);
+        }
+        let in_sequence = self.receiver.check(frame.seq).is_ok();
+        Ok(in_sequence && !non_finite)
     }
 
     /// The next host message before `deadline` (`None` at the deadline); frame errors are
@@ -525,6 +644,24 @@ impl Emulator {
             }
         }
     }
+}
+
+/// Where to cut a COBS-encoded frame body (no delimiters) so that the decoder sees a COBS run
+/// end early (`WireError::Cobs`): about half way, moved past any point where a run ends.
+fn truncation_point(body: &[u8]) -> usize {
+    let mut ends = [false; MAX_FRAME];
+    let mut i = 0usize;
+    while i < body.len() {
+        i += usize::from(body[i].max(1));
+        if let Some(e) = ends.get_mut(i) {
+            *e = true;
+        }
+    }
+    let mut cut = (body.len() / 2).max(1);
+    while cut + 1 < body.len() && ends[cut] {
+        cut += 1;
+    }
+    cut
 }
 
 /// `None` for errors that only mean "nothing yet".
