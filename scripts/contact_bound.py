@@ -9,17 +9,17 @@ actuator's limit keeps the tip on the surface after the impact.
     python scripts/contact_bound.py figures    # docs/figures/design_oracle.png
 
 The argument. In contact (penetration ``x >= 0``), the tip of the link obeys
-``m x'' = F - (k_e x + B_e x') - c x' + p``, with ``m = J / l^2``, ``c`` the joint friction at
-the tip, ``F = tau_a / l`` the actuator's force (``|tau_a|`` within its range) and ``p >= 0``
-what the unilateral clamp of the surface adds when ``k_e x + B_e x'`` would pull. Without
-``p`` the motion is linear in ``F``: ``x(t) = x_free(t) + integral of h(t - s) F(s) ds``, with
+``m x'' = F - (k_e x + B_e x') - c x' - p``, with ``m = J / l^2``, ``c`` the joint friction at
+the tip, ``F = tau_a / l`` the actuator's force (``|tau_a|`` within its range, positive into
+the surface) and ``p >= 0`` the pull that the unilateral clamp of the surface takes away when
+``k_e x + B_e x'`` is negative (an outward force, then). Without ``p`` the motion is linear in ``F``: ``x(t) = x_free(t) + integral of h(t - s) F(s) ds``, with
 ``x_free`` the impact at the approach speed and ``h`` the contact's impulse response. Every
 ``x(t_i) >= 0`` at a constraint time of a finite horizon is therefore a linear inequality in
 the command, and each is NECESSARY for a bounce-free contact. ``p`` is bounded: the clamp acts
 only while the tip moves out, and a tip that can still stop before it leaves moves out at
 most at ``sqrt(2 a x)`` (``a`` the largest inward acceleration the actuator gives), so
-``p <= B_e sqrt(2 a x) - k_e x <= a B_e^2 / (2 k_e)``; the programs take ``p`` as a second
-input, any signal in ``[0, p_max]``. When the inequalities have no solution, a Farkas
+``p <= B_e sqrt(2 a x) - k_e x <= a B_e^2 / (2 k_e)``; the programs take ``p`` as a second,
+outward input, any signal in ``[0, p_max]``. When the inequalities have no solution, a Farkas
 certificate (a nonnegative combination of them that no command can meet) proves that no
 controller of that class avoids a bounce there, whatever its structure, gains or knowledge of
 the surface. The certificate is checked in numpy, apart from the solver. When they have one, a
@@ -157,7 +157,7 @@ class Contact:
         return self.rig.v0 * self.rig.m * self.h(tau), self.rig.v0 * self.rig.m * self.hdot(tau)
 
     def clamp_bound(self) -> float:
-        """``p_max``: the most the unilateral clamp can add to the contact force of a
+        """``p_max``: the most pull the unilateral clamp can take from the contact force of a
         trajectory that stays on the surface (zero for an undamped surface). The clamp acts
         only while the tip moves out (``w = -x' > k_e x / B_e``), and a tip that can still stop
         before leaving has ``w^2 <= 2 a x``, ``a`` the largest inward acceleration. Then
@@ -182,8 +182,8 @@ class Contact:
 class Problem:
     """One map point in one class of command: cell edges (the command is constant on each
     cell), constraint times and the response matrices, in impact amplitudes per unit of the
-    scaled force ``F / F_s``. The clamp's force ``p`` (within ``[0, p_max]``, any signal) gets
-    cells of its own, ``CLAMP_CELLS_PER_PERIOD`` to a period."""
+    scaled force ``F / F_s``. The clamp's outward force ``p`` (within ``[0, p_max]``, any
+    signal) gets cells of its own, ``CLAMP_CELLS_PER_PERIOD`` to a period."""
 
     contact: Contact
     edges: np.ndarray
@@ -262,11 +262,12 @@ def prove(p: Problem) -> tuple[float, np.ndarray | None]:
     included, and when it is positive the dual weights (the candidate Farkas certificate)."""
     n, q = len(p.lo), p.Gp.shape[1]
     m = len(p.times)
-    A = np.hstack([-p.G, -p.Gp, -np.ones((m, 1))])
+    # x = x_free + G F - Gp p: the clamp's force p pushes out.
+    A = np.hstack([-p.G, p.Gp, -np.ones((m, 1))])
     cost = np.zeros(n + q + 1)
     cost[-1] = 1.0
-    hi = p.hi + p.p_max if p.continuous else p.hi
-    bounds = list(zip(p.lo, hi)) + [(0.0, p.p_max)] * q + [(0.0, None)]
+    lo = p.lo - p.p_max if p.continuous else p.lo
+    bounds = list(zip(lo, p.hi)) + [(0.0, p.p_max)] * q + [(0.0, None)]
     res = linprog(cost, A_ub=A, b_ub=p.x_free, bounds=bounds, method="highs")
     if res.status != 0:
         raise RuntimeError(f"the bound's program failed: {res.message}")
@@ -309,18 +310,19 @@ def certificate_gap(p: Problem, y: np.ndarray) -> float:
     being met by any command of the class: ``-(y . x_free) - sup y . x_F - sup y . x_p``
     (positive: no command meets them all, a proof of infeasibility that does not rest on the
     solver). The command's supremum is over the cells' box for a sampled class and over every
-    signal within the limit for tier (a); the clamp's is over every signal in ``[0, p_max]``."""
+    signal within the limit for tier (a); the clamp's is over every outward signal up to
+    ``p_max``."""
     if np.any(y < 0) or not np.any(y > 0):
         return -math.inf
     need = -float(y @ p.x_free)
     if p.continuous:
-        # The command and the clamp's force are both any signal: their sum lies in
-        # [lo, hi + p_max].
-        return need - quadrature_sup(p, y, p.lo[0], p.hi[0] + p.p_max)
+        # The command and the clamp's force are both any signal: the net force F - p lies in
+        # [lo - p_max, hi].
+        return need - quadrature_sup(p, y, p.lo[0] - p.p_max, p.hi[0])
     cc = p.G.T @ y
     have = float(np.maximum(cc * p.lo, cc * p.hi).sum())
     if p.p_max > 0:
-        have += quadrature_sup(p, y, 0.0, p.p_max)
+        have += quadrature_sup(p, y, -p.p_max, 0.0)
     return need - have
 
 

@@ -166,3 +166,27 @@ def test_impact_phase_is_read_from_a_run(cb: ModuleType) -> None:
     assert t_impact == pytest.approx(s.gap / s.approach_speed, rel=1e-6)
     assert 0 < first - t_impact <= s.dt
     assert cb.s0_of(t_impact, s.dt) == pytest.approx(first - t_impact)
+
+
+def test_the_clamp_pushes_out_and_the_proofs_allow_for_it(cb: ModuleType, rig) -> None:
+    """The unilateral surface never pulls: on a heavily damped contact the tip under no command
+    leaves earlier than the linear model (which pulls it back) says. The proofs therefore give
+    the clamp's force room on the outward side: tier (a) widens the command's outward bound by
+    ``p_max``, the sampled classes give it columns of its own, entering outward."""
+    z = 0.5
+    c = cb.Contact(1e5, 2 * z * math.sqrt(1e5 * rig.m), rig)
+    p = cb.horizon_constant(c)
+    lin = p.x_free.min()
+    assert cb.simulate_batch([p], [np.array([0.0])])[0] < lin < 0
+    # The bound: 2 zeta^2 of the inward range when the joint has no friction.
+    assert c.clamp_bound() == pytest.approx(2 * z**2 * rig.f_hi)
+    q = cb.horizon_cells_sampled(c, 1e-3, 0.359e-3)
+    assert q.Gp.shape[1] > 0 and cb.horizon_cells_continuous(c).Gp.shape[1] == 0
+    # An infeasible point stays certified, and its certificate accounts for the clamp: with
+    # the clamp's room set much larger, the same weights no longer prove anything.
+    steel = cb.Contact(1e7, 2 * 0.3 * math.sqrt(1e7 * rig.m), rig)
+    s = cb.horizon_cells_sampled(steel, 1e-3, 0.359e-3)
+    viol, y = cb.prove(s)
+    assert y is not None and cb.certified(s, y)
+    s.p_max *= 1e3
+    assert not cb.certified(s, y)
