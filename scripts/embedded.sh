@@ -5,9 +5,12 @@
 #   * the self-contained steel run (controller + plant on the target, f32) hashes to the host's;
 #   * the hardware-in-the-loop run (controller on the target, the device emulator on the host
 #     over UART0) equals the in-process simulation bit for bit and is recorded to MCAP;
-#   * bad frames from the emulator are counted on the target and end in zero torque;
+#   * bad frames from the emulator (corrupted, cut short, non-finite, repeated, skipped,
+#     missing) are counted by kind on the target, never acted on, and end in zero torque
+#     after the configured number of lost periods;
 #   * instructions per controller update and per plant period (QEMU -icount), flash, RAM and
-#     the painted stack's high-water mark, within budget (64 KiB flash, 8 KiB stack);
+#     the painted stack's high-water mark of every program, within budget (64 KiB flash,
+#     8 KiB stack);
 #   * the figures in docs/embedded.md are the ones measured (EMBEDDED_UPDATE_DOCS=1 rewrites them).
 # Installs what is missing (the Rust target, qemu-system-arm with apt-get). The last line it
 # prints is the summary:
@@ -36,7 +39,15 @@ step "codec and core for the target (no_std, no alloc)"
 cargo build -q -p contact-core -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "firmware (release, panic-never: a reachable panic fails the link)"
-(cd firmware && cargo build -q --release --features panic-never)
+# bench (instruction counts) and hil (the deployable controller) for speed; steel (the
+# self-contained run) for size: all three must fit 64 KiB of flash.
+# hil as a user builds it with their own lost-period limit, kept as hil-lost3 (the tests check
+# that it reports and keeps that limit); then the default build.
+release="firmware/target/thumbv7em-none-eabihf/release"
+(cd firmware && CONTACT_LOST_PERIODS=3 cargo build -q --release --features panic-never --bin hil)
+cp "$release/hil" "$release/hil-lost3"
+(cd firmware && cargo build -q --release --features panic-never --bin bench --bin hil)
+(cd firmware && cargo build -q --profile release-size --features panic-never --bin steel)
 (cd firmware && cargo clippy -q --release --features panic-never -- -D warnings)
 (cd firmware && cargo fmt --check)
 elf_hil="$root/firmware/target/thumbv7em-none-eabihf/release/hil"

@@ -25,16 +25,29 @@ impl Console {
     }
 
     /// Write an unsigned integer in decimal.
-    pub fn dec(&mut self, mut v: u64) -> &mut Self {
+    pub fn dec(&mut self, v: u64) -> &mut Self {
+        // Long division by 10 over 16-bit limbs, so only the core's 32-bit `udiv` is used:
+        // a `u64 % 10` would link compiler-rt's 64-bit division (most of a KiB of flash).
+        let mut limbs = [
+            (v >> 48) as u32,
+            (v >> 32) as u32 & 0xFFFF,
+            (v >> 16) as u32 & 0xFFFF,
+            v as u32 & 0xFFFF,
+        ];
         let mut buf = [0u8; 20];
         let mut i = buf.len();
         loop {
+            let mut rem = 0u32;
+            for limb in limbs.iter_mut() {
+                let cur = (rem << 16) | *limb;
+                *limb = cur / 10;
+                rem = cur % 10;
+            }
             i -= 1;
             if let Some(b) = buf.get_mut(i) {
-                *b = b'0' + (v % 10) as u8;
+                *b = b'0' + rem as u8;
             }
-            v /= 10;
-            if v == 0 || i == 0 {
+            if limbs.iter().all(|&l| l == 0) || i == 0 {
                 break;
             }
         }

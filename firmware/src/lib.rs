@@ -1,6 +1,7 @@
 //! Board support for running contact-core on QEMU's `mps2-an386` (a Cortex-M4F): text output
 //! and exit through semihosting, instruction counting with SysTick, a painted stack, UART0
-//! for the wire protocol, and the FNV-1a hash of a run's commands.
+//! for the wire protocol, the FNV-1a hash of a run's commands, and the limits a user sets at
+//! build time.
 //!
 //! Nothing here formats with `core::fmt` (its float paths would drag panicking code into a
 //! binary that must link without any); numbers are printed as decimal or hex integers, and
@@ -14,6 +15,7 @@
     clippy::indexing_slicing
 )]
 
+pub mod config;
 pub mod console;
 pub mod count;
 pub mod hash;

@@ -23,9 +23,24 @@ fn repo() -> PathBuf {
     root.canonicalize().unwrap_or(root)
 }
 
+/// Every program of `firmware/src/bin` and the cargo profile it is built with: `bench`
+/// (the instruction counts) and `hil` (the deployable controller) for speed, `steel` (the
+/// self-contained run) for size. Each must fit the flash and stack budgets.
+const PROGRAMS: [(&str, &str); 3] = [
+    ("bench", "release"),
+    ("hil", "release"),
+    ("steel", "release-size"),
+];
+
 fn elf(bin: &str) -> PathBuf {
+    let profile = PROGRAMS
+        .iter()
+        .find(|p| p.0 == bin)
+        .unwrap_or_else(|| panic!("{bin} is not in PROGRAMS"))
+        .1;
     let p = repo()
-        .join("firmware/target/thumbv7em-none-eabihf/release")
+        .join("firmware/target/thumbv7em-none-eabihf")
+        .join(profile)
         .join(bin);
     assert!(
         p.exists(),
@@ -103,6 +118,21 @@ fn host_run() -> (u64, contact_core::metrics::Report<f32>) {
     let mut commands = Vec::new();
     let report = sim.run(|r| commands.push(r.output.command));
     (fnv1a(commands), report)
+}
+
+/// No firmware program escapes the footprint check: `PROGRAMS` lists exactly the binaries of
+/// `firmware/src/bin`.
+#[test]
+fn every_firmware_program_has_a_budget_check() {
+    let mut found: Vec<String> = std::fs::read_dir(repo().join("firmware/src/bin"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    found.sort();
+    let listed: Vec<String> = PROGRAMS.iter().map(|p| p.0.to_string()).collect();
+    assert_eq!(found, listed);
 }
 
 #[test]
@@ -232,12 +262,12 @@ fn summary_path() -> PathBuf {
     repo().join("firmware/target/embedded-summary.txt")
 }
 
-/// The target's self-contained run equals the host's bit for bit; the footprint and stack are
-/// within budget; the figures in docs/embedded.md are the measured ones.
+/// The target's self-contained run (`steel`) equals the host's bit for bit; every program's
+/// flash and stack are within budget; the figures in docs/embedded.md are the measured ones.
 #[test]
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn target_run_equals_host_and_fits() {
-    let text = qemu_bench("bench");
+    let text = qemu_bench("steel");
     let run = &lines(&text, "run")[0];
     let target_hash = num(run, "hash");
     let (host_hash, report) = host_run();
@@ -259,7 +289,9 @@ fn target_run_equals_host_and_fits() {
     );
     assert_eq!(num(m, "bounces"), u64::from(report.bounces));
     assert_eq!(m["verdict"], report.verdict.name());
+    let steel_stack = num(&lines(&text, "stack")[0], "high_water");
 
+    let text = qemu_bench("bench");
     let c = costs(&text);
     assert!(
         (c.per_step - 40.0).abs() < 0.5,
@@ -273,36 +305,47 @@ fn target_run_equals_host_and_fits() {
         .map(|r| r.2.max(r.3))
         .fold(0.0f64, f64::max)
         .round() as u64;
+    let bench_stack = num(&lines(&text, "stack")[0], "high_water");
 
-    let stack = &lines(&text, "stack")[0];
-    let high_water = num(stack, "high_water");
-    assert!(
-        high_water <= STACK_LIMIT,
-        "stack {high_water} B > {STACK_LIMIT} B"
-    );
-    let (bench_flash, bench_ram, bench_core) = footprint(&elf("bench"));
-    // The deployable firmware (controller and codec; the rig is behind the UART).
-    let (flash, ram, core) = footprint(&elf("hil"));
-    assert!(
-        flash <= FLASH_LIMIT,
-        "hil flash {flash} B > {FLASH_LIMIT} B"
-    );
-
+    // Every program within budget (hil's stack is checked in its sessions).
+    let mut rows = Vec::new();
+    for (bin, profile) in PROGRAMS {
+        let (flash, ram, core) = footprint(&elf(bin));
+        assert!(
+            flash <= FLASH_LIMIT,
+            "{bin} flash {flash} B > {FLASH_LIMIT} B"
+        );
+        let stack = match bin {
+            "bench" => Some(bench_stack),
+            "steel" => Some(steel_stack),
+            _ => None,
+        };
+        if let Some(stack) = stack {
+            assert!(
+                stack <= STACK_LIMIT,
+                "{bin} stack {stack} B > {STACK_LIMIT} B"
+            );
+        }
+        rows.push((bin, profile, flash, ram, core, stack));
+    }
+    let (flash, ram, _) = footprint(&elf("hil"));
     let summary = format!(
         "target_hash={target_hash:016x} host_hash={host_hash:016x} insn_per_tick={worst} \
-         bench_flash={bench_flash} bench_ram={bench_ram} bench_core={bench_core} \
-         bench_stack={high_water} flash={flash} ram={ram} core={core}"
+         bench_stack={} flash={flash} ram={ram}",
+        bench_stack.max(steel_stack)
     );
     std::fs::write(summary_path().with_extension("bench"), &summary).unwrap();
-    let table = docs_table(
-        &c,
-        (bench_flash, bench_ram, bench_core, high_water),
-        (flash, ram, core),
-    );
-    std::fs::write(summary_path().with_extension("table"), &table).unwrap();
+    std::fs::write(
+        summary_path().with_extension("table"),
+        docs_table(&c, &rows),
+    )
+    .unwrap();
 }
 
-fn docs_table(c: &Costs, bench: (u64, u64, u64, u64), hil: (u64, u64, u64)) -> String {
+/// Per program: name, cargo profile, flash, RAM, contact-core's share, stack high-water mark.
+type FootprintRow<'a> = (&'a str, &'a str, u64, u64, u64, Option<u64>);
+
+fn docs_table(c: &Costs, rows: &[FootprintRow]) -> String {
     let mut t = String::new();
     t.push_str("Instructions (mean per call, QEMU `-icount shift=0`, SysTick step ");
     t.push_str(&format!("{:.1} instructions):\n\n", c.per_step));
@@ -313,14 +356,23 @@ fn docs_table(c: &Costs, bench: (u64, u64, u64, u64), hil: (u64, u64, u64)) -> S
             "| {surface} | {feedback} | {free:.0} | {contact:.0} | {plant:.0} |\n"
         ));
     }
-    t.push_str(&format!(
-        "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss):\n\n\
-         | firmware | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
-         |---|---:|---:|---:|---:|\n\
-         | `hil` (controller + codec; the deployable part) | {} | {} | {} | see `embedded:` line |\n\
-         | `bench` (controller + plant + metrics, nine runs) | {} | {} | {} | {} |\n",
-        hil.0, hil.1, hil.2, bench.0, bench.1, bench.2, bench.3
-    ));
+    t.push_str(
+        "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss; \
+         budget 64 KiB flash, 8 KiB stack):\n\n\
+         | program | profile | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
+         |---|---|---:|---:|---:|---:|\n",
+    );
+    for (bin, profile, flash, ram, core, stack) in rows {
+        let what = match *bin {
+            "bench" => "`bench` (instruction counts: controller + plant, nine runs)",
+            "hil" => "`hil` (controller + codec; the deployable part)",
+            _ => "`steel` (self-contained run: controller + plant + metrics)",
+        };
+        let stack = stack.map_or("checked per session".to_string(), |s| s.to_string());
+        t.push_str(&format!(
+            "| {what} | `{profile}` | {flash} | {ram} | {core} | {stack} |\n"
+        ));
+    }
     t
 }
 
@@ -413,7 +465,12 @@ fn target_instruction_mix_gives_cycle_estimate() {
             .find(|s| s.name.contains(needle))
             .unwrap_or_else(|| panic!("no symbol {needle}"))
     };
-    let update = find("Controller$LT$T$GT$6update");
+    // LTO may keep `Controller::update` out of line (then its calls are counted at its entry
+    // and the wrapper's own instructions left out) or inline it into the wrapper (then the
+    // wrapper is the update).
+    let update = symbols
+        .iter()
+        .find(|s| s.name.contains("Controller$LT$T$GT$6update"));
     let tick = find("controller_tick");
     // The tick path: every function of contact-core's controller module that is not
     // construction (new, validate, design, paper), and the bench's out-of-line wrapper.
@@ -426,7 +483,7 @@ fn target_instruction_mix_gives_cycle_estimate() {
                 || s.name.contains("controller_tick")
         })
         .collect();
-    assert!(path.len() >= 2, "update and controller_tick");
+    assert!(!path.is_empty(), "controller_tick");
     let ranges: Vec<String> = path
         .iter()
         .map(|s| format!("0x{:x}+0x{:x}", s.address & !1, s.size))
@@ -473,14 +530,21 @@ fn target_instruction_mix_gives_cycle_estimate() {
                 .or_default() += 1;
         }
     }
-    let calls = executed[&(update.address & !1)];
     let tick_calls = executed[&(tick.address & !1)];
+    let calls = update.map_or(tick_calls, |u| executed[&(u.address & !1)]);
+    let wrapper = tick.address & !1..(tick.address & !1) + tick.size;
+    let counted = |pc: &u64| update.is_none() || !wrapper.contains(pc);
     let total: u64 = executed.values().sum();
-    let per_update = (total - 5 * tick_calls) as f64 / calls as f64;
+    let inside: u64 = executed
+        .iter()
+        .filter(|(pc, _)| counted(pc))
+        .map(|(_, n)| n)
+        .sum();
+    let per_update = inside as f64 / calls as f64;
     let (mut lo, mut hi) = (0u64, 0u64);
     let mut classes: BTreeMap<&str, u64> = BTreeMap::new();
     for (pc, n) in &executed {
-        if (tick.address & !1..(tick.address & !1) + tick.size).contains(pc) {
+        if !counted(pc) {
             continue;
         }
         let ins = disasm
@@ -507,8 +571,8 @@ fn target_instruction_mix_gives_cycle_estimate() {
         .sum::<f64>()
         / n as f64;
     // SysTick brackets the call in the bench loop: its argument set-up and the copy of the
-    // returned `Output` come on top of what the trace sees inside the functions.
-    let traced = per_update + 5.0;
+    // returned `Output` come on top of everything the trace sees in the wrapper and below.
+    let traced = total as f64 / tick_calls as f64;
     assert!(
         traced <= systick + 1.0 && systick - traced <= 16.0,
         "trace {traced:.1} vs SysTick {systick:.1} instructions per update"
@@ -524,7 +588,7 @@ fn target_instruction_mix_gives_cycle_estimate() {
     for (class, k) in &classes {
         t.push_str(&format!(
             "| {class} | {:.1} % |\n",
-            100.0 * *k as f64 / (total - 5 * tick_calls) as f64
+            100.0 * *k as f64 / inside as f64
         ));
     }
     t.push_str(&format!(
@@ -645,7 +709,7 @@ impl Port for Line {
 
 /// QEMU running `hil`, its UART0 connected to a TCP listener on 127.0.0.1: the process, the
 /// line, and a thread collecting what the firmware prints.
-fn qemu_hil() -> (Child, Line, std::thread::JoinHandle<String>) {
+fn qemu_hil(elf: &Path) -> (Child, Line, std::thread::JoinHandle<String>) {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port();
     let mut child = Command::new("qemu-system-arm")
@@ -661,7 +725,7 @@ fn qemu_hil() -> (Child, Line, std::thread::JoinHandle<String>) {
         .arg("-serial")
         .arg(format!("tcp:127.0.0.1:{port},nodelay=on"))
         .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
-        .arg(elf("hil"))
+        .arg(elf)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -701,17 +765,63 @@ fn finish(
         .unwrap_or_else(|| panic!("no counters from the firmware: {text}"))
 }
 
-/// One session: the emulator (with `faults`) on QEMU's UART; the tapped traffic, the emulator's
-/// report and the firmware's counters.
-fn hil_session(faults: Faults) -> (Tap<Line>, EmulatorReport, BTreeMap<String, String>) {
-    let (child, mut line, reader) = qemu_hil();
+/// One session: the emulator (`config`) on QEMU's UART; the tapped traffic, the emulator's
+/// report and the firmware's counters. The firmware's stack stayed within budget.
+fn hil_session(config: EmulatorConfig) -> (Tap<Line>, EmulatorReport, BTreeMap<String, String>) {
+    hil_session_of(&elf("hil"), config)
+}
+
+/// The `hil` firmware as a user builds it with their own lost-period limit:
+/// `scripts/embedded.sh` builds it with `CONTACT_LOST_PERIODS=3` and keeps it under this name.
+const USER_BUILD: (&str, u64) = ("hil-lost3", 3);
+
+/// [`hil_session`] with the firmware at `elf`.
+fn hil_session_of(
+    elf: &Path,
+    config: EmulatorConfig,
+) -> (Tap<Line>, EmulatorReport, BTreeMap<String, String>) {
+    let (child, mut line, reader) = qemu_hil(elf);
     // The firmware waits for a first byte: an empty frame, ignored by every decoder.
     line.write_all(&[0]).unwrap();
     let mut tap = Tap::new(line);
-    let config = EmulatorConfig::lockstep().with_faults(faults);
     let report = Emulator::new(&rig_f64(), config).unwrap().run(&mut tap);
     let counters = finish(child, reader, Duration::from_secs(20));
+    let stack = num(&counters, "stack");
+    assert!(
+        stack <= STACK_LIMIT,
+        "hil stack {stack} B > {STACK_LIMIT} B"
+    );
     (tap, report, counters)
+}
+
+/// The commands of the in-process arrangement when the controller does not act on the frames
+/// of the device ticks in `missed` (the plant holds the last command through them, as the
+/// emulator does): one per tick acted on, over `ticks` device ticks.
+fn commands_missing(ticks: u64, missed: &[u64]) -> Vec<f64> {
+    let rig = rig_f64();
+    let cfg = steel_f32();
+    let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
+    let kinematics = Kinematics {
+        link_length: f64::from(cfg.plant.link.length),
+        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
+    };
+    let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
+    let (mut command, mut out) = (0.0f64, Vec::new());
+    for k in 0..ticks {
+        if !missed.contains(&k) {
+            let m = plant.measurement();
+            let m32 = Measurement {
+                position: m.position as f32,
+                velocity: m.velocity as f32,
+                acceleration: m.acceleration as f32,
+                force: m.force as f32,
+            };
+            command = f64::from(controller.update(&m32, cfg.force.f_d).command);
+            out.push(command);
+        }
+        plant.step(command, 0.0);
+    }
+    out
 }
 
 /// The in-process simulation of the same arrangement: the `f64` plant, an `f32` controller fed
@@ -780,17 +890,18 @@ fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
 #[test]
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn hil_run_equals_in_process_simulation() {
-    let (tap, report, counters) = hil_session(Faults::default());
+    let (tap, report, counters) = hil_session(EmulatorConfig::lockstep());
     assert_eq!(report.end, EndReason::Stopped, "{report:?}");
     assert!(report.stop_received);
     assert_eq!(num(&counters, "ticks"), HIL_TICKS as u64, "{counters:?}");
+    assert_eq!(counters["end"], "complete", "{counters:?}");
     for k in [
         "framing",
         "checksum",
         "sequence",
         "non_finite",
         "restarts",
-        "lost",
+        "lost_max",
     ] {
         assert_eq!(num(&counters, k), 0, "{k}: {counters:?}");
     }
@@ -866,68 +977,262 @@ fn hil_run_equals_in_process_simulation() {
     assert_eq!(differ, None, "first differing command at tick {differ:?}");
 }
 
-/// Bad frames from the emulator reach the firmware over the UART: it counts them, never acts
-/// on them (no command answers them), and after `LOST_PERIODS` without a good frame commands
-/// zero torque with STOP.
+/// The firmware's counters that count bad frames, by kind.
+const BAD_FRAME_COUNTERS: [&str; 4] = ["framing", "checksum", "sequence", "non_finite"];
+
+/// Device tick of the first bad frame.
+const AT: u64 = 200;
+
+/// Every kind of bad frame from the emulator reaches the firmware over the UART: it counts it
+/// under its kind and never acts on it (no controller update, no command answers it). The
+/// emulator lets the periods the firmware cannot answer elapse with the held command (as a
+/// rig would), so the number of periods lost is exact on any machine: below the firmware's
+/// limit it carries on, and every command it sends equals the in-process arrangement's with
+/// those ticks missed, bit for bit.
 #[test]
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
-fn hil_bad_frames_are_counted_and_end_in_zero_torque() {
-    const AT: u64 = 200;
+fn hil_bad_frames_are_counted_by_kind_and_never_acted_on() {
+    let at = Some(AT);
+    let none = Faults::default();
+    // (fault, the counter it moves, device ticks not acted on, periods lost as the firmware
+    // counts them, the sequence numbers skipped from AT on)
     let cases = [
         (
-            "corrupt_crc",
             Faults {
-                corrupt_crc: Some(AT),
-                ..Faults::default()
+                corrupt_crc: at,
+                ..none
             },
             "checksum",
+            vec![AT],
+            1,
+            0,
         ),
         (
-            "nan_force",
             Faults {
-                nan_force: Some(AT),
-                ..Faults::default()
+                truncate_frame: at,
+                ..none
+            },
+            "framing",
+            vec![AT],
+            1,
+            0,
+        ),
+        (
+            Faults {
+                nan_force: at,
+                ..none
             },
             "non_finite",
+            vec![AT],
+            1,
+            0,
         ),
+        // Nothing arrives for AT; frame AT + 1 shows the gap and is not acted on either.
         (
-            "drop_frame",
             Faults {
-                drop_frame: Some(AT),
-                ..Faults::default()
+                drop_frame: at,
+                ..none
             },
-            "",
+            "sequence",
+            vec![AT, AT + 1],
+            2,
+            0,
+        ),
+        // Frame AT - 1 again, then AT in sequence: no device period is lost.
+        (
+            Faults {
+                repeat_frame: at,
+                ..none
+            },
+            "sequence",
+            vec![],
+            1,
+            0,
+        ),
+        // Frame AT numbered AT + 1 (a gap of one), then numbering goes on from there.
+        (
+            Faults {
+                skip_sequence: at,
+                ..none
+            },
+            "sequence",
+            vec![AT],
+            2,
+            1,
         ),
     ];
-    let reference = in_process(AT as usize);
-    for (name, faults, counter) in cases {
-        let (tap, report, counters) = hil_session(faults);
+    for (faults, counter, missed, lost, skipped) in cases {
+        let config = EmulatorConfig::lockstep()
+            .with_faults(faults)
+            .elapsing_lost_periods();
+        let (tap, report, counters) = hil_session(config);
+        let name = format!("{faults:?}");
         assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
         assert_eq!(
-            report.ticks, AT,
-            "{name}: the plant advanced past the bad frame"
+            num(&counters, "ticks"),
+            HIL_TICKS as u64,
+            "{name}: {counters:?}"
         );
-        assert_eq!(num(&counters, "lost"), 1, "{name}: {counters:?}");
-        assert_eq!(num(&counters, "ticks"), AT, "{name}: {counters:?}");
-        if !counter.is_empty() {
-            assert_eq!(num(&counters, counter), 1, "{name}: {counters:?}");
+        for k in BAD_FRAME_COUNTERS {
+            let expected = u64::from(k == counter);
+            assert_eq!(num(&counters, k), expected, "{name} {k}: {counters:?}");
         }
-        // Commands up to the fault are the simulation's; the last is zero torque with STOP,
-        // and nothing answered the bad frame.
-        assert!(tap.commands.len() > AT as usize, "{name}");
+        assert_eq!(num(&counters, "lost_max"), lost, "{name}: {counters:?}");
+        assert!(
+            lost < num(&counters, "lost_limit"),
+            "{name}: the firmware's lost-period limit is too small for this test"
+        );
+        assert_eq!(
+            report.lost_periods,
+            missed.len() as u64,
+            "{name}: {report:?}"
+        );
+        let ticks = HIL_TICKS as u64 + missed.len() as u64;
+        assert_eq!(report.ticks, ticks, "{name}: {report:?}");
+        // The answers, then STOP (repeated until acknowledged).
+        let (answers, stops) = tap.commands.split_at(HIL_TICKS);
+        assert!(!stops.is_empty() && stops.iter().all(|c| c.is_stop() && c.command == 0.0));
+        let reference = commands_missing(ticks, &missed);
+        let acted: Vec<u64> = (0..ticks).filter(|k| !missed.contains(k)).collect();
+        for ((c, want), k) in answers.iter().zip(&reference).zip(&acted) {
+            assert_eq!(c.command.to_bits(), want.to_bits(), "{name}: tick {k}");
+            // Each answers the frame of its tick: none answers a bad frame.
+            let seq = k + if *k >= AT { skipped } else { 0 };
+            assert_eq!(u64::from(c.seq), seq, "{name}: tick {k}");
+        }
         assert_eq!(num(&counters, "stop_acked"), 1, "{name}: {counters:?}");
-        for (k, (_, command, _)) in reference.iter().enumerate() {
+    }
+}
+
+/// The firmware commands zero torque (STOP answering the last good frame) once the periods
+/// it could not act on reach its configured limit, a few periods (`CONTACT_LOST_PERIODS` at
+/// build time: the default build and a user's build with 3), counted deterministically in
+/// lockstep: a burst of one less is ridden out; a burst of the limit, or a gap that shows as
+/// many periods lost, ends the run.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_lost_periods_end_in_zero_torque_at_the_configured_limit() {
+    let user = elf("hil").with_file_name(USER_BUILD.0);
+    assert!(
+        user.exists(),
+        "{} missing: build it with `bash scripts/embedded.sh`",
+        user.display()
+    );
+    let default = lost_periods_at_the_limit(&elf("hil"), None);
+    let set = lost_periods_at_the_limit(&user, Some(USER_BUILD.1));
+    assert_ne!(
+        default, set,
+        "the user's build has the user's limit, the default build its own"
+    );
+}
+
+/// The limit cases against one build of the firmware (`set`: the limit it was built with, if
+/// not the default).
+fn lost_periods_at_the_limit(firmware: &Path, set: Option<u64>) -> u64 {
+    let (_, _, counters) = hil_session_of(firmware, EmulatorConfig::lockstep());
+    let limit = num(&counters, "lost_limit");
+    if let Some(set) = set {
+        assert_eq!(
+            limit, set,
+            "the firmware reports the limit it was built with"
+        );
+    }
+    assert!(
+        (3..=10).contains(&limit),
+        "lost-period limit {limit}: a rig sets a few periods"
+    );
+    let none = Faults::default();
+    let burst = |span| Faults {
+        corrupt_crc: Some(AT),
+        span,
+        ..none
+    };
+    let drops = Faults {
+        drop_frame: Some(AT),
+        span: limit - 1,
+        ..none
+    };
+    // (fault, ends for lost periods, checksum errors counted)
+    let cases = [
+        (burst(limit - 1), false, limit - 1),
+        (burst(limit), true, limit),
+        (drops, true, 0),
+    ];
+    let reference = commands_missing(AT, &[]);
+    for (faults, ends, checksum) in cases {
+        let config = EmulatorConfig::lockstep()
+            .with_faults(faults)
+            .elapsing_lost_periods();
+        let (tap, report, counters) = hil_session_of(firmware, config);
+        let name = format!("{}: {faults:?}", firmware.display());
+        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(num(&counters, "checksum"), checksum, "{name}: {counters:?}");
+        if !ends {
+            assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
+            assert_eq!(
+                num(&counters, "lost_max"),
+                limit - 1,
+                "{name}: {counters:?}"
+            );
+            continue;
+        }
+        assert_eq!(counters["end"], "lost", "{name}: {counters:?}");
+        assert_eq!(num(&counters, "lost_max"), limit, "{name}: {counters:?}");
+        assert_eq!(num(&counters, "ticks"), AT, "{name}: {counters:?}");
+        // The simulation's commands up to the bad frames, then only zero torque with STOP
+        // answering the last good frame.
+        for (k, want) in reference.iter().enumerate() {
             assert_eq!(
                 tap.commands[k].command.to_bits(),
-                command.to_bits(),
-                "{name} tick {k}"
+                want.to_bits(),
+                "{name}: {k}"
             );
         }
-        for last in &tap.commands[AT as usize..] {
-            assert!(last.is_stop() && last.command == 0.0, "{name}: {last:?}");
-            assert_eq!(last.seq, AT as u32 - 1, "{name}");
+        let after = &tap.commands[AT as usize..];
+        assert!(!after.is_empty(), "{name}");
+        for c in after {
+            assert!(c.is_stop() && c.command == 0.0, "{name}: {c:?}");
+            assert_eq!(u64::from(c.seq), AT - 1, "{name}");
         }
-        let last = tap.commands[tap.commands.len() - 1];
-        assert_eq!(report.last_command, Some(last));
+        assert_eq!(report.last_command, tap.commands.last().copied());
+        assert_eq!(num(&counters, "stop_acked"), 1, "{name}: {counters:?}");
     }
+    limit
+}
+
+/// A device that waits (plain lockstep) after a dropped frame leaves the line quiet: no frame
+/// arrives to count, and the firmware's own clock ends the run after its silence limit, with
+/// zero torque and STOP answering the last good frame. The plant never advanced past it.
+#[test]
+#[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
+fn hil_quiet_line_ends_in_zero_torque_on_the_firmware_clock() {
+    let faults = Faults {
+        drop_frame: Some(AT),
+        ..Faults::default()
+    };
+    let (tap, report, counters) = hil_session(EmulatorConfig::lockstep().with_faults(faults));
+    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert_eq!(
+        report.ticks, AT,
+        "the plant advanced past the dropped frame"
+    );
+    assert_eq!(counters["end"], "silent", "{counters:?}");
+    assert_eq!(num(&counters, "ticks"), AT, "{counters:?}");
+    for k in BAD_FRAME_COUNTERS {
+        assert_eq!(num(&counters, k), 0, "{k}: {counters:?}");
+    }
+    let reference = commands_missing(AT, &[]);
+    for (k, want) in reference.iter().enumerate() {
+        assert_eq!(
+            tap.commands[k].command.to_bits(),
+            want.to_bits(),
+            "tick {k}"
+        );
+    }
+    for c in &tap.commands[AT as usize..] {
+        assert!(c.is_stop() && c.command == 0.0, "{c:?}");
+        assert_eq!(u64::from(c.seq), AT - 1);
+    }
+    assert_eq!(num(&counters, "stop_acked"), 1, "{counters:?}");
 }

@@ -1,12 +1,13 @@
-//! The self-contained run on the target: controller and plant both on the Cortex-M4F.
+//! The measurement on the target: instructions per controller update and per plant period.
 //!
-//! 1. The steel impact under `accel_velocity` feedback, `f32`, 0.5 s through
-//!    `contact_core::sim::Simulation`: prints the metrics and the FNV-1a hash of every tick's
-//!    command bits (the host runs the same scenario and must get the same hash).
-//! 2. For each of the nine paper configurations (three surfaces x three feedbacks), the same
-//!    loop written out so SysTick can bracket `Controller::update` and the plant period
-//!    separately: SysTick steps summed over free-motion and in-contact ticks.
+//! 1. SysTick's step is calibrated with a loop of known length, and the cost of reading it.
+//! 2. For each of the nine paper configurations (three surfaces x three feedbacks), the loop
+//!    of `Simulation::step` written out so SysTick can bracket `Controller::update` and the
+//!    plant period separately: SysTick steps summed over free-motion and in-contact ticks.
 //! 3. The stack high-water mark of all of it.
+//!
+//! Built with the `release` profile (speed), as a deployed controller would be; the
+//! self-contained run with its hash is `steel`.
 //!
 //! Every line of output is `key=value` pairs; `f32`s are printed as their bits.
 
@@ -16,10 +17,9 @@
 use contact_core::controller::{Controller, Feedback, Kinematics, Measurement, Mode, Output};
 use contact_core::plant::Plant;
 use contact_core::scenario::{self, Surface};
-use contact_core::sim::{SimConfig, Simulation};
+use contact_core::sim::SimConfig;
 use contact_firmware::console::Console;
 use contact_firmware::count::{self, Counter};
-use contact_firmware::hash::Fnv1a;
 use contact_firmware::{exit, stack};
 use cortex_m_rt::entry;
 
@@ -62,7 +62,6 @@ fn main() -> ! {
         .kv("steps", empty)
         .str("\n");
 
-    let ok = self_contained(&mut out);
     for surface in [Surface::Sponge, Surface::Cardboard, Surface::Steel] {
         for feedback in Feedback::ALL {
             cost(&mut out, &counter, surface, feedback);
@@ -73,49 +72,13 @@ fn main() -> ! {
         .kv("room", stack::room() as u64)
         .str("\n");
     out.str("done\n");
-    exit(ok)
+    exit(true)
 }
 
 fn config(surface: Surface, feedback: Feedback) -> SimConfig<f32> {
     let mut c = scenario::paper::<f32>(surface, feedback);
     c.duration = DURATION;
     c
-}
-
-/// Part 1: `Simulation<f32>` as the host runs it; prints the hash and the metrics.
-#[inline(never)]
-fn self_contained(out: &mut Console) -> bool {
-    let Ok(mut sim) = Simulation::new(&config(Surface::Steel, Feedback::AccelVelocity)) else {
-        out.str("error simulation refused the configuration\n");
-        return false;
-    };
-    let mut hash = Fnv1a::default();
-    let mut ticks = 0u64;
-    while let Some(r) = sim.step() {
-        hash.command(r.output.command);
-        ticks += 1;
-    }
-    let report = sim.report();
-    out.str("run surface=steel feedback=accel_velocity")
-        .kv("ticks", ticks)
-        .str(" hash=")
-        .hex(hash.0, 16)
-        .str("\n");
-    out.str("metrics")
-        .f32_bits("peak_force", report.peak_force)
-        .kv("bounces", u64::from(report.bounces))
-        .f32_bits("time_out_of_contact", report.time_out_of_contact)
-        .f32_bits("overshoot", report.overshoot)
-        .f32_bits("first_contact", report.first_contact.unwrap_or(f32::NAN))
-        .f32_bits("settling_time", report.settling_time.unwrap_or(f32::NAN))
-        .f32_bits(
-            "steady_state_error",
-            report.steady_state_error.unwrap_or(f32::NAN),
-        )
-        .str(" verdict=")
-        .str(report.verdict.name())
-        .str("\n");
-    true
 }
 
 /// One control tick of the controller alone, kept out of line so its instructions can be
@@ -131,7 +94,7 @@ fn plant_period(p: &mut Plant<f32>, command: f32) -> Measurement<f32> {
     p.step(command, 0.0)
 }
 
-/// Part 2: the loop of `Simulation::step` (no disturbance, no metrics), with SysTick around
+/// The loop of `Simulation::step` (no disturbance, no metrics), with SysTick around
 /// the controller update and around the plant period.
 #[inline(never)]
 fn cost(out: &mut Console, counter: &Counter, surface: Surface, feedback: Feedback) {

@@ -6,18 +6,23 @@
 //! 2. Send `Connect`, wait for `Hello`, then answer every sensor frame with the command of
 //!    one `Controller::update` (the frame's `f64` readings rounded to `f32`, the command
 //!    widened back to `f64`).
-//! 3. Bad frames (framing, CRC, sequence, non-finite values) are counted and never acted on.
-//!    When no good frame has come for `LOST_PERIODS` control periods, the firmware commands
-//!    zero torque with STOP and ends.
+//! 3. Bad frames are counted by kind (framing, which includes a frame cut short; CRC;
+//!    sequence: a repeated, stale or skipped number; non-finite values) and never acted on:
+//!    no controller update, no command answers them. A frame that could not be decoded stands
+//!    for the number expected (`SequenceCheck::skip`). When `config::LOST_PERIODS` device
+//!    periods in a row bring no frame to act on, or the firmware's own clock counts
+//!    `config::SILENT_PERIODS` periods without one (the line went quiet), the firmware
+//!    commands zero torque with STOP and ends.
 //! 4. After `TICKS` periods it sends STOP (zero torque). Either way it repeats STOP until the
-//!    device acknowledges it (a sensor frame with `STOPPED`), then prints its counters
-//!    (semihosting) and the stack high-water mark, and ends.
+//!    device acknowledges it (a sensor frame with `STOPPED`), then prints its counters, its
+//!    limits and how it ended (semihosting) and the stack high-water mark, and ends.
 
 #![no_std]
 #![no_main]
 
 use contact_core::controller::{Controller, Feedback, Kinematics, Measurement};
 use contact_core::scenario::{self, Surface};
+use contact_firmware::config::{LOST_PERIODS, SILENT_PERIODS};
 use contact_firmware::console::Console;
 use contact_firmware::hash::Fnv1a;
 use contact_firmware::uart::Uart0;
@@ -54,10 +59,6 @@ use panic_never as _;
 
 /// Control periods of the run (0.5 s at 1 kHz).
 const TICKS: u32 = 500;
-/// Control periods without a good sensor frame after which the firmware commands zero torque.
-/// Generous because here the far end is an emulator on a time-shared host, which can stall
-/// for a hundred periods; a rig with a real-time device would set a few periods.
-const LOST_PERIODS: u32 = 500;
 /// Periods to wait for the device to acknowledge STOP, and between two STOPs.
 const STOP_PERIODS: u32 = 2000;
 const STOP_RETRY: u32 = 20;
@@ -73,6 +74,70 @@ struct Counters {
     non_finite: u64,
     restarts: u64,
     commands: u64,
+    /// The longest run of device periods without a frame acted on.
+    lost_max: u32,
+}
+
+/// Why the control loop ended.
+#[derive(Clone, Copy)]
+enum End {
+    /// `TICKS` periods done.
+    Complete,
+    /// `LOST_PERIODS` device periods without a frame to act on.
+    Lost,
+    /// `SILENT_PERIODS` of the firmware's own periods without one.
+    Silent,
+}
+
+impl End {
+    fn name(self) -> &'static str {
+        match self {
+            End::Complete => "complete",
+            End::Lost => "lost",
+            End::Silent => "silent",
+        }
+    }
+}
+
+/// Device periods since the last frame acted on, from what arrives.
+struct Lost {
+    /// Sequence number of the last frame acted on (`u32::MAX`, one before 0, after a hello).
+    last: u32,
+    /// Frames not acted on since.
+    frames: u32,
+    /// Periods lost so far: at least `frames`, more when a number shows frames that never came.
+    periods: u32,
+}
+
+impl Lost {
+    const fn new() -> Self {
+        Self {
+            last: u32::MAX,
+            frames: 0,
+            periods: 0,
+        }
+    }
+
+    /// A frame not acted on (`seq` if it could be decoded); the periods lost so far.
+    fn not_acted(&mut self, seq: Option<u32>) -> u32 {
+        self.frames = self.frames.saturating_add(1);
+        self.periods = self.periods.max(self.frames);
+        if let Some(seq) = seq {
+            // Frame `last + k` is the k-th period after the last frame acted on; a number
+            // behind it (stale, repeated) says nothing about periods.
+            let ahead = seq.wrapping_sub(self.last);
+            if ahead < 1 << 31 {
+                self.periods = self.periods.max(ahead);
+            }
+        }
+        self.periods
+    }
+
+    /// A frame acted on.
+    fn acted(&mut self, seq: u32) {
+        *self = Self::new();
+        self.last = seq;
+    }
 }
 
 #[entry]
@@ -115,12 +180,12 @@ fn main() -> ! {
     let mut hash = Fnv1a::default();
     let mut connected = false;
     let mut ticks = 0u32;
-    let mut last_seq = 0u32;
-    // The period count at the last good frame.
+    let mut lost = Lost::new();
+    // The period count at the last frame acted on (or the hello).
     let mut heard = PERIODS.load(Ordering::Relaxed);
-    let lost = loop {
-        if PERIODS.load(Ordering::Relaxed).wrapping_sub(heard) >= LOST_PERIODS {
-            break true;
+    let end = loop {
+        if PERIODS.load(Ordering::Relaxed).wrapping_sub(heard) >= SILENT_PERIODS {
+            break End::Silent;
         }
         let Some(byte) = uart.try_recv() else {
             // Sleep until the next byte or period. A byte that lands between the check and
@@ -131,62 +196,78 @@ fn main() -> ! {
         let Some(frame) = decoder.feed(byte) else {
             continue;
         };
-        let msg = match frame {
-            Ok(m) => m,
+        // The frame's number when it is one the controller will not act on.
+        let rejected = match frame {
             Err(e) => {
                 match e.class() {
                     ErrorClass::Checksum => n.checksum += 1,
                     _ => n.framing += 1,
                 }
-                continue;
+                if connected {
+                    seq.skip();
+                }
+                None
             }
-        };
-        match msg {
-            DeviceMsg::Hello(h) => {
+            Ok(DeviceMsg::Hello(h)) => {
                 if connected {
                     n.restarts += 1;
                 }
                 connected = h.version == VERSION;
                 seq = SequenceCheck::expecting(0);
+                lost = Lost::new();
                 controller.reset();
                 heard = PERIODS.load(Ordering::Relaxed);
+                continue;
             }
-            DeviceMsg::Sensor(s) if connected => {
+            Ok(DeviceMsg::Sensor(s)) if connected => {
                 if seq.check(s.seq).is_err() {
                     n.sequence += 1;
-                    continue;
-                }
-                if s.non_finite_field().is_some() {
+                    Some(s.seq)
+                } else if s.non_finite_field().is_some() {
                     n.non_finite += 1;
+                    Some(s.seq)
+                } else {
+                    if ticks == TICKS {
+                        break End::Complete;
+                    }
+                    lost.acted(s.seq);
+                    heard = PERIODS.load(Ordering::Relaxed);
+                    let m = Measurement {
+                        position: s.position as f32,
+                        velocity: s.velocity as f32,
+                        acceleration: s.acceleration as f32,
+                        force: s.force as f32,
+                    };
+                    let command = controller.update(&m, f_d).command;
+                    hash.command(command);
+                    send(
+                        &mut uart,
+                        &HostMsg::Command(CommandFrame {
+                            seq: s.seq,
+                            command: f64::from(command),
+                            flags: 0,
+                        }),
+                    );
+                    n.commands += 1;
+                    ticks += 1;
                     continue;
                 }
-                heard = PERIODS.load(Ordering::Relaxed);
-                last_seq = s.seq;
-                if ticks == TICKS {
-                    break false;
-                }
-                let m = Measurement {
-                    position: s.position as f32,
-                    velocity: s.velocity as f32,
-                    acceleration: s.acceleration as f32,
-                    force: s.force as f32,
-                };
-                let command = controller.update(&m, f_d).command;
-                hash.command(command);
-                send(
-                    &mut uart,
-                    &HostMsg::Command(CommandFrame {
-                        seq: s.seq,
-                        command: f64::from(command),
-                        flags: 0,
-                    }),
-                );
-                n.commands += 1;
-                ticks += 1;
             }
-            DeviceMsg::Sensor(_) => n.sequence += 1,
+            Ok(DeviceMsg::Sensor(_)) => {
+                // Before the hello: not this session's stream.
+                n.sequence += 1;
+                continue;
+            }
+        };
+        if connected {
+            let periods = lost.not_acted(rejected);
+            n.lost_max = n.lost_max.max(periods);
+            if periods >= LOST_PERIODS {
+                break End::Lost;
+            }
         }
     };
+    let last_seq = lost.last;
     // Zero torque, held: STOP answering the last good frame, repeated every STOP_RETRY
     // periods until the device acknowledges it (a sensor frame with STOPPED) or
     // STOP_PERIODS pass.
@@ -229,7 +310,11 @@ fn main() -> ! {
         .kv("sequence", n.sequence)
         .kv("non_finite", n.non_finite)
         .kv("restarts", n.restarts)
-        .kv("lost", u64::from(lost))
+        .str(" end=")
+        .str(end.name())
+        .kv("lost_max", u64::from(n.lost_max))
+        .kv("lost_limit", u64::from(LOST_PERIODS))
+        .kv("silent_limit", u64::from(SILENT_PERIODS))
         .kv("stop_attempts", stop_attempts)
         .kv("stop_acked", u64::from(stop_acked))
         .str(" hash=")
