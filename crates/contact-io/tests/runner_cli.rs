@@ -38,6 +38,62 @@ fn emulator_help_and_bad_arguments() {
     }
 }
 
+/// The fault flags reach the line: each spoils the frame of its tick, which a serial rig on
+/// the emulator's pseudo-terminal reports with its kind; with `--elapse-lost-periods` and a
+/// `--fault-span` burst the device sends the next frames without waiting.
+#[test]
+fn emulator_fault_flags_reach_the_line() {
+    use contact_io::hal::{Error as _, ErrorKind, Rig};
+    use contact_io::serial::SerialRig;
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    use std::time::Duration;
+    let cases: [(&[&str], &[ErrorKind]); 4] = [
+        (&["--truncate-frame", "3"], &[ErrorKind::Framing]),
+        (&["--repeat-frame", "3"], &[ErrorKind::Sequence]),
+        (&["--skip-sequence", "3"], &[ErrorKind::Sequence]),
+        (
+            &[
+                "--corrupt-crc",
+                "3",
+                "--fault-span",
+                "2",
+                "--elapse-lost-periods",
+            ],
+            &[
+                ErrorKind::Checksum,
+                ErrorKind::Checksum,
+                ErrorKind::Sequence,
+            ],
+        ),
+    ];
+    for (flags, kinds) in cases {
+        let mut child = emulator()
+            .args(["--idle-ms", "5000"])
+            .args(flags)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut path = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut path)
+            .unwrap();
+        let mut rig =
+            SerialRig::open_with_timeout(path.trim(), 115_200, Duration::from_secs(2)).unwrap();
+        for _ in 0..3 {
+            rig.read().unwrap();
+            rig.write(0.01).unwrap();
+        }
+        for kind in kinds {
+            assert_eq!(rig.read().unwrap_err().kind(), *kind, "{flags:?}");
+        }
+        rig.stop().unwrap();
+        drop(rig);
+        assert!(child.wait().unwrap().success(), "{flags:?}");
+    }
+}
+
 #[test]
 fn record_run_help_writes_nothing_and_bad_arguments_fail() {
     let Some(mut help) = record_run() else {
