@@ -1,6 +1,6 @@
 //! Board support for running contact-core on QEMU's `mps2-an386` (a Cortex-M4F): text output
 //! and exit through semihosting, instruction counting with SysTick, a painted stack, UART0
-//! for the wire protocol, the FNV-1a hash of a run's commands, and the limits a user sets at
+//! for the wire protocol, the interrupt vectors of the board, the FNV-1a hash of a run's commands, and the limits a user sets at
 //! build time.
 //!
 //! Nothing here formats with `core::fmt` (its float paths would drag panicking code into a
@@ -21,6 +21,7 @@ pub mod count;
 pub mod hash;
 pub mod stack;
 pub mod uart;
+pub mod vectors;
 
 /// End the program: QEMU exits with status 0 (`ok`) or 1.
 pub fn exit(ok: bool) -> ! {
