@@ -25,14 +25,15 @@ controller of that class avoids a bounce there, whatever its structure, gains or
 the surface. The certificate is checked in numpy, apart from the solver. When they have one, a
 second program finds a command with a margin that also keeps the contact force nonnegative, and
 a fine RK4 of the unilateral model under that command (the last command held for three more
-contact periods) checks that the tip never leaves the surface. Neither: undecided.
+contact periods) checks that the tip never leaves the surface, and that the energy left about
+the held command's equilibrium can never bring it back there. Neither: undecided.
 
 The classes of command (tiers):
 
 - (a) any command signal within the limit, as fast as it likes, from the instant of impact
   (an oracle that knows the surface and the impact). The programs use cells of a 32nd of the
   contact period (at least 10 us; four times finer when undecided); the certificates are
-  checked against every measurable command.
+  checked against every measurable command, the supremum in closed form.
 - (b) a 1 kHz zero-order hold: the command changes only at sample instants, the first of
   which comes ``s0`` after the impact; before it, the command held since the last sample (free,
   within the limit) acts. ``s0`` is read from a contact_rs run; the best and the worst ``s0``
@@ -278,31 +279,40 @@ def prove(p: Problem) -> tuple[float, np.ndarray | None]:
 
 def quadrature_sup(p: Problem, y: np.ndarray, lo: float, hi: float) -> float:
     """``sup`` over every signal ``u(s)`` in ``[lo, hi]`` of ``sum_i y_i x_u(t_i)``: the
-    integral of ``max(lo c(s), hi c(s))`` with ``c(s) = sum_{t_i > s} y_i h(t_i - s)``. On
-    ``(t_(j-1), t_j]``, ``c(s) = Im(e^(lambda (t_j - s)) A_j) / (m w_d)`` with ``lambda = -sigma
-    + i w_d`` and ``A_j = y_j + e^(lambda (t_(j+1) - t_j)) A_(j+1)`` (a stable backward sum); the
-    trapezoid rule on 32 points an interval, plus its change from 16 (the error shrinks
-    fourfold per halving), bounds the integral from above."""
+    integral of ``max(lo c(s), hi c(s))`` with ``c(s) = sum_{t_i > s} y_i h(t_i - s)``, in
+    closed form. On ``(t_(j-1), t_j]``, with ``tau = t_j - s``, ``c = Im(e^(lambda tau) A_j) /
+    (m w_d) = R_j e^(-sigma tau) sin(w_d tau + phi_j) / (m w_d)``, ``lambda = -sigma + i w_d``
+    and ``A_j = y_j + e^(lambda (t_(j+1) - t_j)) A_(j+1)`` (a stable backward sum). An interval
+    shorter than half a period holds at most one zero of ``c``; the integral is exact on each
+    side of it."""
     c = p.contact
-    lam = complex(-c.sigma, c.wd)
+    s, w = c.sigma, c.wd
+    lam = complex(-s, w)
     t = p.times
+    left = np.concatenate([[0.0], t[:-1]])
+    span = t - left
+    if np.any(w * span >= math.pi):
+        raise ValueError("constraint times more than half a contact period apart")
     A = np.zeros(len(t), complex)
     acc = 0j
     for j in range(len(t) - 1, -1, -1):
         acc = y[j] + (np.exp(lam * (t[j + 1] - t[j])) * acc if j + 1 < len(t) else 0j)
         A[j] = acc
-    left = np.concatenate([[0.0], t[:-1]])
-    u = p.f_s / c.scale / (c.rig.m * c.wd)
+    R, phi = np.abs(A), np.angle(A)
 
-    def sup(sub: int) -> float:
-        frac = np.linspace(0.0, 1.0, sub + 1)
-        s = left[:, None] + (t - left)[:, None] * frac[None, :]
-        cs = np.imag(np.exp(lam * (t[:, None] - s)) * A[:, None])
-        f = np.maximum(cs * lo, cs * hi) * u
-        return float((np.sum((f[:, 1:] + f[:, :-1]) * np.diff(s, axis=1)) / 2))
+    def prim(tau: np.ndarray) -> np.ndarray:
+        """An antiderivative of ``e^(-sigma tau) sin(w tau + phi)``."""
+        a = w * tau + phi
+        return -np.exp(-s * tau) * (s * np.sin(a) + w * np.cos(a)) / (s * s + w * w)
 
-    fine, coarse = sup(32), sup(16)
-    return fine + abs(fine - coarse)
+    # The first zero of sin(w tau + phi) after tau = 0, clipped to the interval.
+    zero = np.clip(((np.floor(phi / math.pi) + 1) * math.pi - phi) / w, 0.0, span)
+    first = prim(zero) - prim(np.zeros_like(zero))  # on [0, zero): the sign of sin(phi+)
+    second = prim(span) - prim(zero)
+    sign = np.where(np.sin(phi + 0.5 * w * zero) >= 0, 1.0, -1.0)
+    f1 = np.where(sign > 0, hi, lo) * first
+    f2 = np.where(sign > 0, lo, hi) * second
+    return float(np.sum(R * (f1 + f2))) * p.f_s / c.scale / (c.rig.m * w)
 
 
 def certificate_gap(p: Problem, y: np.ndarray) -> float:
@@ -353,7 +363,12 @@ def witness(p: Problem, force: bool = True) -> tuple[float, np.ndarray]:
 def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.ndarray:
     """The least penetration after the impact (in impact amplitudes) of the unilateral contact
     model under each command, by RK4 on steps fitted to the cells, the last command held for
-    ``SIM_EXTRA_PERIODS`` more periods. Positive: the tip never left the surface."""
+    ``SIM_EXTRA_PERIODS`` more periods. Between steps the tip may dip by ``h^2 |x''| / 8``, which
+    is taken off. At the end the command is held for ever: with ``E = m x'^2 / 2 + k_e (x -
+    x_e)^2 / 2`` about its equilibrium ``x_e = F / k_e``, ``E`` never grows while the tip is on
+    the surface (damping dissipates, the clamp acts only while the tip moves out), so the tip
+    stays on for ever when ``sqrt(2 E / k_e) < x_e``; else the result is negative. Positive: the
+    tip never leaves the surface."""
     if not problems:
         return np.zeros(0)
     hs, fs = [], []
@@ -390,10 +405,22 @@ def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.nd
         a3 = acc(x3, v3, f)
         x4, v4 = x + h * v3, v + h * a3
         a4 = acc(x4, v4, f)
-        x = x + h / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        x_new = x + h / 6 * (v + 2 * v2 + 2 * v3 + v4)
         v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        low = np.where(h > 0, np.minimum(low, x), low)
-    return low / np.array([p.contact.scale for p in problems])
+        amax = np.maximum.reduce([np.abs(a1), np.abs(a2), np.abs(a3), np.abs(a4)])
+        if j == 0:
+            # From the impact, x >= v0 tau - amax tau^2 / 2 > 0 while tau < 2 v0 / amax.
+            here = np.where(h < 2 * v / amax, x_new, -np.inf)
+        else:
+            here = np.minimum(x, x_new) - h * h / 8 * amax
+        low = np.where(h > 0, np.minimum(low, here), low)
+        x = x_new
+    last = np.array([u[-1] for u in commands])
+    x_e = last / k
+    energy = 0.5 * m * v**2 + 0.5 * k * (x - x_e) ** 2
+    settled = (last > 0) & (np.sqrt(2 * energy / k) < x_e)
+    scale = np.array([p.contact.scale for p in problems])
+    return np.where(settled, low, -np.abs(low) - 1.0) / np.where(settled, scale, 1.0)
 
 
 def decide(problems: list[Problem], proofs: bool = True) -> list[Verdict]:

@@ -137,7 +137,11 @@ def test_witness_simulation_agrees_with_the_linear_model(cb: ModuleType, rig) ->
     # The simulation's steps: a hundredth of a period, to the horizon and three periods on.
     t = np.arange(1, round((cb.PERIODS + cb.TAIL + cb.SIM_EXTRA_PERIODS) * 100) + 1) * c.period / 100
     lin = c.free(t)[0] + rig.f_hi * c.step(t)
-    assert low > 0 and low == pytest.approx(lin.min() / c.scale, rel=1e-6)
+    # The least penetration, less the most the tip can dip between two steps.
+    assert 0.9 * lin.min() / c.scale < low <= lin.min() / c.scale
+    # Off the step points too, from the first step on (before it, x > 0 since x' > 0).
+    far = np.arange(10, 20001) * c.period / 1000
+    assert (c.free(far)[0] + rig.f_hi * c.step(far)).min() / c.scale >= low
     assert cb.simulate_batch([p], [np.array([rig.f_lo])])[0] < 0
 
 
@@ -190,3 +194,18 @@ def test_the_clamp_pushes_out_and_the_proofs_allow_for_it(cb: ModuleType, rig) -
     assert y is not None and cb.certified(s, y)
     s.p_max *= 1e3
     assert not cb.certified(s, y)
+
+
+def test_certificate_supremum_is_the_integral(cb: ModuleType, rig) -> None:
+    """The supremum over every command signal, in closed form, against a brute-force
+    trapezoid of ``max(lo c(s), hi c(s))`` on a very fine grid."""
+    rng = np.random.default_rng(1)
+    for k, z in ((1e7, 0.01), (1e6, 0.3), (1e4, 0.5)):
+        c = cb.Contact(k, 2 * z * math.sqrt(k * rig.m), rig)
+        p = cb.horizon_cells_continuous(c)
+        y = rng.uniform(0.0, 1.0, len(p.times))
+        exact = cb.quadrature_sup(p, y, -0.3, 1.0)
+        s = np.linspace(0.0, p.times[-1], 200001)
+        cs = sum(w * c.h(t - s) for w, t in zip(y, p.times))
+        f = np.maximum(-0.3 * cs, cs) * p.f_s / c.scale
+        assert exact == pytest.approx(float(np.sum((f[1:] + f[:-1]) * np.diff(s)) / 2), rel=1e-8)
