@@ -41,16 +41,18 @@ fn wall_ns(origin: Instant) -> u64 {
 /// runner's per-tick push into the wait-free ring, with the writer thread draining the ring
 /// every 5 ms into a temporary MCAP file, as in a run.
 ///
-/// - `record_state`: one push per 1 ms, as the runner makes it: the loop sleeps, wakes
-///   [`SPIN`] before the release, calls `Recorder::prepare` (the next slot and the flag
-///   touched) and spins, then pushes.
+/// - `record_state`: one push per 1 ms, as the runner makes it: the loop sleeps, calls
+///   `Recorder::prepare` (the next slot and the flag touched) on waking, spins [`SPIN`], then
+///   pushes.
 /// - `record_state_cold`: the same without `prepare`, the push straight after the sleep (a
 ///   system call and a millisecond of other work on the machine: the ring's lines and pages
 ///   as cold as a tick without the warm-up finds them).
-/// - `record_state_burst64`: 64 pushes back to back, one clock reading per 64 (the copy alone,
-///   every line hot).
+/// - `record_state_burst64`: 64 pushes back to back, one clock reading per 64, while the
+///   writer drains (its pops pull the ring's index and slot lines to its CPU).
 ///
-/// Each push (or burst) is timed alone with the wall clock; the cost of the clock readings,
+/// Each push (or burst) is timed alone with the wall clock, whichever clock the other benches
+/// use (`CONTACT_BENCH_CLOCK`: the thread CPU clock is a system call as slow as several pushes);
+/// the cost of the clock readings,
 /// measured the same way in the same iteration, is subtracted, so the figure is the push.
 /// `clock_only` is that correction. The benchmarking thread runs as a control thread does,
 /// under the best-effort real-time policy (`SCHED_FIFO` 80 and memory locked where granted,
@@ -103,9 +105,12 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
                         has_truth: true,
                     };
                     k = (k + 1) % trace.len();
-                    total += timed(&mut || {
-                        dropped += u64::from(!recorder.record_state(black_box(state)));
-                    });
+                    let a = Instant::now();
+                    let b = Instant::now();
+                    let sent = recorder.record_state(black_box(state));
+                    let c = Instant::now();
+                    dropped += u64::from(!sent);
+                    total += ((c - b).saturating_sub(b - a)).as_nanos() as u64;
                 }
                 clock.value_of(total)
             })
