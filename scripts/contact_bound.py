@@ -38,7 +38,8 @@ The classes of command (tiers):
   which comes ``s0`` after the impact; before it, the command held since the last sample (free,
   within the limit) acts. ``s0`` is read from a contact_rs run; the best and the worst ``s0``
   over the sample period are scanned too.
-- (c) the same at 2 and 4 kHz, and at 1 kHz with the actuator's limit x2 and x4.
+- (c) the same at 2 and 4 kHz (their phases scanned too), and at 1 kHz with the actuator's
+  limit x2 and x4.
 """
 
 from __future__ import annotations
@@ -624,10 +625,20 @@ def compute() -> Bound:
     b1x2 = tier("(c) 1 kHz, limit x2, the runs' phase", sampled(1e-3, s0[1e-3]), cs[2.0], (b1,), (a2,))
     b1x4 = tier("(c) 1 kHz, limit x4, the runs' phase", sampled(1e-3, s0[1e-3]), cs[4.0], (b1x2,), (a4,))
     found = {t.name: t for t in (a1, b1, c2, c4, a2, a4, b1x2, b1x4)}
-    phases = [j * 1e-3 / PHASES for j in range(PHASES)]
-    scan = tiers([Spec(f"s0 = {x}", sampled(1e-3, x), cs[1.0], (const,), (a1,)) for x in phases])
+    # The phase scans. A slower grid nests in a faster one whose phase is its own modulo the
+    # faster period, so the faster scan inherits those witnesses.
+    scans: dict[float, list[tuple[float, Tier]]] = {}
+    slower: list[tuple[float, Tier]] = []
+    for dt in (1e-3, 5e-4, 2.5e-4):
+        phases = [j * dt / PHASES for j in range(PHASES)]
+        specs = []
+        for x in phases:
+            inherit = tuple(t for y, t in slower if abs((y - x + dt / 2) % dt - dt / 2) < 1e-12)
+            specs.append(Spec(f"s0 = {x}", sampled(dt, x), cs[1.0], (const, *inherit), (a1,)))
+        scans[dt] = list(zip(phases, tiers(specs)))
+        slower = scans[dt]
     laws, clean = law_scores(points)
-    return Bound(points, t_imp, first, found, int(const.feasible.sum()), {1e-3: list(zip(phases, scan))}, laws, clean)
+    return Bound(points, t_imp, first, found, int(const.feasible.sum()), scans, laws, clean)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -689,8 +700,8 @@ def render(b: Bound) -> str:
             [
                 f"{1e-3 / dt:g} kHz",
                 f"{s0_of(b.t_impact, dt) * 1e3:.3f} ms",
-                f"{best[0]} (s0 = {best[1] * 1e3:.1f} ms)",
-                f"{worst[0]} (s0 = {worst[1] * 1e3:.1f} ms)",
+                f"{best[0]} (s0 = {best[1] * 1e3:.3f} ms)",
+                f"{worst[0]} (s0 = {worst[1] * 1e3:.3f} ms)",
                 f"{int(some.sum())} / {int(every.sum())}",
                 f"{sum(t.count(None) for _, t in scan)}",
             ]
@@ -699,7 +710,7 @@ def render(b: Bound) -> str:
         f"\n\nA constant command keeps the tip on the surface at {b.constant} points (so does every "
         f"class there). The map runs touch the surface at t = {b.t_impact * 1e3:.3f} ms, their first sample in "
         f"contact is at {b.first_contact * 1e3:.3f} ms. The phase s0 (impact to the next sample) in "
-        f"{PHASES} steps over the sample period, limit x1:\n\n"
+        f"{PHASES} steps over each sample period, limit x1:\n\n"
     )
     text += table(
         ["sampling", "s0 of the runs", "best phase: possible at", "worst phase", "possible at some / every phase", "undecided, all phases"],
