@@ -728,8 +728,15 @@ def render(b: Bound) -> str:
         f"on it only when v0 <= 2 sqrt(2) F / sqrt(k_e m), that is up to k_e = 8 F^2 / (m v0^2) = "
         f"{k_star:.2e} N/m; the surface's damping moves that edge up (the grid below)."
     )
+    clear = [name for name, t in b.tiers.items() if t.feasible.sum() >= TARGET * n]
+    most = int(a.feasible.sum() + (~a.feasible & ~a.infeasible).sum())
     text += (
-        f"\n\nThe target is {TARGET * n:.0f} of {n} points ({TARGET * 100:.0f} %). No command within the "
+        f"\n\nThe target is {TARGET * n:.0f} of {n} points ({TARGET * 100:.0f} %). With its undecided points "
+        f"counted as possible, the class \"{A1}\" allows at most {most} ({100 * most / n:.0f} %). The classes that "
+        f"reach the target: {', '.join(clear) if clear else 'none'}."
+    )
+    text += (
+        f" No command within the "
         f"actuator's limit avoids a bounce at {int(imp.sum())} points; the robust law's map nonetheless "
         f"records no bounce at {int(robust_missed.sum())} of them "
         f"({int((imp & b.laws['robust']).sum())} settled), eq. (24)'s at {int((imp & b.no_bounce['eq. (24)']).sum())}, "
