@@ -26,7 +26,9 @@ the surface. The certificate is checked in numpy, apart from the solver. When th
 second program finds a command with a margin that also keeps the contact force nonnegative, and
 a fine RK4 of the unilateral model under that command (the last command held for three more
 contact periods) checks that the tip never leaves the surface, and that the energy left about
-the held command's equilibrium can never bring it back there. Neither: undecided.
+the held command's equilibrium can never bring it back there (where the linear witness leaves
+in the unilateral model, the clamp's push of that simulation goes back into the program for a
+few rounds). Neither: undecided.
 
 The classes of command (tiers):
 
@@ -341,13 +343,15 @@ def certified(p: Problem, y: np.ndarray | None) -> bool:
     return y is not None and certificate_gap(p, y) > 1e-9 * (1.0 + float(np.abs(y).sum()))
 
 
-def witness(p: Problem, force: bool = True) -> tuple[float, np.ndarray]:
+def witness(p: Problem, force: bool = True, pushed: np.ndarray | None = None) -> tuple[float, np.ndarray]:
     """The command that keeps the tip in (``x >= t g_i``), with the contact force nonnegative
-    (``x + B_e x' / k_e >= t g_i``) when ``force``, with the largest margin ``t``."""
+    (``x + B_e x' / k_e >= t g_i``) when ``force``, with the largest margin ``t``. ``pushed``:
+    a known outward displacement at the constraint times (the clamp's, from a simulation)."""
     c = p.contact
     n = len(p.lo)
     g = np.minimum(1.0, p.times / (c.period / 4))
-    rows, rhs = [np.hstack([-p.G, g[:, None]])], [p.x_free]
+    x_free = p.x_free if pushed is None else p.x_free - pushed
+    rows, rhs = [np.hstack([-p.G, g[:, None]])], [x_free]
     if force:
         ratio = c.b_e / c.k
         rows.append(np.hstack([-(p.G + ratio * p.Gv), g[:, None]]))
@@ -361,7 +365,7 @@ def witness(p: Problem, force: bool = True) -> tuple[float, np.ndarray]:
     return float(res.x[-1]), res.x[:-1] * p.f_s
 
 
-def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.ndarray:
+def simulate_batch(problems: list[Problem], commands: list[np.ndarray], clamp: list | None = None) -> np.ndarray:
     """The least penetration after the impact (in impact amplitudes) of the unilateral contact
     model under each command, by RK4 on steps fitted to the cells, the last command held for
     ``SIM_EXTRA_PERIODS`` more periods. Between steps the tip may dip by ``h^2 |x''| / 8``, which
@@ -369,7 +373,8 @@ def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.nd
     x_e)^2 / 2`` about its equilibrium ``x_e = F / k_e``, ``E`` never grows while the tip is on
     the surface (damping dissipates, the clamp acts only while the tip moves out), so the tip
     stays on for ever when ``sqrt(2 E / k_e) < x_e``; else the result is negative. Positive: the
-    tip never leaves the surface."""
+    tip never leaves the surface. ``clamp``, when given, receives per problem the times, the
+    lengths and the clamp's force of the steps (the pull the surface did not give)."""
     if not problems:
         return np.zeros(0)
     hs, fs = [], []
@@ -397,8 +402,11 @@ def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.nd
         fe = np.where(x >= 0, np.maximum(k * x + b * v, 0.0), 0.0)
         return (f - fe - cf * v) / m
 
+    pulls = []
     for j in range(width):
         h, f = H[:, j], F[:, j]
+        if clamp is not None:
+            pulls.append(np.where(x >= 0, np.maximum(-(k * x + b * v), 0.0), 0.0))
         a1 = acc(x, v, f)
         x2, v2 = x + 0.5 * h * v, v + 0.5 * h * a1
         a2 = acc(x2, v2, f)
@@ -407,7 +415,6 @@ def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.nd
         x4, v4 = x + h * v3, v + h * a3
         a4 = acc(x4, v4, f)
         x_new = x + h / 6 * (v + 2 * v2 + 2 * v3 + v4)
-        v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
         amax = np.maximum.reduce([np.abs(a1), np.abs(a2), np.abs(a3), np.abs(a4)])
         if j == 0:
             # From the impact, x >= v0 tau - amax tau^2 / 2 > 0 while tau < 2 v0 / amax.
@@ -415,13 +422,37 @@ def simulate_batch(problems: list[Problem], commands: list[np.ndarray]) -> np.nd
         else:
             here = np.minimum(x, x_new) - h * h / 8 * amax
         low = np.where(h > 0, np.minimum(low, here), low)
-        x = x_new
+        x, v = x_new, v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    if clamp is not None:
+        starts = np.cumsum(H, axis=1) - H
+        P = np.array(pulls).T
+        clamp.extend((starts[i], H[i], P[i]) for i in range(len(problems)))
     last = np.array([u[-1] for u in commands])
     x_e = last / k
     energy = 0.5 * m * v**2 + 0.5 * k * (x - x_e) ** 2
     settled = (last > 0) & (np.sqrt(2 * energy / k) < x_e)
     scale = np.array([p.contact.scale for p in problems])
     return np.where(settled, low, -np.abs(low) - 1.0) / np.where(settled, scale, 1.0)
+
+
+def witness_unilateral(p: Problem, rounds: int = 4) -> tuple[float, np.ndarray] | None:
+    """A witness for the unilateral model where the linear one fails in it: the clamp's force
+    of the last simulation enters the next program as a known outward push, for a few rounds.
+    Returns the margin and the command when a simulation keeps the tip on the surface."""
+    c = p.contact
+    pushed = np.zeros(len(p.times))
+    for _ in range(rounds):
+        t, u = witness(p, False, pushed)
+        if t <= 0:
+            return None
+        record: list = []
+        if simulate_batch([p], [u], record)[0] > 0:
+            return t, u
+        starts, lengths, pull = record[0]
+        on = pull > 0
+        d = p.times[:, None] - starts[None, on]
+        pushed = (c.h(d) * (pull[on] * lengths[on])[None, :]).sum(axis=1) / c.scale
+    return None
 
 
 def decide(problems: list[Problem], proofs: bool = True) -> list[Verdict]:
@@ -460,6 +491,10 @@ def decide(problems: list[Problem], proofs: bool = True) -> list[Verdict]:
         lows = simulate_batch([current[i] for i in wit], cmds)
         for i, u, t, low in zip(wit, cmds, margins, lows):
             out[i] = Verdict(True, t, u) if low > 0 else Verdict(None, float(low))
+            # The linear witness left the surface in the unilateral model: follow the clamp.
+            found = None if low > 0 else witness_unilateral(current[i])
+            if found is not None:
+                out[i] = Verdict(True, found[0], found[1])
         todo = [i for i in todo if (v := out[i]) is not None and v.feasible is None and current[i].continuous]
         if not todo or attempt == 1:
             break

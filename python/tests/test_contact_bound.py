@@ -209,3 +209,18 @@ def test_certificate_supremum_is_the_integral(cb: ModuleType, rig) -> None:
         cs = sum(w * c.h(t - s) for w, t in zip(y, p.times))
         f = np.maximum(-0.3 * cs, cs) * p.f_s / c.scale
         assert exact == pytest.approx(float(np.sum((f[1:] + f[:-1]) * np.diff(s)) / 2), rel=1e-8)
+
+
+def test_a_witness_that_follows_the_clamp(cb: ModuleType, rig) -> None:
+    """At 3.2e5 N/m, zeta 0.188, 1 kHz with the impact 0.8 ms before a sample, the linear
+    program's command lets the tip leave in the unilateral model (the surface cannot pull it
+    back); with the clamp's push of that simulation fed back, the next command keeps it on."""
+    k = 10**5.5
+    c = cb.Contact(k, 2 * 0.188 * math.sqrt(k * rig.m), rig)
+    p = cb.horizon_cells_sampled(c, 1e-3, 0.8e-3)
+    t, u = cb.witness(p, False)
+    assert t > 0 and cb.simulate_batch([p], [u])[0] < 0
+    found = cb.witness_unilateral(p)
+    assert found is not None and cb.simulate_batch([p], [found[1]])[0] > 0
+    (v,) = cb.decide([p])
+    assert v.feasible is True
