@@ -224,3 +224,21 @@ def test_a_witness_that_follows_the_clamp(cb: ModuleType, rig) -> None:
     assert found is not None and cb.simulate_batch([p], [found[1]])[0] > 0
     (v,) = cb.decide([p])
     assert v.feasible is True
+
+
+@pytest.mark.parametrize("k, zeta", [(1e3, 0.115), (1e4, 0.5), (1e4, 0.01)])
+def test_the_contact_model_is_the_plants(cb: ModuleType, k: float, zeta: float) -> None:
+    """The bound's contact model is contact_rs's plant at the map's points: with the amplifier
+    off, the map's run (scripts/design_search.py's point, its sub-steps) follows the free
+    impact of the model, sample for sample, until the clamp can act."""
+    base = cr.Scenario.robust("steel")
+    (p,) = [q for q in cb.ds.map_points(base) if math.isclose(q.k_e, k) and abs(q.zeta - zeta) < 1e-3 * zeta + 2e-3]
+    s = cb.ds.at_point(base, p).replace(amplifier_gain=0.0, duration=0.05)
+    run = cr.simulate(s)
+    t_impact, _ = cb.impact_phase(base)
+    c = cb.Contact(p.k_e, p.b_e, cb.Rig.of(base))
+    t = run.t - t_impact
+    lobe = (t > 0) & (t < 0.4 * c.period)
+    assert lobe.sum() >= 3
+    x = s.link_length * run.theta[lobe]
+    np.testing.assert_allclose(x / c.scale, c.free(t[lobe])[0] / c.scale, atol=1e-8)
