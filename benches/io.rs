@@ -100,10 +100,11 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
                             std::hint::spin_loop();
                         }
                     }
-                    let state = StateMsg {
+                    // On the stack before the clock starts, as the tick's record is.
+                    let state = black_box(StateMsg {
                         record: trace[k],
                         has_truth: true,
-                    };
+                    });
                     k = (k + 1) % trace.len();
                     let a = Instant::now();
                     let b = Instant::now();

@@ -13,7 +13,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 args=(--bench recorder/ --warm-up-time 1 --measurement-time 4)
 
-# Runs the recorder benches and writes name=low,estimate,high (ns) lines to $1.
+# Runs the recorder benches and writes name=median,mean,low,high (ns; low and high bound the
+# mean's 95 % interval) lines to $1.
 run_bench() {
   local out="$1" exe
   exe="$(cargo bench --bench io --no-run --message-format=json 2>/dev/null | python3 -c '
@@ -30,9 +31,9 @@ for d in sorted(pathlib.Path(sys.argv[1]).iterdir()):
     f = d / "new" / "estimates.json"
     if f.exists():
         e = json.loads(f.read_text())
-        s = e.get("slope") or e["mean"]
-        print(f"{d.name}={s['confidence_interval']['lower_bound']},{s['point_estimate']},"
-              f"{s['confidence_interval']['upper_bound']}")
+        m = e["mean"]
+        print(f"{d.name}={e['median']['point_estimate']},{m['point_estimate']},"
+              f"{m['confidence_interval']['lower_bound']},{m['confidence_interval']['upper_bound']}")
 PY
   grep -h "recorder benches:" "$out.log" | head -n1 >"$out.policy" || true
 }
@@ -53,8 +54,8 @@ meaning = {
     "clock_only": "the clock correction subtracted from the others (two readings)",
 }
 def ns(v):
-    return f"{v[1]:.1f} ns [{v[0]:.1f}, {v[2]:.1f}]"
-rows = ["| bench | per push [95 % interval] | meaning |", "|---|---|---|"]
+    return f"{v[0]:.1f} ns | {v[1]:.1f} ns [{v[2]:.1f}, {v[3]:.1f}]"
+rows = ["| bench | median per push | mean [95 % interval] | meaning |", "|---|---|---|---|"]
 for name in ["record_state", "record_state_cold", "record_state_burst64", "clock_only"]:
     if name in after:
         rows.append(f"| `recorder/{name}` | {ns(after[name])} | {meaning[name]} |")
@@ -62,8 +63,9 @@ block = "\n".join([
     f"Measured {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC with "
     f"`bash scripts/recorder_bench.sh` (`cargo bench --bench io -- "
     f"recorder/ --warm-up-time 1 --measurement-time 4`, wall clock), {ncpu} CPUs, load average "
-    f"{load} at the end; the benchmarking thread under {policy}. Criterion's estimate per push "
-    f"with its 95 % interval.",
+    f"{load} at the end; the benchmarking thread under {policy}. Criterion's median and mean per "
+    f"push over its samples: the mean also carries the rare stalls of the virtual CPU that fall "
+    f"inside a timed push.",
     "",
     *rows,
 ])

@@ -103,7 +103,10 @@ fn prepare_touches_the_next_slot_but_never_reaches_the_file() {
     assert_eq!(summary.written, trace.len() as u64, "{summary:?}");
     assert_eq!(summary.dropped, dropped);
     let back = read_run(&path).unwrap();
-    assert!(back.events.is_empty(), "no prepared filler became an event");
+    assert!(
+        back.events.is_empty() && back.diagnostics.is_empty(),
+        "no prepared filler became a message"
+    );
     assert_eq!(back.ticks.len(), trace.len());
     for (got, want) in back.ticks.iter().zip(&trace) {
         let mut want = *want;

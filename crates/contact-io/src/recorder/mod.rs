@@ -233,26 +233,29 @@ impl fmt::Debug for Recorder {
     }
 }
 
-/// A message written into slots that are never committed (by [`prefault`] and
-/// [`Recorder::prepare`]): never read by the writer.
-const PREPARE_FILLER: Msg = {
-    use contact_core::controller::{Cause, Mode};
-    Msg::Event {
+/// A message as large as a slot (its largest variant), written into slots that are then
+/// popped at once ([`prefault`]) or never committed ([`Recorder::prepare`]): every line of the
+/// slot is touched, and the writer never encodes it.
+#[inline]
+fn filler() -> Msg {
+    Msg::Diagnostics(Diagnostics {
+        tick: 0,
         t: 0.0,
-        event: ModeEvent {
-            tick: 0,
-            from: Mode::Free,
-            to: Mode::Free,
-            cause: Cause::Contact,
-        },
-    }
-};
+        kind: crate::diagnostics::DiagnosticsKind::Periodic,
+        timing: Default::default(),
+        dropped: 0,
+        dropped_events: 0,
+        realtime: Default::default(),
+        end: None,
+        stop_error: None,
+    })
+}
 
 /// Write every slot of the ring once (popped again at once, before the writer starts), so its
 /// pages are mapped before the first tick: a tick's push never takes a page fault, locked
 /// memory or not.
 fn prefault(tx: &mut rtrb::Producer<Msg>, rx: &mut rtrb::Consumer<Msg>) {
-    while tx.push(PREPARE_FILLER).is_ok() {}
+    while tx.push(filler()).is_ok() {}
     while rx.pop().is_ok() {}
 }
 
@@ -427,7 +430,7 @@ impl Recorder {
             let (slot, _) = chunk.as_mut_slices();
             if let Some(slot) = slot.first_mut() {
                 // Overwritten by the next push; never committed, so never read.
-                slot.write(PREPARE_FILLER);
+                slot.write(filler());
             }
         }
     }
