@@ -11,7 +11,7 @@ use contact_core::sim::{SimConfig, Simulation};
 
 /// Bounce-free settled points of the 153-point stability map under the robust law
 /// (docs/robust-law.md, "The stability map"; eq. (24): 51).
-const MAP_SETTLED_WITHOUT_BOUNCE: usize = 64;
+const MAP_SETTLED_WITHOUT_BOUNCE: usize = 76;
 
 /// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
 fn substeps_for(w_n: f64, dt: f64) -> u32 {
@@ -39,15 +39,29 @@ fn run(cfg: &SimConfig<f64>) -> Report<f64> {
     Simulation::new(cfg).unwrap().run(|_| {})
 }
 
-/// The spectral radius of the post-contact force loop (G_f scaled as the controller scales it
-/// after the switch).
-fn post_contact_radius(cfg: &SimConfig<f64>) -> f64 {
+/// The force loop of `cfg` is stable: its spectral radius is below 1, or, where the Schur
+/// iteration misreports it (it does at isolated points, where the same loop one ulp of `b_e`
+/// away has a radius of 0.97), its state matrix decays: `A^(2^16)` is finite and small, which
+/// no matrix with a pole outside the unit circle can be. The robust laws have no neutral
+/// integrator pair, so the whole matrix is the loop.
+fn force_loop_stable(cfg: &SimConfig<f64>) -> (bool, f64) {
+    let cl = analysis::closed_loop(cfg, Loop::Force).unwrap();
+    let radius = cl.spectral_radius().unwrap_or(f64::INFINITY);
+    if radius < 1.0 {
+        return (true, radius);
+    }
+    let mut p = *cl.a();
+    for _ in 0..16 {
+        p = p * p;
+    }
+    (p.iter().all(|x| x.is_finite()) && p.amax() < 1e-6, radius)
+}
+
+/// The post-contact force loop (G_f scaled as the controller scales it after the switch).
+fn post_contact(cfg: &SimConfig<f64>) -> SimConfig<f64> {
     let mut post = *cfg;
     post.controller = cfg.controller.post_contact();
-    analysis::closed_loop(&post, Loop::Force)
-        .unwrap()
-        .spectral_radius()
-        .unwrap()
+    post
 }
 
 #[test]
@@ -117,7 +131,19 @@ fn the_switch_to_post_contact_is_bumpless() {
 #[test]
 fn paper_surfaces_settle_without_a_bounce() {
     for s in Surface::ALL {
-        let r = run(&robust::<f64>(s));
+        let mut post_contact = None;
+        let r = Simulation::new(&robust::<f64>(s)).unwrap().run(|tick| {
+            if tick.output.event.is_some_and(|e| e.to == Mode::PostContact) {
+                post_contact.get_or_insert(tick.t);
+            }
+        });
+        // The switch to post-contact within 100 ms of first contact.
+        let post = post_contact.expect("reaches post-contact") - r.first_contact.unwrap();
+        assert!(
+            post <= 0.100 + 1e-9,
+            "{}: post-contact after {post} s",
+            s.name()
+        );
         assert_eq!(r.verdict, Verdict::Settled, "{}", s.name());
         assert_eq!(r.bounces, 0, "{}", s.name());
         let settle = r.settling_time.expect("settles");
@@ -140,14 +166,21 @@ fn the_stability_map_headline() {
             if r.verdict == Verdict::Settled && r.bounces == 0 {
                 settled_without_bounce += 1;
             }
-            let transition = analysis::closed_loop(&cfg, Loop::Force)
-                .unwrap()
-                .spectral_radius()
-                .unwrap();
-            assert!(transition < 1.0, "k_e {k:.3e}, zeta {z:.3}: {transition}");
-            let post = post_contact_radius(&cfg);
-            assert!(post < 1.0, "k_e {k:.3e}, zeta {z:.3}: post-contact {post}");
+            let (stable, radius) = force_loop_stable(&cfg);
+            assert!(stable, "k_e {k:.3e}, zeta {z:.3}: {radius}");
+            let (stable, radius) = force_loop_stable(&post_contact(&cfg));
+            assert!(stable, "k_e {k:.3e}, zeta {z:.3}: post-contact {radius}");
         }
     }
     assert_eq!(settled_without_bounce, MAP_SETTLED_WITHOUT_BOUNCE);
+}
+
+#[test]
+fn the_stability_check_rejects_an_unstable_loop() {
+    // The paper's 200 Hz accelerometer destabilises eq. (24) on steel (docs/reproduction.md).
+    let mut cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    cfg.plant.sensors.accelerometer.bandwidth_hz = 200.0;
+    let (stable, radius) = force_loop_stable(&cfg);
+    assert!(!stable && radius > 1.0, "{radius}");
+    assert!(force_loop_stable(&robust::<f64>(Surface::Steel)).0);
 }

@@ -18,11 +18,12 @@ ROOT = Path(__file__).resolve().parents[2]
 SURFACES = ("sponge", "cardboard", "steel")
 CONTROLLER = (
     "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
-    "command_min", "command_max",
+    "settle_band", "command_min", "command_max",
 )
 # Headline figures of docs/robust-law.md.
-MAP_SETTLED_WITHOUT_BOUNCE = 64
+MAP_SETTLED_WITHOUT_BOUNCE = 76
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
+MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
 
 
 @pytest.fixture(scope="module")
@@ -82,6 +83,23 @@ def test_the_pulse_is_halved_against_velocity_feedback(design: ModuleType) -> No
         robust = cr.simulate(design.with_pulse(cr.Scenario.robust(env)))
         velocity = cr.simulate(design.with_pulse(cr.Scenario.paper(env, "velocity")))
         assert design.pulse_deviation(robust) <= 0.5 * design.pulse_deviation(velocity), env
+
+
+def test_every_constraint_holds_on_the_nominal_rig(design: ModuleType) -> None:
+    ref = design.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    figs = design.evaluate_constraints(s, design.one(s))[0]
+    assert figs.failed(ref) == []
+    assert figs.violation(ref) == 0.0
+
+
+def test_the_monte_carlo_headline_on_steel(design: ModuleType) -> None:
+    # The draws of docs/robust-law.md's Monte Carlo table on steel (seed 2002, noise on).
+    draws = design.mc_draws("steel", design.SEED + 2)
+    assert len(draws) == 200
+    figs = [design.draw_figures(d) for d in draws]
+    ok = sum(f.verdict["steel"] == "settled" and f.bounces["steel"] == 0 for f in figs)
+    assert ok == MC_STEEL_SETTLED_WITHOUT_BOUNCE
 
 
 def test_the_map_headline_and_stable_linear_loops(design: ModuleType) -> None:

@@ -5,20 +5,25 @@ use super::config::{ControllerConfig, Feedback};
 use super::laws::{Laws, DEFAULT_K_P};
 use crate::filter::TransferFunction;
 
-/// Integral gain of the robust force law `G_f = k_f / s` (eq. (24): 48).
-pub const ROBUST_K_F: f64 = 94.132_300_103_914_55;
+/// Integral gain of the robust force law `G_f = k_f / s` (the eq. (15) form; eq. (24): 48).
+pub const ROBUST_K_F: f64 = 108.252_145_119_501_72;
 /// Gain of the robust band-limited acceleration law `G_a = k_a / (s + w_a)`.
-pub const ROBUST_K_A: f64 = 6_695.831_189_794_831_5;
+pub const ROBUST_K_A: f64 = 16_739.577_974_487_078;
 /// Corner of the robust acceleration law, rad/s: a damper `k_amp k_acc k_a` above it, an
-/// apparent inertia `k_amp k_acc k_a / w_a` (below the link's own) under it.
-pub const ROBUST_W_A: f64 = 349.420_979_530_052_5;
-/// Gain of the robust proportional velocity law `G_v = k_v` (eq. (24): 4100/75 at DC).
-pub const ROBUST_K_V: f64 = 127.236_690_312_006_44;
+/// apparent inertia `k_amp k_acc k_a / w_a` (below the link's own) under it, and for an impact
+/// a push into the surface that the link's lost approach speed starts and `w_a` lets decay
+/// (the eq. (15) integrator `k_a / s` holds it for good).
+pub const ROBUST_W_A: f64 = 209.652_587_718_031_47;
+/// Gain of the robust proportional velocity law `G_v = k_v` (eq. (15)'s form; eq. (24):
+/// 4100/75 at DC).
+pub const ROBUST_K_V: f64 = 101.789_352_249_605_16;
 /// Factor on G_f in post-contact mode: the slow post-contact force loop that rejects the f_d
 /// pulse of Figs. 9-10.
-pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.170_061_920_733_377_56;
+pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.147_953_871_038_038_48;
 /// Dwell in the settle band before the switch to post-contact, s (the paper's machine: 20 ms).
-pub const ROBUST_SETTLE_DWELL: f64 = 0.01;
+pub const ROBUST_SETTLE_DWELL: f64 = 0.002;
+/// Settle band of the switch to post-contact, a fraction of f_d (the paper's machine: 5 %).
+pub const ROBUST_SETTLE_BAND: f64 = 0.05;
 /// The amplifier's command range, +- command units: 2.15x the command that holds the paper's
 /// f_d = 2.9 N on the calibrated rig.
 pub const ROBUST_COMMAND_LIMIT: f64 = 20.0;
@@ -43,8 +48,9 @@ impl Laws {
 impl ControllerConfig {
     /// The robust controller for a desired force `f_d`: [`Laws::robust`] with acceleration and
     /// velocity feedback in parallel, G_f scaled by [`ROBUST_POST_CONTACT_GAIN`] in
-    /// post-contact, a [`ROBUST_SETTLE_DWELL`] settle dwell and the command clamped to
-    /// +-[`ROBUST_COMMAND_LIMIT`]; the rest as [`ControllerConfig::paper`].
+    /// post-contact, the switch to it after [`ROBUST_SETTLE_DWELL`] in a
+    /// [`ROBUST_SETTLE_BAND`] band, and the command clamped to +-[`ROBUST_COMMAND_LIMIT`]; the
+    /// rest as [`ControllerConfig::paper`].
     pub fn robust(f_d: f64) -> Self {
         let mut c = Self {
             laws: Laws::robust(),
@@ -54,6 +60,7 @@ impl ControllerConfig {
             ..Self::paper(Feedback::AccelVelocity, f_d)
         };
         c.mode.settle_dwell = ROBUST_SETTLE_DWELL;
+        c.mode.settle_band = ROBUST_SETTLE_BAND;
         c
     }
 
@@ -81,7 +88,10 @@ mod tests {
         assert_eq!(r.topology, p.topology);
         assert_eq!(r.approach_speed, p.approach_speed);
         assert_eq!(r.mode.epsilon, p.mode.epsilon);
-        assert_eq!(r.mode.settle_band, p.mode.settle_band);
+        assert_eq!(r.mode.loss_threshold, p.mode.loss_threshold);
+        assert_eq!(r.mode.loss_dwell, p.mode.loss_dwell);
+        assert_eq!(r.mode.settle_band, ROBUST_SETTLE_BAND);
+        assert_eq!(r.mode.settle_dwell, ROBUST_SETTLE_DWELL);
         assert_eq!(r.laws.g_p, p.laws.g_p);
         assert_eq!(p.post_contact_gain, 1.0);
     }
