@@ -209,3 +209,36 @@ def test_certificate_supremum_is_the_integral(cb: ModuleType, rig) -> None:
         cs = sum(w * c.h(t - s) for w, t in zip(y, p.times))
         f = np.maximum(-0.3 * cs, cs) * p.f_s / c.scale
         assert exact == pytest.approx(float(np.sum((f[1:] + f[:-1]) * np.diff(s)) / 2), rel=1e-8)
+
+
+def test_a_witness_that_follows_the_clamp(cb: ModuleType, rig) -> None:
+    """At 3.2e5 N/m, zeta 0.188, 1 kHz with the impact 0.8 ms before a sample, the linear
+    program's command lets the tip leave in the unilateral model (the surface cannot pull it
+    back); with the clamp's push of that simulation fed back, the next command keeps it on."""
+    k = 10**5.5
+    c = cb.Contact(k, 2 * 0.188 * math.sqrt(k * rig.m), rig)
+    p = cb.horizon_cells_sampled(c, 1e-3, 0.8e-3)
+    t, u = cb.witness(p, False)
+    assert t > 0 and cb.simulate_batch([p], [u])[0] < 0
+    found = cb.witness_unilateral(p)
+    assert found is not None and cb.simulate_batch([p], [found[1]])[0] > 0
+    (v,) = cb.decide([p])
+    assert v.feasible is True
+
+
+@pytest.mark.parametrize("k, zeta", [(1e3, 0.115), (1e4, 0.5), (1e4, 0.01)])
+def test_the_contact_model_is_the_plants(cb: ModuleType, k: float, zeta: float) -> None:
+    """The bound's contact model is contact_rs's plant at the map's points: with the amplifier
+    off, the map's run (scripts/design_search.py's point, its sub-steps) follows the free
+    impact of the model, sample for sample, until the clamp can act."""
+    base = cr.Scenario.robust("steel")
+    (p,) = [q for q in cb.ds.map_points(base) if math.isclose(q.k_e, k) and abs(q.zeta - zeta) < 1e-3 * zeta + 2e-3]
+    s = cb.ds.at_point(base, p).replace(amplifier_gain=0.0, duration=0.05)
+    run = cr.simulate(s)
+    t_impact, _ = cb.impact_phase(base)
+    c = cb.Contact(p.k_e, p.b_e, cb.Rig.of(base))
+    t = run.t - t_impact
+    lobe = (t > 0) & (t < 0.4 * c.period)
+    assert lobe.sum() >= 3
+    x = s.link_length * run.theta[lobe]
+    np.testing.assert_allclose(x / c.scale, c.free(t[lobe])[0] / c.scale, atol=1e-8)
