@@ -130,3 +130,30 @@ def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
     assert back.scenario == s
     assert back.scenario.post_contact_gain == s.post_contact_gain
     assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
+
+
+def test_the_selection_ranks_constraints_then_monte_carlo_then_map(design: ModuleType) -> None:
+    c = design.ANCHOR
+
+    def scored(violation: float, ok: tuple[int, int, int], score: int, stable: bool = True):
+        return design.Scored(c, violation, 0.0, ok, 0, 24, score, stable)
+
+    robust = scored(0.0, (24, 24, 23), 70)
+    fragile = scored(0.0, (24, 24, 12), 90)
+    infeasible = scored(0.1, (24, 24, 24), 100)
+    unstable = scored(0.0, (24, 24, 24), 100, stable=False)
+    # 23/24 reaches the 95 % asked, so among such laws the map decides.
+    better_map = scored(0.0, (24, 23, 24), 75)
+    ranked = sorted([fragile, infeasible, unstable, robust, better_map], key=design.Scored.key, reverse=True)
+    assert ranked == [better_map, robust, fragile, infeasible, unstable]
+
+
+def test_a_bounce_costs_more_the_longer_the_tip_is_off(design: ModuleType) -> None:
+    ref = design.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    f = design.evaluate_constraints(s, design.one(s))[0]
+    f.bounces["steel"], f.time_out["steel"] = 1, 0.002
+    short = f.violation(ref)
+    f.time_out["steel"] = 0.004
+    assert 1.0 < short < f.violation(ref)
+    assert f.slack(ref) == -1.0
