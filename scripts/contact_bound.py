@@ -70,7 +70,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import design_search as ds  # noqa: E402  (the map points and the laws of the design)
 
 CELL_MIN = 1e-5  # the finest command cell of tier (a), s
-CELLS_PER_PERIOD = 32  # tier (a)'s first try; x4 and x16 when undecided
+CELLS_PER_PERIOD = 32  # tier (a)'s command cells; four times finer when undecided
 CLAMP_CELLS_PER_PERIOD = 48  # cells of the clamp's force in the proofs
 TIMES_PER_PERIOD = 48  # constraint times per contact period
 PERIODS = 4.0  # the horizon: contact periods after the impact ...
@@ -528,6 +528,8 @@ def impact_phase(s: cr.Scenario) -> tuple[float, float]:
 
 @dataclass
 class Tier:
+    """One class of command over the map: a verdict per map point."""
+
     name: str
     verdicts: list[Verdict]
 
@@ -554,6 +556,7 @@ def undamped_speed_limit(rig: Rig, k: float) -> float:
 
 
 def contacts(points: list[ds.MapPoint], rig: Rig) -> list[Contact]:
+    """The contact mode of every map point on ``rig``."""
     return [Contact(p.k_e, p.b_e, rig) for p in points]
 
 
@@ -596,7 +599,14 @@ def tiers(specs: list[Spec], proofs: bool = True) -> list[Tier]:
     return [Tier(s.name, [v for v in out if v is not None]) for s, out in zip(specs, outs)]
 
 
-def tier(name: str, problem: Callable[[Contact], Problem], cs: list[Contact], feasible_in: tuple[Tier, ...] = (), infeasible_in: tuple[Tier, ...] = ()) -> Tier:
+def tier(
+    name: str,
+    problem: Callable[[Contact], Problem],
+    cs: list[Contact],
+    feasible_in: tuple[Tier, ...] = (),
+    infeasible_in: tuple[Tier, ...] = (),
+) -> Tier:
+    """One class of command over the map (see :class:`Spec`)."""
     return tiers([Spec(name, problem, cs, feasible_in, infeasible_in)])[0]
 
 
@@ -608,6 +618,9 @@ def s0_of(t_impact: float, dt: float) -> float:
 
 @dataclass
 class Bound:
+    """Everything the report shows: the classes over the map, the phase scans and the laws'
+    map results."""
+
     points: list[ds.MapPoint]
     t_impact: float
     first_contact: float
