@@ -18,11 +18,12 @@ ROOT = Path(__file__).resolve().parents[2]
 SURFACES = ("sponge", "cardboard", "steel")
 CONTROLLER = (
     "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
-    "command_min", "command_max",
+    "settle_band", "command_min", "command_max",
 )
 # Headline figures of docs/robust-law.md.
-MAP_SETTLED_WITHOUT_BOUNCE = 64
+MAP_SETTLED_WITHOUT_BOUNCE = 76
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
+MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +85,23 @@ def test_the_pulse_is_halved_against_velocity_feedback(design: ModuleType) -> No
         assert design.pulse_deviation(robust) <= 0.5 * design.pulse_deviation(velocity), env
 
 
+def test_every_constraint_holds_on_the_nominal_rig(design: ModuleType) -> None:
+    ref = design.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    figs = design.evaluate_constraints(s, design.one(s))[0]
+    assert figs.failed(ref) == []
+    assert figs.violation(ref) == 0.0
+
+
+def test_the_monte_carlo_headline_on_steel(design: ModuleType) -> None:
+    # The draws of docs/robust-law.md's Monte Carlo table on steel (seed 2002, noise on).
+    draws = design.mc_draws("steel", design.SEED + 2)
+    assert len(draws) == 200
+    figs = [design.draw_figures(d) for d in draws]
+    ok = sum(f.verdict["steel"] == "settled" and f.bounces["steel"] == 0 for f in figs)
+    assert ok == MC_STEEL_SETTLED_WITHOUT_BOUNCE
+
+
 def test_the_map_headline_and_stable_linear_loops(design: ModuleType) -> None:
     confs = design.configurations()
     points = design.map_points(confs["robust"])
@@ -112,3 +130,30 @@ def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
     assert back.scenario == s
     assert back.scenario.post_contact_gain == s.post_contact_gain
     assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
+
+
+def test_the_selection_ranks_constraints_then_monte_carlo_then_map(design: ModuleType) -> None:
+    c = design.ANCHOR
+
+    def scored(violation: float, ok: tuple[int, int, int], score: int, stable: bool = True):
+        return design.Scored(c, violation, 0.0, ok, 0, 24, score, stable)
+
+    robust = scored(0.0, (24, 24, 23), 70)
+    fragile = scored(0.0, (24, 24, 12), 90)
+    infeasible = scored(0.1, (24, 24, 24), 100)
+    unstable = scored(0.0, (24, 24, 24), 100, stable=False)
+    # 23/24 reaches the 95 % asked, so among such laws the map decides.
+    better_map = scored(0.0, (24, 23, 24), 75)
+    ranked = sorted([fragile, infeasible, unstable, robust, better_map], key=design.Scored.key, reverse=True)
+    assert ranked == [better_map, robust, fragile, infeasible, unstable]
+
+
+def test_a_bounce_costs_more_the_longer_the_tip_is_off(design: ModuleType) -> None:
+    ref = design.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    f = design.evaluate_constraints(s, design.one(s))[0]
+    f.bounces["steel"], f.time_out["steel"] = 1, 0.002
+    short = f.violation(ref)
+    f.time_out["steel"] = 0.004
+    assert 1.0 < short < f.violation(ref)
+    assert f.slack(ref) == -1.0
