@@ -994,6 +994,40 @@ def section_margin(ref: Figures) -> str:
     return table(header, rows)
 
 
+def section_neighbours(ref: Figures, points: list[MapPoint]) -> str:
+    """The preset against its neighbours, one parameter scaled at a time: whether a neighbour
+    keeps every constraint, and its map score (is the preset's score the most the constraints
+    allow near it)."""
+    r = cr.Scenario.robust("steel")
+
+    def scale_num(law, x):
+        num, den = law
+        return (tuple(v * x for v in num), den)
+
+    def scale_corner(law, x):
+        num, (one_, w) = law
+        return (num, (one_, w * x))
+
+    knobs = [
+        ("k_f", lambda s, x: s.replace(g_f=scale_num(s.g_f, x))),
+        ("k_a", lambda s, x: s.replace(g_a=scale_num(s.g_a, x))),
+        ("w_a", lambda s, x: s.replace(g_a=scale_corner(s.g_a, x))),
+        ("k_v", lambda s, x: s.replace(g_v=scale_num(s.g_v, x))),
+        ("post_contact_gain", lambda s, x: s.replace(post_contact_gain=s.post_contact_gain * x)),
+    ]
+    rows = []
+    for name, change in knobs:
+        cells = [f"`{name}`"]
+        for x in (0.85, 1.15):
+            s = change(r, x)
+            f = evaluate_constraints(s, one(s))[0]
+            m = evaluate_map(s, one(s), points)
+            missed = f.failed(ref)
+            cells.append(f"{int(m.score[0])}, " + ("every constraint" if not missed else f"misses {len(missed)}: " + "; ".join(missed)))
+        rows.append(cells)
+    return table(["preset with", "x 0.85: map, constraints", "x 1.15: map, constraints"], rows)
+
+
 def section_bounds(points: list[MapPoint]) -> str:
     r = cr.Scenario.robust("steel")
     variants = [
@@ -1141,6 +1175,7 @@ def cmd_evaluate(args) -> None:
     sections["headline"] = section_headline(maps, figs, ref, len(points), mc)
     sections["margin"] = section_margin(ref)
     sections["bounds"] = section_bounds(points)
+    sections["neighbours"] = section_neighbours(ref, points)
     sections["limits"] = section_limits(points)
     doc = DOC.read_text()
     if args.check:
