@@ -39,22 +39,12 @@ fn run(cfg: &SimConfig<f64>) -> Report<f64> {
     Simulation::new(cfg).unwrap().run(|_| {})
 }
 
-/// The force loop of `cfg` is stable: its spectral radius is below 1, or, where the Schur
-/// iteration misreports it (it does at isolated points, where the same loop one ulp of `b_e`
-/// away has a radius of 0.97), its state matrix decays: `A^(2^16)` is finite and small, which
-/// no matrix with a pole outside the unit circle can be. The robust laws have no neutral
-/// integrator pair, so the whole matrix is the loop.
+/// The force loop of `cfg` is stable: its spectral radius is below 1. Returns the verdict and
+/// the radius (infinite if none was found).
 fn force_loop_stable(cfg: &SimConfig<f64>) -> (bool, f64) {
     let cl = analysis::closed_loop(cfg, Loop::Force).unwrap();
     let radius = cl.spectral_radius().unwrap_or(f64::INFINITY);
-    if radius < 1.0 {
-        return (true, radius);
-    }
-    let mut p = *cl.a();
-    for _ in 0..16 {
-        p = p * p;
-    }
-    (p.iter().all(|x| x.is_finite()) && p.amax() < 1e-6, radius)
+    (radius < 1.0, radius)
 }
 
 /// The post-contact force loop (G_f scaled as the controller scales it after the switch).

@@ -24,6 +24,8 @@ const A: usize = NP + 4;
 const R: usize = STATES;
 
 type Row = SVector<f64, { STATES + 1 }>;
+/// A closed-loop state matrix.
+pub type Square = SMatrix<f64, STATES, STATES>;
 
 fn unit_row(i: usize) -> Row {
     let mut r = Row::zeros();
@@ -245,8 +247,8 @@ impl ClosedLoop {
     }
 
     /// The spectral radius of the closed loop (the largest `|z|` of its poles), with the
-    /// neutral G_f / G_a integrator pair deflated (see [`ClosedLoop::new`]). `None` if the
-    /// eigenvalue iteration did not converge.
+    /// neutral G_f / G_a integrator pair deflated (see [`ClosedLoop::new`]), computed by
+    /// [`spectral_radius`]. `None` if no consistent radius was found.
     pub fn spectral_radius(&self) -> Option<f64> {
         let mut a = self.a;
         if let Some(v) = self.neutral {
@@ -262,13 +264,101 @@ impl ClosedLoop {
             a.row_mut(A).fill(0.0);
             a.column_mut(A).fill(0.0);
         }
-        let schur = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)?;
-        let ev = schur.complex_eigenvalues();
-        Some(ev.iter().fold(0.0f64, |m, z| m.max(abs(*z))))
+        spectral_radius(a)
     }
 
     /// True when every pole lies strictly inside the unit circle.
     pub fn is_stable(&self) -> bool {
         self.spectral_radius().is_some_and(|r| r < 1.0)
     }
+}
+
+/// Squarings of the Gelfand check: it compares the Schur radius with `||A^n||^(1/n)`,
+/// `n = 2^20`, which exceeds the radius by at most a factor `c^(1/n)` (c: the condition number
+/// of the eigenvector basis, a Jordan block's polynomial growth), about `1 + 4e-5` even for
+/// `c = 1e16`.
+const GELFAND_SQUARINGS: i32 = 20;
+
+/// Relative disagreement between the Schur radius and the Gelfand bound above which the Schur
+/// result is rejected: far above the bound's own slack, far below a misreport.
+const CONSISTENT: f64 = 1e-3;
+
+/// Radii below this fraction of `||A||_F` are indistinguishable from rounding in either
+/// method: the two agree if both lie below it.
+const NEGLIGIBLE: f64 = 1e-6;
+
+/// The spectral radius `max |z_i|` of a closed-loop state matrix `a`, or `None` if `a` is not finite or no consistent
+/// answer was found (never a wrong number).
+///
+/// Three steps, each for a reason:
+/// 1. Balancing (Parlett and Reinsch, the modified 2-norm LAPACK `gebal` scaling of
+///    [`nalgebra::linalg::balancing::balance_parlett_reinsch`]): a diagonal similarity by powers
+///    of 2, exact in floating point, so the eigenvalues are unchanged, that equalises each
+///    state's row and column norms. The closed loops mix a stiff contact (entries near 1e10)
+///    with filter states (near 1e-8); the QR iteration is backward stable in `||A||`, and
+///    without balancing that norm is so large that the eigenvalues it returns can be wrong in
+///    the first digit (a radius of 2.47 reported for a loop whose poles all lie inside
+///    `|z| = 0.97`).
+/// 2. The real Schur form of the balanced matrix (nalgebra's Francis double-shift QR, `eps`
+///    convergence, at most 10 000 iterations): the radius to rounding.
+/// 3. A verification independent of the QR iteration: Gelfand's formula
+///    `rho(A) = lim ||A^n||^(1/n)`, with `n = 2^20` by repeated normalised squaring, an upper
+///    bound in exact arithmetic that is tight to about 4e-5 (see [`GELFAND_SQUARINGS`]). The
+///    Schur radius is returned only if it agrees with it to [`CONSISTENT`]; otherwise the
+///    Schur form of the transpose (same eigenvalues, a different rounding path) is tried, and if
+///    neither agrees the answer is `None`.
+pub fn spectral_radius(a: Square) -> Option<f64> {
+    if !a.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    // Guard the balancing loop (it squares norms and scales by 2 until they match).
+    if a.amax() > 1e150 {
+        return None;
+    }
+    if a.amax() == 0.0 {
+        return Some(0.0);
+    }
+    let mut b = a;
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
+    if !b.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let g = gelfand(&b)?;
+    let floor = NEGLIGIBLE * b.norm();
+    let agrees = |r: f64| (r <= floor && g <= floor) || (r - g).abs() <= CONSISTENT * g;
+    [b, b.transpose()]
+        .into_iter()
+        .filter_map(schur_radius)
+        .find(|&r| agrees(r))
+}
+
+pub(crate) fn schur_radius(a: Square) -> Option<f64> {
+    let schur = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)?;
+    let ev = schur.complex_eigenvalues();
+    Some(ev.iter().fold(0.0f64, |m, z| m.max(abs(*z))))
+}
+
+/// `||A^n||_F^(1/n)`, `n = 2^GELFAND_SQUARINGS`, as `exp(L / n)` with `A^(2^k) = M_k e^(L_k)`,
+/// `||M_k|| = 1` (normalised squaring: no overflow or underflow). Zero when a power vanishes
+/// exactly (a nilpotent matrix). `None` if the squaring overflows.
+pub(crate) fn gelfand(a: &Square) -> Option<f64> {
+    let n0 = a.norm();
+    if n0 == 0.0 {
+        return Some(0.0);
+    }
+    let mut m = a / n0;
+    let mut log = libm::log(n0);
+    for _ in 0..GELFAND_SQUARINGS {
+        let p = m * m;
+        let nu = p.norm();
+        if nu == 0.0 {
+            return Some(0.0);
+        }
+        if !nu.is_finite() {
+            return None;
+        }
+        m = p / nu;
+        log = 2.0 * log + libm::log(nu);
+    }
+    Some(libm::exp(log / libm::ldexp(1.0, GELFAND_SQUARINGS)))
 }

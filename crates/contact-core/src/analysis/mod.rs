@@ -48,7 +48,7 @@ mod closed;
 mod plant;
 mod routh;
 
-pub use closed::{ClosedLoop, STATES};
+pub use closed::{spectral_radius, ClosedLoop, Square, STATES};
 pub use plant::{DiscretePlant, Signal};
 pub use routh::{
     characteristic_polynomial, continuous_bound_kf, discrete_bound_kf, routh_bound_kf,

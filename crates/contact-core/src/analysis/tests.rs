@@ -5,6 +5,7 @@ use crate::filter::TransferFunction;
 use crate::plant::{Environment, PlantConfig};
 use crate::scenario::{paper, Surface};
 use nalgebra::Complex;
+use proptest::prelude::*;
 
 fn close(a: Complex<f64>, b: Complex<f64>, tol: f64) -> bool {
     abs(a - b) <= tol * abs(b).max(1e-300)
@@ -389,4 +390,114 @@ fn disturbance_peak_with_and_without_acceleration_feedback() {
         both > integral,
         "accel_velocity {both} vs integral {integral}"
     );
+}
+
+/// The robust force loop at the stability map's point k_e = 1e3 * 1e4^(11/16) N/m, zeta =
+/// 0.01 * 50^(7/8) (examples/stability_map.rs), with `b_e` moved by `ulps` from its exact bits.
+fn map_point_loop(ulps: i64) -> ClosedLoop {
+    let k_e = f64::from_bits(0x4121_294a_a67f_5974); // 5.62341325190349e5
+    let b_e = f64::from_bits(0x4050_9101_c3b3_aef0); // 66.26573269412233 = 2 zeta sqrt(k_e m)
+    assert!((k_e - 1e3 * libm::pow(1e4, 11.0 / 16.0)).abs() <= 1e-9 * k_e);
+    let zeta = 0.01 * libm::pow(50.0, 7.0 / 8.0);
+    let b_map = 2.0 * zeta * libm::sqrt(k_e * crate::scenario::tip_mass());
+    assert!((b_e - b_map).abs() <= 1e-12 * b_e);
+    let mut cfg = crate::scenario::robust::<f64>(Surface::Steel);
+    let b = f64::from_bits(b_e.to_bits().wrapping_add_signed(ulps));
+    cfg.plant.environment = Environment::kelvin_voigt(k_e, b);
+    closed_loop(&cfg, Loop::Force).unwrap()
+}
+
+#[test]
+fn radius_is_right_where_the_unbalanced_qr_misreports_it() {
+    // An unbalanced QR iteration reports 2.47 at exactly these bits (and 1.2 to 2.5 at about
+    // one b_e in four nearby) for a loop whose radius is 0.96650250600882 (LAPACK's dgeev on
+    // the same matrix). The radius is continuous in b_e: every ulp around must agree.
+    let r = map_point_loop(0).spectral_radius().unwrap();
+    assert!((r - 0.966_502_506_008_82).abs() < 1e-9, "{r}");
+    for ulps in -40..=40 {
+        let r_near = map_point_loop(ulps).spectral_radius().unwrap();
+        assert!((r_near - r).abs() < 1e-9, "{ulps} ulps: {r_near} vs {r}");
+    }
+}
+
+/// A matrix with known poles: the block-diagonal `J` of five 2 x 2 blocks (a complex pair
+/// `rho e^{+- j theta}` as a scaled rotation, or two real poles), hidden by `T J T^-1` with `T
+/// = D Q`: `Q` a product of Householder reflections, `D` a diagonal of powers of ten over
+/// `10^+-spread`. Returns the matrix and its largest `|pole|`.
+fn hidden_poles(
+    blocks: &[(bool, f64, f64); 5],
+    h: &[[f64; STATES]; 3],
+    d: &[f64; STATES],
+) -> (Square, f64) {
+    let mut j = Square::zeros();
+    let mut rho = 0.0f64;
+    for (k, &(pair, x, y)) in blocks.iter().enumerate() {
+        let i = 2 * k;
+        if pair {
+            // x: modulus, y: angle in (0, pi).
+            let (s, c) = (libm::sin(y), libm::cos(y));
+            j[(i, i)] = x * c;
+            j[(i, i + 1)] = -x * s;
+            j[(i + 1, i)] = x * s;
+            j[(i + 1, i + 1)] = x * c;
+            rho = rho.max(x);
+        } else {
+            j[(i, i)] = x;
+            j[(i + 1, i + 1)] = y;
+            rho = rho.max(x.abs()).max(y.abs());
+        }
+    }
+    let mut q = Square::identity();
+    for v in h {
+        let u = nalgebra::SVector::<f64, STATES>::from_row_slice(v);
+        let n2 = u.norm_squared();
+        if n2 > 1e-6 {
+            q *= Square::identity() - u * u.transpose() * (2.0 / n2);
+        }
+    }
+    let b = q * j * q.transpose();
+    let a = Square::from_fn(|r, c| b[(r, c)] * libm::pow(10.0, d[r] - d[c]));
+    (a, rho)
+}
+
+fn block() -> impl Strategy<Value = (bool, f64, f64)> {
+    prop_oneof![
+        (0.0..1.6f64, 0.05..3.1f64).prop_map(|(m, t)| (true, m, t)),
+        (-1.6..1.6f64, -1.6..1.6f64).prop_map(|(p, q)| (false, p, q)),
+    ]
+}
+
+proptest! {
+    /// The radius equals the largest |pole| to 1e-9 for stable and unstable matrices, also
+    /// under similarity transforms that spread the entries over up to 24 decades.
+    #[test]
+    fn radius_of_hidden_poles(
+        blocks in [block(), block(), block(), block(), block()],
+        h in proptest::array::uniform3(proptest::array::uniform::<_, STATES>(-1.0..1.0f64)),
+        d in proptest::array::uniform::<_, STATES>(-6.0..6.0f64),
+    ) {
+        let (a, rho) = hidden_poles(&blocks, &h, &d);
+        let r = spectral_radius(a);
+        prop_assert!(r.is_some_and(|r| (r - rho).abs() <= 1e-9 * rho.max(1.0)), "{r:?} vs {rho}");
+    }
+}
+
+#[test]
+fn radius_of_special_matrices() {
+    // Nilpotent (a shift), the zero matrix, a Jordan block, and matrices that are not finite.
+    let shift = Square::from_fn(|r, c| if c == r + 1 { 1e3 } else { 0.0 });
+    assert_eq!(spectral_radius(shift), Some(0.0));
+    assert_eq!(spectral_radius(Square::zeros()), Some(0.0));
+    let jordan = Square::from_fn(|r, c| match c.wrapping_sub(r) {
+        0 => 0.9,
+        1 => 1.0,
+        _ => 0.0,
+    });
+    let r = spectral_radius(jordan).unwrap();
+    assert!((r - 0.9).abs() < 0.05, "{r}");
+    let mut nan = Square::identity();
+    nan[(3, 4)] = f64::NAN;
+    assert_eq!(spectral_radius(nan), None);
+    nan[(3, 4)] = f64::INFINITY;
+    assert_eq!(spectral_radius(nan), None);
 }
