@@ -287,8 +287,9 @@ const CONSISTENT: f64 = 1e-3;
 /// method: the two agree if both lie below it.
 const NEGLIGIBLE: f64 = 1e-6;
 
-/// The spectral radius `max |z_i|` of a closed-loop state matrix `a`, or `None` if `a` is not finite or no consistent
-/// answer was found (never a wrong number).
+/// The spectral radius `max |z_i|` of a closed-loop state matrix `a`, or `None` if `a` is not
+/// finite, has entries beyond 1e150 (the balancing squares norms), or no consistent answer was
+/// found: never a wrong number.
 ///
 /// Three steps, each for a reason:
 /// 1. Balancing (Parlett and Reinsch, the modified 2-norm LAPACK `gebal` scaling of
@@ -303,15 +304,17 @@ const NEGLIGIBLE: f64 = 1e-6;
 ///    convergence, at most 10 000 iterations): the radius to rounding.
 /// 3. A verification independent of the QR iteration: Gelfand's formula
 ///    `rho(A) = lim ||A^n||^(1/n)`, with `n = 2^20` by repeated normalised squaring, an upper
-///    bound in exact arithmetic that is tight to about 4e-5 (see [`GELFAND_SQUARINGS`]). The
-///    Schur radius is returned only if it agrees with it to [`CONSISTENT`]; otherwise the
-///    Schur form of the transpose (same eigenvalues, a different rounding path) is tried, and if
-///    neither agrees the answer is `None`.
+///    bound in exact arithmetic that is tight to about 4e-5. The Schur radius is returned only
+///    if it agrees with it to 1e-3 relative (or both are below 1e-6 `||A||_F`, rounding level);
+///    otherwise the Schur form of the transpose (same eigenvalues, a different rounding path)
+///    is tried, and if neither agrees the answer is `None`. Gelfand alone would be slower to
+///    converge and less accurate; the Schur form alone is what misreported.
 pub fn spectral_radius(a: Square) -> Option<f64> {
     if !a.iter().all(|x| x.is_finite()) {
         return None;
     }
-    // Guard the balancing loop (it squares norms and scales by 2 until they match).
+    // Guard the balancing loop (it squares norms and scales by 2 until they match): finite
+    // norms keep it finite.
     if a.amax() > 1e150 {
         return None;
     }
@@ -332,6 +335,7 @@ pub fn spectral_radius(a: Square) -> Option<f64> {
         .find(|&r| agrees(r))
 }
 
+/// The largest `|z|` of the real Schur form of `a`; `None` if the QR iteration does not converge.
 pub(crate) fn schur_radius(a: Square) -> Option<f64> {
     let schur = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)?;
     let ev = schur.complex_eigenvalues();

@@ -34,6 +34,11 @@
 //! are `1 + L`). Nonlinear parts (torque limit, quantisation, noise, the unilateral clamp,
 //! Hunt-Crossley) are not modelled.
 //!
+//! A loop is stable when its spectral radius ([`ClosedLoop::spectral_radius`]) is below 1. The
+//! state matrices mix a stiff contact with slow filter states (entries from 1e-8 to 1e10), so
+//! [`spectral_radius`] balances the matrix before the QR iteration and checks the result against
+//! Gelfand's formula: it returns the radius to rounding, or `None`, never a misreport.
+//!
 //! ```
 //! use contact_core::analysis::{bandwidth_hz, Loop};
 //! use contact_core::controller::Feedback;

@@ -468,8 +468,9 @@ fn block() -> impl Strategy<Value = (bool, f64, f64)> {
 }
 
 proptest! {
-    /// The radius equals the largest |pole| to 1e-9 for stable and unstable matrices, also
-    /// under similarity transforms that spread the entries over up to 24 decades.
+    /// The radius equals the largest |pole| to 1e-11, for stable and unstable matrices, also
+    /// under similarity transforms that spread the entries over up to 24 decades (where a QR
+    /// iteration on the unbalanced matrix misses it by up to 9e2 relative).
     #[test]
     fn radius_of_hidden_poles(
         blocks in [block(), block(), block(), block(), block()],
@@ -478,7 +479,7 @@ proptest! {
     ) {
         let (a, rho) = hidden_poles(&blocks, &h, &d);
         let r = spectral_radius(a);
-        prop_assert!(r.is_some_and(|r| (r - rho).abs() <= 1e-9 * rho.max(1.0)), "{r:?} vs {rho}");
+        prop_assert!(r.is_some_and(|r| (r - rho).abs() <= 1e-11 * rho.max(1.0)), "{r:?} vs {rho}");
     }
 }
 
