@@ -5,6 +5,8 @@ come from scripts/design_search.py, whose evaluation these tests reuse)."""
 from __future__ import annotations
 
 import importlib.util
+import math
+import struct
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -121,6 +123,19 @@ def test_spectral_radius_matches_stability() -> None:
     bad = cr.Scenario.paper("steel", "accel_velocity", accelerometer_bandwidth_hz=200.0)
     rb = cr.spectral_radius(bad, "force")
     assert rb is not None and rb > 1.0
+
+
+def test_spectral_radius_is_continuous_across_ulps_of_damping() -> None:
+    # The robust force loop at the map's 5.6e5 N/m, zeta 0.31 point: an unbalanced QR iteration
+    # reported radii of 1.2 to 2.5 at about one b_e in four here, for a loop whose radius is
+    # 0.96650250600882 (LAPACK's dgeev on the same state matrix).
+    k_e = struct.unpack("<d", struct.pack("<Q", 0x4121294AA67F5974))[0]
+    b_e = struct.unpack("<d", struct.pack("<Q", 0x40509101C3B3AEF0))[0]
+    s = cr.Scenario.robust("steel").replace(k_e=k_e, b_e=b_e)
+    for _ in range(40):
+        r = cr.spectral_radius(s.replace(b_e=b_e), "force")
+        assert r is not None and abs(r - 0.96650250600882) < 1e-9, (b_e, r)
+        b_e = math.nextafter(b_e, math.inf)
 
 
 def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
