@@ -27,7 +27,7 @@ fn trace() -> (contact_core::sim::SimConfig<f64>, Vec<TickRecord<f64>>) {
     (config, trace)
 }
 
-/// The pacing spin of `record_state` (shorter than the runner's 150 us default: what matters
+/// The pacing spin of `record_state` (shorter than the runner's 250 us default: what matters
 /// is that the lines stay warm across it).
 const SPIN: Duration = Duration::from_micros(20);
 
@@ -100,11 +100,10 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
                             std::hint::spin_loop();
                         }
                     }
-                    // On the stack before the clock starts, as the tick's record is.
-                    let state = black_box(StateMsg {
+                    let state = StateMsg {
                         record: trace[k],
                         has_truth: true,
-                    });
+                    };
                     k = (k + 1) % trace.len();
                     let a = Instant::now();
                     let b = Instant::now();

@@ -90,7 +90,7 @@ struct Args {
     /// Pin the recorder's writer thread to this CPU (put it beside, not on, the control CPU).
     #[arg(long, value_name = "N")]
     writer_cpu: Option<usize>,
-    /// Host pacing: spin this many microseconds before each release (default 150).
+    /// Host pacing: spin this many microseconds before each release (default 250).
     #[arg(long, value_name = "US")]
     spin_us: Option<u64>,
     /// Run over the serial line to a device (e.g. a running `contact-emulator`) on PATH.

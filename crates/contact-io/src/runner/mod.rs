@@ -64,7 +64,7 @@ pub struct RunnerConfig {
 
 impl RunnerConfig {
     /// The default [`RunnerConfig::spin`].
-    pub const DEFAULT_SPIN: Duration = Duration::from_micros(150);
+    pub const DEFAULT_SPIN: Duration = Duration::from_micros(250);
 
     /// The run of a [`SimConfig`]: its period, length and f_d; unpaced.
     pub fn from_sim(config: &SimConfig<f64>) -> Self {

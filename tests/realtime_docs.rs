@@ -1,0 +1,110 @@
+//! The timing tables of `docs/realtime.md` and `docs/benchmarks.md` are written by their
+//! scripts (`scripts/realtime_load.sh`, `scripts/recorder_bench.sh`); their figures depend on
+//! the machine, so no test can regenerate them. What is checked is that the tables are the
+//! scripts' output for today's code: every row the load script writes is there with all its
+//! columns, and the recorder table is the same in both documents and names exactly the
+//! `recorder/` benches that `benches/io.rs` defines.
+
+use std::path::Path;
+
+fn read(path: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(path))
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The text between `<!-- name:begin -->` and `<!-- name:end -->`.
+fn block<'a>(text: &'a str, name: &str, path: &str) -> &'a str {
+    let begin = format!("<!-- {name}:begin -->");
+    let end = format!("<!-- {name}:end -->");
+    let i = text
+        .find(&begin)
+        .unwrap_or_else(|| panic!("{path}: no {begin}"));
+    let k = text
+        .find(&end)
+        .unwrap_or_else(|| panic!("{path}: no {end}"));
+    text[i + begin.len()..k].trim()
+}
+
+/// The table rows of a block (lines starting with `|`, header and rule included).
+fn rows(block: &str) -> Vec<Vec<&str>> {
+    block
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect()
+}
+
+#[test]
+fn the_load_table_has_every_run_the_script_makes() {
+    let doc = read("docs/realtime.md");
+    let script = read("scripts/realtime_load.sh");
+    let b = block(&doc, "realtime-load", "docs/realtime.md");
+    assert!(
+        b.contains("`bash scripts/realtime_load.sh"),
+        "the table names its command: {b}"
+    );
+    let table = rows(b);
+    let header = &table[0];
+    for label in [
+        "host clock, best effort, no load",
+        "host clock, policy off",
+        "host clock, best effort",
+        "pty, emulator free-running",
+    ] {
+        assert!(script.contains(&format!("\"{label}\"")), "{label}");
+        let row = table
+            .iter()
+            .find(|r| r[0] == label)
+            .unwrap_or_else(|| panic!("no row {label:?} in docs/realtime.md: regenerate it"));
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        assert!(!row[1].starts_with("run failed"), "{row:?}");
+    }
+    for column in [
+        "wake-up latency",
+        "steal",
+        "load average",
+        "policy in force",
+    ] {
+        assert!(
+            header.iter().any(|h| h.contains(column)),
+            "{column}: {header:?}"
+        );
+    }
+}
+
+#[test]
+fn the_recorder_table_names_the_benches_of_today() {
+    let rt = read("docs/realtime.md");
+    let bm = read("docs/benchmarks.md");
+    let a = block(&rt, "recorder-bench", "docs/realtime.md");
+    let b = block(&bm, "recorder-bench", "docs/benchmarks.md");
+    assert_eq!(a, b, "the two documents show one run");
+    assert!(a.contains("`bash scripts/recorder_bench.sh`"), "{a}");
+    let named: Vec<String> = rows(a)
+        .iter()
+        .skip(2)
+        .map(|r| r[0].trim_matches('`').to_string())
+        .collect();
+    let bench = read("benches/io.rs");
+    let script = read("scripts/recorder_bench.sh");
+    for name in [
+        "record_state",
+        "record_state_cold",
+        "record_state_burst64",
+        "clock_only",
+    ] {
+        assert!(
+            bench.contains(&format!("\"{name}\"")),
+            "{name} in benches/io.rs"
+        );
+        assert!(
+            script.contains(&format!("\"{name}\"")),
+            "{name} in the script"
+        );
+        assert!(
+            named.contains(&format!("recorder/{name}")),
+            "recorder/{name} not in the table: regenerate it ({named:?})"
+        );
+    }
+    assert_eq!(named.len(), 4, "{named:?}");
+}
