@@ -56,6 +56,14 @@ MC_SELECT_DRAWS = 24
 BOUNCE_SCALE = 0.005  # s off the surface that a bounce adds 1 to the violation for
 MC_SELECT_SEED = 3000
 MC_REQUIRED = 0.95
+# The timing over the spread: a finalist's reduced Monte Carlo also counts, per surface, the
+# draws that meet every limit one draw is judged on (settled without a bounce within
+# `SETTLE_MAX`, post-contact within `POST_MAX`, the oscillation and pulse limits), ranked after
+# the bounce and before the map, as a fraction of all the draws (the sponge's count stays near
+# zero for every law, so a least count over the surfaces would rank by noise). The nominal timing aims
+# at a margin: every settle and post time `TIMING_MARGIN` (a fraction of its limit) inside it,
+# so that the law the rig's spread moves is not chosen at the edge.
+TIMING_MARGIN = 0.15
 CHECKED = 6
 PER_LAW = 3  # switch criteria of one law among a stage's finalists
 STARTS = 2  # law triples of stage 1 refined separately
@@ -261,6 +269,25 @@ class Figures:
         m += [1.0 - self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) for e in PULSE_SURFACES]
         return max(-1e9, min(m))
 
+    def timing_slack(self) -> float:
+        """The least relative margin of the settle and post times to their limits, over the
+        surfaces (negative when one is missed)."""
+        m = [1.0 - self.settle[e] / SETTLE_MAX for e in SURFACES]
+        m += [1.0 - self.post[e] / POST_MAX for e in SURFACES]
+        return max(-1e9, min(m))
+
+    def meets(self, env: str, ref: "Figures") -> bool:
+        """Whether the run on `env` meets every limit one surface is judged on: settled without
+        a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and, where they apply, the
+        oscillation and pulse limits."""
+        ok = self.verdict[env] == "settled" and self.bounces[env] == 0
+        ok = ok and self.settle[env] <= SETTLE_MAX and self.post[env] <= POST_MAX
+        if env in ("cardboard", "steel"):
+            ok = ok and self.osc[env] <= OSC_RATIO * ref.osc[env]
+        if env in PULSE_SURFACES:
+            ok = ok and self.pulse[env] <= PULSE_RATIO * ref.pulse[env]
+        return ok
+
     def violation(self, ref: "Figures") -> float:
         """Sum of the relative constraint violations (0: every constraint holds)."""
         v = 0.0
@@ -379,6 +406,18 @@ ANCHOR = Candidate(
     z_l=0.0, p_l=0.0, k_v=127.23669031200644, w_v=0.0, w_hv=0.0,
     post_contact_gain=0.17006192073337756, settle_dwell=0.01, settle_band=0.05,
 )
+
+#: The preset chosen before the timing over the spread entered the ranking (bounce-free first,
+#: then the map): the check runs it beside the finalists, so the search never ends below it.
+INCUMBENT = Candidate(
+    k_f=108.25214511950172, z_f=0.0, p_f=0.0, k_a=16739.577974487078, w_a=209.65258771803147,
+    w_h=0.0, z_l=0.0, p_l=0.0, k_v=101.78935224960516, w_v=0.0, w_hv=0.0,
+    post_contact_gain=0.14795387103803848, settle_dwell=0.002, settle_band=0.05,
+)
+
+#: The finalist of the search's check with the most draws in time, at the cost of bounce-free
+#: draws and map points (its acceleration gain is the anchor's doubled, the preset's x 0.8).
+TIMELIER = replace(INCUMBENT, k_a=ANCHOR.k_a * 2.0)
 
 F_AXIS = ("k_f", "z_f", "p_f")
 A_AXIS = ("k_a", "w_a", "w_h", "z_l", "p_l")
@@ -523,38 +562,45 @@ def say(line: str) -> None:
 
 @dataclass
 class Scored:
-    """A finalist: its nominal violation and slack, its Monte Carlo counts (settled without a
-    bounce, per surface, and the draws that also meet the timing limits), its map score."""
+    """A finalist: its nominal violation, slack and timing slack, its Monte Carlo counts per
+    surface (settled without a bounce; meeting every limit of a draw, the timing too), its map
+    score."""
 
     cand: Candidate
     violation: float
     slack: float
     mc_ok: tuple[int, ...]
-    mc_timely: int
+    mc_timely: tuple[int, ...]
     draws: int
     score: int
     stable: bool
+    timing_slack: float = 0.0
 
     def key(self) -> tuple:
-        """Stable loops, then the least nominal violation (0: every constraint), then the Monte Carlo up to
-        `MC_REQUIRED` on every surface, then the map, then the rest of the Monte Carlo."""
+        """Stable loops, then the least nominal violation (0: every constraint), then the Monte
+        Carlo's bounce-free draws on the worst surface, then, for laws at `MC_REQUIRED` or more
+        there, the draws meeting every limit (the timing) of all surfaces' draws, the nominal
+        timing margin up to `TIMING_MARGIN` and the map, then the rest of the Monte Carlo."""
         worst = min(self.mc_ok) / self.draws
+        timely = sum(self.mc_timely) / (len(self.mc_timely) * self.draws)
         return (
             self.stable,
             -round(self.violation, 6),
-            min(worst, MC_REQUIRED),
+            worst,
+            timely if worst >= MC_REQUIRED else 0.0,
+            min(round(self.timing_slack, 6), TIMING_MARGIN),
             self.score if worst >= MC_REQUIRED else 0,
             sum(self.mc_ok),
-            self.mc_timely,
             self.slack,
         )
 
     def line(self) -> str:
         ok = ", ".join(f"{e} {n}/{self.draws}" for e, n in zip(SURFACES, self.mc_ok))
+        timely = ", ".join(f"{n}" for n in self.mc_timely)
         return (
-            f"violation {self.violation:.3f}, Monte Carlo settled without a bounce: {ok} "
-            f"(timely {self.mc_timely}/{3 * self.draws}), map {self.score:3d}/153, "
-            f"linear loops stable: {self.stable}"
+            f"violation {self.violation:.3f}, timing slack {self.timing_slack:.2f}, Monte Carlo "
+            f"settled without a bounce: {ok}; meeting every limit: {timely}; "
+            f"map {self.score:3d}/153, linear loops stable: {self.stable}"
         )
 
 
@@ -565,13 +611,9 @@ def score_candidate(c: Candidate, base: cr.Scenario, ref: Figures, points, draws
     mc = monte_carlo(s, draws, seed, noise=True)
     mres = evaluate_map(base, {k: [v] for k, v in c.controller().items()}, points)
     ok = tuple(sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in SURFACES)
-    timely = sum(
-        g.verdict[e] == "settled" and g.bounces[e] == 0 and g.settle[e] <= SETTLE_MAX and g.post[e] <= POST_MAX
-        for e in SURFACES
-        for g in mc[e]
-    )
+    timely = tuple(sum(g.meets(e, ref) for g in mc[e]) for e in SURFACES)
     return Scored(c, f.violation(ref), f.slack(ref), ok, timely, draws, int(mres.score[0]),
-                  bool((mres.radius < 1.0).all()))
+                  bool((mres.radius < 1.0).all()), f.timing_slack())
 
 
 #: Corner rigs of the Monte Carlo's spread, where a bounce comes first (a heavy link, a weak
@@ -622,12 +664,14 @@ def run_stage(name, axes, base, ref, points, finalists, draws):
     figs = evaluate_constraints(base, grid)
     viol = np.array([f.violation(ref) for f in figs])
     slack = np.array([f.slack(ref) for f in figs])
+    timing = np.array([min(round(f.timing_slack(), 6), TIMING_MARGIN) for f in figs])
     corner = corner_score(base, grid)
     # The finalists: least violation, then the most corner rigs settled without a bounce, then
-    # most slack, among the candidates whose linear loops are stable at every map point, at most
-    # `PER_LAW` switch criteria per law.
+    # the nominal timing margin up to `TIMING_MARGIN`, then most slack, among the candidates
+    # whose linear loops are stable at every map point, at most `PER_LAW` switch criteria per
+    # law.
     order, per_law = [], {}
-    for i in np.lexsort((-slack, -corner, np.round(viol, 6))):
+    for i in np.lexsort((-slack, -timing, -corner, np.round(viol, 6))):
         c = cands[i]
         law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain)
         if per_law.get(law, 0) >= PER_LAW or not linear_loops_stable(base, c, points):
@@ -694,8 +738,8 @@ def cmd_search(args) -> None:
             every += scored
             best = pick(scored + [best])
     # The check: the best few (distinct) finalists with the full Monte Carlo of the evaluation,
-    # seeds as there.
-    top, seen = [], set()
+    # seeds as there, and the earlier preset beside them.
+    top, seen = [], {INCUMBENT}
     for s in sorted(every, key=Scored.key, reverse=True):
         if s.cand not in seen:
             seen.add(s.cand)
@@ -707,6 +751,9 @@ def cmd_search(args) -> None:
     say(f"check: the best {len(top)} finalists with {draws_full} draws per surface (the evaluation's seeds):")
     for s in checked:
         say(f"  {s.line()}")
+    incumbent = score_candidate(INCUMBENT, base, ref, points, draws_full, SEED)
+    say(f"  the earlier preset (bounce-free, then the map): {incumbent.line()}")
+    checked.append(incumbent)
     best = pick(checked)
     say(f"best (seed {args.seed}): {best.line()}")
     say(f"  {best.cand}")
@@ -903,11 +950,18 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
     return table(["laws, feedback", "surface", "verdict", "bounces", "peak force", "settles"], rows)
 
 
-def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int]]:
+MCRuns = dict[str, tuple[list[cr.Scenario], list[Figures]]]
+
+
+def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int], MCRuns]:
+    """The Monte Carlo table, the bounce-free counts with noise on, and the noisy draws with
+    their figures (for the timing section)."""
     rows = []
     counts: dict[str, int] = {}
+    runs: MCRuns = {}
     for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
-        figs = [draw_figures(s) for s in mc_draws(env, SEED + n, noise)]
+        rigs = mc_draws(env, SEED + n, noise)
+        figs = [draw_figures(s) for s in rigs]
         ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
@@ -936,8 +990,9 @@ def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int]]:
         rows.append(cells)
         if noise:
             counts[env] = sum(ok)
+            runs[env] = (rigs, figs)
         if env == "steel" and not noise:
-            steel = (mc_draws(env, SEED + n, noise), figs)
+            steel = (rigs, figs)
     header = [
         "surface",
         "settled, no bounce",
@@ -967,7 +1022,162 @@ def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int]]:
         f"\n\nOn steel without noise, {int(bounced.sum())} of {len(draws)} draws {what}. Their mean "
         "factors, against those of the other draws: " + "; ".join(parts) + "."
     )
-    return table(header, rows) + note, counts
+    return table(header, rows) + note, counts, runs
+
+
+#: Bins of the force loop's gain factor `k_amp k_s` of a draw (against the nominal rig), and the
+#: speeds of the transition's force law tried on the draws (`k_f` scaled, the post-contact loop
+#: kept).
+LOOP_BINS = (0.49, 0.7, 0.85, 1.0, 1.15, 1.3, 1.69)
+LOOP_SCALES = tuple(float(x) for x in np.geomspace(0.63, 2.0, 6))
+POST_SCALES = tuple(float(x) for x in np.geomspace(0.5, 2.0, 5))
+
+
+def loop_factor(s: cr.Scenario, nominal: cr.Scenario) -> float:
+    """How much a draw moves the force loop's gain `k_amp k_s k_f / l`: its amplifier factor
+    times its force-sensor factor (the law and the link are the nominal ones)."""
+    return (s.amplifier_gain / nominal.amplifier_gain) * (s.force_gain / nominal.force_gain)
+
+
+def spread_above(q: float) -> float:
+    """The fraction of the rig's spread whose factor `k_amp k_s` is at least `q`: the product
+    of two independent uniform factors in [1 - MC_SPREAD, 1 + MC_SPREAD], integrated exactly
+    over the first (midpoint rule on a fine grid, closed form in the second)."""
+    lo, hi = 1.0 - MC_SPREAD, 1.0 + MC_SPREAD
+    u = lo + (hi - lo) * (np.arange(20000) + 0.5) / 20000
+    return float(np.mean(np.clip((hi - q / u) / (hi - lo), 0.0, 1.0)))
+
+
+def speed_scaled(s: cr.Scenario, g: float, h: float = 1.0) -> cr.Scenario:
+    """`s` with the transition's force law `g` times faster and the post-contact force loop `h`
+    times faster (its factor times `h / g`)."""
+    num, den = s.g_f
+    return s.replace(g_f=(tuple(x * g for x in num), den), post_contact_gain=s.post_contact_gain * h / g)
+
+
+def timing_counts(figs: list[Figures], env: str, ref: Figures) -> tuple[int, int, int]:
+    """Draws settled without a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and
+    meeting every limit."""
+    settle = sum(f.verdict[env] == "settled" and f.bounces[env] == 0 and f.settle[env] <= SETTLE_MAX for f in figs)
+    return settle, sum(f.post[env] <= POST_MAX for f in figs), sum(f.meets(env, ref) for f in figs)
+
+
+def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
+    """The timing over the rig's spread: settle and post times against the draws' force-loop
+    factor, what speed of the transition's force law covers most of the spread, and the preset
+    against the earlier one (bounce-free, then the map)."""
+    nominal = cr.Scenario.robust("steel")
+    rows = []
+    hard: dict[str, np.ndarray] = {}
+    for env in SURFACES:
+        rigs, figs = runs[env]
+        p = np.array([loop_factor(s, nominal) for s in rigs])
+        settle = np.array([f.settle[env] for f in figs])
+        post = np.array([f.post[env] for f in figs])
+        if env != "sponge":
+            hard[env] = post * p
+        for k, (lo, hi) in enumerate(zip(LOOP_BINS[:-1], LOOP_BINS[1:])):
+            last = k == len(LOOP_BINS) - 2
+            j = np.flatnonzero((p >= lo) & ((p <= hi) if last else (p < hi)))
+            if not len(j):
+                rows.append([env, f"{lo:.2f}-{hi:.2f}", "0", "-", "-", "-"])
+                continue
+            sub = [figs[i] for i in j]
+            n_settle, n_post, n_all = timing_counts(sub, env, ref)
+            rows.append(
+                [
+                    env,
+                    f"{lo:.2f}-{hi:.2f}",
+                    f"{len(j)}",
+                    f"{fmt_s(float(np.median(settle[j])))} / {n_settle}",
+                    f"{fmt_s(float(np.median(post[j])))} / {n_post}",
+                    f"{n_all}",
+                ]
+            )
+    text = table(
+        [
+            "surface",
+            "k_amp k_s factor",
+            "draws",
+            "settle median / within 150 ms, no bounce",
+            "post median / within 100 ms",
+            "meeting every limit",
+        ],
+        rows,
+    )
+    # On the hard surfaces the switch comes at about C / p: the post time times the factor.
+    parts = []
+    for env, c in hard.items():
+        c = c[np.isfinite(c)]
+        q = float(np.median(c)) / POST_MAX
+        parts.append(
+            f"{env} {np.median(c) * 1000:.0f} ms (5-95 %: {np.percentile(c, 5) * 1000:.0f}-"
+            f"{np.percentile(c, 95) * 1000:.0f} ms), so post-contact within 100 ms needs a factor of "
+            f"{q:.2f} or more, {100 * spread_above(q):.0f} % of the spread"
+        )
+    text += (
+        "\n\nOn cardboard and steel the switch to post-contact comes at about C / p for a draw of "
+        "factor p: the post time times the factor has a median of " + "; ".join(parts) + "."
+    )
+    # The same law with its transition's and its post-contact force loops faster or slower: the
+    # most of the spread any speeds of the two loops cover.
+    srows, best, most = [], (0, 0.0, 0.0, ""), [0, 0, 0]
+    for g in LOOP_SCALES:
+        cells = [f"{g:.2f}"]
+        for h in POST_SCALES:
+            counts = []
+            for env in SURFACES:
+                figs = [draw_figures(speed_scaled(s, g, h)) for s in runs[env][0]]
+                counts.append(timing_counts(figs, env, ref)[2])
+            cells.append(f"{sum(counts)} ({' / '.join(str(n) for n in counts)})")
+            best = max(best, (sum(counts), g, h, " / ".join(str(n) for n in counts)))
+            most = [max(a, b) for a, b in zip(most, counts)]
+        srows.append(cells)
+    text += (
+        "\n\nThe preset with its two force loops faster or slower, on the same draws, noise on: "
+        "the draws meeting every limit, of 600 (sponge / cardboard / steel, of 200 each):\n\n"
+    )
+    text += table(["transition `k_f` x"] + [f"post-contact loop x {h:.2f}" for h in POST_SCALES], srows)
+    text += (
+        f"\n\nThe best pair of speeds (transition x {best[1]:.2f}, post-contact x {best[2]:.2f}) "
+        f"meets every limit in {best[0]} of {3 * MC_DRAWS} draws ({best[3]}). The most any pair "
+        f"covers on one surface: " + ", ".join(f"{e} {n}/{MC_DRAWS}" for e, n in zip(SURFACES, most)) + "."
+    )
+    sponge = cr.Scenario.robust("sponge")
+    travel = F_D / sponge.k_e
+    band = nominal.settle_band * F_D / sponge.k_e
+    text += (
+        f" On the sponge, the force reaches f_d at the approach speed "
+        f"{travel / sponge.approach_speed * 1000:.0f} ms after contact, so a law meets the 100 ms "
+        f"post-contact limit there only by driving the tip in faster than the approach speed, and "
+        f"the 150 ms settling only by stopping it within the settle band of "
+        f"+-{band * 1000:.1f} mm about the {travel * 1000:.1f} mm yield and holding it there against "
+        f"the force noise."
+    )
+    # The preset against the earlier one: what the timing over the spread costs on the map.
+    rows = []
+    laws = (
+        ("preset", None),
+        ("earlier preset (bounce-free, then the map)", INCUMBENT),
+        ("the check's timeliest finalist (`k_a` x 0.8)", TIMELIER),
+    )
+    for name, c in laws:
+        s = nominal if c is None else nominal.replace(**c.controller())
+        m = evaluate_map(s, one(s), points)
+        f = evaluate_constraints(s, one(s))[0]
+        cells = [name, f"{int(m.score[0])}", f"{fmt_s(f.settle['sponge'])}", f"{f.timing_slack():.2f}"]
+        for n, env in enumerate(SURFACES):
+            figs = runs[env][1] if c is None else [draw_figures(d) for d in mc_draws(env, SEED + n, True, s)]
+            ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
+            cells.append(f"{ok} / {timing_counts(figs, env, ref)[2]}")
+        rows.append(cells)
+    header = ["law", "map: settled, no bounce", "nominal sponge settle", "nominal timing slack"]
+    header += [f"{e}: no bounce / every limit" for e in SURFACES]
+    text += (
+        "\n\nThe preset against the earlier one, and against the law that buys the most timing with "
+        "bounce-free draws and map points (Monte Carlo, noise on, 200 draws per surface):\n\n"
+    )
+    return text + table(header, rows)
 
 
 def section_margin(ref: Figures) -> str:
@@ -1171,7 +1381,8 @@ def cmd_evaluate(args) -> None:
     sections["constraints"], figs = section_constraints(confs, ref)
     sections["compare"] = section_compare(maps, points)
     sections["figures"] = section_figures(confs)
-    sections["montecarlo"], mc = section_montecarlo(ref)
+    sections["montecarlo"], mc, runs = section_montecarlo(ref)
+    sections["timing"] = section_timing(ref, runs, points)
     sections["headline"] = section_headline(maps, figs, ref, len(points), mc)
     sections["margin"] = section_margin(ref)
     sections["bounds"] = section_bounds(points)

@@ -132,20 +132,62 @@ def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
     assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
 
 
-def test_the_selection_ranks_constraints_then_monte_carlo_then_map(design: ModuleType) -> None:
+def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(design: ModuleType) -> None:
     c = design.ANCHOR
 
-    def scored(violation: float, ok: tuple[int, int, int], score: int, stable: bool = True):
-        return design.Scored(c, violation, 0.0, ok, 0, 24, score, stable)
+    def scored(violation: float, ok: tuple[int, int, int], score: int, stable: bool = True,
+               timely: tuple[int, int, int] = (0, 0, 0), timing_slack: float = 0.0):
+        return design.Scored(c, violation, 0.0, ok, timely, 24, score, stable, timing_slack)
 
     robust = scored(0.0, (24, 24, 23), 70)
-    fragile = scored(0.0, (24, 24, 12), 90)
-    infeasible = scored(0.1, (24, 24, 24), 100)
-    unstable = scored(0.0, (24, 24, 24), 100, stable=False)
-    # 23/24 reaches the 95 % asked, so among such laws the map decides.
+    fragile = scored(0.0, (24, 24, 12), 90, timely=(24, 24, 12))
+    infeasible = scored(0.1, (24, 24, 24), 100, timely=(24, 24, 24))
+    unstable = scored(0.0, (24, 24, 24), 100, stable=False, timely=(24, 24, 24))
+    # 23/24 reaches the 95 % asked, so among such laws the timing, then the margin, then the
+    # map decide.
     better_map = scored(0.0, (24, 23, 24), 75)
-    ranked = sorted([fragile, infeasible, unstable, robust, better_map], key=design.Scored.key, reverse=True)
-    assert ranked == [better_map, robust, fragile, infeasible, unstable]
+    with_margin = scored(0.0, (24, 23, 24), 60, timing_slack=0.2)
+    timely = scored(0.0, (24, 23, 24), 50, timely=(1, 10, 10))
+    ranked = sorted([fragile, infeasible, unstable, robust, better_map, with_margin, timely],
+                    key=design.Scored.key, reverse=True)
+    assert ranked == [timely, with_margin, better_map, robust, fragile, infeasible, unstable]
+    # A bounce-free draw more on the worst surface outranks any timing.
+    assert design.Scored.key(scored(0.0, (24, 24, 24), 40)) > design.Scored.key(timely)
+    # The timing counts every surface's draws together: more draws in time on steel outrank one
+    # more on the sponge.
+    sponge = scored(0.0, (24, 24, 24), 50, timely=(2, 10, 10))
+    steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 12))
+    assert design.Scored.key(steel) > design.Scored.key(sponge)
+
+
+def test_a_draw_meets_every_limit_only_in_time(design: ModuleType) -> None:
+    ref = design.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    f = design.evaluate_constraints(s, design.one(s))[0]
+    assert all(f.meets(e, ref) for e in design.SURFACES)
+    assert f.timing_slack() == pytest.approx(min(
+        [1 - f.settle[e] / design.SETTLE_MAX for e in design.SURFACES]
+        + [1 - f.post[e] / design.POST_MAX for e in design.SURFACES]))
+    f.post["steel"] = design.POST_MAX + 1e-3
+    assert not f.meets("steel", ref) and f.meets("cardboard", ref)
+    f.post["steel"], f.pulse["steel"] = 0.05, 10.0
+    assert not f.meets("steel", ref)
+    f.pulse["steel"], f.settle["sponge"] = 0.0, design.SETTLE_MAX + 1e-3
+    assert f.meets("steel", ref) and not f.meets("sponge", ref)
+    assert f.timing_slack() < 0
+
+
+def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors(design: ModuleType) -> None:
+    lo, hi = 1 - design.MC_SPREAD, 1 + design.MC_SPREAD
+    assert design.spread_above(lo * lo) == pytest.approx(1.0)
+    assert design.spread_above(hi * hi) == pytest.approx(0.0, abs=1e-9)
+    rng = np.random.default_rng(7)
+    p = rng.uniform(lo, hi, 200_000) * rng.uniform(lo, hi, 200_000)
+    for q in (0.6, 0.95, 1.0, 1.3):
+        assert design.spread_above(q) == pytest.approx(float((p >= q).mean()), abs=5e-3)
+    nominal = cr.Scenario.robust("steel")
+    draw = nominal.replace(amplifier_gain=nominal.amplifier_gain * 0.8, force_gain=nominal.force_gain * 1.25)
+    assert design.loop_factor(draw, nominal) == pytest.approx(1.0)
 
 
 def test_a_bounce_costs_more_the_longer_the_tip_is_off(design: ModuleType) -> None:

@@ -18,8 +18,9 @@ pub const ROBUST_W_A: f64 = 209.652_587_718_031_47;
 /// 4100/75 at DC).
 pub const ROBUST_K_V: f64 = 101.789_352_249_605_16;
 /// Factor on G_f in post-contact mode: the slow post-contact force loop that rejects the f_d
-/// pulse of Figs. 9-10.
-pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.147_953_871_038_038_48;
+/// pulse of Figs. 9-10 (the search's choice among the laws bounce-free over the rig's spread,
+/// by the draws that also keep every timing and pulse limit).
+pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.138_869_406_127_556_58;
 /// Dwell in the settle band before the switch to post-contact, s (the paper's machine: 20 ms).
 pub const ROBUST_SETTLE_DWELL: f64 = 0.002;
 /// Settle band of the switch to post-contact, a fraction of f_d (the paper's machine: 5 %).
