@@ -56,20 +56,35 @@ fn wall_ns(origin: Instant) -> u64 {
 /// measured the same way in the same iteration, is subtracted, so the figure is the push.
 /// `clock_only` is that correction. The benchmarking thread runs as a control thread does,
 /// under the best-effort real-time policy (`SCHED_FIFO` 80 and memory locked where granted,
-/// printed), so other processes on this shared machine do not preempt it mid-push; the writer
-/// keeps its ordinary priority. A push that found the ring full would be a drop: none is
+/// printed), so other processes on this shared machine do not preempt it mid-push, and pinned
+/// to the last CPU with the writer on CPU 0, as `scripts/realtime_load.sh` runs the loop (the
+/// writer's encoding and compression would otherwise evict the pushing thread's cache while it
+/// sleeps); the writer keeps its ordinary priority. A push that found the ring full would be a drop: none is
 /// (asserted).
 fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
     let (config, trace) = trace();
-    let (status, restore) = realtime::apply(&RealtimeConfig::new(Realtime::BestEffort))
-        .expect("best effort never refuses");
+    // As the load script runs a loop: the control thread on the last CPU, the writer on CPU 0.
+    let cpus = std::thread::available_parallelism().map_or(1, usize::from);
+    let (control_cpu, writer_cpu) = if cpus >= 2 {
+        (Some(cpus - 1), Some(0))
+    } else {
+        (None, None)
+    };
+    let (status, restore) = realtime::apply(&RealtimeConfig {
+        cpu: control_cpu,
+        ..RealtimeConfig::new(Realtime::BestEffort)
+    })
+    .expect("best effort never refuses");
     eprintln!("recorder benches: {status}");
     let path = std::env::temp_dir().join(format!("contact-bench-{}.mcap", std::process::id()));
     let mut recorder = Recorder::create(
         &path,
         &config_json(&config),
         &run_metadata(config.dt, &[]),
-        RecorderOptions::default(),
+        RecorderOptions {
+            writer_cpu,
+            ..RecorderOptions::default()
+        },
     )
     .expect("a temporary recording");
     let mut group = c.benchmark_group("recorder");

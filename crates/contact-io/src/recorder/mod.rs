@@ -419,10 +419,11 @@ impl Recorder {
         false
     }
 
-    /// Touch what the next push writes (its slot in the ring, the `failed` flag), without
-    /// pushing anything: call it off the deadline (the runner does, in the pacing spin before
-    /// each release), so the push in the tick finds its cache lines and page mappings warm
-    /// instead of refetching them after the pacing sleep. Wait-free, no system call.
+    /// Touch what the next push writes (its slot in the ring, the ring's write index, the
+    /// `failed` flag), without pushing anything: call it off the deadline (the runner does, in
+    /// the pacing spin before each release), so the push in the tick finds its cache lines and
+    /// page mappings warm instead of refetching them after the pacing sleep. Wait-free, no
+    /// system call.
     #[inline]
     pub fn prepare(&mut self) {
         std::hint::black_box(self.failed());
@@ -432,6 +433,9 @@ impl Recorder {
                 // Overwritten by the next push; never committed, so never read.
                 slot.write(filler());
             }
+            // Committing nothing stores the ring's write index unchanged: its cache line comes
+            // to this CPU now (the writer reads it every drain), not in the push.
+            chunk.fill_from_iter(std::iter::empty());
         }
     }
 
