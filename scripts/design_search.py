@@ -257,6 +257,19 @@ class Figures:
             out.append(f"command {self.command:.1f}")
         return out
 
+    def take_impact(self, env: str, run: cr.Run) -> None:
+        """Fills in the figures of the impact run `run` on surface `env`."""
+        m = run.metrics
+        st = m["settling_time"]
+        self.settle[env] = st if st is not None else math.inf
+        self.bounces[env] = int(m["bounces"])
+        self.time_out[env] = float(m["time_out_of_contact"])
+        self.grip[env] = grip(run)
+        self.verdict[env] = m["verdict"]
+        self.post[env] = post_time(run)
+        self.osc[env] = osc_rms(run)
+        self.command = max(self.command, peak_command(run))
+
     def slack(self, ref: "Figures") -> float:
         """The least relative margin to a limit (negative when one is missed; -1 per bounce or
         unsettled surface; for the bounce, the grip: how close the force comes to zero after the
@@ -319,16 +332,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
             if not chunk:
                 chunk = [Figures() for _ in range(len(res))]
             for f, run in zip(chunk, res.traces or []):
-                m = run.metrics
-                st = m["settling_time"]
-                f.settle[env] = st if st is not None else math.inf
-                f.bounces[env] = int(m["bounces"])
-                f.time_out[env] = float(m["time_out_of_contact"])
-                f.grip[env] = grip(run)
-                f.verdict[env] = m["verdict"]
-                f.post[env] = post_time(run)
-                f.osc[env] = osc_rms(run)
-                f.command = max(f.command, peak_command(run))
+                f.take_impact(env, run)
         for env in PULSE_SURFACES:
             res = run_sweep(with_pulse(base.replace(environment=env)), part, traces=True)
             for f, run in zip(chunk, res.traces or []):
@@ -898,17 +902,7 @@ def draw_figures(s: cr.Scenario) -> Figures:
     steel the pulse run."""
     env = s.environment
     f = Figures()
-    run = (run_sweep(s, one(s), traces=True).traces or [])[0]
-    m = run.metrics
-    st = m["settling_time"]
-    f.settle[env] = st if st is not None else math.inf
-    f.bounces[env] = int(m["bounces"])
-    f.time_out[env] = float(m["time_out_of_contact"])
-    f.grip[env] = grip(run)
-    f.verdict[env] = m["verdict"]
-    f.post[env] = post_time(run)
-    f.osc[env] = osc_rms(run)
-    f.command = peak_command(run)
+    f.take_impact(env, (run_sweep(s, one(s), traces=True).traces or [])[0])
     if env in PULSE_SURFACES:
         p = with_pulse(s)
         run = (run_sweep(p, one(p), traces=True).traces or [])[0]
