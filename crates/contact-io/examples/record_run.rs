@@ -12,9 +12,10 @@
 //! (or a rig) on PATH, paced by the device; `--live` (with `--features live`) streams the run
 //! to Foxglove on ws://127.0.0.1:8765.
 
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
+use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
 use contact_io::realtime::{Realtime, RealtimeConfig};
 use contact_io::recorder::{run_metadata, Tap};
 use contact_io::serial::SerialRig;
@@ -25,32 +26,6 @@ use contact_io::{
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
-
-/// The contact surface of the paper's experiments.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum SurfaceArg {
-    Sponge,
-    Cardboard,
-    Steel,
-}
-
-/// The feedback structure of the force law.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-#[value(rename_all = "snake_case")]
-enum FeedbackArg {
-    Integral,
-    Velocity,
-    AccelVelocity,
-}
-
-/// Real-time policy of the control thread.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-#[value(rename_all = "snake_case")]
-enum PolicyArg {
-    Enforce,
-    BestEffort,
-    Off,
-}
 
 /// Run a paper scenario of Xu, Han and Tso (2000) through contact-io's runner and record
 /// every tick to MCAP (open it in Foxglove).
@@ -149,16 +124,8 @@ fn live_view(args: &Args) -> Result<(Live, Option<Tap>), Box<dyn std::error::Err
 }
 
 fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
-    let surface = match args.surface {
-        SurfaceArg::Sponge => Surface::Sponge,
-        SurfaceArg::Cardboard => Surface::Cardboard,
-        SurfaceArg::Steel => Surface::Steel,
-    };
-    let feedback = match args.feedback {
-        FeedbackArg::Integral => Feedback::Integral,
-        FeedbackArg::Velocity => Feedback::Velocity,
-        FeedbackArg::AccelVelocity => Feedback::AccelVelocity,
-    };
+    let surface = Surface::from(args.surface);
+    let feedback = Feedback::from(args.feedback);
     let cfg = paper::<f64>(surface, feedback);
     let mut rc = RunnerConfig::from_sim(&cfg);
     let paced = args.realtime || args.forever || args.serial.is_some();
@@ -185,9 +152,7 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         rc.spin = Duration::from_micros(us);
     }
     let mode = match args.policy {
-        Some(PolicyArg::Enforce) => Realtime::Enforce,
-        Some(PolicyArg::BestEffort) => Realtime::BestEffort,
-        Some(PolicyArg::Off) => Realtime::Off,
+        Some(p) => Realtime::from(p),
         None if paced => Realtime::BestEffort,
         None => Realtime::Off,
     };

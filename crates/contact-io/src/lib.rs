@@ -18,11 +18,13 @@
 //! - `live` (feature `live`): the recorded channels streamed to Foxglove over WebSocket, fed
 //!   from the writer thread.
 //! - [`fault`]: fault injection for tests.
+//! - [`cli`]: the command-line values of contact-io's programs.
 //!
 //! [`run_simulation`] ties them together for examples and the Python bindings.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod config;
 pub mod diagnostics;
 pub mod emulator;

@@ -7,40 +7,15 @@
 //!                  [--free-running] [--policy enforce|best_effort|off] [--drop-frame N] ...
 //! ```
 
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
+use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
 use contact_io::emulator::{Emulator, EmulatorConfig, Faults, Pacing};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Duration;
-
-/// The contact surface of the paper's experiments.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum SurfaceArg {
-    Sponge,
-    Cardboard,
-    Steel,
-}
-
-/// The feedback structure of the force law.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-#[value(rename_all = "snake_case")]
-enum FeedbackArg {
-    Integral,
-    Velocity,
-    AccelVelocity,
-}
-
-/// Real-time policy of the device thread.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-#[value(rename_all = "snake_case")]
-enum PolicyArg {
-    Enforce,
-    BestEffort,
-    Off,
-}
 
 /// Play a contact rig of Xu, Han and Tso (2000) on a pseudo-terminal: prints its path, serves
 /// one session of the paper scenario over the wire protocol, then prints a report.
@@ -113,16 +88,8 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<(), String> {
-    let surface = match args.surface {
-        SurfaceArg::Sponge => Surface::Sponge,
-        SurfaceArg::Cardboard => Surface::Cardboard,
-        SurfaceArg::Steel => Surface::Steel,
-    };
-    let feedback = match args.feedback {
-        FeedbackArg::Integral => Feedback::Integral,
-        FeedbackArg::Velocity => Feedback::Velocity,
-        FeedbackArg::AccelVelocity => Feedback::AccelVelocity,
-    };
+    let surface = Surface::from(args.surface);
+    let feedback = Feedback::from(args.feedback);
     let mut config = if args.free_running {
         EmulatorConfig::free_running()
     } else {
@@ -143,9 +110,7 @@ fn run(args: &Args) -> Result<(), String> {
     };
     config.elapse_lost_periods = args.elapse_lost_periods;
     let mode = match args.policy {
-        Some(PolicyArg::Enforce) => Realtime::Enforce,
-        Some(PolicyArg::BestEffort) => Realtime::BestEffort,
-        Some(PolicyArg::Off) => Realtime::Off,
+        Some(p) => Realtime::from(p),
         None if config.pacing == Pacing::FreeRunning => Realtime::BestEffort,
         None => Realtime::Off,
     };
