@@ -1,6 +1,11 @@
-"""Shared fixtures: short runs keep the suite fast."""
+"""Shared fixtures: short runs keep the suite fast; the repository's scripts as modules."""
 
 from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -17,3 +22,29 @@ def steel() -> cr.Scenario:
 def short() -> cr.Scenario:
     """A 0.3 s steel run, for sweeps."""
     return cr.Scenario.paper("steel", "accel_velocity", duration=0.3)
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _script(name: str) -> ModuleType:
+    """`scripts/<name>.py` imported as module `name` (registered, so one script can import
+    the other)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
+def design() -> ModuleType:
+    """scripts/design_search.py."""
+    return _script("design_search")
+
+
+@pytest.fixture(scope="session")
+def cb() -> ModuleType:
+    """scripts/contact_bound.py."""
+    return _script("contact_bound")

@@ -4,28 +4,13 @@ a wrong one is rejected), and the map's corners come out as the physics says."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
 
 import contact_rs as cr
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def cb() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("contact_bound", ROOT / "scripts" / "contact_bound.py")
-    assert spec and spec.loader
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["contact_bound"] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.fixture(scope="module")

@@ -4,10 +4,8 @@ come from scripts/design_search.py, whose evaluation these tests reuse)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import struct
-import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -16,7 +14,6 @@ import pytest
 
 import contact_rs as cr
 
-ROOT = Path(__file__).resolve().parents[2]
 SURFACES = ("sponge", "cardboard", "steel")
 CONTROLLER = (
     "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
@@ -26,16 +23,6 @@ CONTROLLER = (
 MAP_SETTLED_WITHOUT_BOUNCE = 76
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
 MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
-
-
-@pytest.fixture(scope="module")
-def design() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("design_search", ROOT / "scripts" / "design_search.py")
-    assert spec and spec.loader
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["design_search"] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_one_controller_on_every_surface() -> None:
