@@ -17,6 +17,9 @@ const DURATION: f64 = 0.5;
 /// The flash and stack budgets of the firmware.
 const FLASH_LIMIT: u64 = 64 * 1024;
 const STACK_LIMIT: u64 = 8 * 1024;
+/// The budget of one `Controller::update` (f32) in instructions, worst configuration and phase.
+/// QEMU's `-icount` counts instructions exactly, so this is a deterministic check, not a timing.
+const INSN_LIMIT: u64 = 200;
 
 fn repo() -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -305,6 +308,10 @@ fn target_run_equals_host_and_fits() {
         .map(|r| r.2.max(r.3))
         .fold(0.0f64, f64::max)
         .round() as u64;
+    assert!(
+        worst <= INSN_LIMIT,
+        "Controller::update {worst} instructions > {INSN_LIMIT}"
+    );
     let bench_stack = num(&lines(&text, "stack")[0], "high_water");
 
     // Every program within budget (hil's stack is checked in its sessions).
