@@ -51,14 +51,13 @@ import math
 import re
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
-
-import numpy as np
-from scipy.optimize import linprog
 
 import contact_rs as cr
+import numpy as np
+from scipy.optimize import linprog
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "robust-law.md"
@@ -99,14 +98,16 @@ class Rig:
     v0: float
 
     @staticmethod
-    def of(s: cr.Scenario, limit: float = 1.0) -> "Rig":
+    def of(s: cr.Scenario, limit: float = 1.0) -> Rig:
         """The rig of scenario ``s``, its actuator range scaled by ``limit``: the command range
         (``command_min``/``command_max``) through the amplifier gain, within ``torque_limit``."""
         l = s.link_length
         a, b = s.amplifier_gain * s.command_min, s.amplifier_gain * s.command_max
         lo, hi = min(a, b), max(a, b)
         lo, hi = max(lo, -s.torque_limit), min(hi, s.torque_limit)
-        return Rig(s.inertia / l**2, s.friction / l**2, limit * lo / l, limit * hi / l, s.approach_speed)
+        return Rig(
+            s.inertia / l**2, s.friction / l**2, limit * lo / l, limit * hi / l, s.approach_speed
+        )
 
 
 @dataclass(frozen=True)
@@ -148,7 +149,11 @@ class Contact:
     def hdot(self, tau: np.ndarray) -> np.ndarray:
         t = np.maximum(tau, 0.0)
         s, w = self.sigma, self.wd
-        return np.where(tau > 0, np.exp(-s * t) * (w * np.cos(w * t) - s * np.sin(w * t)) / (self.rig.m * w), 0.0)
+        return np.where(
+            tau > 0,
+            np.exp(-s * t) * (w * np.cos(w * t) - s * np.sin(w * t)) / (self.rig.m * w),
+            0.0,
+        )
 
     def step(self, tau: np.ndarray) -> np.ndarray:
         """``x`` per unit force held from ``tau = 0``."""
@@ -225,7 +230,6 @@ class Problem:
         s, v = c.step(d), c.h(d)
         u = self.f_s / c.scale
         return (s[:, :-1] - s[:, 1:]) * u, (v[:, :-1] - v[:, 1:]) * u
-
 
 
 def cells_continuous(c: Contact, per_period: int) -> np.ndarray:
@@ -343,7 +347,9 @@ def certified(p: Problem, y: np.ndarray | None) -> bool:
     return y is not None and certificate_gap(p, y) > 1e-9 * (1.0 + float(np.abs(y).sum()))
 
 
-def witness(p: Problem, force: bool = True, pushed: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+def witness(
+    p: Problem, force: bool = True, pushed: np.ndarray | None = None
+) -> tuple[float, np.ndarray]:
     """The command that keeps the tip in (``x >= t g_i``), with the contact force nonnegative
     (``x + B_e x' / k_e >= t g_i``) when ``force``, with the largest margin ``t``. ``pushed``:
     a known outward displacement at the constraint times (the clamp's, from a simulation)."""
@@ -359,13 +365,17 @@ def witness(p: Problem, force: bool = True, pushed: np.ndarray | None = None) ->
     cost = np.zeros(n + 1)
     cost[-1] = -1.0
     bounds = list(zip(p.lo, p.hi)) + [(None, 0.2)]
-    res = linprog(cost, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs), bounds=bounds, method="highs")
+    res = linprog(
+        cost, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs), bounds=bounds, method="highs"
+    )
     if res.status != 0:
         return -math.inf, np.zeros(n)
     return float(res.x[-1]), res.x[:-1] * p.f_s
 
 
-def simulate_batch(problems: list[Problem], commands: list[np.ndarray], clamp: list | None = None) -> np.ndarray:
+def simulate_batch(
+    problems: list[Problem], commands: list[np.ndarray], clamp: list | None = None
+) -> np.ndarray:
     """The least penetration after the impact (in impact amplitudes) of the unilateral contact
     model under each command, by RK4 on steps fitted to the cells, the last command held for
     ``SIM_EXTRA_PERIODS`` more periods. Between steps the tip may dip by ``h^2 |x''| / 8``, which
@@ -495,7 +505,11 @@ def decide(problems: list[Problem], proofs: bool = True) -> list[Verdict]:
             found = None if low > 0 else witness_unilateral(current[i])
             if found is not None:
                 out[i] = Verdict(True, found[0], found[1])
-        todo = [i for i in todo if (v := out[i]) is not None and v.feasible is None and current[i].continuous]
+        todo = [
+            i
+            for i in todo
+            if (v := out[i]) is not None and v.feasible is None and current[i].continuous
+        ]
         if not todo or attempt == 1:
             break
         for i in todo:
@@ -642,7 +656,9 @@ def law_scores(points: list[ds.MapPoint]) -> tuple[dict[str, np.ndarray], dict[s
         c = np.zeros(len(points), bool)
         for k in ks:
             idx = [j for j, p in enumerate(points) if p.k_e == k]
-            col = cr.sweep(ds.at_point(s, points[idx[0]]), {"b_e": [points[j].b_e for j in idx]}).columns
+            col = cr.sweep(
+                ds.at_point(s, points[idx[0]]), {"b_e": [points[j].b_e for j in idx]}
+            ).columns
             for n, j in enumerate(idx):
                 a[j] = col["verdict"][n] == "settled" and col["bounces"][n] == 0
                 c[j] = col["bounces"][n] == 0
@@ -670,8 +686,12 @@ def compute() -> Bound:
     b1 = tier(B1, sampled(1e-3, s0[1e-3]), cs[1.0], (const,), (a1,))
     c2 = tier("(c) 2 kHz, the runs' phase", sampled(5e-4, s0[5e-4]), cs[1.0], (b1,), (a1,))
     c4 = tier("(c) 4 kHz, the runs' phase", sampled(2.5e-4, s0[2.5e-4]), cs[1.0], (c2,), (a1,))
-    b1x2 = tier("(c) 1 kHz, limit x2, the runs' phase", sampled(1e-3, s0[1e-3]), cs[2.0], (b1,), (a2,))
-    b1x4 = tier("(c) 1 kHz, limit x4, the runs' phase", sampled(1e-3, s0[1e-3]), cs[4.0], (b1x2,), (a4,))
+    b1x2 = tier(
+        "(c) 1 kHz, limit x2, the runs' phase", sampled(1e-3, s0[1e-3]), cs[2.0], (b1,), (a2,)
+    )
+    b1x4 = tier(
+        "(c) 1 kHz, limit x4, the runs' phase", sampled(1e-3, s0[1e-3]), cs[4.0], (b1x2,), (a4,)
+    )
     found = {t.name: t for t in (a1, b1, c2, c4, a2, a4, b1x2, b1x4)}
     # The phase scans. A slower grid nests in a faster one whose phase is its own modulo the
     # faster period, so the faster scan inherits those witnesses.
@@ -735,7 +755,9 @@ def render(b: Bound) -> str:
         cells.append(f"{t.count(None)}")
         rows.append(cells)
     header = ["class of command", "bounce-free contact possible: the most any law can score"]
-    header += [f"{law}: settled without a bounce, at possible / impossible points" for law in ds.ETA]
+    header += [
+        f"{law}: settled without a bounce, at possible / impossible points" for law in ds.ETA
+    ]
     header += ["undecided"]
     text = table(header, rows)
     ph = []
@@ -761,13 +783,24 @@ def render(b: Bound) -> str:
         f"{PHASES} steps over each sample period, limit x1:\n\n"
     )
     text += table(
-        ["sampling", "s0 of the runs", "best phase: possible at", "worst phase", "possible at some / every phase", "undecided, all phases"],
+        [
+            "sampling",
+            "s0 of the runs",
+            "best phase: possible at",
+            "worst phase",
+            "possible at some / every phase",
+            "undecided, all phases",
+        ],
         ph,
     )
     a = b.tiers[A1]
     imp = a.infeasible
     robust_missed = imp & b.no_bounce["robust"]
-    half = [math.pi / Contact(p.k_e, p.b_e, Rig.of(cr.Scenario.robust("steel"))).wd for p, m in zip(b.points, robust_missed) if m]
+    half = [
+        math.pi / Contact(p.k_e, p.b_e, Rig.of(cr.Scenario.robust("steel"))).wd
+        for p, m in zip(b.points, robust_missed)
+        if m
+    ]
     rig = Rig.of(cr.Scenario.robust("steel"))
     k_star = 8 * rig.f_hi**2 / (rig.m * rig.v0**2)
     text += (
@@ -780,7 +813,7 @@ def render(b: Bound) -> str:
     most = int(a.feasible.sum() + (~a.feasible & ~a.infeasible).sum())
     text += (
         f"\n\nThe target is {TARGET * n:.0f} of {n} points ({TARGET * 100:.0f} %). With its undecided points "
-        f"counted as possible, the class \"{A1}\" allows at most {most} ({100 * most / n:.0f} %). The classes that "
+        f'counted as possible, the class "{A1}" allows at most {most} ({100 * most / n:.0f} %). The classes that '
         f"reach the target: {', '.join(clear) if clear else 'none'}."
     )
     text += (
@@ -840,7 +873,9 @@ def figures(b: Bound) -> None:
             v = t.verdicts[j].feasible
             img[zs.index(p.zeta), ks.index(p.k_e)] = 2 if v else 0 if v is False else 1
             if b.laws["robust"][j]:
-                ax.text(ks.index(p.k_e), zs.index(p.zeta), "S", ha="center", va="center", fontsize=7)
+                ax.text(
+                    ks.index(p.k_e), zs.index(p.zeta), "S", ha="center", va="center", fontsize=7
+                )
         ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, aspect="auto")
         ax.set_xticks(range(0, len(ks), 4), [f"{ks[i]:.0e}" for i in range(0, len(ks), 4)])
         ax.set_yticks(range(0, len(zs), 2), [f"{zs[i]:.3f}" for i in range(0, len(zs), 2)])
@@ -848,7 +883,12 @@ def figures(b: Bound) -> None:
         ax.set_xlabel("k_e, N/m")
     axes[0].set_ylabel("zeta")
     handles = [plt.Rectangle((0, 0), 1, 1, color=cmap(i)) for i in (2, 0, 1)]
-    fig.legend(handles, ["bounce-free contact possible", "impossible (certified)", "undecided"], loc="lower center", ncol=3)
+    fig.legend(
+        handles,
+        ["bounce-free contact possible", "impossible (certified)", "undecided"],
+        loc="lower center",
+        ncol=3,
+    )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
@@ -857,10 +897,16 @@ def figures(b: Bound) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("cmd", nargs="?", choices=["figures"], help="the figure instead of the tables")
-    ap.add_argument("--write", action="store_true", help="the generated block into docs/robust-law.md")
-    ap.add_argument("--check", action="store_true", help="fail if docs/robust-law.md's block is stale")
+    ap.add_argument(
+        "--write", action="store_true", help="the generated block into docs/robust-law.md"
+    )
+    ap.add_argument(
+        "--check", action="store_true", help="fail if docs/robust-law.md's block is stale"
+    )
     args = ap.parse_args()
     t0 = time.monotonic()
     b = compute()

@@ -20,14 +20,12 @@ import argparse
 import itertools
 import math
 import re
-import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 import contact_rs as cr
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "robust-law.md"
@@ -121,7 +119,11 @@ def map_points(base: cr.Scenario, nk: int = 17, nz: int = 9) -> list[MapPoint]:
     for z in np.geomspace(0.01, 0.5, nz):
         for k in np.geomspace(1e3, 1e7, nk):
             w_n = math.sqrt(k / m)
-            out.append(MapPoint(float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)))
+            out.append(
+                MapPoint(
+                    float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)
+                )
+            )
     return out
 
 
@@ -149,7 +151,9 @@ class MapResult:
         return self.settled_no_bounce.sum(axis=1)
 
 
-def evaluate_map(base: cr.Scenario, grid: dict[str, list[Any]], points: list[MapPoint]) -> MapResult:
+def evaluate_map(
+    base: cr.Scenario, grid: dict[str, list[Any]], points: list[MapPoint]
+) -> MapResult:
     """Every grid candidate at every map point: one `sweep` per point over the candidates."""
     cols = []
     for p in points:
@@ -185,7 +189,9 @@ def osc_rms(run: cr.Run) -> float:
     i0 = int(round(fc / dt))
     f = run.force[i0 : i0 + int(round(OSC_SPAN / dt))]
     w = OSC_WINDOW
-    mean = np.convolve(np.pad(f, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    mean = np.convolve(
+        np.pad(f, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid"
+    )
     return float(np.sqrt(np.mean((f - mean) ** 2)))
 
 
@@ -239,7 +245,7 @@ class Figures:
     pulse: dict[str, float] = field(default_factory=dict)
     command: float = 0.0
 
-    def failed(self, ref: "Figures") -> list[str]:
+    def failed(self, ref: Figures) -> list[str]:
         """The constraints that do not hold, by name."""
         out = []
         for e in SURFACES:
@@ -270,7 +276,7 @@ class Figures:
         self.osc[env] = osc_rms(run)
         self.command = max(self.command, peak_command(run))
 
-    def slack(self, ref: "Figures") -> float:
+    def slack(self, ref: Figures) -> float:
         """The least relative margin to a limit (negative when one is missed; -1 per bounce or
         unsettled surface; for the bounce, the grip: how close the force comes to zero after the
         impact peak): the tie-break among the candidates that meet every constraint."""
@@ -289,7 +295,7 @@ class Figures:
         m += [1.0 - self.post[e] / POST_MAX for e in SURFACES]
         return max(-1e9, min(m))
 
-    def meets(self, env: str, ref: "Figures") -> bool:
+    def meets(self, env: str, ref: Figures) -> bool:
         """Whether the run on `env` meets every limit one surface is judged on: settled without
         a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and, where they apply, the
         oscillation and pulse limits."""
@@ -301,7 +307,7 @@ class Figures:
             ok = ok and self.pulse[env] <= PULSE_RATIO * ref.pulse[env]
         return ok
 
-    def violation(self, ref: "Figures") -> float:
+    def violation(self, ref: Figures) -> float:
         """Sum of the relative constraint violations (0: every constraint holds)."""
         v = 0.0
         for e in SURFACES:
@@ -344,7 +350,9 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
 
 def velocity_reference() -> Figures:
     """Velocity feedback only (Figs. 5 and 9): the reference of the ratio constraints."""
-    return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[0]
+    return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[
+        0
+    ]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -406,17 +414,39 @@ class Candidate:
 
 #: The nominal optimum of the earlier search (constraints on the nominal rig only, 10 ms dwell).
 ANCHOR = Candidate(
-    k_f=94.13230010391455, z_f=0.0, p_f=0.0, k_a=6695.8311897948315, w_a=349.4209795300525, w_h=0.0,
-    z_l=0.0, p_l=0.0, k_v=127.23669031200644, w_v=0.0, w_hv=0.0,
-    post_contact_gain=0.17006192073337756, settle_dwell=0.01, settle_band=0.05,
+    k_f=94.13230010391455,
+    z_f=0.0,
+    p_f=0.0,
+    k_a=6695.8311897948315,
+    w_a=349.4209795300525,
+    w_h=0.0,
+    z_l=0.0,
+    p_l=0.0,
+    k_v=127.23669031200644,
+    w_v=0.0,
+    w_hv=0.0,
+    post_contact_gain=0.17006192073337756,
+    settle_dwell=0.01,
+    settle_band=0.05,
 )
 
 #: The preset chosen before the timing over the spread entered the ranking (bounce-free first,
 #: then the map): the check runs it beside the finalists, so the search never ends below it.
 INCUMBENT = Candidate(
-    k_f=108.25214511950172, z_f=0.0, p_f=0.0, k_a=16739.577974487078, w_a=209.65258771803147,
-    w_h=0.0, z_l=0.0, p_l=0.0, k_v=101.78935224960516, w_v=0.0, w_hv=0.0,
-    post_contact_gain=0.14795387103803848, settle_dwell=0.002, settle_band=0.05,
+    k_f=108.25214511950172,
+    z_f=0.0,
+    p_f=0.0,
+    k_a=16739.577974487078,
+    w_a=209.65258771803147,
+    w_h=0.0,
+    z_l=0.0,
+    p_l=0.0,
+    k_v=101.78935224960516,
+    w_v=0.0,
+    w_hv=0.0,
+    post_contact_gain=0.14795387103803848,
+    settle_dwell=0.002,
+    settle_band=0.05,
 )
 
 #: The finalist of the search's check with the most draws in time, at the cost of bounce-free
@@ -466,7 +496,9 @@ def random_velocity_law(rng: np.random.Generator) -> tuple[float, ...]:
     return (k_v, w_v, log_uniform(rng, 2, 100))
 
 
-def random_axes(rng: np.random.Generator, n_f: int, n_a: int, n_v: int, n_p: int) -> dict[str, list]:
+def random_axes(
+    rng: np.random.Generator, n_f: int, n_a: int, n_v: int, n_p: int
+) -> dict[str, list]:
     """Independent random values per law (a random product design: every G_f with every G_a,
     G_v, post-contact factor and switch criterion)."""
     return {
@@ -518,7 +550,11 @@ def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> dict
 
     def force_law() -> tuple[float, float, float]:
         # A pure integral may also gain a zero (a PI law), so the refinement can leave it.
-        z = jitter(c.z_f) if c.z_f > 0 else (log_uniform(rng, 100, 800) if rng.uniform() < 0.5 else 0.0)
+        z = (
+            jitter(c.z_f)
+            if c.z_f > 0
+            else (log_uniform(rng, 100, 800) if rng.uniform() < 0.5 else 0.0)
+        )
         p = max(jitter(c.p_f), 1.5 * z) if c.p_f > 0 else 0.0
         return (jitter(c.k_f), z, p)
 
@@ -530,7 +566,8 @@ def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> dict
     return {
         "g_f": [(c.k_f, c.z_f, c.p_f)] + [force_law() for _ in range(n - 1)],
         "g_a": [(c.k_a, c.w_a, c.w_h, c.z_l, c.p_l)] + [accel_law() for _ in range(n - 1)],
-        "g_v": [(c.k_v, c.w_v, c.w_hv)] + [(jitter(c.k_v), jitter(c.w_v), jitter(c.w_hv)) for _ in range(n - 1)],
+        "g_v": [(c.k_v, c.w_v, c.w_hv)]
+        + [(jitter(c.k_v), jitter(c.w_v), jitter(c.w_hv)) for _ in range(n - 1)],
         "post_contact_gain": [c.post_contact_gain]
         + [min(1.0, jitter(c.post_contact_gain)) for _ in range(max(1, n // 2))],
         "settle_dwell": list(DWELLS),
@@ -544,7 +581,11 @@ def scaled_grid(c: Candidate) -> dict[str, list]:
     faster force law with a slower post-contact one), with every switch criterion."""
     return {
         "g_f": [(c.k_f * x, c.z_f, c.p_f) for x in (1.0, 1.15, 1.3)],
-        "g_a": [(c.k_a * x, c.w_a * y, c.w_h, c.z_l, c.p_l) for x in (1.0, 1.5, 2.0, 2.5, 3.0) for y in (0.3, 0.45, 0.6, 1.0)],
+        "g_a": [
+            (c.k_a * x, c.w_a * y, c.w_h, c.z_l, c.p_l)
+            for x in (1.0, 1.5, 2.0, 2.5, 3.0)
+            for y in (0.3, 0.45, 0.6, 1.0)
+        ],
         "g_v": [(c.k_v * x, c.w_v, c.w_hv) for x in (0.6, 0.8, 1.0)],
         "post_contact_gain": [c.post_contact_gain * x for x in (0.75, 0.87, 1.0)],
         "settle_dwell": list(DWELLS),
@@ -608,16 +649,34 @@ class Scored:
         )
 
 
-def score_candidate(c: Candidate, base: cr.Scenario, ref: Figures, points, draws: int, seed: int,
-                    fig: Figures | None = None) -> Scored:
+def score_candidate(
+    c: Candidate,
+    base: cr.Scenario,
+    ref: Figures,
+    points,
+    draws: int,
+    seed: int,
+    fig: Figures | None = None,
+) -> Scored:
     s = base.replace(**c.controller())
     f = fig if fig is not None else evaluate_constraints(s, one(s))[0]
     mc = monte_carlo(s, draws, seed, noise=True)
     mres = evaluate_map(base, {k: [v] for k, v in c.controller().items()}, points)
-    ok = tuple(sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in SURFACES)
+    ok = tuple(
+        sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in SURFACES
+    )
     timely = tuple(sum(g.meets(e, ref) for g in mc[e]) for e in SURFACES)
-    return Scored(c, f.violation(ref), f.slack(ref), ok, timely, draws, int(mres.score[0]),
-                  bool((mres.radius < 1.0).all()), f.timing_slack())
+    return Scored(
+        c,
+        f.violation(ref),
+        f.slack(ref),
+        ok,
+        timely,
+        draws,
+        int(mres.score[0]),
+        bool((mres.radius < 1.0).all()),
+        f.timing_slack(),
+    )
 
 
 #: Corner rigs of the Monte Carlo's spread, where a bounce comes first (a heavy link, a weak
@@ -654,7 +713,10 @@ def linear_loops_stable(base: cr.Scenario, c: Candidate, points: list[MapPoint])
         radius = 0.0
         for p in points:
             q = at_point(s, p)
-            for r in (cr.spectral_radius(q, "force"), cr.spectral_radius(post_contact_view(q), "force")):
+            for r in (
+                cr.spectral_radius(q, "force"),
+                cr.spectral_radius(post_contact_view(q), "force"),
+            ):
                 radius = max(radius, r if r is not None else math.inf)
         STABLE[law] = radius < 1.0
     return STABLE[law]
@@ -684,9 +746,13 @@ def run_stage(name, axes, base, ref, points, finalists, draws):
         order.append(i)
         if len(order) == finalists:
             break
-    scored = [score_candidate(cands[i], base, ref, points, draws, MC_SELECT_SEED, figs[i]) for i in order]
+    scored = [
+        score_candidate(cands[i], base, ref, points, draws, MC_SELECT_SEED, figs[i]) for i in order
+    ]
     feasible = int((viol == 0.0).sum())
-    say(f"{name}: {len(cands)} candidates, {feasible} meet every constraint; {len(order)} finalists:")
+    say(
+        f"{name}: {len(cands)} candidates, {feasible} meet every constraint; {len(order)} finalists:"
+    )
     for s in sorted(scored, key=Scored.key, reverse=True)[:3]:
         say(f"  {s.line()}")
         say(f"    {describe(s.cand)}")
@@ -714,7 +780,9 @@ def cmd_search(args) -> None:
     n = (3, 6, 3, 2) if args.quick else (8, 24, 8, 3)
     finalists = 6 if args.quick else 40
     draws = 6 if args.quick else MC_SELECT_DRAWS
-    every = run_stage("stage 1 (random product design)", random_axes(rng, *n), base, ref, points, finalists, draws)
+    every = run_stage(
+        "stage 1 (random product design)", random_axes(rng, *n), base, ref, points, finalists, draws
+    )
     # Refine the best few distinct law triples of stage 1 separately (a multi-start: one
     # basin's bounce is a step the perturbations may not cross), and the nominal optimum of the
     # earlier, nominal-only search, so the search never ends below it.
@@ -752,7 +820,9 @@ def cmd_search(args) -> None:
             break
     draws_full = 10 if args.quick else MC_DRAWS
     checked = [score_candidate(s.cand, base, ref, points, draws_full, SEED) for s in top]
-    say(f"check: the best {len(top)} finalists with {draws_full} draws per surface (the evaluation's seeds):")
+    say(
+        f"check: the best {len(top)} finalists with {draws_full} draws per surface (the evaluation's seeds):"
+    )
     for s in checked:
         say(f"  {s.line()}")
     incumbent = score_candidate(INCUMBENT, base, ref, points, draws_full, SEED)
@@ -774,7 +844,9 @@ def cmd_search(args) -> None:
             found = tuple(c.controller().values())
             have = tuple(getattr(preset, k) for k in c.controller())
             if found != have:
-                raise SystemExit(f"Laws::robust() is not the law the search finds: {have} != {found}")
+                raise SystemExit(
+                    f"Laws::robust() is not the law the search finds: {have} != {found}"
+                )
             print("Laws::robust() is the law the search finds")
         else:
             DOC.write_text(replace_sections(doc, {"search": body}))
@@ -835,7 +907,9 @@ def map_text(m: MapResult, points: list[MapPoint], i: int = 0) -> str:
     return "\n".join(lines)
 
 
-def section_map(confs: dict[str, cr.Scenario], points: list[MapPoint]) -> tuple[str, dict[str, MapResult]]:
+def section_map(
+    confs: dict[str, cr.Scenario], points: list[MapPoint]
+) -> tuple[str, dict[str, MapResult]]:
     results = {name: evaluate_map(s, one(s), points) for name, s in confs.items()}
     rows = []
     for name, m in results.items():
@@ -850,14 +924,23 @@ def section_map(confs: dict[str, cr.Scenario], points: list[MapPoint]) -> tuple[
             ]
         )
     text = table(
-        ["law", "settled", "settled without a bounce", "bounces, all points", "linear loop unstable"], rows
+        [
+            "law",
+            "settled",
+            "settled without a bounce",
+            "bounces, all points",
+            "linear loop unstable",
+        ],
+        rows,
     )
     text += "\n\nThe robust law over the map (verdict S/O/D and bounces; `*`: a linear loop unstable):\n\n```\n"
     text += map_text(results["robust"], points) + "\n```"
     return text, results
 
 
-def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[str, dict[str, Figures]]:
+def section_constraints(
+    confs: dict[str, cr.Scenario], ref: Figures
+) -> tuple[str, dict[str, Figures]]:
     figs = {name: evaluate_constraints(s, one(s))[0] for name, s in confs.items()}
     figs = {"velocity only": ref, **figs}
     rows = []
@@ -871,7 +954,13 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
         cells.append(f"{f.command:.1f}")
         rows.append(cells)
     header = ["law"] + [f"{e}: verdict, bounces, settle / post" for e in SURFACES]
-    header += ["osc. rms cardboard", "osc. rms steel", "pulse dev. sponge", "pulse dev. steel", "peak demand"]
+    header += [
+        "osc. rms cardboard",
+        "osc. rms steel",
+        "pulse dev. sponge",
+        "pulse dev. steel",
+        "peak demand",
+    ]
     limits = (
         f"Limits: settle within {SETTLE_MAX * 1000:.0f} ms with no bounce; post-contact within "
         f"{POST_MAX * 1000:.0f} ms; oscillation rms at most {OSC_RATIO * ref.osc['cardboard']:.3f} N "
@@ -883,8 +972,13 @@ def section_constraints(confs: dict[str, cr.Scenario], ref: Figures) -> tuple[st
     return table(header, rows) + "\n\n" + limits, figs
 
 
-def mc_draws(env: str, seed: int, noise: bool = True, base: cr.Scenario | None = None,
-             draws: int | None = None) -> list[cr.Scenario]:
+def mc_draws(
+    env: str,
+    seed: int,
+    noise: bool = True,
+    base: cr.Scenario | None = None,
+    draws: int | None = None,
+) -> list[cr.Scenario]:
     """The Monte Carlo's rigs on `env`: each draw scales the link inertia, the amplifier gain
     and each sensor gain of `base` (the preset) by an independent factor in [0.7, 1.3]."""
     rng = np.random.default_rng(seed)
@@ -911,7 +1005,9 @@ def draw_figures(s: cr.Scenario) -> Figures:
     return f
 
 
-def monte_carlo(s: cr.Scenario, draws: int, seed: int, noise: bool = True) -> dict[str, list[Figures]]:
+def monte_carlo(
+    s: cr.Scenario, draws: int, seed: int, noise: bool = True
+) -> dict[str, list[Figures]]:
     """The controller of `s` over `draws` rigs per surface (seeds `seed`, `seed + 1`, ... per
     surface)."""
     return {
@@ -928,7 +1024,9 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
     the eq. (24) filters (one sweep each over surface x feedback)."""
     rows = []
     for name in ("eq. (24)", "robust"):
-        c = run_sweep(confs[name], {"feedback": list(FEEDBACKS), "environment": list(SURFACES)}).columns
+        c = run_sweep(
+            confs[name], {"feedback": list(FEEDBACKS), "environment": list(SURFACES)}
+        ).columns
         for i in range(len(c["verdict"])):
             st = c["settling_time"][i]
             rows.append(
@@ -972,12 +1070,16 @@ def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int], MCRuns]:
         ]
         if env in ("cardboard", "steel"):
             osc = np.array([f.osc[env] for f in figs])
-            cells.append(f"{np.median(osc):.3f} / {osc.max():.3f} N ({OSC_RATIO * ref.osc[env]:.3f})")
+            cells.append(
+                f"{np.median(osc):.3f} / {osc.max():.3f} N ({OSC_RATIO * ref.osc[env]:.3f})"
+            )
         else:
             cells.append("-")
         if env in PULSE_SURFACES:
             pul = np.array([f.pulse[env] for f in figs])
-            cells.append(f"{np.median(pul):.2f} / {pul.max():.2f} N ({PULSE_RATIO * ref.pulse[env]:.2f})")
+            cells.append(
+                f"{np.median(pul):.2f} / {pul.max():.2f} N ({PULSE_RATIO * ref.pulse[env]:.2f})"
+            )
         else:
             cells.append("-")
         cells.append(f"{max(f.command for f in figs):.1f}")
@@ -1046,13 +1148,18 @@ def speed_scaled(s: cr.Scenario, g: float, h: float = 1.0) -> cr.Scenario:
     """`s` with the transition's force law `g` times faster and the post-contact force loop `h`
     times faster (its factor times `h / g`)."""
     num, den = s.g_f
-    return s.replace(g_f=(tuple(x * g for x in num), den), post_contact_gain=s.post_contact_gain * h / g)
+    return s.replace(
+        g_f=(tuple(x * g for x in num), den), post_contact_gain=s.post_contact_gain * h / g
+    )
 
 
 def timing_counts(figs: list[Figures], env: str, ref: Figures) -> tuple[int, int, int]:
     """Draws settled without a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and
     meeting every limit."""
-    settle = sum(f.verdict[env] == "settled" and f.bounces[env] == 0 and f.settle[env] <= SETTLE_MAX for f in figs)
+    settle = sum(
+        f.verdict[env] == "settled" and f.bounces[env] == 0 and f.settle[env] <= SETTLE_MAX
+        for f in figs
+    )
     return settle, sum(f.post[env] <= POST_MAX for f in figs), sum(f.meets(env, ref) for f in figs)
 
 
@@ -1131,11 +1238,15 @@ def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
         "\n\nThe preset with its two force loops faster or slower, on the same draws, noise on: "
         "the draws meeting every limit, of 600 (sponge / cardboard / steel, of 200 each):\n\n"
     )
-    text += table(["transition `k_f` x"] + [f"post-contact loop x {h:.2f}" for h in POST_SCALES], srows)
+    text += table(
+        ["transition `k_f` x"] + [f"post-contact loop x {h:.2f}" for h in POST_SCALES], srows
+    )
     text += (
         f"\n\nThe best pair of speeds (transition x {best[1]:.2f}, post-contact x {best[2]:.2f}) "
         f"meets every limit in {best[0]} of {3 * MC_DRAWS} draws ({best[3]}). The most any pair "
-        f"covers on one surface: " + ", ".join(f"{e} {n}/{MC_DRAWS}" for e, n in zip(SURFACES, most)) + "."
+        f"covers on one surface: "
+        + ", ".join(f"{e} {n}/{MC_DRAWS}" for e, n in zip(SURFACES, most))
+        + "."
     )
     sponge = cr.Scenario.robust("sponge")
     travel = F_D / sponge.k_e
@@ -1159,9 +1270,18 @@ def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
         s = nominal if c is None else nominal.replace(**c.controller())
         m = evaluate_map(s, one(s), points)
         f = evaluate_constraints(s, one(s))[0]
-        cells = [name, f"{int(m.score[0])}", f"{fmt_s(f.settle['sponge'])}", f"{f.timing_slack():.2f}"]
+        cells = [
+            name,
+            f"{int(m.score[0])}",
+            f"{fmt_s(f.settle['sponge'])}",
+            f"{f.timing_slack():.2f}",
+        ]
         for n, env in enumerate(SURFACES):
-            figs = runs[env][1] if c is None else [draw_figures(d) for d in mc_draws(env, SEED + n, True, s)]
+            figs = (
+                runs[env][1]
+                if c is None
+                else [draw_figures(d) for d in mc_draws(env, SEED + n, True, s)]
+            )
             ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
             cells.append(f"{ok} / {timing_counts(figs, env, ref)[2]}")
         rows.append(cells)
@@ -1179,10 +1299,12 @@ def section_margin(ref: Figures) -> str:
     scaled, judged nominally and over the Monte Carlo's gain draws (no noise)."""
     rows = []
     for scale in (0.75, 1.0, 1.25):
+
         def damped(s: cr.Scenario) -> cr.Scenario:
             (num_v, den_v), (num_a, den_a) = s.g_v, s.g_a
             return s.replace(
-                g_v=(tuple(x * scale for x in num_v), den_v), g_a=(tuple(x * scale for x in num_a), den_a)
+                g_v=(tuple(x * scale for x in num_v), den_v),
+                g_a=(tuple(x * scale for x in num_a), den_a),
             )
 
         nominal = damped(cr.Scenario.robust("steel"))
@@ -1227,7 +1349,14 @@ def section_neighbours(ref: Figures, points: list[MapPoint]) -> str:
             f = evaluate_constraints(s, one(s))[0]
             m = evaluate_map(s, one(s), points)
             missed = f.failed(ref)
-            cells.append(f"{int(m.score[0])}, " + ("every constraint" if not missed else f"misses {len(missed)}: " + "; ".join(missed)))
+            cells.append(
+                f"{int(m.score[0])}, "
+                + (
+                    "every constraint"
+                    if not missed
+                    else f"misses {len(missed)}: " + "; ".join(missed)
+                )
+            )
         rows.append(cells)
     return table(["preset with", "x 0.85: map, constraints", "x 1.15: map, constraints"], rows)
 
@@ -1285,7 +1414,9 @@ def section_limits(points: list[MapPoint]) -> str:
                 f"{math.degrees(w * r.dt / 2):.0f} deg",
             ]
         )
-    text = table(["k_e, N/m", "contact mode f_n", "half period (an impact)", "ZOH delay at f_n"], rows)
+    text = table(
+        ["k_e, N/m", "contact mode f_n", "half period (an impact)", "ZOH delay at f_n"], rows
+    )
     sponge = cr.Scenario.robust("sponge")
     travel = F_D / sponge.k_e
     text += (
@@ -1296,8 +1427,9 @@ def section_limits(points: list[MapPoint]) -> str:
     return text
 
 
-def section_headline(maps: dict[str, MapResult], figs: dict[str, Figures], ref: Figures, n: int,
-                     mc: dict[str, int]) -> str:
+def section_headline(
+    maps: dict[str, MapResult], figs: dict[str, Figures], ref: Figures, n: int, mc: dict[str, int]
+) -> str:
     r, e24, e15 = (int(maps[k].score[0]) for k in ("robust", "eq. (24)", "eq. (15)"))
     failed = figs["robust"].failed(ref)
     target = "reached" if r >= 0.9 * n else "not reached"
@@ -1349,17 +1481,36 @@ def section_compare(maps: dict[str, MapResult], points: list[MapPoint]) -> str:
 
 def section_preset() -> str:
     s = cr.Scenario.robust("steel")
-    rows = [[f"`{k}`", f"`{getattr(s, k)!r}`"] for k in ("g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell", "settle_band", "command_min", "command_max")]
+    rows = [
+        [f"`{k}`", f"`{getattr(s, k)!r}`"]
+        for k in (
+            "g_f",
+            "g_a",
+            "g_v",
+            "g_p",
+            "feedback",
+            "topology",
+            "post_contact_gain",
+            "settle_dwell",
+            "settle_band",
+            "command_min",
+            "command_max",
+        )
+    ]
     return table(["field", "value (`Scenario.robust`)"], rows)
 
 
 def markers(text: str) -> dict[str, str]:
-    return dict(re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S))
+    return dict(
+        re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S)
+    )
 
 
 def replace_sections(text: str, sections: dict[str, str]) -> str:
     for name, body in sections.items():
-        pat = re.compile(rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S)
+        pat = re.compile(
+            rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S
+        )
         if not pat.search(text):
             raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
         text = pat.sub(lambda m: m.group(1) + body + m.group(2), text)
@@ -1389,7 +1540,9 @@ def cmd_evaluate(args) -> None:
         if stale:
             for k in stale:
                 print(f"--- docs/robust-law.md [{k}] is stale; regenerated:\n{sections[k]}\n")
-            raise SystemExit(f"docs/robust-law.md is stale ({', '.join(stale)}): run scripts/design_search.py evaluate --write")
+            raise SystemExit(
+                f"docs/robust-law.md is stale ({', '.join(stale)}): run scripts/design_search.py evaluate --write"
+            )
         print("docs/robust-law.md: every table is current")
     elif args.write:
         DOC.write_text(replace_sections(doc, sections))
@@ -1424,8 +1577,15 @@ def cmd_figures(args) -> None:
             v, b = m.verdicts[0, j], m.bounces[0, j]
             code = 0 if (v == "S" and b == 0) else 1 if v == "S" else 2 if v == "O" else 3
             img[zs.index(p.zeta), ks.index(p.k_e)] = code
-        ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=3.5, aspect="auto",
-                  extent=(-0.5, len(ks) - 0.5, -0.5, len(zs) - 0.5))
+        ax.imshow(
+            img,
+            origin="lower",
+            cmap=cmap,
+            vmin=-0.5,
+            vmax=3.5,
+            aspect="auto",
+            extent=(-0.5, len(ks) - 0.5, -0.5, len(zs) - 0.5),
+        )
         for j, p in enumerate(points):
             if m.radius[0, j] >= 1.0:
                 ax.text(ks.index(p.k_e), zs.index(p.zeta), "*", ha="center", va="center")
@@ -1435,8 +1595,12 @@ def cmd_figures(args) -> None:
         ax.set_xlabel("k_e, N/m")
     axes[0].set_ylabel("zeta")
     handles = [plt.Rectangle((0, 0), 1, 1, color=cmap(i)) for i in range(4)]
-    fig.legend(handles, ["settled, no bounce", "settled after bounces", "sustained", "diverging"],
-               loc="lower center", ncol=4)
+    fig.legend(
+        handles,
+        ["settled, no bounce", "settled after bounces", "sustained", "diverging"],
+        loc="lower center",
+        ncol=4,
+    )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(out / "design_map.png", dpi=110)
     plt.close(fig)
@@ -1465,7 +1629,11 @@ def cmd_figures(args) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.8), sharey=True)
     vel = cr.Scenario.paper("steel", "velocity")
     for ax, env in zip(axes, PULSE_SURFACES):
-        for name, s, colour in (("velocity only", vel, "0.6"), ("eq. (24)", confs["eq. (24)"], "C1"), ("robust", confs["robust"], "C0")):
+        for name, s, colour in (
+            ("velocity only", vel, "0.6"),
+            ("eq. (24)", confs["eq. (24)"], "C1"),
+            ("robust", confs["robust"], "C0"),
+        ):
             run = cr.simulate(with_pulse(s.replace(environment=env)))
             ax.plot(1000 * run.t, run.force, color=colour, label=name)
         run = cr.simulate(with_pulse(confs["robust"].replace(environment=env)))
@@ -1482,13 +1650,17 @@ def cmd_figures(args) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("search", help="the seeded search")
     s.add_argument("--seed", type=int, default=SEED)
     s.add_argument("--quick", action="store_true", help="a smaller search (for a smoke test)")
     s.add_argument("--write", action="store_true", help="the summary into docs/robust-law.md")
-    s.add_argument("--check", action="store_true", help="fail if docs/robust-law.md's summary is stale")
+    s.add_argument(
+        "--check", action="store_true", help="fail if docs/robust-law.md's summary is stale"
+    )
     e = sub.add_parser("evaluate", help="the preset's tables")
     e.add_argument("--write", action="store_true")
     e.add_argument("--check", action="store_true")

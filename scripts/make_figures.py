@@ -18,10 +18,16 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 SURFACES = ["sponge", "cardboard", "steel"]
-TITLES = {"sponge": "(a) elastic (sponge)", "cardboard": "(b) less elastic (cardboard)",
-          "steel": "(c) hard (steel plate)"}
-FEEDBACK_LABEL = {"integral": "integral force law only", "velocity": "velocity feedback only",
-                  "accel_velocity": "acceleration + velocity feedback"}
+TITLES = {
+    "sponge": "(a) elastic (sponge)",
+    "cardboard": "(b) less elastic (cardboard)",
+    "steel": "(c) hard (steel plate)",
+}
+FEEDBACK_LABEL = {
+    "integral": "integral force law only",
+    "velocity": "velocity feedback only",
+    "accel_velocity": "acceleration + velocity feedback",
+}
 T_WINDOW = 0.4  # s after the start of the run: the approach and the transition
 
 
@@ -45,12 +51,22 @@ def summary(data: Path) -> list[dict[str, str]]:
 def metric_line(row: dict[str, str]) -> str:
     def g(k: str, fmt: str) -> str:
         return "-" if row[k] == "" else format(float(row[k]), fmt)
-    return (f"{row['verdict']}, {row['bounces']} bounces, osc {g('oscillation_hz', '.1f')} Hz, "
-            f"zeta {g('damping_ratio', '.2f')}, peak {g('peak_force', '.1f')} N")
+
+    return (
+        f"{row['verdict']}, {row['bounces']} bounces, osc {g('oscillation_hz', '.1f')} Hz, "
+        f"zeta {g('damping_ratio', '.2f')}, peak {g('peak_force', '.1f')} N"
+    )
 
 
-def transition_figure(data: Path, figs: Path, case: str, feedback: str, name: str,
-                      title: str, window: float = T_WINDOW) -> None:
+def transition_figure(
+    data: Path,
+    figs: Path,
+    case: str,
+    feedback: str,
+    name: str,
+    title: str,
+    window: float = T_WINDOW,
+) -> None:
     """Desired force, actual (sensed) force and force error vs time, one column per surface."""
     rows = {(r["case"], r["surface"], r["feedback"]): r for r in summary(data)}
     fig, axes = plt.subplots(2, 3, figsize=(12.6, 5.8), sharex=True, squeeze=False)
@@ -91,8 +107,9 @@ def bandwidths(data: Path) -> dict[str, float]:
     return out
 
 
-def bode_figure(data: Path, figs: Path, name: str, loops: list[tuple[str, str]],
-                title: str) -> None:
+def bode_figure(
+    data: Path, figs: Path, name: str, loops: list[tuple[str, str]], title: str
+) -> None:
     bw = bandwidths(data)
     fig, (am, ap) = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
     for i, (loop, label) in enumerate(loops):
@@ -120,7 +137,9 @@ def bode_figure(data: Path, figs: Path, name: str, loops: list[tuple[str, str]],
 
 def pulse_figure(data: Path, figs: Path, feedback: str, name: str, title: str) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), sharey=True)
-    for ax, s, lab in zip(axes, ["sponge", "steel"], ["(a) elastic (sponge)", "(b) hard (steel plate)"]):
+    for ax, s, lab in zip(
+        axes, ["sponge", "steel"], ["(a) elastic (sponge)", "(b) hard (steel plate)"]
+    ):
         tr = read_csv(data / f"trace_pulse_{s}_{feedback}.csv")
         m = (tr["t"] >= 0.5) & (tr["t"] <= 0.85)
         ax.plot(tr["t"][m], tr["f_d"][m], "k--", lw=1.0, label="desired $f_d$")
@@ -172,8 +191,16 @@ def stability_map_figure(data: Path, figs: Path) -> None:
             grid[a, b] = VERDICTS.index(v) if v in VERDICTS else 3
             bounces[a, b] = d["bounces"][i]
             unstable_lin[a, b] = d["spectral_radius"][i] >= 1.0
-        ax.pcolormesh(np.arange(len(ks) + 1), np.arange(len(zs) + 1), grid, cmap=VERDICT_COLORS,
-                      vmin=-0.5, vmax=3.5, edgecolors="w", linewidth=0.3)
+        ax.pcolormesh(
+            np.arange(len(ks) + 1),
+            np.arange(len(zs) + 1),
+            grid,
+            cmap=VERDICT_COLORS,
+            vmin=-0.5,
+            vmax=3.5,
+            edgecolors="w",
+            linewidth=0.3,
+        )
         for a in range(len(zs)):
             for b in range(len(ks)):
                 txt = f"{int(bounces[a, b])}" + ("*" if unstable_lin[a, b] else "")
@@ -187,8 +214,14 @@ def stability_map_figure(data: Path, figs: Path) -> None:
                 x = np.interp(np.log10(env[0]), np.log10(ks), np.arange(len(ks))) + 0.5
                 y = np.interp(np.log10(env[1]), np.log10(zs), np.arange(len(zs))) + 0.5
                 ax.plot([x], [y], marker="o", mfc="none", mec="k", ms=12, mew=1.5)
-                ax.annotate(r["surface"], (x, y), xytext=(6, 8), textcoords="offset points",
-                            fontsize=7, fontweight="bold")
+                ax.annotate(
+                    r["surface"],
+                    (x, y),
+                    xytext=(6, 8),
+                    textcoords="offset points",
+                    fontsize=7,
+                    fontweight="bold",
+                )
         ax.set_xticks(np.arange(len(ks)) + 0.5)
         ax.set_xticklabels([f"{k:.0e}".replace("e+0", "e") for k in ks], rotation=90, fontsize=7)
         ax.set_yticks(np.arange(len(zs)) + 0.5)
@@ -198,8 +231,12 @@ def stability_map_figure(data: Path, figs: Path) -> None:
     axes[0].set_ylabel(r"environment damping ratio $\zeta = B_e / (2\sqrt{k_e m})$")
     handles = [plt.Rectangle((0, 0), 1, 1, color=VERDICT_COLORS(i)) for i in range(len(VERDICTS))]
     fig.legend(handles, VERDICTS, loc="upper right", ncol=4, fontsize=8)
-    fig.suptitle("Stability map, eq. (24) filters unchanged, 1 s runs (cell: bounces; "
-                 "* = discrete linear force loop unstable)", fontsize=10, x=0.4)
+    fig.suptitle(
+        "Stability map, eq. (24) filters unchanged, 1 s runs (cell: bounces; "
+        "* = discrete linear force loop unstable)",
+        fontsize=10,
+        x=0.4,
+    )
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     fig.savefig(figs / "stability_map.png", dpi=110)
     plt.close(fig)
@@ -208,30 +245,84 @@ def stability_map_figure(data: Path, figs: Path) -> None:
 def main() -> None:
     data, figs = Path(sys.argv[1]), Path(sys.argv[2])
     figs.mkdir(parents=True, exist_ok=True)
-    transition_figure(data, figs, "paper", "integral", "fig4",
-                      "Fig. 4: contact transition under the integral force law only", window=0.6)
-    transition_figure(data, figs, "paper", "velocity", "fig5",
-                      "Fig. 5: contact transition with joint velocity feedback only")
-    transition_figure(data, figs, "paper", "accel_velocity", "fig7",
-                      "Fig. 7: contact transition with joint acceleration and velocity feedback",
-                      window=0.8)
-    bode_figure(data, figs, "fig6", [("velocity", "velocity loop $G_vP_v/(1+G_vP_v)$")],
-                "Fig. 6: closed-loop velocity feedback control (free link, discrete, 1 kHz)")
-    bode_figure(data, figs, "fig8",
-                [("acceleration", "acceleration loop $G_aP_a/(1+G_aP_a)$"),
-                 ("velocity", "velocity loop (Fig. 6)"),
-                 ("acceleration_acc200", "acceleration loop, 200 Hz accelerometer")],
-                "Fig. 8: closed-loop acceleration feedback control (free link, discrete, 1 kHz)")
-    pulse_figure(data, figs, "velocity", "fig9",
-                 "Fig. 9: 50 ms pulse on $f_d$, velocity feedback only")
-    pulse_figure(data, figs, "accel_velocity", "fig10",
-                 "Fig. 10: 50 ms pulse on $f_d$, acceleration + velocity feedback")
-    transition_figure(data, figs, "acc200", "accel_velocity", "variant_acc200",
-                      "Acceleration + velocity feedback with the accelerometer's corner at 200 Hz")
-    transition_figure(data, figs, "cascade", "accel_velocity", "variant_cascade",
-                      "Acceleration + velocity feedback in the cascade of eq. (9), eq. (24) filters")
-    transition_figure(data, figs, "analytic", "accel_velocity", "variant_analytic",
-                      "Acceleration + velocity feedback, eq. (15) laws (Laws::paper_analytic, parallel)")
+    transition_figure(
+        data,
+        figs,
+        "paper",
+        "integral",
+        "fig4",
+        "Fig. 4: contact transition under the integral force law only",
+        window=0.6,
+    )
+    transition_figure(
+        data,
+        figs,
+        "paper",
+        "velocity",
+        "fig5",
+        "Fig. 5: contact transition with joint velocity feedback only",
+    )
+    transition_figure(
+        data,
+        figs,
+        "paper",
+        "accel_velocity",
+        "fig7",
+        "Fig. 7: contact transition with joint acceleration and velocity feedback",
+        window=0.8,
+    )
+    bode_figure(
+        data,
+        figs,
+        "fig6",
+        [("velocity", "velocity loop $G_vP_v/(1+G_vP_v)$")],
+        "Fig. 6: closed-loop velocity feedback control (free link, discrete, 1 kHz)",
+    )
+    bode_figure(
+        data,
+        figs,
+        "fig8",
+        [
+            ("acceleration", "acceleration loop $G_aP_a/(1+G_aP_a)$"),
+            ("velocity", "velocity loop (Fig. 6)"),
+            ("acceleration_acc200", "acceleration loop, 200 Hz accelerometer"),
+        ],
+        "Fig. 8: closed-loop acceleration feedback control (free link, discrete, 1 kHz)",
+    )
+    pulse_figure(
+        data, figs, "velocity", "fig9", "Fig. 9: 50 ms pulse on $f_d$, velocity feedback only"
+    )
+    pulse_figure(
+        data,
+        figs,
+        "accel_velocity",
+        "fig10",
+        "Fig. 10: 50 ms pulse on $f_d$, acceleration + velocity feedback",
+    )
+    transition_figure(
+        data,
+        figs,
+        "acc200",
+        "accel_velocity",
+        "variant_acc200",
+        "Acceleration + velocity feedback with the accelerometer's corner at 200 Hz",
+    )
+    transition_figure(
+        data,
+        figs,
+        "cascade",
+        "accel_velocity",
+        "variant_cascade",
+        "Acceleration + velocity feedback in the cascade of eq. (9), eq. (24) filters",
+    )
+    transition_figure(
+        data,
+        figs,
+        "analytic",
+        "accel_velocity",
+        "variant_analytic",
+        "Acceleration + velocity feedback, eq. (15) laws (Laws::paper_analytic, parallel)",
+    )
     read_calibrated(data)
     stability_map_figure(data, figs)
     print(f"figures written to {figs}")

@@ -56,15 +56,29 @@ def main() -> None:
     rows.append(("local, 2 threads", "-", f"{t2:.2f}", f"{args.runs / t2:.0f}"))
     overhead: list[tuple[int, float]] = []
     for w in [int(x) for x in args.workers.split(",")]:
-        with LocalCluster(n_workers=w, threads_per_worker=1, dashboard_address=":0", silence_logs=40) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=w, threads_per_worker=1, dashboard_address=":0", silence_logs=40
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             client.wait_for_workers(w)
             ex = client.get_executor()
-            cr.sweep(tiny, {"seed": range(2 * w)}, executor=ex, chunk_size=1)  # import contact_rs on every worker
+            cr.sweep(
+                tiny, {"seed": range(2 * w)}, executor=ex, chunk_size=1
+            )  # import contact_rs on every worker
             for size in [int(x) for x in args.chunks.split(",")]:
                 t, res = timed(lambda: cr.sweep(s, grid, executor=ex, chunk_size=size))
                 assert res.columns["peak_force"].tobytes() == ref.columns["peak_force"].tobytes()
                 n_chunks = -(-args.runs // size)
-                rows.append((f"Dask, {w} worker{'s' if w > 1 else ''}", f"{size} ({n_chunks} chunks)", f"{t:.2f}", f"{args.runs / t:.0f}"))
+                rows.append(
+                    (
+                        f"Dask, {w} worker{'s' if w > 1 else ''}",
+                        f"{size} ({n_chunks} chunks)",
+                        f"{t:.2f}",
+                        f"{args.runs / t:.0f}",
+                    )
+                )
             t, _ = timed(lambda: cr.sweep(tiny, tiny_grid, executor=ex, chunk_size=1))
             overhead.append((w, t / args.overhead_chunks))
     after = load()

@@ -43,18 +43,36 @@ import os
 import time
 from typing import Any
 
-import numpy as np
-
 import contact_rs as cr
+import numpy as np
 
 
 def params(scenarios: list[cr.Scenario]) -> dict[str, Any]:
     """Per-run parameters as arrays (batch axis first)."""
     a = lambda name: np.array([getattr(s, name) for s in scenarios], dtype=float)  # noqa: E731
-    p: dict[str, Any] = {n: a(n) for n in ["k_e", "b_e", "inertia", "link_length", "friction", "force_gain",
-                                          "tachometer_gain", "accelerometer_gain", "accelerometer_bandwidth_hz",
-                                          "accelerometer_resolution", "amplifier_gain", "gap", "initial_speed",
-                                          "approach_speed", "f_d", "epsilon", "loss_threshold", "loss_dwell"]}
+    p: dict[str, Any] = {
+        n: a(n)
+        for n in [
+            "k_e",
+            "b_e",
+            "inertia",
+            "link_length",
+            "friction",
+            "force_gain",
+            "tachometer_gain",
+            "accelerometer_gain",
+            "accelerometer_bandwidth_hz",
+            "accelerometer_resolution",
+            "amplifier_gain",
+            "gap",
+            "initial_speed",
+            "approach_speed",
+            "f_d",
+            "epsilon",
+            "loss_threshold",
+            "loss_dwell",
+        ]
+    }
     s0 = scenarios[0]
     for law in ["g_f", "g_a", "g_v", "g_p"]:
         bs, as_ = [], []
@@ -100,23 +118,36 @@ class Plant:
         self.c = c
 
     @classmethod
-    def of(cls, p: dict[str, Any]) -> "Plant":
+    def of(cls, p: dict[str, Any]) -> Plant:
         l, J = p["link_length"], p["inertia"]
         wc = 2 * math.pi * p["accelerometer_bandwidth_hz"]
-        return cls({"kl": p["k_e"] * l, "bl": p["b_e"] * l, "l_j": l / J, "c_j": p["friction"] / J,
-                    "l_wc2": l * wc * wc, "wc2": wc * wc, "s2wc": math.sqrt(2) * wc})
+        return cls(
+            {
+                "kl": p["k_e"] * l,
+                "bl": p["b_e"] * l,
+                "l_j": l / J,
+                "c_j": p["friction"] / J,
+                "l_wc2": l * wc * wc,
+                "wc2": wc * wc,
+                "s2wc": math.sqrt(2) * wc,
+            }
+        )
 
-    def take(self, i: np.ndarray) -> "Plant":
+    def take(self, i: np.ndarray) -> Plant:
         return Plant({k: v[i] for k, v in self.c.items()})
 
-    def rk4(self, z: tuple[np.ndarray, ...], a0: np.ndarray, side: np.ndarray | None, h: Any) -> tuple[np.ndarray, ...]:
+    def rk4(
+        self, z: tuple[np.ndarray, ...], a0: np.ndarray, side: np.ndarray | None, h: Any
+    ) -> tuple[np.ndarray, ...]:
         """One classical RK4 step of length `h` (scalar or per run) of the motion
         `z = (theta, omega, y, y')` on the side `side` of the boundary (the force law of the
         contact side, clamped at >= 0, or zero), as contact-core's sub-step; with `side` None,
         each stage takes the side its own theta is on (no crossing search: the plain peer)."""
         c = self.c
 
-        def deriv(th: np.ndarray, om: np.ndarray, yy: np.ndarray, yyd: np.ndarray) -> tuple[np.ndarray, ...]:
+        def deriv(
+            th: np.ndarray, om: np.ndarray, yy: np.ndarray, yyd: np.ndarray
+        ) -> tuple[np.ndarray, ...]:
             on = th >= 0 if side is None else side
             f = np.where(on, np.maximum(c["kl"] * th + c["bl"] * om, 0.0), 0.0)
             alpha = a0 - c["l_j"] * f - c["c_j"] * om
@@ -128,9 +159,13 @@ class Plant:
         k3 = deriv(*(zi + half * ki for zi, ki in zip(z, k2)))
         k4 = deriv(*(zi + h * ki for zi, ki in zip(z, k3)))
         sixth = h / 6
-        return tuple(zi + sixth * (a + 2 * (b + c_) + d) for zi, a, b, c_, d in zip(z, k1, k2, k3, k4))
+        return tuple(
+            zi + sixth * (a + 2 * (b + c_) + d) for zi, a, b, c_, d in zip(z, k1, k2, k3, k4)
+        )
 
-    def substep(self, z: tuple[np.ndarray, ...], a0: np.ndarray, side: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
+    def substep(
+        self, z: tuple[np.ndarray, ...], a0: np.ndarray, side: np.ndarray, h: float
+    ) -> tuple[np.ndarray, ...]:
         """One sub-step with contact-core's crossing treatment, vectorised: the runs whose
         trial step leaves their side get the crossing located (regula falsi on the RK4 step
         length, on that subset only) and the rest of the sub-step integrated on the other
@@ -312,30 +347,55 @@ def check(base: cr.Scenario) -> None:
             ref = cr.simulate(s)
             peak = float(np.max(ref.force))
             dev = float(np.max(np.abs(mine[:, j] - ref.force)))
-            print(f"check {'numpy RK4' if locate else 'plain peer'}, k_e={s.k_e:9.1f} b_e={s.b_e:5.2f}: peak force contact_rs {peak:.4f} N, "
-                  f"numpy {np.max(mine[:, j]):.4f} N; largest force difference over the run {dev:.1e} N ({100 * dev / peak:.2g} % of the peak)")
+            print(
+                f"check {'numpy RK4' if locate else 'plain peer'}, k_e={s.k_e:9.1f} b_e={s.b_e:5.2f}: peak force contact_rs {peak:.4f} N, "
+                f"numpy {np.max(mine[:, j]):.4f} N; largest force difference over the run {dev:.1e} N ({100 * dev / peak:.2g} % of the peak)"
+            )
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--batch", type=int, nargs="+", default=[2000, 10000], help="runs per sweep (k_e x b_e grid)")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--batch",
+        type=int,
+        nargs="+",
+        default=[2000, 10000],
+        help="runs per sweep (k_e x b_e grid)",
+    )
     ap.add_argument("--duration", type=float, default=0.5, help="simulated seconds per run")
     ap.add_argument("--surface", default="steel", choices=["sponge", "cardboard", "steel"])
     ap.add_argument("--feedback", default="accel_velocity")
-    ap.add_argument("--repeats", type=int, default=2, help="numpy / contact_rs pairs per batch, interleaved")
-    ap.add_argument("--peer", nargs="+", default=["rk4", "plain"], choices=["rk4", "plain"],
-                    help="rk4: the plant's integrator with the crossing search; plain: RK4 sub-steps without it")
-    ap.add_argument("--threads", type=int, default=None, help="contact_rs threads (default: all cores)")
+    ap.add_argument(
+        "--repeats", type=int, default=2, help="numpy / contact_rs pairs per batch, interleaved"
+    )
+    ap.add_argument(
+        "--peer",
+        nargs="+",
+        default=["rk4", "plain"],
+        choices=["rk4", "plain"],
+        help="rk4: the plant's integrator with the crossing search; plain: RK4 sub-steps without it",
+    )
+    ap.add_argument(
+        "--threads", type=int, default=None, help="contact_rs threads (default: all cores)"
+    )
     args = ap.parse_args()
 
     base = cr.Scenario.paper(args.surface, args.feedback, duration=args.duration)
     check(base)
     cores = os.cpu_count()
-    print(f"{args.surface}, feedback {args.feedback}, {args.duration} s runs, {base.substeps} RK4 sub-steps; "
-          f"{cores} cores, contact_rs threads {args.threads or 'all'}; numpy {np.__version__} (one thread)")
+    print(
+        f"{args.surface}, feedback {args.feedback}, {args.duration} s runs, {base.substeps} RK4 sub-steps; "
+        f"{cores} cores, contact_rs threads {args.threads or 'all'}; numpy {np.__version__} (one thread)"
+    )
     print("Times: wall clock and process CPU time (all threads), s; ratios numpy / contact_rs.")
-    print("| batch | peer | numpy wall | numpy CPU | contact_rs wall | contact_rs CPU | wall ratio | CPU ratio | machine during the pair |")
-    print("|------:|------|-----------:|----------:|----------------:|---------------:|-----------:|----------:|---------|")
+    print(
+        "| batch | peer | numpy wall | numpy CPU | contact_rs wall | contact_rs CPU | wall ratio | CPU ratio | machine during the pair |"
+    )
+    print(
+        "|------:|------|-----------:|----------:|----------------:|---------------:|-----------:|----------:|---------|"
+    )
     for batch in args.batch:
         grid, scen = scenarios_of(base, batch)
         n = len(scen)
@@ -345,8 +405,11 @@ def main() -> None:
                 st = cpu_stat()
                 w_np, c_np = timed(lambda: simulate_numpy(p, locate=peer == "rk4"))
                 w_rs, c_rs = timed(lambda: cr.sweep(base, grid, threads=args.threads))
-                print(f"| {n} | {peer} | {w_np:.2f} | {c_np:.2f} | {w_rs:.3f} | {c_rs:.3f} | {w_np / w_rs:.1f}x | {c_np / c_rs:.1f}x | "
-                      f"{machine(st, cpu_stat())} |", flush=True)
+                print(
+                    f"| {n} | {peer} | {w_np:.2f} | {c_np:.2f} | {w_rs:.3f} | {c_rs:.3f} | {w_np / w_rs:.1f}x | {c_np / c_rs:.1f}x | "
+                    f"{machine(st, cpu_stat())} |",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

@@ -27,9 +27,8 @@ import math
 import pathlib
 import time
 
-import numpy as np
-
 import contact_rs as cr
+import numpy as np
 
 FEEDBACKS = ["integral", "velocity", "accel_velocity"]
 
@@ -48,7 +47,9 @@ def log_grid(lo: float, hi: float, n: int) -> list[float]:
     return [lo * (hi / lo) ** (i / (max(n, 2) - 1)) for i in range(n)]
 
 
-def sweep_stiffness(base: cr.Scenario, k_e: float, zetas: list[float], executor: cf.Executor, chunk_size: int | None) -> cr.SweepResult:
+def sweep_stiffness(
+    base: cr.Scenario, k_e: float, zetas: list[float], executor: cf.Executor, chunk_size: int | None
+) -> cr.SweepResult:
     """The three configurations over the damping ratios at one stiffness."""
     m = base.inertia / base.link_length**2
     s = base.replace(k_e=k_e, substeps=substeps_for(math.sqrt(k_e / m), base.dt))
@@ -66,7 +67,14 @@ def sweep_stiffness(base: cr.Scenario, k_e: float, zetas: list[float], executor:
     return cr.sweep(s, grid, executor=executor, chunk_size=chunk_size)
 
 
-def compute(executor: cf.Executor, nk: int, nz: int, duration: float, chunk_size: int | None, out: pathlib.Path) -> dict[str, np.ndarray]:
+def compute(
+    executor: cf.Executor,
+    nk: int,
+    nz: int,
+    duration: float,
+    chunk_size: int | None,
+    out: pathlib.Path,
+) -> dict[str, np.ndarray]:
     """Runs the map, writes the Parquet dataset, returns the grid (``k_e``, ``zeta``) and, per
     configuration, the verdict codes and the bounces, shaped (damping ratio, stiffness)."""
     base = cr.Scenario.paper("steel", "integral", duration=duration)
@@ -79,7 +87,10 @@ def compute(executor: cf.Executor, nk: int, nz: int, duration: float, chunk_size
     bounces = {f"{fb}_bounces": np.zeros((nz, nk), dtype=np.uint64) for fb in FEEDBACKS}
     # One sweep per stiffness, all at once: the client threads only wait on the cluster.
     with cf.ThreadPoolExecutor(max_workers=16) as client_threads:
-        futures = {client_threads.submit(sweep_stiffness, base, k, zetas, executor, chunk_size): j for j, k in enumerate(stiffness)}
+        futures = {
+            client_threads.submit(sweep_stiffness, base, k, zetas, executor, chunk_size): j
+            for j, k in enumerate(stiffness)
+        }
         for fut in cf.as_completed(futures):
             j = futures[fut]
             res = fut.result()
@@ -117,29 +128,50 @@ def figure(cells: dict[str, np.ndarray], path: pathlib.Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
+    ap.add_argument(
+        "--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)"
+    )
     ap.add_argument("--workers", type=int, default=2, help="worker processes of the LocalCluster")
-    ap.add_argument("--nk", type=int, default=60, help="stiffness points, log-spaced over 1e3-1e7 N/m")
-    ap.add_argument("--nz", type=int, default=30, help="damping-ratio points, log-spaced over 0.01-0.5")
+    ap.add_argument(
+        "--nk", type=int, default=60, help="stiffness points, log-spaced over 1e3-1e7 N/m"
+    )
+    ap.add_argument(
+        "--nz", type=int, default=30, help="damping-ratio points, log-spaced over 0.01-0.5"
+    )
     ap.add_argument("--duration", type=float, default=1.0, help="simulated seconds per run")
-    ap.add_argument("--chunk-size", type=int, default=None, help="runs per chunk (default: the sweep's)")
-    ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("target/stability_map_dask"), help="output directory")
+    ap.add_argument(
+        "--chunk-size", type=int, default=None, help="runs per chunk (default: the sweep's)"
+    )
+    ap.add_argument(
+        "--out",
+        type=pathlib.Path,
+        default=pathlib.Path("target/stability_map_dask"),
+        help="output directory",
+    )
     args = ap.parse_args()
 
     from dask.distributed import Client, LocalCluster
 
     args.out.mkdir(parents=True, exist_ok=True)
-    cluster = None if args.scheduler else LocalCluster(n_workers=args.workers, threads_per_worker=1, dashboard_address=":0")
+    cluster = (
+        None
+        if args.scheduler
+        else LocalCluster(n_workers=args.workers, threads_per_worker=1, dashboard_address=":0")
+    )
     with Client(args.scheduler or cluster) as client:
         start = time.perf_counter()
-        cells = compute(client.get_executor(), args.nk, args.nz, args.duration, args.chunk_size, args.out)
+        cells = compute(
+            client.get_executor(), args.nk, args.nz, args.duration, args.chunk_size, args.out
+        )
         elapsed = time.perf_counter() - start
         workers = len(client.scheduler_info()["workers"])
     if cluster is not None:
         cluster.close()
     runs = 3 * args.nk * args.nz
     figure(cells, args.out / "stability_map_dask.png")
-    print(f"{runs} runs on {workers} worker{'s' if workers != 1 else ''} in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
+    print(
+        f"{runs} runs on {workers} worker{'s' if workers != 1 else ''} in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)"
+    )
     for fb in FEEDBACKS:
         counts = np.bincount(cells[fb].ravel(), minlength=len(cr.VERDICTS))
         print(f"{fb:>15}: " + ", ".join(f"{name} {n}" for name, n in zip(cr.VERDICTS, counts)))

@@ -11,25 +11,30 @@ import argparse
 import pathlib
 import time
 
-import numpy as np
-
 import contact_rs as cr
+import numpy as np
 
 ENVIRONMENTS = ["sponge", "cardboard", "steel"]
 MARK = {"no_contact": "0", "sustained_oscillation": "~", "diverging": "x", "fault": "F"}
 
 
-def scaled(tf: tuple[tuple[float, ...], tuple[float, ...]], k: float) -> tuple[list[float], list[float]]:
+def scaled(
+    tf: tuple[tuple[float, ...], tuple[float, ...]], k: float
+) -> tuple[list[float], list[float]]:
     """`k * tf`."""
     num, den = tf
     return [k * c for c in num], list(den)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--out", default="docs/figures/sweep_gains.png", help="PNG path")
     ap.add_argument("--n", type=int, default=9, help="grid points per gain axis")
-    ap.add_argument("--feedback", default="accel_velocity", choices=["integral", "velocity", "accel_velocity"])
+    ap.add_argument(
+        "--feedback", default="accel_velocity", choices=["integral", "velocity", "accel_velocity"]
+    )
     ap.add_argument("--duration", type=float, default=1.0, help="run length, s")
     args = ap.parse_args()
 
@@ -63,7 +68,14 @@ def main() -> None:
         for r in range(args.n):
             for c in range(args.n):
                 if verdict[i, r, c] != "settled":
-                    ax.text(k_a[c], k_f[r], MARK.get(str(verdict[i, r, c]), "?"), ha="center", va="center", fontsize=8)
+                    ax.text(
+                        k_a[c],
+                        k_f[r],
+                        MARK.get(str(verdict[i, r, c]), "?"),
+                        ha="center",
+                        va="center",
+                        fontsize=8,
+                    )
         ax.set_xscale("log")
         ax.set_yscale("log")
         ticks = [0.25, 0.5, 1.0, 2.0, 4.0]
@@ -75,7 +87,10 @@ def main() -> None:
         ax.plot([1.0], [1.0], "r+", ms=10)  # the paper's eq. (24)
     axes[0].set_ylabel("G_f scale (k_f / 48)")
     fig.colorbar(im, ax=axes, label="settling time (ms)")
-    fig.suptitle("grey: not settled (~ sustained oscillation, x diverging, F fault: a reading left its sensor range); + eq. (24)", fontsize=9)
+    fig.suptitle(
+        "grey: not settled (~ sustained oscillation, x diverging, F fault: a reading left its sensor range); + eq. (24)",
+        fontsize=9,
+    )
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)

@@ -31,7 +31,9 @@ class RayExecutor(cf.Executor):
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future[Any]:
         task = self._tasks.get(fn)
         if task is None:
-            task = self._tasks[fn] = self._ray.remote(**self._options)(fn) if self._options else self._ray.remote(fn)
+            task = self._tasks[fn] = (
+                self._ray.remote(**self._options)(fn) if self._options else self._ray.remote(fn)
+            )
         ref = task.remote(*args, **kwargs)
         ray = self._ray
 
@@ -74,8 +76,14 @@ def main() -> None:
         grid = {"feedback": ["integral", "accel_velocity"], "seed": range(args.seeds)}
         res = cr.sweep(s, grid, executor=RayExecutor(), chunk_size=args.chunk_size)
         local = cr.sweep(s, grid)
-        same = all(res.columns[k].tobytes() == local.columns[k].tobytes() for k in res.columns if res.columns[k].dtype != object)
-        print(f"{len(res)} runs on Ray in chunks of {args.chunk_size}; equal to the local sweep: {same}")
+        same = all(
+            res.columns[k].tobytes() == local.columns[k].tobytes()
+            for k in res.columns
+            if res.columns[k].dtype != object
+        )
+        print(
+            f"{len(res)} runs on Ray in chunks of {args.chunk_size}; equal to the local sweep: {same}"
+        )
         print(res.to_pandas().groupby("feedback")["peak_force"].describe())
         if not same:
             raise SystemExit("the Ray sweep differs from the local sweep")

@@ -27,8 +27,6 @@ from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
-from ._executor import ChunkError
-from ._executor import sweep_on as _sweep_on
 from ._contact_rs import (
     VERDICTS,
     AboveNyquistError,
@@ -61,6 +59,8 @@ from ._contact_rs import (
     spectral_radius,
     tustin,
 )
+from ._executor import ChunkError
+from ._executor import sweep_on as _sweep_on
 
 __all__ = [
     "VERDICTS",
@@ -177,19 +177,33 @@ def sweep(
     try:
         if executor is not None:
             if not isinstance(executor, _Executor):
-                err = FieldTypeError(f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}")
+                err = FieldTypeError(
+                    f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}"
+                )
                 err.field, err.value = "executor", executor
                 raise err
             if rows is not None:
-                err = FieldTypeError("rows and executor do not combine: the executor's chunks choose the rows")
+                err = FieldTypeError(
+                    "rows and executor do not combine: the executor's chunks choose the rows"
+                )
                 err.field, err.value = "rows", rows
                 raise err
-            return _sweep_on(executor, scenario, grid, chunk_size=chunk_size, traces=traces, threads=threads, progress=callback)
+            return _sweep_on(
+                executor,
+                scenario,
+                grid,
+                chunk_size=chunk_size,
+                traces=traces,
+                threads=threads,
+                progress=callback,
+            )
         if chunk_size is not None:
             err = FieldTypeError("chunk_size needs an executor (the local sweep is not chunked)")
             err.field, err.value = "chunk_size", chunk_size
             raise err
-        return _contact_rs.sweep(scenario, dict(grid), traces=traces, threads=threads, progress=callback, rows=rows)
+        return _contact_rs.sweep(
+            scenario, dict(grid), traces=traces, threads=threads, progress=callback, rows=rows
+        )
     finally:
         if bar is not None:
             bar.close()

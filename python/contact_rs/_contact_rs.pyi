@@ -385,7 +385,10 @@ class SweepResult:
     def concat(parts: Sequence[SweepResult]) -> SweepResult:
         """The results of consecutive row ranges of one sweep, joined in order."""
     def _part(
-        self, rows: range | tuple[int, int], columns: dict[str, npt.NDArray[Any]], traces: list[Run] | None
+        self,
+        rows: range | tuple[int, int],
+        columns: dict[str, npt.NDArray[Any]],
+        traces: list[Run] | None,
     ) -> SweepResult: ...
     @staticmethod
     def _from_state(
@@ -415,7 +418,9 @@ def sweep(
     """Runs `scenario` over the cartesian product of `grid` (field name -> sequence of values);
     `rows` runs only those rows of the grid (a `range` with step 1)."""
 
-def check_grid(scenario: Scenario, grid: Mapping[str, Sequence[Any]], *, threads: int | None = None) -> int:
+def check_grid(
+    scenario: Scenario, grid: Mapping[str, Sequence[Any]], *, threads: int | None = None
+) -> int:
     """The number of runs of a sweep grid, after checking every row's configuration (raising the
     error `sweep` would raise) on worker threads with the GIL released."""
 

@@ -64,7 +64,9 @@ def chunks(runs: int, chunk_size: int) -> list[range]:
 Chunk = tuple[dict[str, Any], "list[Any] | None"]
 
 
-def run_chunk(scenario: Scenario, grid: dict[str, Any], rows: range, traces: bool, threads: int | None) -> Chunk:
+def run_chunk(
+    scenario: Scenario, grid: dict[str, Any], rows: range, traces: bool, threads: int | None
+) -> Chunk:
     """What a worker runs: rows ``rows`` of the sweep (module-level, so it pickles by name).
     It sends back the columns (numpy arrays) and the traces, not the grid."""
     res = _rust_sweep(scenario, grid, rows=rows, traces=traces, threads=threads)

@@ -24,7 +24,9 @@ def _pyarrow() -> Any:
     try:
         import pyarrow  # type: ignore[import-untyped, unused-ignore]
     except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ModuleNotFoundError("to_arrow / to_parquet need pyarrow: pip install 'contact_rs[arrow]'") from e
+        raise ModuleNotFoundError(
+            "to_arrow / to_parquet need pyarrow: pip install 'contact_rs[arrow]'"
+        ) from e
     return pyarrow
 
 
@@ -52,7 +54,9 @@ def to_arrow(result: SweepResult) -> Any:
     meta = {
         "contact_rs.axes": json.dumps(result.axes),
         "contact_rs.rows": json.dumps([result.rows.start, result.rows.stop]),
-        "contact_rs.scenario": json.dumps({k: _json_value(v) for k, v in result.base.to_dict().items()}),
+        "contact_rs.scenario": json.dumps(
+            {k: _json_value(v) for k, v in result.base.to_dict().items()}
+        ),
     }
     return pa.table(arrays, metadata=meta) if arrays else pa.table({}, metadata=meta)
 

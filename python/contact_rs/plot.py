@@ -103,7 +103,11 @@ def bode(
     """
     plt = _pyplot()
     scenarios = [scenario] if isinstance(scenario, Scenario) else list(scenario)
-    names = list(labels) if labels is not None else [f"{s.environment}, {s.feedback}" for s in scenarios]
+    names = (
+        list(labels)
+        if labels is not None
+        else [f"{s.environment}, {s.feedback}" for s in scenarios]
+    )
     fig, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(6.0, 5.0))
     for s, name in zip(scenarios, names):
         f, mag, phase = frequency_response(s, loop, f_hz)

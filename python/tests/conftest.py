@@ -7,9 +7,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-import pytest
-
 import contact_rs as cr
+import pytest
 
 
 @pytest.fixture

@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import math
 
+import contact_rs as cr
 import numpy as np
 import pytest
 
-import contact_rs as cr
-
 signal = pytest.importorskip("scipy.signal")
 
-LAWS = [([48.0], [1.0, 0.0]), ([3.96e6], [1.0, 249.0, 6570.0]), ([4100.0], [1.0, 75.0]), ([500.0], [1.0]),
-        ([1.0, 2.0, 3.0], [1.0, 4.0, 5.0, 6.0]), ([2.0, 0.5], [0.5, 3.0, 100.0])]
+LAWS = [
+    ([48.0], [1.0, 0.0]),
+    ([3.96e6], [1.0, 249.0, 6570.0]),
+    ([4100.0], [1.0, 75.0]),
+    ([500.0], [1.0]),
+    ([1.0, 2.0, 3.0], [1.0, 4.0, 5.0, 6.0]),
+    ([2.0, 0.5], [0.5, 3.0, 100.0]),
+]
 
 
 @pytest.mark.parametrize("num,den", LAWS)

@@ -7,10 +7,9 @@ from __future__ import annotations
 import math
 from types import ModuleType
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +119,11 @@ def test_witness_simulation_agrees_with_the_linear_model(cb: ModuleType, rig) ->
     u = np.array([rig.f_hi])
     low = cb.simulate_batch([p], [u])[0]
     # The simulation's steps: a hundredth of a period, to the horizon and three periods on.
-    t = np.arange(1, round((cb.PERIODS + cb.TAIL + cb.SIM_EXTRA_PERIODS) * 100) + 1) * c.period / 100
+    t = (
+        np.arange(1, round((cb.PERIODS + cb.TAIL + cb.SIM_EXTRA_PERIODS) * 100) + 1)
+        * c.period
+        / 100
+    )
     lin = c.free(t)[0] + rig.f_hi * c.step(t)
     # The least penetration, less the most the tip can dip between two steps.
     assert 0.9 * lin.min() / c.scale < low <= lin.min() / c.scale
@@ -217,7 +220,11 @@ def test_the_contact_model_is_the_plants(cb: ModuleType, k: float, zeta: float) 
     off, the map's run (scripts/design_search.py's point, its sub-steps) follows the free
     impact of the model, sample for sample, until the clamp can act."""
     base = cr.Scenario.robust("steel")
-    (p,) = [q for q in cb.ds.map_points(base) if math.isclose(q.k_e, k) and abs(q.zeta - zeta) < 1e-3 * zeta + 2e-3]
+    (p,) = [
+        q
+        for q in cb.ds.map_points(base)
+        if math.isclose(q.k_e, k) and abs(q.zeta - zeta) < 1e-3 * zeta + 2e-3
+    ]
     s = cb.ds.at_point(base, p).replace(amplifier_gain=0.0, duration=0.05)
     run = cr.simulate(s)
     t_impact, _ = cb.impact_phase(base)

@@ -7,20 +7,34 @@ import math
 import pathlib
 from typing import Any
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 
 def test_hierarchy() -> None:
     assert issubclass(cr.ContactError, Exception)
     assert issubclass(cr.ConfigError, cr.ContactError) and issubclass(cr.ConfigError, ValueError)
-    for cls in [cr.NonFiniteError, cr.NegativeError, cr.NotPositiveError, cr.ImproperError, cr.OrderTooHighError,
-                cr.AboveNyquistError, cr.UnorderedError, cr.OutOfRangeError, cr.SingularError, cr.UnknownNameError,
-                cr.FieldTypeError, cr.ArrayError, cr.DtypeError, cr.ShapeError]:
+    for cls in [
+        cr.NonFiniteError,
+        cr.NegativeError,
+        cr.NotPositiveError,
+        cr.ImproperError,
+        cr.OrderTooHighError,
+        cr.AboveNyquistError,
+        cr.UnorderedError,
+        cr.OutOfRangeError,
+        cr.SingularError,
+        cr.UnknownNameError,
+        cr.FieldTypeError,
+        cr.ArrayError,
+        cr.DtypeError,
+        cr.ShapeError,
+    ]:
         assert issubclass(cls, cr.ConfigError) and issubclass(cls, ValueError), cls
-    assert issubclass(cr.UnknownFieldError, cr.UnknownNameError) and issubclass(cr.UnknownFieldError, AttributeError)
+    assert issubclass(cr.UnknownFieldError, cr.UnknownNameError) and issubclass(
+        cr.UnknownFieldError, AttributeError
+    )
     assert issubclass(cr.FieldTypeError, TypeError)
     assert issubclass(cr.DtypeError, cr.ArrayError) and issubclass(cr.ShapeError, cr.ArrayError)
     assert issubclass(cr.RecordingError, cr.ContactError) and issubclass(cr.RecordingError, OSError)
@@ -48,7 +62,9 @@ CASES: list[tuple[dict[str, Any], type[cr.ConfigError], str, str]] = [
 
 
 @pytest.mark.parametrize("fields,cls,field,shown", CASES)
-def test_invalid_configuration_names_field_and_value(fields: dict[str, Any], cls: type[cr.ConfigError], field: str, shown: str) -> None:
+def test_invalid_configuration_names_field_and_value(
+    fields: dict[str, Any], cls: type[cr.ConfigError], field: str, shown: str
+) -> None:
     s = cr.Scenario.paper("steel", "accel_velocity").replace(**fields)
     for call in (s.validate, lambda: cr.simulate(s)):
         with pytest.raises(cls) as e:
@@ -61,7 +77,9 @@ def test_invalid_configuration_names_field_and_value(fields: dict[str, Any], cls
 
 def test_transfer_functions_are_checked_when_set() -> None:
     s = cr.Scenario.paper("steel", "velocity")
-    with pytest.raises(cr.ImproperError, match=r"g_f = \(\(1\.0, 0\.0, 0\.0\), \(1\.0, 0\.0\)\)") as e:
+    with pytest.raises(
+        cr.ImproperError, match=r"g_f = \(\(1\.0, 0\.0, 0\.0\), \(1\.0, 0\.0\)\)"
+    ) as e:
         s.g_f = ([1.0, 0.0, 0.0], [1.0, 0.0])
     assert e.value.field == "g_f"
     with pytest.raises(cr.NonFiniteError, match="g_v"):
@@ -75,7 +93,7 @@ def test_transfer_functions_are_checked_when_set() -> None:
 @pytest.mark.parametrize("kind,name", [("environment", "glass"), ("feedback", "pid")])
 def test_unknown_names(kind: str, name: str) -> None:
     args = {"environment": "steel", "feedback": "velocity", kind: name}
-    with pytest.raises(cr.UnknownNameError, match=f"unknown {kind} \"{name}\"") as e:
+    with pytest.raises(cr.UnknownNameError, match=f'unknown {kind} "{name}"') as e:
         cr.Scenario.paper(args["environment"], args["feedback"])
     assert e.value.value == name and isinstance(e.value, ValueError)
     s = cr.Scenario.paper("steel", "velocity")
@@ -98,8 +116,19 @@ def test_unknown_field() -> None:
         cr.Scenario.from_dict({"nope": 1})
 
 
-@pytest.mark.parametrize("field,value", [("dt", "fast"), ("seed", 1.5), ("seed", -1), ("unilateral", 1),
-                                         ("feedback", 3), ("g_f", 48.0), ("g_f", ([48.0],)), ("prewarp_hz", "x")])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("dt", "fast"),
+        ("seed", 1.5),
+        ("seed", -1),
+        ("unilateral", 1),
+        ("feedback", 3),
+        ("g_f", 48.0),
+        ("g_f", ([48.0],)),
+        ("prewarp_hz", "x"),
+    ],
+)
 def test_wrong_python_types(field: str, value: Any) -> None:
     s = cr.Scenario.paper("steel", "velocity")
     with pytest.raises((cr.FieldTypeError, cr.OutOfRangeError)) as e:

@@ -13,18 +13,23 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 from contact_rs import _executor
 
 
 def noisy(**kw: Any) -> cr.Scenario:
-    return cr.Scenario.paper("steel", "accel_velocity", **({"duration": 0.3, "force_noise": 0.02} | kw))
+    return cr.Scenario.paper(
+        "steel", "accel_velocity", **({"duration": 0.3, "force_noise": 0.02} | kw)
+    )
 
 
-GRID: dict[str, Any] = {"environment": ["sponge", "cardboard", "steel"], "feedback": ["integral", "accel_velocity"], "seed": range(4)}
+GRID: dict[str, Any] = {
+    "environment": ["sponge", "cardboard", "steel"],
+    "feedback": ["integral", "accel_velocity"],
+    "seed": range(4),
+}
 
 
 def assert_same(a: cr.SweepResult, b: cr.SweepResult) -> None:
@@ -47,7 +52,9 @@ def processes() -> Any:
 
 
 @pytest.mark.parametrize("chunk_size", [None, 1, 5, 24, 1000])
-def test_a_process_pool_gives_the_local_sweep_bit_for_bit(processes: cf.ProcessPoolExecutor, chunk_size: int | None) -> None:
+def test_a_process_pool_gives_the_local_sweep_bit_for_bit(
+    processes: cf.ProcessPoolExecutor, chunk_size: int | None
+) -> None:
     local = cr.sweep(noisy(), GRID)
     assert len(set(local.columns["peak_force"].tolist())) > 6  # the seeds vary the runs
     remote = cr.sweep(noisy(), GRID, executor=processes, chunk_size=chunk_size)
@@ -73,7 +80,9 @@ def test_traces_come_back_from_the_workers(processes: cf.ProcessPoolExecutor) ->
 def test_progress_counts_runs_across_chunks() -> None:
     seen: list[tuple[int, int]] = []
     with cf.ThreadPoolExecutor(2) as pool:
-        cr.sweep(noisy(), GRID, executor=pool, chunk_size=5, progress=lambda d, n: seen.append((d, n)))
+        cr.sweep(
+            noisy(), GRID, executor=pool, chunk_size=5, progress=lambda d, n: seen.append((d, n))
+        )
     assert seen[0] == (0, 24) and seen[-1] == (24, 24)
     assert all(n == 24 for _, n in seen) and [d for d, _ in seen] == sorted(d for d, _ in seen)
     assert len(seen) == 1 + 5  # the start, then one call per chunk of 5, 5, 5, 5, 4
@@ -82,7 +91,11 @@ def test_progress_counts_runs_across_chunks() -> None:
 class Flaky(cf.Executor):
     """A thread pool whose chosen chunks fail (as a lost worker would) a given number of times."""
 
-    def __init__(self, fail: dict[int, int], error: Callable[[], BaseException] = lambda: RuntimeError("worker lost")) -> None:
+    def __init__(
+        self,
+        fail: dict[int, int],
+        error: Callable[[], BaseException] = lambda: RuntimeError("worker lost"),
+    ) -> None:
         self.pool = cf.ThreadPoolExecutor(2)
         self.fail = dict(fail)
         self.error = error
@@ -112,7 +125,10 @@ def test_a_failed_chunk_is_retried_once() -> None:
 
 def test_a_chunk_that_fails_twice_is_named_with_the_workers_exception() -> None:
     with Flaky({10: 2}, lambda: MemoryError("out of memory on worker 3")) as flaky:
-        with pytest.raises(cr.ChunkError, match=r"chunk 2 \(rows 10\.\.14\).*MemoryError: out of memory on worker 3") as e:
+        with pytest.raises(
+            cr.ChunkError,
+            match=r"chunk 2 \(rows 10\.\.14\).*MemoryError: out of memory on worker 3",
+        ) as e:
             cr.sweep(noisy(), GRID, executor=flaky, chunk_size=5)
     assert e.value.chunk == 2 and e.value.rows == range(10, 15)
     assert isinstance(e.value.__cause__, MemoryError) and isinstance(e.value, cr.ContactError)
@@ -137,7 +153,9 @@ class Deadly(cf.Executor):
 
 def test_a_worker_process_that_dies_fails_the_sweep_naming_the_chunk() -> None:
     with Deadly() as deadly:
-        with pytest.raises(cr.ChunkError, match=r"chunk \d+ \(rows \d+\.\.\d+\).*BrokenProcessPool") as e:
+        with pytest.raises(
+            cr.ChunkError, match=r"chunk \d+ \(rows \d+\.\.\d+\).*BrokenProcessPool"
+        ) as e:
             cr.sweep(noisy(), GRID, executor=deadly, chunk_size=5)
     assert isinstance(e.value.__cause__, cf.process.BrokenProcessPool)
 
@@ -191,4 +209,7 @@ def test_default_chunks_cover_the_grid_in_order() -> None:
         assert all(a.stop == b.start for a, b in zip(parts, parts[1:]))
         assert _executor.MIN_CHUNK <= size <= _executor.MAX_CHUNK
         assert len(parts) <= max(_executor.TARGET_CHUNKS, runs // _executor.MAX_CHUNK + 1)
-    assert np.array_equal(np.concatenate([np.arange(r.start, r.stop) for r in _executor.chunks(100, 7)]), np.arange(100))
+    assert np.array_equal(
+        np.concatenate([np.arange(r.start, r.stop) for r in _executor.chunks(100, 7)]),
+        np.arange(100),
+    )

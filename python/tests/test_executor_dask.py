@@ -8,9 +8,8 @@ import os
 import signal
 from typing import Any
 
-import pytest
-
 import contact_rs as cr
+import pytest
 
 distributed = pytest.importorskip("distributed")
 
@@ -19,7 +18,14 @@ from test_executor import GRID, assert_same, noisy  # noqa: E402
 
 @pytest.fixture(scope="module")
 def client() -> Any:
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0", silence_logs=40)
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=":0",
+        silence_logs=40,
+    )
     with cluster, distributed.Client(cluster) as c:
         c.wait_for_workers(2, timeout=60)
         yield c
@@ -31,7 +37,13 @@ def test_two_worker_processes_give_the_local_sweep_bit_for_bit(client: Any) -> N
     pids = set(client.run(os.getpid).values())
     assert len(pids) == 2 and os.getpid() not in pids  # two processes, not this one
     seen: list[tuple[int, int]] = []
-    remote = cr.sweep(noisy(), GRID, executor=client.get_executor(), chunk_size=3, progress=lambda d, n: seen.append((d, n)))
+    remote = cr.sweep(
+        noisy(),
+        GRID,
+        executor=client.get_executor(),
+        chunk_size=3,
+        progress=lambda d, n: seen.append((d, n)),
+    )
     assert_same(cr.sweep(noisy(), GRID), remote)
     assert seen[-1] == (24, 24) and len(seen) == 1 + 8
 
@@ -46,7 +58,9 @@ def test_a_worker_killed_mid_sweep_loses_nothing(client: Any) -> None:
             killed.append(victim)
 
     grid = {"seed": range(40), "f_d": [2.0, 2.9]}
-    remote = cr.sweep(noisy(duration=0.5), grid, executor=client.get_executor(), chunk_size=4, progress=progress)
+    remote = cr.sweep(
+        noisy(duration=0.5), grid, executor=client.get_executor(), chunk_size=4, progress=progress
+    )
     assert killed
     assert_same(cr.sweep(noisy(duration=0.5), grid), remote)
     client.wait_for_workers(2, timeout=60)

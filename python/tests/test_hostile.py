@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Any, Iterator
-
-import numpy as np
-import pytest
+from collections.abc import Iterator
+from typing import Any
 
 import contact_rs as cr
+import numpy as np
+import pytest
 
 
 def S(**kw: Any) -> cr.Scenario:
@@ -39,14 +39,21 @@ class FloatSelf:
         return self
 
 
-@pytest.mark.parametrize("bad", [IndexSelf(), IndexRaises(), FloatSelf(), 2.0, "3", None, [1], True, False, np.bool_(True)])
+@pytest.mark.parametrize(
+    "bad",
+    [IndexSelf(), IndexRaises(), FloatSelf(), 2.0, "3", None, [1], True, False, np.bool_(True)],
+)
 @pytest.mark.parametrize("field", ["substeps", "seed"])
 def test_integer_fields_take_operator_index_semantics(field: str, bad: Any) -> None:
     s = S()
     before = getattr(s, field)
     with pytest.raises(cr.FieldTypeError) as e:
         setattr(s, field, bad)
-    assert e.value.field == field and isinstance(e.value, TypeError) and isinstance(e.value, ValueError)
+    assert (
+        e.value.field == field
+        and isinstance(e.value, TypeError)
+        and isinstance(e.value, ValueError)
+    )
     with pytest.raises(cr.FieldTypeError):
         S(**{field: bad})
     assert getattr(s, field) == before
@@ -145,8 +152,14 @@ def test_endless_or_odd_transfer_functions_are_refused(bad: Any) -> None:
 
 
 def test_repr_evaluates_back_with_nan_and_inf() -> None:
-    s = S(k_e=math.nan, command_min=-math.inf, command_max=math.inf, disturbance_amplitude=math.inf, f_d=math.nan,
-          g_f=([48.0], [1.0, 0.0]))
+    s = S(
+        k_e=math.nan,
+        command_min=-math.inf,
+        command_max=math.inf,
+        disturbance_amplitude=math.inf,
+        f_d=math.nan,
+        g_f=([48.0], [1.0, 0.0]),
+    )
     r = repr(s)
     assert "float('nan')" in r and "float('inf')" in r
     back = eval(r, {"Scenario": cr.Scenario})
@@ -165,10 +178,18 @@ def test_repr_evaluates_back_with_nan_and_inf() -> None:
         ({"substeps": 0}, cr.NotPositiveError, "substeps"),
     ],
 )
-@pytest.mark.parametrize("loop", ["velocity", "acceleration", "velocity_with_acceleration", "force"])
-def test_analysis_validates_like_simulate(fields: dict[str, Any], cls: type[cr.ConfigError], field: str, loop: str) -> None:
+@pytest.mark.parametrize(
+    "loop", ["velocity", "acceleration", "velocity_with_acceleration", "force"]
+)
+def test_analysis_validates_like_simulate(
+    fields: dict[str, Any], cls: type[cr.ConfigError], field: str, loop: str
+) -> None:
     s = S(**fields)
-    for call in (s.validate, lambda: cr.frequency_response(s, loop), lambda: cr.loop_bandwidth_hz(s, loop)):
+    for call in (
+        s.validate,
+        lambda: cr.frequency_response(s, loop),
+        lambda: cr.loop_bandwidth_hz(s, loop),
+    ):
         with pytest.raises(cls) as e:
             call()
         assert e.value.field == field
@@ -207,7 +228,6 @@ def test_tustin_overflow_names_the_coefficients() -> None:
     assert e.value.field == "g_f"
 
 
-
 @pytest.mark.parametrize(
     "fields,field",
     [
@@ -217,7 +237,9 @@ def test_tustin_overflow_names_the_coefficients() -> None:
         ({"dt": 0.5}, "dt"),
     ],
 )
-def test_errors_name_the_field_set_not_the_one_core_reports(fields: dict[str, float], field: str) -> None:
+def test_errors_name_the_field_set_not_the_one_core_reports(
+    fields: dict[str, float], field: str
+) -> None:
     # contact-core may report a consequence (too few sub-steps for a stiffer plant, an
     # accelerometer above Nyquist at a longer period) on a field still at its preset value;
     # the error names the field that was set, the only change whose preset value works.

@@ -24,32 +24,109 @@ from typing import Any
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
+import contact_rs as cr  # noqa: E402
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
-
-import contact_rs as cr  # noqa: E402
 
 CASES_PER_BATCH = 40
 BATCHES = int(os.environ.get("HYPOTHESIS_BATCHES", "6"))
 CASE_SECONDS = 20  # per-case alarm in the child
 MEMORY_CAP = 3 << 30  # address-space limit of the child, bytes
 
-FLOATS = ["0.0", "-0.0", "-1.0", "5e-324", "1e-320", "2.2250738585072014e-308", "1e-300", "1e-9", "1e-3", "0.5",
-          "2.0", "1e6", "-1e6", "1e300", "1e308", "-1e308", "1.7976931348623157e308", "float('inf')", "-float('inf')",
-          "float('nan')", "np.float64('nan')", "np.float32(3.5)", "Fraction(1, 3)", "Decimal('1e400')", "10**400",
-          "2**64", "3"]
-INTS = ["0", "1", "-1", "7", "20", "10000", "10001", "2**31", "2**32 - 1", "2**32", "2**63", "2**64 - 1", "2**64",
-        "10**400", "-(2**70)", "np.int64(-1)", "np.uint64(2**64 - 1)", "np.int32(3)", "IndexSeven()", "IndexHuge()"]
-WRONG = ["None", "'x'", "'1.0'", "True", "False", "[]", "{}", "object()", "1j", "b'1'", "IndexSelf()", "IndexRaises()",
-         "FloatSelf()", "FloatRaises()", "np.bool_(True)", "np.array([1.0, 2.0])", "itertools.count()", "(1.0,)"]
+FLOATS = [
+    "0.0",
+    "-0.0",
+    "-1.0",
+    "5e-324",
+    "1e-320",
+    "2.2250738585072014e-308",
+    "1e-300",
+    "1e-9",
+    "1e-3",
+    "0.5",
+    "2.0",
+    "1e6",
+    "-1e6",
+    "1e300",
+    "1e308",
+    "-1e308",
+    "1.7976931348623157e308",
+    "float('inf')",
+    "-float('inf')",
+    "float('nan')",
+    "np.float64('nan')",
+    "np.float32(3.5)",
+    "Fraction(1, 3)",
+    "Decimal('1e400')",
+    "10**400",
+    "2**64",
+    "3",
+]
+INTS = [
+    "0",
+    "1",
+    "-1",
+    "7",
+    "20",
+    "10000",
+    "10001",
+    "2**31",
+    "2**32 - 1",
+    "2**32",
+    "2**63",
+    "2**64 - 1",
+    "2**64",
+    "10**400",
+    "-(2**70)",
+    "np.int64(-1)",
+    "np.uint64(2**64 - 1)",
+    "np.int32(3)",
+    "IndexSeven()",
+    "IndexHuge()",
+]
+WRONG = [
+    "None",
+    "'x'",
+    "'1.0'",
+    "True",
+    "False",
+    "[]",
+    "{}",
+    "object()",
+    "1j",
+    "b'1'",
+    "IndexSelf()",
+    "IndexRaises()",
+    "FloatSelf()",
+    "FloatRaises()",
+    "np.bool_(True)",
+    "np.array([1.0, 2.0])",
+    "itertools.count()",
+    "(1.0,)",
+]
 NAMES = {
     "environment": ["'sponge'", "'cardboard'", "'steel'", "'custom'"],
     "feedback": ["'integral'", "'velocity'", "'accel_velocity'"],
     "topology": ["'cascade'", "'parallel'"],
     "contact_model": ["'kelvin_voigt'", "'hunt_crossley'"],
 }
-COEFFICIENTS = ["0.0", "1.0", "-1.0", "48.0", "1e-300", "5e-324", "1e300", "1e308", "float('inf')", "float('nan')",
-                "2000.0", "-2000.0", "True", "'a'", "None"]
+COEFFICIENTS = [
+    "0.0",
+    "1.0",
+    "-1.0",
+    "48.0",
+    "1e-300",
+    "5e-324",
+    "1e300",
+    "1e308",
+    "float('inf')",
+    "float('nan')",
+    "2000.0",
+    "-2000.0",
+    "True",
+    "'a'",
+    "None",
+]
 
 #: Helpers defined in the child before any case runs (odd number-like objects).
 PRELUDE = """
@@ -73,7 +150,9 @@ class FloatRaises:
     def __float__(self): raise ArithmeticError("no float")
 """
 
-CHILD = PRELUDE + """
+CHILD = (
+    PRELUDE
+    + """
 class CaseTimeout(Exception):
     pass
 
@@ -153,6 +232,7 @@ for i, case in enumerate(json.loads(sys.stdin.read())):
     result["case"] = i
     print(json.dumps(result), flush=True)
 """
+)
 
 
 #: Finite but huge settings that give inf/NaN runs, and faulted runs with another verdict, are
@@ -165,8 +245,13 @@ RUN_PROBLEM = "a run that breaks the contract: "
 
 def run_batch(cases: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], int, str]:
     """Results of the cases run in one child, its return code and stderr."""
-    p = subprocess.run([sys.executable, "-c", CHILD, str(CASE_SECONDS), str(MEMORY_CAP)], input=json.dumps(cases),
-                       capture_output=True, text=True, timeout=CASE_SECONDS * len(cases) + 60)
+    p = subprocess.run(
+        [sys.executable, "-c", CHILD, str(CASE_SECONDS), str(MEMORY_CAP)],
+        input=json.dumps(cases),
+        capture_output=True,
+        text=True,
+        timeout=CASE_SECONDS * len(cases) + 60,
+    )
     lines = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
     return lines, p.returncode, p.stderr
 
@@ -174,8 +259,12 @@ def run_batch(cases: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], int, s
 def source(case: dict[str, Any]) -> str:
     """The case as Python a maintainer can paste (after the child's prelude)."""
     sets = "; ".join(f"s.{f} = {e}" for f, e in case["fields"])
-    action = {"validate": "s.validate()", "analyse": "cr.frequency_response(s, 'velocity_with_acceleration')",
-              "record": "cr.simulate(s, record='run.mcap')", "simulate": "cr.simulate(s)"}[case["action"]]
+    action = {
+        "validate": "s.validate()",
+        "analyse": "cr.frequency_response(s, 'velocity_with_acceleration')",
+        "record": "cr.simulate(s, record='run.mcap')",
+        "simulate": "cr.simulate(s)",
+    }[case["action"]]
     return f"s = cr.Scenario.paper({case['environment']!r}, {case['feedback']!r}); {sets}; {action}"
 
 
@@ -217,10 +306,14 @@ def check(cases: list[dict[str, Any]]) -> None:
         alone, code_alone, stderr_alone = run_batch([case])
         why_alone = verdict_of(next((r for r in alone if "outcome" in r), None))
         if why_alone is not None:
-            failures.append(f"{source(case)}\n  -> {why_alone}\n  (exit {code_alone}) {stderr_alone[-800:]}")
+            failures.append(
+                f"{source(case)}\n  -> {why_alone}\n  (exit {code_alone}) {stderr_alone[-800:]}"
+            )
             runs_only = runs_only and why_alone.startswith(RUN_PROBLEM)
     if failures and runs_only and CORE_PENDING_ACTIVE:
-        pytest.xfail("runs that contact-core should refuse at construction:\n" + "\n\n".join(failures))
+        pytest.xfail(
+            "runs that contact-core should refuse at construction:\n" + "\n\n".join(failures)
+        )
     assert not failures, "\n\n".join(failures)
 
 
@@ -238,7 +331,9 @@ def value_for(draw: st.DrawFn, field: str, annotation: str) -> str:
     if annotation == "int":
         return draw(st.sampled_from(INTS * 2 + WRONG))
     if annotation == "bool":
-        return draw(st.sampled_from(["True", "False", "np.bool_(False)", "1", "0", "None", "'True'"]))
+        return draw(
+            st.sampled_from(["True", "False", "np.bool_(False)", "1", "0", "None", "'True'"])
+        )
     # Mostly numbers: a wrong type is refused at once and tells little about the run.
     return draw(st.sampled_from(FLOATS * 3 + WRONG))
 
@@ -253,12 +348,20 @@ def case(draw: st.DrawFn) -> dict[str, Any]:
         "environment": draw(st.sampled_from(["sponge", "cardboard", "steel"])),
         "feedback": draw(st.sampled_from(["integral", "velocity", "accel_velocity"])),
         "fields": [(f, draw(value_for(f, DOCS[f]))) for f in fields],
-        "action": draw(st.sampled_from(["simulate", "simulate", "simulate", "record", "validate", "analyse"])),
+        "action": draw(
+            st.sampled_from(["simulate", "simulate", "simulate", "record", "validate", "analyse"])
+        ),
     }
 
 
-@settings(max_examples=BATCHES, deadline=None, derandomize=True, database=None,
-          phases=[Phase.explicit, Phase.generate], suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=BATCHES,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    phases=[Phase.explicit, Phase.generate],
+    suppress_health_check=list(HealthCheck),
+)
 @given(st.lists(case(), min_size=CASES_PER_BATCH, max_size=CASES_PER_BATCH))
 def test_hostile_scenarios_fail_cleanly_or_run_clean(cases: list[dict[str, Any]]) -> None:
     check(cases)
@@ -271,9 +374,25 @@ FINDINGS = [
     ([("duration", "1e9")], "simulate"),
     ([("duration", "1e300")], "record"),
     ([("dt", "1e20"), ("duration", "1e21")], "record"),
-    ([("dt", "1e20"), ("duration", "1e21"), ("accelerometer_bandwidth_hz", "1e-22"), ("k_e", "0.0")], "record"),
-    ([("dt", "1e20"), ("duration", "1e21"), ("accelerometer_bandwidth_hz", "1e-22"), ("k_e", "0.0"), ("b_e", "0.0")],
-     "record"),
+    (
+        [
+            ("dt", "1e20"),
+            ("duration", "1e21"),
+            ("accelerometer_bandwidth_hz", "1e-22"),
+            ("k_e", "0.0"),
+        ],
+        "record",
+    ),
+    (
+        [
+            ("dt", "1e20"),
+            ("duration", "1e21"),
+            ("accelerometer_bandwidth_hz", "1e-22"),
+            ("k_e", "0.0"),
+            ("b_e", "0.0"),
+        ],
+        "record",
+    ),
     ([("inertia", "5e-324"), ("b_e", "1e308")], "analyse"),
     ([("substeps", "2**31")], "validate"),
     ([("substeps", "True")], "validate"),
@@ -297,12 +416,31 @@ FINDINGS = [
 
 @pytest.mark.parametrize("fields,action", FINDINGS)
 def test_hostile_findings(fields: list[tuple[str, str]], action: str) -> None:
-    check([{"environment": "steel", "feedback": "accel_velocity", "fields": fields, "action": action}])
+    check(
+        [{"environment": "steel", "feedback": "accel_velocity", "fields": fields, "action": action}]
+    )
 
 
 def test_the_harness_reports_a_crash() -> None:
     # The contract check itself: a child that dies mid-case is a failure naming that case.
-    crash = {"environment": "steel", "feedback": "integral", "fields": [("seed", "os.abort()")], "action": "simulate"}
+    crash = {
+        "environment": "steel",
+        "feedback": "integral",
+        "fields": [("seed", "os.abort()")],
+        "action": "simulate",
+    }
     with pytest.raises(AssertionError, match=r"os\.abort\(\).*child died"):
-        check([{"environment": "steel", "feedback": "integral", "fields": [("seed", "3")], "action": "validate"}, crash])
-    assert textwrap.dedent(source(crash)).startswith("s = cr.Scenario.paper('steel', 'integral'); s.seed = os.abort()")
+        check(
+            [
+                {
+                    "environment": "steel",
+                    "feedback": "integral",
+                    "fields": [("seed", "3")],
+                    "action": "validate",
+                },
+                crash,
+            ]
+        )
+    assert textwrap.dedent(source(crash)).startswith(
+        "s = cr.Scenario.paper('steel', 'integral'); s.seed = os.abort()"
+    )

@@ -12,10 +12,9 @@ import textwrap
 import time
 from typing import Any
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 
 def S(**kw: Any) -> cr.Scenario:
@@ -24,7 +23,9 @@ def S(**kw: Any) -> cr.Scenario:
 
 @pytest.mark.parametrize("duration", [1e9, 1e300, 3.6e4 * 24 * 365])
 @pytest.mark.parametrize("record", [False, True])
-def test_a_run_too_long_to_hold_is_refused_naming_duration(duration: float, record: bool, tmp_path: pathlib.Path) -> None:
+def test_a_run_too_long_to_hold_is_refused_naming_duration(
+    duration: float, record: bool, tmp_path: pathlib.Path
+) -> None:
     path = tmp_path / "run.mcap" if record else None
     with pytest.raises(cr.OutOfRangeError, match=r"^duration = .*ticks.*above the 4\.0 GiB") as e:
         cr.simulate(S(duration=duration), record=path)
@@ -68,7 +69,9 @@ def test_memory_limit_gives_memory_error_not_an_abort() -> None:
             print("MemoryError", e)
         print(len(cr.simulate(s.replace(duration=1.0))))
     """
-    p = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120
+    )
     out = p.stdout
     assert p.returncode == 0, p.stderr
     assert "MemoryError duration = 30000.0: cannot allocate" in out, out

@@ -19,11 +19,31 @@ def test_extension_is_the_abi3_submodule() -> None:
 
 
 def test_all_is_explicit_and_complete() -> None:
-    public = {n for n in dir(cr) if not n.startswith("_")} - {"annotations", "sys", "plot", "Any", "Callable", "Mapping", "Sequence", "Progress"}
+    public = {n for n in dir(cr) if not n.startswith("_")} - {
+        "annotations",
+        "sys",
+        "plot",
+        "Any",
+        "Callable",
+        "Mapping",
+        "Sequence",
+        "Progress",
+    }
     assert set(cr.__all__) - {"__version__"} == public
     for name in cr.__all__:
         assert hasattr(cr, name), name
-    for name in ["Scenario", "simulate", "sweep", "SweepResult", "tustin", "loop_bandwidth_hz", "frequency_response", "read_run", "ContactError", "ConfigError"]:
+    for name in [
+        "Scenario",
+        "simulate",
+        "sweep",
+        "SweepResult",
+        "tustin",
+        "loop_bandwidth_hz",
+        "frequency_response",
+        "read_run",
+        "ContactError",
+        "ConfigError",
+    ]:
         assert name in cr.__all__
     assert plot.__all__ == ["bode", "transition"]
 
@@ -48,7 +68,11 @@ def test_every_public_name_has_a_docstring() -> None:
             missing.append(name)
         if inspect.isclass(obj) and not issubclass(obj, BaseException):
             for meth, member in vars(obj).items():
-                if not meth.startswith("_") and callable(member) and not (inspect.getdoc(member) or "").strip():
+                if (
+                    not meth.startswith("_")
+                    and callable(member)
+                    and not (inspect.getdoc(member) or "").strip()
+                ):
                     missing.append(f"{name}.{meth}")
     for name in plot.__all__:
         if not (inspect.getdoc(getattr(plot, name)) or "").strip():

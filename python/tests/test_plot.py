@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import pathlib
 
-import pytest
-
 import contact_rs as cr
+import pytest
 
 matplotlib = pytest.importorskip("matplotlib")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
 from contact_rs import plot  # noqa: E402
 
 
@@ -25,7 +23,11 @@ def test_transition_one_run_three_panels() -> None:
     fig = plot.transition(run)
     axes = fig.get_axes()
     assert len(axes) == 3
-    assert [a.get_ylabel() for a in axes] == ["desired force (N)", "actual force (N)", "force error (N)"]
+    assert [a.get_ylabel() for a in axes] == [
+        "desired force (N)",
+        "actual force (N)",
+        "force error (N)",
+    ]
     assert axes[-1].get_xlabel() == "time (ms)"
     for ax, data in zip(axes, (run.force_desired, run.force, run.error)):
         (line,) = ax.get_lines()
@@ -35,10 +37,15 @@ def test_transition_one_run_three_panels() -> None:
 
 
 def test_transition_columns_and_overlay(tmp_path: pathlib.Path) -> None:
-    runs = [cr.simulate(cr.Scenario.paper(e, "velocity", duration=0.2)) for e in ("sponge", "cardboard", "steel")]
+    runs = [
+        cr.simulate(cr.Scenario.paper(e, "velocity", duration=0.2))
+        for e in ("sponge", "cardboard", "steel")
+    ]
     fig = plot.transition(runs)
     assert len(fig.get_axes()) == 9
-    assert [fig.get_axes()[i].get_title() for i in range(3)] == [f"{e}, velocity" for e in ("sponge", "cardboard", "steel")]
+    assert [fig.get_axes()[i].get_title() for i in range(3)] == [
+        f"{e}, velocity" for e in ("sponge", "cardboard", "steel")
+    ]
     over = plot.transition(runs, overlay=True, labels=["a", "b", "c"], t_max=0.1)
     axes = over.get_axes()
     assert len(axes) == 3 and all(len(a.get_lines()) == 3 for a in axes)
@@ -54,7 +61,11 @@ def test_bode_layout_and_bandwidth_marker() -> None:
     s = cr.Scenario.paper("steel", "velocity")
     fig = plot.bode(s, "velocity")
     mag, phase = fig.get_axes()
-    assert mag.get_xscale() == "log" and mag.get_ylabel() == "magnitude (dB)" and phase.get_ylabel() == "phase (deg)"
+    assert (
+        mag.get_xscale() == "log"
+        and mag.get_ylabel() == "magnitude (dB)"
+        and phase.get_ylabel() == "phase (deg)"
+    )
     curve, marker = mag.get_lines()
     f, m, _ = cr.frequency_response(s, "velocity")
     assert list(curve.get_ydata()) == list(m)

@@ -7,9 +7,8 @@ import pathlib
 import subprocess
 import sys
 
-import pytest
-
 import contact_rs as cr
+import pytest
 
 DOC = pathlib.Path(__file__).resolve().parents[2] / "docs" / "foxglove.md"
 
@@ -26,7 +25,9 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[bytes, cr.Run]:
     return path.read_bytes(), run
 
 
-def test_the_documented_recipe_recovers_every_complete_chunk(recording: tuple[bytes, cr.Run], tmp_path: pathlib.Path) -> None:
+def test_the_documented_recipe_recovers_every_complete_chunk(
+    recording: tuple[bytes, cr.Run], tmp_path: pathlib.Path
+) -> None:
     pytest.importorskip("mcap.reader")
     data, run = recording
     recovered = []
@@ -34,7 +35,9 @@ def test_the_documented_recipe_recovers_every_complete_chunk(recording: tuple[by
         d = tmp_path / f"cut{cut}"
         d.mkdir()
         (d / "killed.mcap").write_bytes(data[: int(len(data) * cut)])
-        out = subprocess.run([sys.executable, "-c", recipe()], cwd=d, capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", recipe()], cwd=d, capture_output=True, text=True, check=True
+        )
         n = int(out.stdout.strip().splitlines()[-1].split()[0])
         back = cr.read_run(d / "killed.mcap")
         assert back.info["complete"] is False and back.info["damage"]
@@ -44,7 +47,9 @@ def test_the_documented_recipe_recovers_every_complete_chunk(recording: tuple[by
     assert recovered == sorted(recovered) and len(set(recovered)) >= 3 and recovered[-1] == len(run)
 
 
-def test_a_damaged_chunk_is_reported_not_read_as_other_values(recording: tuple[bytes, cr.Run], tmp_path: pathlib.Path) -> None:
+def test_a_damaged_chunk_is_reported_not_read_as_other_values(
+    recording: tuple[bytes, cr.Run], tmp_path: pathlib.Path
+) -> None:
     data, run = recording
     changed = 0
     for k in range(20):
@@ -64,7 +69,9 @@ def test_a_damaged_chunk_is_reported_not_read_as_other_values(recording: tuple[b
     assert changed > 0
 
 
-@pytest.mark.parametrize("content", [b"", b"\x89MCAP0\r\n", b"\x89MCAP0\r\n" * 2, b"not an mcap file"])
+@pytest.mark.parametrize(
+    "content", [b"", b"\x89MCAP0\r\n", b"\x89MCAP0\r\n" * 2, b"not an mcap file"]
+)
 def test_files_that_are_not_recordings_raise(content: bytes, tmp_path: pathlib.Path) -> None:
     p = tmp_path / "x.mcap"
     p.write_bytes(content)

@@ -9,10 +9,9 @@ import pickle
 import subprocess
 import sys
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 SURFACES = ["sponge", "cardboard", "steel"]
 FEEDBACKS = ["integral", "velocity", "accel_velocity"]
@@ -44,7 +43,9 @@ def assert_replays(s: cr.Scenario, path: pathlib.Path) -> None:
 
 @pytest.mark.parametrize("environment", SURFACES)
 @pytest.mark.parametrize("feedback", FEEDBACKS)
-def test_the_nine_paper_runs_replay_bit_for_bit(environment: str, feedback: str, tmp_path: pathlib.Path) -> None:
+def test_the_nine_paper_runs_replay_bit_for_bit(
+    environment: str, feedback: str, tmp_path: pathlib.Path
+) -> None:
     assert_replays(cr.Scenario.paper(environment, feedback), tmp_path / "run.mcap")
 
 
@@ -56,8 +57,13 @@ def test_a_pulse_run_replays_bit_for_bit(tmp_path: pathlib.Path) -> None:
 
 def test_a_noisy_seeded_run_replays_bit_for_bit(tmp_path: pathlib.Path) -> None:
     s = cr.Scenario.paper(
-        "steel", "accel_velocity", force_noise=0.02, tachometer_noise=1e-3,
-        accelerometer_noise=1e-3, seed=2**64 - 3, duration=0.6,
+        "steel",
+        "accel_velocity",
+        force_noise=0.02,
+        tachometer_noise=1e-3,
+        accelerometer_noise=1e-3,
+        seed=2**64 - 3,
+        duration=0.6,
     )
     assert_replays(s, tmp_path / "noisy.mcap")
     # The seed matters: another seed is another trace, so replay equality is not vacuous.
@@ -67,9 +73,19 @@ def test_a_noisy_seeded_run_replays_bit_for_bit(tmp_path: pathlib.Path) -> None:
 
 def test_edited_and_non_finite_fields_replay(tmp_path: pathlib.Path) -> None:
     s = cr.Scenario.paper(
-        "sponge", "velocity", duration=0.4, command_min=-float("inf"), command_max=float("inf"),
-        prewarp_hz=25.0, topology="parallel", disturbance_start=0.2, disturbance_duration=0.05,
-        disturbance_amplitude=-0.1, k_e=1234.5, hc_k=2.5e6, hc_n=1.25,
+        "sponge",
+        "velocity",
+        duration=0.4,
+        command_min=-float("inf"),
+        command_max=float("inf"),
+        prewarp_hz=25.0,
+        topology="parallel",
+        disturbance_start=0.2,
+        disturbance_duration=0.05,
+        disturbance_amplitude=-0.1,
+        k_e=1234.5,
+        hc_k=2.5e6,
+        hc_n=1.25,
     )
     assert_replays(s, tmp_path / "edited.mcap")
     hc = s.replace(contact_model="hunt_crossley", k_e=999.0)
@@ -98,7 +114,9 @@ def test_a_recording_with_unknown_or_missing_fields_names_them(tmp_path: pathlib
         for schema, channel, message in messages:
             if channel.topic not in ids:
                 sid = w.register_schema(schema.name, schema.encoding, schema.data)
-                ids[channel.topic] = w.register_channel(channel.topic, channel.message_encoding, sid)
+                ids[channel.topic] = w.register_channel(
+                    channel.topic, channel.message_encoding, sid
+                )
             w.add_message(ids[channel.topic], message.log_time, message.data, message.publish_time)
         w.add_metadata("contact_rs.config", {"json": json.dumps(config)})
         w.add_metadata("contact_rs.run", meta["contact_rs.run"])
@@ -109,9 +127,15 @@ def test_a_recording_with_unknown_or_missing_fields_names_them(tmp_path: pathlib
     assert isinstance(e.value, OSError)
 
 
-def test_a_run_pickles_with_its_arrays_metrics_events_scenario_and_info(tmp_path: pathlib.Path) -> None:
+def test_a_run_pickles_with_its_arrays_metrics_events_scenario_and_info(
+    tmp_path: pathlib.Path,
+) -> None:
     s = cr.Scenario.paper("cardboard", "accel_velocity", duration=0.5)
-    for run in (cr.simulate(s), cr.simulate(s, record=tmp_path / "p.mcap"), cr.read_run(tmp_path / "p.mcap")):
+    for run in (
+        cr.simulate(s),
+        cr.simulate(s, record=tmp_path / "p.mcap"),
+        cr.read_run(tmp_path / "p.mcap"),
+    ):
         back = pickle.loads(pickle.dumps(run))
         assert isinstance(back, cr.Run) and len(back) == len(run)
         for name in cr.Run.channels():
@@ -125,7 +149,10 @@ def test_a_run_pickles_with_its_arrays_metrics_events_scenario_and_info(tmp_path
     blob = pickle.dumps(cr.simulate(s))
     code = "import pickle, sys; r = pickle.loads(sys.stdin.buffer.read()); print(len(r), r.metrics['verdict'])"
     out = subprocess.run([sys.executable, "-c", code], input=blob, capture_output=True, check=True)
-    assert out.stdout.decode().split() == [str(len(cr.simulate(s))), cr.simulate(s).metrics["verdict"]]
+    assert out.stdout.decode().split() == [
+        str(len(cr.simulate(s))),
+        cr.simulate(s).metrics["verdict"],
+    ]
 
 
 def test_a_bad_pickle_state_is_refused() -> None:

@@ -9,15 +9,23 @@ import struct
 from pathlib import Path
 from types import ModuleType
 
+import contact_rs as cr
 import numpy as np
 import pytest
 
-import contact_rs as cr
-
 SURFACES = ("sponge", "cardboard", "steel")
 CONTROLLER = (
-    "g_f", "g_a", "g_v", "g_p", "feedback", "topology", "post_contact_gain", "settle_dwell",
-    "settle_band", "command_min", "command_max",
+    "g_f",
+    "g_a",
+    "g_v",
+    "g_p",
+    "feedback",
+    "topology",
+    "post_contact_gain",
+    "settle_dwell",
+    "settle_band",
+    "command_min",
+    "command_max",
 )
 # Headline figures of docs/robust-law.md.
 MAP_SETTLED_WITHOUT_BOUNCE = 76
@@ -42,7 +50,9 @@ def test_one_controller_on_every_surface() -> None:
 
 
 def test_fields_are_settable_and_round_trip() -> None:
-    s = cr.Scenario.robust("steel", duration=1.5, pulse_start=1.0, pulse_duration=0.05, pulse_amplitude=2.9)
+    s = cr.Scenario.robust(
+        "steel", duration=1.5, pulse_start=1.0, pulse_duration=0.05, pulse_amplitude=2.9
+    )
     assert (s.duration, s.pulse_start, s.pulse_duration, s.pulse_amplitude) == (1.5, 1.0, 0.05, 2.9)
     s.seed = 7
     s.post_contact_gain = 0.5
@@ -134,11 +144,19 @@ def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
     assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
 
 
-def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(design: ModuleType) -> None:
+def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(
+    design: ModuleType,
+) -> None:
     c = design.ANCHOR
 
-    def scored(violation: float, ok: tuple[int, int, int], score: int, stable: bool = True,
-               timely: tuple[int, int, int] = (0, 0, 0), timing_slack: float = 0.0):
+    def scored(
+        violation: float,
+        ok: tuple[int, int, int],
+        score: int,
+        stable: bool = True,
+        timely: tuple[int, int, int] = (0, 0, 0),
+        timing_slack: float = 0.0,
+    ):
         return design.Scored(c, violation, 0.0, ok, timely, 24, score, stable, timing_slack)
 
     robust = scored(0.0, (24, 24, 23), 70)
@@ -150,8 +168,11 @@ def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(desig
     better_map = scored(0.0, (24, 23, 24), 75)
     with_margin = scored(0.0, (24, 23, 24), 60, timing_slack=0.2)
     timely = scored(0.0, (24, 23, 24), 50, timely=(1, 10, 10))
-    ranked = sorted([fragile, infeasible, unstable, robust, better_map, with_margin, timely],
-                    key=design.Scored.key, reverse=True)
+    ranked = sorted(
+        [fragile, infeasible, unstable, robust, better_map, with_margin, timely],
+        key=design.Scored.key,
+        reverse=True,
+    )
     assert ranked == [timely, with_margin, better_map, robust, fragile, infeasible, unstable]
     # A bounce-free draw more on the worst surface outranks any timing.
     assert design.Scored.key(scored(0.0, (24, 24, 24), 40)) > design.Scored.key(timely)
@@ -167,9 +188,12 @@ def test_a_draw_meets_every_limit_only_in_time(design: ModuleType) -> None:
     s = cr.Scenario.robust("steel")
     f = design.evaluate_constraints(s, design.one(s))[0]
     assert all(f.meets(e, ref) for e in design.SURFACES)
-    assert f.timing_slack() == pytest.approx(min(
-        [1 - f.settle[e] / design.SETTLE_MAX for e in design.SURFACES]
-        + [1 - f.post[e] / design.POST_MAX for e in design.SURFACES]))
+    assert f.timing_slack() == pytest.approx(
+        min(
+            [1 - f.settle[e] / design.SETTLE_MAX for e in design.SURFACES]
+            + [1 - f.post[e] / design.POST_MAX for e in design.SURFACES]
+        )
+    )
     f.post["steel"] = design.POST_MAX + 1e-3
     assert not f.meets("steel", ref) and f.meets("cardboard", ref)
     f.post["steel"], f.pulse["steel"] = 0.05, 10.0
@@ -179,7 +203,9 @@ def test_a_draw_meets_every_limit_only_in_time(design: ModuleType) -> None:
     assert f.timing_slack() < 0
 
 
-def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors(design: ModuleType) -> None:
+def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors(
+    design: ModuleType,
+) -> None:
     lo, hi = 1 - design.MC_SPREAD, 1 + design.MC_SPREAD
     assert design.spread_above(lo * lo) == pytest.approx(1.0)
     assert design.spread_above(hi * hi) == pytest.approx(0.0, abs=1e-9)
@@ -188,7 +214,9 @@ def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors
     for q in (0.6, 0.95, 1.0, 1.3):
         assert design.spread_above(q) == pytest.approx(float((p >= q).mean()), abs=5e-3)
     nominal = cr.Scenario.robust("steel")
-    draw = nominal.replace(amplifier_gain=nominal.amplifier_gain * 0.8, force_gain=nominal.force_gain * 1.25)
+    draw = nominal.replace(
+        amplifier_gain=nominal.amplifier_gain * 0.8, force_gain=nominal.force_gain * 1.25
+    )
     assert design.loop_factor(draw, nominal) == pytest.approx(1.0)
 
 

@@ -6,9 +6,8 @@ import copy
 import math
 import pickle
 
-import pytest
-
 import contact_rs as cr
+import pytest
 
 ENVIRONMENTS = ["sponge", "cardboard", "steel"]
 FEEDBACKS = ["integral", "velocity", "accel_velocity"]
@@ -56,7 +55,13 @@ def test_setting_fields_changes_the_configuration() -> None:
     s.g_f = ([96.0], [1.0, 0.0])
     s.prewarp_hz = 50.0
     s.unilateral = False
-    assert (s.k_e, s.seed, s.feedback, s.prewarp_hz, s.unilateral) == (3e5, 7, "accel_velocity", 50.0, False)
+    assert (s.k_e, s.seed, s.feedback, s.prewarp_hz, s.unilateral) == (
+        3e5,
+        7,
+        "accel_velocity",
+        50.0,
+        False,
+    )
     assert s.g_f == ((96.0,), (1.0, 0.0))
     assert s.environment == "custom"  # no longer the calibrated steel
     s.environment = "steel"
@@ -101,10 +106,16 @@ def test_pickle_copy_equality() -> None:
 
 
 def test_to_dict_from_dict_round_trip() -> None:
-    s = cr.Scenario.pulse("sponge", "accel_velocity", friction=0.01, torque_limit=5.0, command_min=-10.0)
+    s = cr.Scenario.pulse(
+        "sponge", "accel_velocity", friction=0.01, torque_limit=5.0, command_min=-10.0
+    )
     d = s.to_dict()
     assert list(d) == cr.Scenario.fields()
-    assert d["friction"] == 0.01 and d["environment"] == "sponge" and d["pulse_duration"] == pytest.approx(0.05)
+    assert (
+        d["friction"] == 0.01
+        and d["environment"] == "sponge"
+        and d["pulse_duration"] == pytest.approx(0.05)
+    )
     assert cr.Scenario.from_dict(d) == s
     # Order-independent: an explicit k_e wins over the environment preset.
     t = cr.Scenario.from_dict({"k_e": 1234.0, "environment": "steel"})
@@ -126,10 +137,36 @@ def test_repr_shows_preset_and_changes_and_evaluates_back() -> None:
 
 def test_fields_are_listed_and_documented() -> None:
     names = cr.Scenario.fields()
-    for expected in ["dt", "duration", "f_d", "epsilon", "inertia", "link_length", "k_e", "b_e", "hc_k",
-                     "force_gain", "tachometer_gain", "accelerometer_gain", "amplifier_gain", "torque_limit",
-                     "substeps", "gap", "seed", "feedback", "topology", "g_f", "g_a", "g_v", "g_p",
-                     "command_min", "command_max", "prewarp_hz", "pulse_start", "disturbance_amplitude"]:
+    for expected in [
+        "dt",
+        "duration",
+        "f_d",
+        "epsilon",
+        "inertia",
+        "link_length",
+        "k_e",
+        "b_e",
+        "hc_k",
+        "force_gain",
+        "tachometer_gain",
+        "accelerometer_gain",
+        "amplifier_gain",
+        "torque_limit",
+        "substeps",
+        "gap",
+        "seed",
+        "feedback",
+        "topology",
+        "g_f",
+        "g_a",
+        "g_v",
+        "g_p",
+        "command_min",
+        "command_max",
+        "prewarp_hz",
+        "pulse_start",
+        "disturbance_amplitude",
+    ]:
         assert expected in names
     assert len(set(names)) == len(names)
     assert set(names) <= set(dir(cr.Scenario.paper("steel", "integral")))

@@ -4,16 +4,32 @@ from __future__ import annotations
 
 import pathlib
 
+import contact_rs as cr
 import numpy as np
 import pytest
 
-import contact_rs as cr
-
 ARRAYS = ["t", "force", "force_desired", "command", "position", "velocity", "acceleration", "mode"]
-METRICS = ["peak_force", "first_contact", "bounces", "time_out_of_contact", "oscillation_hz", "damping_ratio",
-           "settling_time", "overshoot", "steady_state_error", "rms_error", "verdict", "energy_e_i",
-           "energy_e_a", "energy_e_c", "energy_e_r", "energy_e_other", "energy_closure_error",
-           "energy_relative_closure_error", "samples"]
+METRICS = [
+    "peak_force",
+    "first_contact",
+    "bounces",
+    "time_out_of_contact",
+    "oscillation_hz",
+    "damping_ratio",
+    "settling_time",
+    "overshoot",
+    "steady_state_error",
+    "rms_error",
+    "verdict",
+    "energy_e_i",
+    "energy_e_a",
+    "energy_e_c",
+    "energy_e_r",
+    "energy_e_other",
+    "energy_closure_error",
+    "energy_relative_closure_error",
+    "samples",
+]
 
 
 def test_run_arrays_are_numpy_one_row_per_tick(steel: cr.Scenario) -> None:
@@ -38,7 +54,12 @@ def test_run_tells_the_transition_story(steel: cr.Scenario) -> None:
     assert np.all(run.force[:first] < steel.epsilon)
     ev = run.events[0]
     assert set(ev) == {"tick", "t", "from", "to", "cause"}
-    assert (ev["tick"], ev["from"], ev["to"], ev["cause"]) == (first, "free", "transition", "contact")
+    assert (ev["tick"], ev["from"], ev["to"], ev["cause"]) == (
+        first,
+        "free",
+        "transition",
+        "contact",
+    )
     assert ev["t"] == pytest.approx(run.t[first])
     # Every mode change in the array is an event, and vice versa.
     changes = np.flatnonzero(np.diff(run.mode.astype(int))) + 1
@@ -81,7 +102,9 @@ def test_simulate_is_deterministic_and_seeded(steel: cr.Scenario) -> None:
     assert not np.array_equal(a.force, c.force)
 
 
-def test_record_writes_mcap_and_read_run_gives_the_same_run(steel: cr.Scenario, tmp_path: pathlib.Path) -> None:
+def test_record_writes_mcap_and_read_run_gives_the_same_run(
+    steel: cr.Scenario, tmp_path: pathlib.Path
+) -> None:
     path = tmp_path / "steel.mcap"
     run = cr.simulate(steel, record=path)
     assert path.stat().st_size > 0
@@ -103,7 +126,9 @@ def test_record_writes_mcap_and_read_run_gives_the_same_run(steel: cr.Scenario, 
     assert '"k_e"' in back.info["config_json"] or "k_e" in back.info["config_json"]
 
 
-def test_recording_is_readable_with_the_mcap_package(steel: cr.Scenario, tmp_path: pathlib.Path) -> None:
+def test_recording_is_readable_with_the_mcap_package(
+    steel: cr.Scenario, tmp_path: pathlib.Path
+) -> None:
     mcap_reader = pytest.importorskip("mcap.reader")
     path = tmp_path / "r.mcap"
     cr.simulate(steel.replace(duration=0.1), record=path)

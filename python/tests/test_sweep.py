@@ -12,14 +12,17 @@ import time
 import types
 from typing import Any
 
+import contact_rs as cr
 import numpy as np
 import pytest
 
-import contact_rs as cr
-
 
 def test_grid_is_the_cartesian_product_in_order(short: cr.Scenario) -> None:
-    grid: dict[str, list[Any]] = {"environment": ["sponge", "steel"], "feedback": ["integral", "accel_velocity"], "seed": [0, 1, 2]}
+    grid: dict[str, list[Any]] = {
+        "environment": ["sponge", "steel"],
+        "feedback": ["integral", "accel_velocity"],
+        "seed": [0, 1, 2],
+    }
     res = cr.sweep(short, grid)
     assert len(res) == 12 and res.axes == ["environment", "feedback", "seed"]
     rows = list(itertools.product(*grid.values()))
@@ -65,14 +68,19 @@ def test_results_do_not_depend_on_threads(short: cr.Scenario) -> None:
 
 
 def test_transfer_function_and_bool_axes(short: cr.Scenario) -> None:
-    res = cr.sweep(short, {"g_f": [([24.0], [1.0, 0.0]), ([96.0], [1.0, 0.0])], "unilateral": [True, False]})
+    res = cr.sweep(
+        short, {"g_f": [([24.0], [1.0, 0.0]), ([96.0], [1.0, 0.0])], "unilateral": [True, False]}
+    )
     assert res.columns["g_f"].dtype == object and res.columns["g_f"][3] == ((96.0,), (1.0, 0.0))
     assert res.columns["unilateral"].tolist() == [True, False, True, False]
 
 
 def test_explicit_field_wins_over_environment_whatever_the_grid_order(short: cr.Scenario) -> None:
     res = cr.sweep(short, {"k_e": [3e5], "environment": ["sponge"]})
-    assert res.scenario(0).k_e == 3e5 and res.scenario(0).b_e == cr.Scenario.paper("sponge", "integral").b_e
+    assert (
+        res.scenario(0).k_e == 3e5
+        and res.scenario(0).b_e == cr.Scenario.paper("sponge", "integral").b_e
+    )
 
 
 def test_traces_are_full_runs(short: cr.Scenario) -> None:
@@ -92,14 +100,20 @@ def test_to_pandas(short: cr.Scenario) -> None:
 
 def test_progress_callback_sees_the_whole_sweep(short: cr.Scenario) -> None:
     seen: list[tuple[int, int]] = []
-    cr.sweep(short.replace(duration=1.0), {"seed": list(range(40))}, progress=lambda d, n: seen.append((d, n)))
+    cr.sweep(
+        short.replace(duration=1.0),
+        {"seed": list(range(40))},
+        progress=lambda d, n: seen.append((d, n)),
+    )
     assert seen and seen[-1] == (40, 40)
     assert all(n == 40 for _, n in seen)
     assert [d for d, _ in seen] == sorted(d for d, _ in seen)
     assert threading.current_thread() is threading.main_thread()
 
 
-def test_progress_true_uses_tqdm_when_installed(short: cr.Scenario, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_progress_true_uses_tqdm_when_installed(
+    short: cr.Scenario, monkeypatch: pytest.MonkeyPatch
+) -> None:
     bars: list[Any] = []
 
     class FakeBar:
@@ -121,7 +135,9 @@ def test_progress_true_uses_tqdm_when_installed(short: cr.Scenario, monkeypatch:
     assert len(bars) == 1 and bars[0].n == 3 and bars[0].total == 3 and bars[0].closed
 
 
-def test_progress_true_without_tqdm_prints_a_line(short: cr.Scenario, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_true_without_tqdm_prints_a_line(
+    short: cr.Scenario, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     monkeypatch.setitem(sys.modules, "tqdm", None)
     monkeypatch.setitem(sys.modules, "tqdm.auto", None)
     cr.sweep(short, {"seed": [0, 1]}, progress=True)
@@ -199,7 +215,9 @@ def test_the_gil_is_released_while_runs_execute(short: cr.Scenario) -> None:
     # The machine may be loaded: compare with the same thread's rate when nothing else runs.
     idle, _ = _ticks_per_second(0.3)
     # Enough runs to last well over 50 ms however fast the plant gets.
-    busy, elapsed = _ticks_per_second(0, lambda: cr.sweep(short.replace(duration=1.0), {"seed": list(range(1000))}, threads=1))
+    busy, elapsed = _ticks_per_second(
+        0, lambda: cr.sweep(short.replace(duration=1.0), {"seed": list(range(1000))}, threads=1)
+    )
     # With the GIL held throughout the sweep the thread would barely run at all.
     assert elapsed > 0.05 and busy > 0.3 * idle, (busy, idle, elapsed)
 
@@ -214,6 +232,12 @@ def test_paper_analytic_uses_the_laws_of_eq_15() -> None:
     # Everything but the laws is the paper preset.
     paper = cr.Scenario.paper("steel", "accel_velocity", duration=0.5)
     assert s.replace(g_a=paper.g_a, g_v=paper.g_v) == paper
-    res = cr.sweep(s, {"environment": ["sponge", "cardboard", "steel"], "feedback": ["integral", "accel_velocity"]})
+    res = cr.sweep(
+        s,
+        {
+            "environment": ["sponge", "cardboard", "steel"],
+            "feedback": ["integral", "accel_velocity"],
+        },
+    )
     assert set(res.columns["verdict"]) <= set(cr.VERDICTS) and len(res) == 6
     assert res.scenario(5).g_a == s.g_a

@@ -11,21 +11,27 @@ import threading
 import time
 from typing import Any
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 S = lambda **kw: cr.Scenario.paper("steel", "accel_velocity", **kw)  # noqa: E731
 
 
 def test_a_grid_whose_run_count_would_wrap_is_refused_at_once() -> None:
     start = time.monotonic()
-    grid = {"seed": range(2**16), "substeps": range(1, 2**16 + 1), "k_e": np.linspace(1e4, 1e6, 2**16), "b_e": np.linspace(1.0, 10.0, 2**16)}
+    grid = {
+        "seed": range(2**16),
+        "substeps": range(1, 2**16 + 1),
+        "k_e": np.linspace(1e4, 1e6, 2**16),
+        "b_e": np.linspace(1.0, 10.0, 2**16),
+    }
     with pytest.raises(cr.OutOfRangeError, match="more than 10000000 runs") as e:
         cr.sweep(S(), grid)
     assert e.value.field == "grid"
-    five = {name: range(10**4) for name in ["seed", "substeps"]} | {name: np.ones(10**4) for name in ["k_e", "b_e", "f_d"]}
+    five = {name: range(10**4) for name in ["seed", "substeps"]} | {
+        name: np.ones(10**4) for name in ["k_e", "b_e", "f_d"]
+    }
     with pytest.raises(cr.OutOfRangeError, match="seed: 10000"):
         cr.sweep(S(), five)
     with pytest.raises(cr.OutOfRangeError):
@@ -36,13 +42,18 @@ def test_a_grid_whose_run_count_would_wrap_is_refused_at_once() -> None:
 
 
 def test_iterators_without_a_length_are_refused() -> None:
-    with pytest.raises(cr.FieldTypeError, match=r"grid\[.seed.\] must be a sized sequence.*count") as e:
+    with pytest.raises(
+        cr.FieldTypeError, match=r"grid\[.seed.\] must be a sized sequence.*count"
+    ) as e:
         cr.sweep(S(), {"seed": itertools.count()})
     assert e.value.field == "seed"
     with pytest.raises(cr.FieldTypeError, match="generator"):
         cr.sweep(S(), {"seed": (i for i in range(3))})
     # A finite iterator made into a list is fine; ranges, tuples and arrays are sized.
-    res = cr.sweep(S(duration=0.05), {"seed": list(i for i in range(2)), "k_e": np.array([1e5, 2e5]), "f_d": (2.9,)})
+    res = cr.sweep(
+        S(duration=0.05),
+        {"seed": list(i for i in range(2)), "k_e": np.array([1e5, 2e5]), "f_d": (2.9,)},
+    )
     assert len(res) == 4
 
 
@@ -55,7 +66,19 @@ def test_a_large_range_axis_is_not_built_row_by_row() -> None:
     assert res.scenario(1).seed == 999_999 and res.rows == range(999_998, 10**6)
 
 
-@pytest.mark.parametrize("bad, exc", [(-1, cr.NotPositiveError), (0, cr.NotPositiveError), (-(2**100), cr.NotPositiveError), (100_000, cr.OutOfRangeError), (2**100, cr.OutOfRangeError), (True, cr.FieldTypeError), (1.5, cr.FieldTypeError), ("2", cr.FieldTypeError)])
+@pytest.mark.parametrize(
+    "bad, exc",
+    [
+        (-1, cr.NotPositiveError),
+        (0, cr.NotPositiveError),
+        (-(2**100), cr.NotPositiveError),
+        (100_000, cr.OutOfRangeError),
+        (2**100, cr.OutOfRangeError),
+        (True, cr.FieldTypeError),
+        (1.5, cr.FieldTypeError),
+        ("2", cr.FieldTypeError),
+    ],
+)
 def test_threads_is_bounded(bad: Any, exc: type[Exception]) -> None:
     with pytest.raises(exc) as e:
         cr.sweep(S(duration=0.05), {"seed": [0]}, threads=bad)
@@ -74,7 +97,9 @@ def test_rows_select_consecutive_rows_of_the_grid() -> None:
     part = cr.sweep(S(duration=0.2), grid, rows=(2, 5))
     assert part.rows == range(2, 5) and len(part) == 3
     for k, col in part.columns.items():
-        assert col.tolist() == whole.columns[k][2:5].tolist() or np.array_equal(col, whole.columns[k][2:5], equal_nan=True), k
+        assert col.tolist() == whole.columns[k][2:5].tolist() or np.array_equal(
+            col, whole.columns[k][2:5], equal_nan=True
+        ), k
     assert part.scenario(0) == whole.scenario(2)
     for bad in [(4, 2), (0, 7), range(0, 6, 2), (-1, 2)]:
         with pytest.raises(cr.OutOfRangeError):
