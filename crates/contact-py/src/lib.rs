@@ -8,7 +8,9 @@ mod errors;
 mod fields;
 mod filters;
 mod interrupt;
+mod metrics;
 mod record;
+mod result;
 mod run;
 mod scenario;
 mod sweep;
@@ -21,7 +23,7 @@ use pyo3::prelude::*;
 fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     scenario::register(m)?;
-    m.add_class::<run::PyRun>()?;
+    m.add_class::<result::PyRun>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
@@ -32,6 +34,6 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::spectral_radius, m)?)?;
     m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("VERDICTS", run::VERDICTS.to_vec())?;
+    m.add("VERDICTS", metrics::VERDICTS.to_vec())?;
     Ok(())
 }

@@ -3,8 +3,10 @@
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Model};
 use crate::interrupt::interruptible;
+use crate::metrics::metrics_dict;
+use crate::result::PyRun;
 use crate::scenario::PyScenario;
-use crate::trace::{metrics_dict, PyRun, Trace};
+use crate::trace::Trace;
 use contact_core::controller::{Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;

@@ -1,14 +1,13 @@
-//! `simulate`: one closed-loop run in Rust, returned as a [`PyRun`] (see [`crate::trace`]).
+//! `simulate`: one closed-loop run in Rust, returned as a [`PyRun`] (see [`crate::result`]).
 //! The run is bounded in memory before it starts ([`crate::budget`]) and stops on Ctrl-C
 //! ([`crate::interrupt`]).
 
 use crate::budget;
 use crate::interrupt::interruptible;
+use crate::metrics::metrics_dict;
+use crate::result::PyRun;
 use crate::scenario::{validate_run, PyScenario};
-// Re-exported for the sweep, which builds the same results.
-pub use crate::trace::{
-    metrics, metrics_dict, verdict_code, Metric, PyRun, Trace, METRICS, VERDICTS,
-};
+use crate::trace::Trace;
 use contact_core::metrics::Report;
 use contact_core::sim::{SimConfig, Simulation};
 use pyo3::prelude::*;

@@ -1,0 +1,250 @@
+//! The Python `Run` class: the result of a run, whichever way it was made (simulated, or read
+//! back from a recording): the per-tick channels as numpy arrays, the metrics and the mode
+//! events. `run` (simulate) and `record` (MCAP) both build on it; it depends on neither.
+
+use crate::scenario::PyScenario;
+use crate::trace::{Trace, CHANNELS};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// The result of one closed-loop run: per-tick numpy arrays (one row per 1 ms control period),
+/// the metrics and the mode events.
+#[pyclass(module = "contact_rs._contact_rs", name = "Run", frozen)]
+pub struct PyRun {
+    /// Time of each tick, s.
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// Sensed force f_f, N.
+    #[pyo3(get)]
+    force: Py<PyArray1<f64>>,
+    /// Desired force f_d(t), N.
+    #[pyo3(get)]
+    force_desired: Py<PyArray1<f64>>,
+    /// Actuator command.
+    #[pyo3(get)]
+    command: Py<PyArray1<f64>>,
+    /// Measured joint angle, rad.
+    #[pyo3(get)]
+    position: Py<PyArray1<f64>>,
+    /// Measured joint velocity (tachometer units).
+    #[pyo3(get)]
+    velocity: Py<PyArray1<f64>>,
+    /// Measured joint acceleration (accelerometer units).
+    #[pyo3(get)]
+    acceleration: Py<PyArray1<f64>>,
+    /// Mode code per tick (0 free, 1 transition, 2 post_contact, 3 fault).
+    #[pyo3(get)]
+    mode: Py<PyArray1<u8>>,
+    /// True reaction force f_e of eq. (2), N.
+    #[pyo3(get)]
+    f_e: Py<PyArray1<f64>>,
+    /// True joint angle, rad.
+    #[pyo3(get)]
+    theta: Py<PyArray1<f64>>,
+    /// True joint velocity, rad/s.
+    #[pyo3(get)]
+    omega: Py<PyArray1<f64>>,
+    /// Force-law term G_f (f_d - f_f).
+    #[pyo3(get)]
+    u_f: Py<PyArray1<f64>>,
+    /// Position-law term (free motion).
+    #[pyo3(get)]
+    u_p: Py<PyArray1<f64>>,
+    /// Velocity-law term.
+    #[pyo3(get)]
+    u_v: Py<PyArray1<f64>>,
+    /// Acceleration-law term.
+    #[pyo3(get)]
+    u_a: Py<PyArray1<f64>>,
+    /// Figures of merit (`contact_core::metrics::Report`).
+    #[pyo3(get)]
+    metrics: Py<PyDict>,
+    /// Mode switches: dicts with tick, t, from, to, cause.
+    #[pyo3(get)]
+    events: Py<PyList>,
+    /// The scenario that produced the run; for `read_run`, rebuilt from the recorded
+    /// configuration (`simulate` of it replays the recording bit for bit).
+    #[pyo3(get)]
+    scenario: Option<Py<PyScenario>>,
+    /// Where the run came from: `{}` for `simulate`; for `read_run` the path, the recorded
+    /// configuration JSON, `complete` (a whole file whose every CRC checked), `damage` (why
+    /// reading stopped early, or None), `has_truth`, and the run metadata.
+    #[pyo3(get)]
+    pub info: Py<PyDict>,
+}
+
+impl PyRun {
+    /// The `f64` channels with their names (all of [`CHANNELS`] but `mode`).
+    fn float_channels(&self) -> [(&'static str, &Py<PyArray1<f64>>); 14] {
+        [
+            ("t", &self.t),
+            ("force", &self.force),
+            ("force_desired", &self.force_desired),
+            ("command", &self.command),
+            ("position", &self.position),
+            ("velocity", &self.velocity),
+            ("acceleration", &self.acceleration),
+            ("f_e", &self.f_e),
+            ("theta", &self.theta),
+            ("omega", &self.omega),
+            ("u_f", &self.u_f),
+            ("u_p", &self.u_p),
+            ("u_v", &self.u_v),
+            ("u_a", &self.u_a),
+        ]
+    }
+
+    /// Moves a trace into numpy arrays (no copy of the data, no per-element objects).
+    pub fn new(
+        py: Python<'_>,
+        trace: Trace,
+        metrics: Bound<'_, PyDict>,
+        scenario: Option<PyScenario>,
+    ) -> PyResult<Self> {
+        let events = PyList::empty(py);
+        for (e, t) in &trace.events {
+            let d = PyDict::new(py);
+            d.set_item("tick", e.tick)?;
+            d.set_item("t", *t)?;
+            d.set_item("from", e.from.name())?;
+            d.set_item("to", e.to.name())?;
+            d.set_item("cause", e.cause.name())?;
+            events.append(d)?;
+        }
+        let a = |v: Vec<f64>| v.into_pyarray(py).unbind();
+        Ok(Self {
+            t: a(trace.t),
+            force: a(trace.force),
+            force_desired: a(trace.force_desired),
+            command: a(trace.command),
+            position: a(trace.position),
+            velocity: a(trace.velocity),
+            acceleration: a(trace.acceleration),
+            mode: trace.mode.into_pyarray(py).unbind(),
+            f_e: a(trace.f_e),
+            theta: a(trace.theta),
+            omega: a(trace.omega),
+            u_f: a(trace.u_f),
+            u_p: a(trace.u_p),
+            u_v: a(trace.u_v),
+            u_a: a(trace.u_a),
+            metrics: metrics.unbind(),
+            events: events.unbind(),
+            scenario: scenario.map(|s| Py::new(py, s)).transpose()?,
+            info: PyDict::new(py).unbind(),
+        })
+    }
+}
+
+#[pymethods]
+impl PyRun {
+    /// Force error f_d - f_f, N (the third panel of the paper's figures).
+    #[getter]
+    fn error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let fd = self.force_desired.bind(py).readonly();
+        let f = self.force.bind(py).readonly();
+        let v: Vec<f64> = fd
+            .as_slice()?
+            .iter()
+            .zip(f.as_slice()?)
+            .map(|(a, b)| a - b)
+            .collect();
+        Ok(v.into_pyarray(py))
+    }
+
+    /// Names of the per-tick array attributes.
+    #[staticmethod]
+    fn channels() -> Vec<&'static str> {
+        CHANNELS.to_vec()
+    }
+
+    /// Pickles as its arrays, metrics, events, scenario and info (see `_from_state`).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let py = slf.py();
+        let this = slf.get();
+        let state = PyDict::new(py);
+        for (name, a) in this.float_channels() {
+            state.set_item(name, a.bind(py))?;
+        }
+        state.set_item("mode", this.mode.bind(py))?;
+        state.set_item("metrics", this.metrics.bind(py))?;
+        state.set_item("events", this.events.bind(py))?;
+        state.set_item("scenario", this.scenario.as_ref().map(|s| s.bind(py)))?;
+        state.set_item("info", this.info.bind(py))?;
+        let ctor = py.get_type::<PyRun>().getattr("_from_state")?;
+        Ok((ctor, (state,)))
+    }
+
+    /// A `Run` from the state `__reduce__` gives (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            state.get_item(k)?.ok_or_else(|| {
+                pyo3::exceptions::PyKeyError::new_err(format!("Run state has no {k:?}"))
+            })
+        };
+        let f = |k: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(item(k)?.cast_into::<PyArray1<f64>>()?.unbind())
+        };
+        let run = Self {
+            t: f("t")?,
+            force: f("force")?,
+            force_desired: f("force_desired")?,
+            command: f("command")?,
+            position: f("position")?,
+            velocity: f("velocity")?,
+            acceleration: f("acceleration")?,
+            mode: item("mode")?.cast_into::<PyArray1<u8>>()?.unbind(),
+            f_e: f("f_e")?,
+            theta: f("theta")?,
+            omega: f("omega")?,
+            u_f: f("u_f")?,
+            u_p: f("u_p")?,
+            u_v: f("u_v")?,
+            u_a: f("u_a")?,
+            metrics: item("metrics")?.cast_into::<PyDict>()?.unbind(),
+            events: item("events")?.cast_into::<PyList>()?.unbind(),
+            scenario: item("scenario")?.extract::<Option<Py<PyScenario>>>()?,
+            info: item("info")?.cast_into::<PyDict>()?.unbind(),
+        };
+        let py = state.py();
+        let n = run.t.bind(py).len();
+        let same = run
+            .float_channels()
+            .iter()
+            .all(|(_, a)| a.bind(py).len() == n)
+            && run.mode.bind(py).len() == n;
+        if !same {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "Run state arrays differ in length",
+            ));
+        }
+        Ok(run)
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let m = self.metrics.bind(py);
+        let get = |k: &str| -> String {
+            m.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.repr().ok().map(|r| r.to_string()))
+                .unwrap_or_else(|| "None".into())
+        };
+        Ok(format!(
+            "Run(ticks={}, verdict={}, peak_force={}, settling_time={}, events={})",
+            self.t.bind(py).len(),
+            get("verdict"),
+            get("peak_force"),
+            get("settling_time"),
+            self.events.bind(py).len()
+        ))
+    }
+}

@@ -1,0 +1,152 @@
+//! A sweep's results as numpy columns (the swept fields, then every metric) and, with
+//! `traces=True`, one `Run` per row.
+
+use super::grid::Grid;
+use super::runs::Out;
+use crate::fields::{Field, Kind, Value};
+use crate::metrics::{metrics_dict, Metric, METRICS, VERDICTS};
+use crate::result::PyRun;
+use crate::scenario::{to_py, PyScenario};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{IntoPyDict, PyDict, PyList};
+use std::ops::Range;
+
+/// A numpy column of field values.
+pub(super) fn field_column<'py>(
+    py: Python<'py>,
+    field: &Field,
+    values: impl ExactSizeIterator<Item = Value>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let np = py.import("numpy")?;
+    Ok(match field.kind {
+        Kind::Float | Kind::OptFloat => values
+            .map(|v| if let Value::F(x) = v { x } else { f64::NAN })
+            .collect::<Vec<f64>>()
+            .into_pyarray(py)
+            .into_any(),
+        Kind::Int => values
+            .map(|v| if let Value::U(x) = v { x } else { 0 })
+            .collect::<Vec<u64>>()
+            .into_pyarray(py)
+            .into_any(),
+        Kind::Bool => values
+            .map(|v| matches!(v, Value::B(true)))
+            .collect::<Vec<bool>>()
+            .into_pyarray(py)
+            .into_any(),
+        Kind::Name(_) => {
+            let names: Vec<String> = values
+                .map(|v| {
+                    if let Value::S(s) = v {
+                        s
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
+            np.call_method1("asarray", (names,))?
+        }
+        Kind::Tf => {
+            let objs = values
+                .map(|v| to_py(py, &v))
+                .collect::<PyResult<Vec<_>>>()?;
+            let kwargs = [("dtype", "object")].into_py_dict(py)?;
+            let arr = np.call_method("empty", (objs.len(),), Some(&kwargs))?;
+            for (i, o) in objs.into_iter().enumerate() {
+                arr.set_item(i, o)?;
+            }
+            arr
+        }
+    })
+}
+
+/// The columns of rows `rows`: the swept fields in grid order, then every metric.
+pub(super) fn collect<'py>(
+    py: Python<'py>,
+    grid: &'py Grid,
+    rows: Range<usize>,
+    outs: &[Out],
+) -> PyResult<Bound<'py, PyDict>> {
+    let columns = PyDict::new(py);
+    for (k, a) in grid.axes.iter().enumerate() {
+        let vals = rows.clone().map(|i| a.values.get(grid.index(i, k)));
+        columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
+    }
+    // Column by column straight from the runs' results (no second copy of every row).
+    let np = py.import("numpy")?;
+    for (j, name) in METRICS.iter().enumerate() {
+        match outs.first().map(|o| o.metric(j)) {
+            Some(Metric::U(_)) => {
+                let v: Vec<u64> = outs
+                    .iter()
+                    .map(|o| if let Metric::U(x) = o.metric(j) { x } else { 0 })
+                    .collect();
+                columns.set_item(name, v.into_pyarray(py))?;
+            }
+            Some(Metric::V(_)) => {
+                let codes = outs
+                    .iter()
+                    .map(|o| match o.metric(j) {
+                        Metric::V(v) => crate::metrics::verdict_code(v),
+                        _ => 0,
+                    })
+                    .collect::<Vec<u8>>()
+                    .into_pyarray(py);
+                // The names by numpy indexing: no Python string per row.
+                let names = np.call_method1("asarray", (VERDICTS.to_vec(),))?;
+                columns.set_item(name, names.call_method1("take", (&codes,))?)?;
+                columns.set_item("verdict_code", codes)?;
+            }
+            _ => {
+                let v: Vec<f64> = outs
+                    .iter()
+                    .map(|o| match o.metric(j) {
+                        Metric::F(x) => x.unwrap_or(f64::NAN),
+                        _ => f64::NAN,
+                    })
+                    .collect();
+                columns.set_item(name, v.into_pyarray(py))?;
+            }
+        }
+    }
+    if outs.is_empty() {
+        // Keep every metric column present (empty, with its dtype) for an empty sweep.
+        for name in METRICS {
+            if !columns.contains(name)? {
+                let empty = match name {
+                    "bounces" | "samples" => Vec::<u64>::new().into_pyarray(py).into_any(),
+                    "verdict" => np
+                        .call_method1("asarray", (VERDICTS.to_vec(),))?
+                        .call_method1("take", (Vec::<u8>::new().into_pyarray(py),))?,
+                    _ => Vec::<f64>::new().into_pyarray(py).into_any(),
+                };
+                columns.set_item(name, empty)?;
+            }
+        }
+        columns.set_item("verdict_code", Vec::<u8>::new().into_pyarray(py))?;
+    }
+    Ok(columns)
+}
+
+/// One `Run` per row, for `traces=True`.
+pub(super) fn trace_list<'py>(
+    py: Python<'py>,
+    grid: &Grid,
+    rows: Range<usize>,
+    outs: Vec<Out>,
+) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for (i, o) in rows.zip(outs) {
+        if let Out::Traced(b) = o {
+            let (trace, report) = *b;
+            let m = metrics_dict(py, &report)?;
+            let config = grid.row(i).expect("rows are checked before they run");
+            list.append(Py::new(
+                py,
+                PyRun::new(py, trace, m, Some(PyScenario { config }))?,
+            )?)?;
+        }
+    }
+    Ok(list)
+}
