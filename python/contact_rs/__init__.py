@@ -14,6 +14,9 @@ The public names:
 - :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
   machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
   :func:`check_grid` counts and validates a grid's runs without running them.
+- :func:`external_run`: the :class:`Run` of a loop stepped outside Rust (another plant, such as
+  :mod:`contact_rs.mujoco` (needs the ``mujoco`` extra), with :class:`Sensors` and
+  :class:`Controller`).
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
 - The :class:`ContactError` hierarchy.
@@ -52,6 +55,7 @@ from ._contact_rs import (
     UnorderedError,
     __version__,
     check_grid,
+    external_run,
     frequency_response,
     loop_bandwidth_hz,
     read_run,
@@ -88,6 +92,7 @@ __all__ = [
     "UnorderedError",
     "__version__",
     "check_grid",
+    "external_run",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",

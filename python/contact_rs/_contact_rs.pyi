@@ -35,6 +35,7 @@ __all__ = [
     "VERDICTS",
     "__version__",
     "check_grid",
+    "external_run",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
@@ -452,3 +453,22 @@ def read_run(path: str | PathLike[str]) -> Run:
     says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
     from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
     for bit; a configuration with missing or unknown fields raises `RecordingError` naming them."""
+
+def external_run(
+    scenario: Scenario,
+    ticks: Mapping[str, npt.NDArray[np.float64] | npt.NDArray[np.bool_]],
+    *,
+    plant: str,
+    info: dict[str, Any] | None = None,
+    record: str | PathLike[str] | None = None,
+) -> Run:
+    """The `Run` of a loop stepped outside Rust (another simulator, with `Sensors` measuring it
+    and `Controller` commanding). `ticks` maps `position`, `velocity`, `acceleration`, `force`
+    (the sensors' readings), `command` (what the controller returned and the plant applied),
+    `theta`, `omega`, `alpha`, `x`, `f_e`, `tau_a` (the plant's true state) to float64 arrays and
+    `in_contact` to a bool array, one value per tick of the scenario. The ticks are replayed
+    through the scenario's controller and contact-io's runner, so the metrics, events, trace and
+    (with `record`) the MCAP recording are `simulate`'s, from the same code; the energy terms are
+    None. `info` becomes the run's `info`, with `plant` (also in the recording's metadata). A
+    replayed command that differs from `ticks["command"]` raises `ConfigError` naming the tick;
+    a missing or short channel `ShapeError`, a wrong dtype `DtypeError`."""

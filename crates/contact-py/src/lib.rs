@@ -5,6 +5,7 @@
 mod analysis;
 mod budget;
 mod errors;
+mod external;
 mod fields;
 mod filters;
 mod interrupt;
@@ -31,6 +32,7 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::loop_bandwidth_hz, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::spectral_radius, m)?)?;
     m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
+    m.add_function(wrap_pyfunction!(external::external_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("VERDICTS", run::VERDICTS.to_vec())?;
     Ok(())

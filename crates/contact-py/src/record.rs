@@ -164,9 +164,9 @@ pub fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
 
 /// Run metadata key of both contact models' parameters, so a replayed `Scenario` keeps the
 /// one that was not selected too (it is not part of the run's configuration).
-const CONTACT_MODELS: &str = "scenario_contact_models";
+pub(crate) const CONTACT_MODELS: &str = "scenario_contact_models";
 
-fn contact_models(c: &Config) -> String {
+pub(crate) fn contact_models(c: &Config) -> String {
     let n = contact_io::recorder::schema::number_value;
     serde_json::json!({
         "kelvin_voigt": {"k_e": n(c.kv.0), "b_e": n(c.kv.1)},
