@@ -1300,7 +1300,7 @@ def section_margin(ref: Figures) -> str:
     rows = []
     for scale in (0.75, 1.0, 1.25):
 
-        def damped(s: cr.Scenario) -> cr.Scenario:
+        def damped(s: cr.Scenario, scale: float = scale) -> cr.Scenario:
             (num_v, den_v), (num_a, den_a) = s.g_v, s.g_a
             return s.replace(
                 g_v=(tuple(x * scale for x in num_v), den_v),
@@ -1513,7 +1513,7 @@ def replace_sections(text: str, sections: dict[str, str]) -> str:
         )
         if not pat.search(text):
             raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
-        text = pat.sub(lambda m: m.group(1) + body + m.group(2), text)
+        text = pat.sub(lambda m, body=body: m.group(1) + body + m.group(2), text)
     return text
 
 

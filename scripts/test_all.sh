@@ -27,6 +27,12 @@ command -v strace >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y 
 step "format"
 cargo fmt --all --check
 
+step "python style (ruff format --check, ruff check)"
+# The Python code's style, configured in python/pyproject.toml (the Rust code's line length).
+py_dirs=(python scripts benches/python examples/python)
+.venv/bin/ruff format --check --config python/pyproject.toml "${py_dirs[@]}"
+.venv/bin/ruff check --config python/pyproject.toml "${py_dirs[@]}"
+
 step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 

@@ -30,7 +30,7 @@ def timed(fn: Any) -> tuple[float, Any]:
 
 
 def load() -> str:
-    return "%.1f / %.1f / %.1f" % os.getloadavg()
+    return " / ".join(f"{x:.1f}" for x in os.getloadavg())
 
 
 def main() -> None:
@@ -68,7 +68,9 @@ def main() -> None:
                 tiny, {"seed": range(2 * w)}, executor=ex, chunk_size=1
             )  # import contact_rs on every worker
             for size in [int(x) for x in args.chunks.split(",")]:
-                t, res = timed(lambda: cr.sweep(s, grid, executor=ex, chunk_size=size))
+                t, res = timed(
+                    lambda ex=ex, size=size: cr.sweep(s, grid, executor=ex, chunk_size=size)
+                )
                 assert res.columns["peak_force"].tobytes() == ref.columns["peak_force"].tobytes()
                 n_chunks = -(-args.runs // size)
                 rows.append(
@@ -79,7 +81,7 @@ def main() -> None:
                         f"{args.runs / t:.0f}",
                     )
                 )
-            t, _ = timed(lambda: cr.sweep(tiny, tiny_grid, executor=ex, chunk_size=1))
+            t, _ = timed(lambda ex=ex: cr.sweep(tiny, tiny_grid, executor=ex, chunk_size=1))
             overhead.append((w, t / args.overhead_chunks))
     after = load()
     lines = [

@@ -310,7 +310,7 @@ def cpu_stat() -> list[int]:
 
 def machine(before: list[int], after: list[int]) -> str:
     """Load average and the share of busy, stolen and idle CPU time between two readings."""
-    load = "load average %.1f %.1f %.1f" % os.getloadavg()
+    load = "load average " + " ".join(f"{x:.1f}" for x in os.getloadavg())
     if not before or not after:
         return load
     d = [a - b for a, b in zip(after, before)]
@@ -403,8 +403,8 @@ def main() -> None:
         for _ in range(args.repeats):
             for peer in args.peer:
                 st = cpu_stat()
-                w_np, c_np = timed(lambda: simulate_numpy(p, locate=peer == "rk4"))
-                w_rs, c_rs = timed(lambda: cr.sweep(base, grid, threads=args.threads))
+                w_np, c_np = timed(lambda p=p, peer=peer: simulate_numpy(p, locate=peer == "rk4"))
+                w_rs, c_rs = timed(lambda grid=grid: cr.sweep(base, grid, threads=args.threads))
                 print(
                     f"| {n} | {peer} | {w_np:.2f} | {c_np:.2f} | {w_rs:.3f} | {c_rs:.3f} | {w_np / w_rs:.1f}x | {c_np / c_rs:.1f}x | "
                     f"{machine(st, cpu_stat())} |",

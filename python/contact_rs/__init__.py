@@ -16,7 +16,7 @@ The public names:
   :func:`check_grid` counts and validates a grid's runs without running them.
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
-- The :class:`ContactError` hierarchy.
+- :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
 """
 
 from __future__ import annotations
@@ -27,10 +27,26 @@ from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
+from . import exceptions as exceptions
 from ._contact_rs import (
     VERDICTS,
+    Run,
+    Scenario,
+    SweepResult,
+    __version__,
+    check_grid,
+    frequency_response,
+    loop_bandwidth_hz,
+    read_run,
+    simulate,
+    spectral_radius,
+    tustin,
+)
+from ._executor import sweep_on as _sweep_on
+from .exceptions import (
     AboveNyquistError,
     ArrayError,
+    ChunkError,
     ConfigError,
     ContactError,
     DtypeError,
@@ -42,25 +58,12 @@ from ._contact_rs import (
     OrderTooHighError,
     OutOfRangeError,
     RecordingError,
-    Run,
-    Scenario,
     ShapeError,
     SingularError,
-    SweepResult,
     UnknownFieldError,
     UnknownNameError,
     UnorderedError,
-    __version__,
-    check_grid,
-    frequency_response,
-    loop_bandwidth_hz,
-    read_run,
-    simulate,
-    spectral_radius,
-    tustin,
 )
-from ._executor import ChunkError
-from ._executor import sweep_on as _sweep_on
 
 __all__ = [
     "VERDICTS",

@@ -23,6 +23,7 @@ def test_all_is_explicit_and_complete() -> None:
         "annotations",
         "sys",
         "plot",
+        "exceptions",
         "Any",
         "Callable",
         "Mapping",
@@ -86,3 +87,25 @@ def test_every_field_property_documents_its_rust_path() -> None:
         assert isinstance(prop, property), name
         assert rust in (prop.__doc__ or "") and doc in (prop.__doc__ or ""), name
         assert annotation
+
+
+def test_exceptions_module_holds_every_error_also_at_top_level() -> None:
+    import contact_rs.exceptions as exc
+
+    errors = {
+        n
+        for n in dir(cr)
+        if isinstance(getattr(cr, n), type) and issubclass(getattr(cr, n), Exception)
+    }
+    assert set(exc.__all__) == errors, set(exc.__all__) ^ errors
+    for name in exc.__all__:
+        cls = getattr(exc, name)
+        assert getattr(cr, name) is cls, name
+        assert issubclass(cls, cr.ContactError), name
+    # Every error class the extension defines is listed (a new one cannot be forgotten).
+    native = {
+        n
+        for n in dir(ext)
+        if isinstance(getattr(ext, n), type) and issubclass(getattr(ext, n), Exception)
+    }
+    assert native <= set(exc.__all__), native - set(exc.__all__)
