@@ -23,6 +23,7 @@ def test_all_is_explicit_and_complete() -> None:
         "annotations",
         "sys",
         "plot",
+        "mujoco",
         "exceptions",
         "Any",
         "Callable",
