@@ -14,9 +14,12 @@ The public names:
 - :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
   machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
   :func:`check_grid` counts and validates a grid's runs without running them.
+- :func:`external_run`: the :class:`Run` of a loop stepped outside Rust (another plant, such as
+  :mod:`contact_rs.mujoco` (needs the ``mujoco`` extra), with :class:`Sensors` and
+  :class:`Controller`).
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
-- The :class:`ContactError` hierarchy.
+- :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
 """
 
 from __future__ import annotations
@@ -27,10 +30,27 @@ from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
+from . import exceptions as exceptions
 from ._contact_rs import (
     VERDICTS,
+    Run,
+    Scenario,
+    SweepResult,
+    __version__,
+    check_grid,
+    external_run,
+    frequency_response,
+    loop_bandwidth_hz,
+    read_run,
+    simulate,
+    spectral_radius,
+    tustin,
+)
+from ._executor import sweep_on as _sweep_on
+from .exceptions import (
     AboveNyquistError,
     ArrayError,
+    ChunkError,
     ConfigError,
     ContactError,
     DtypeError,
@@ -42,25 +62,12 @@ from ._contact_rs import (
     OrderTooHighError,
     OutOfRangeError,
     RecordingError,
-    Run,
-    Scenario,
     ShapeError,
     SingularError,
-    SweepResult,
     UnknownFieldError,
     UnknownNameError,
     UnorderedError,
-    __version__,
-    check_grid,
-    frequency_response,
-    loop_bandwidth_hz,
-    read_run,
-    simulate,
-    spectral_radius,
-    tustin,
 )
-from ._executor import ChunkError
-from ._executor import sweep_on as _sweep_on
 
 __all__ = [
     "VERDICTS",
@@ -88,6 +95,7 @@ __all__ = [
     "UnorderedError",
     "__version__",
     "check_grid",
+    "external_run",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
