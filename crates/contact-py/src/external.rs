@@ -7,9 +7,9 @@
 //! applied, bit for bit: a loop whose commands came from another controller is refused.
 
 use crate::errors::{self, Exc};
-use crate::scenario::{validate_run, PyScenario};
 use crate::metrics::metrics_dict;
 use crate::result::PyRun;
+use crate::scenario::{validate_run, PyScenario};
 use crate::trace::Trace;
 use contact_core::controller::Measurement;
 use contact_core::sim::{Pulse, SimConfig, Truth};
