@@ -14,6 +14,9 @@ The public names:
 - :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
   machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
   :func:`check_grid` counts and validates a grid's runs without running them.
+- :class:`Controller` (one tick per call), :class:`Controllers` (n at once on numpy arrays),
+  :class:`Plant` and :class:`Sensors`: the loop of :func:`simulate` one tick at a time, to put
+  the controller around another plant or to measure other mechanics with the same sensors.
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
 - The :class:`ContactError` hierarchy.
@@ -28,25 +31,33 @@ from typing import Any
 
 from . import _contact_rs
 from ._contact_rs import (
+    MODES,
     VERDICTS,
     AboveNyquistError,
     ArrayError,
     ConfigError,
     ContactError,
+    Controller,
+    Controllers,
     DtypeError,
     FieldTypeError,
     ImproperError,
+    Measurement,
     NegativeError,
     NonFiniteError,
     NotPositiveError,
     OrderTooHighError,
     OutOfRangeError,
+    Output,
+    Plant,
     RecordingError,
     Run,
     Scenario,
+    Sensors,
     ShapeError,
     SingularError,
     SweepResult,
+    Truth,
     UnknownFieldError,
     UnknownNameError,
     UnorderedError,
@@ -63,26 +74,34 @@ from ._executor import ChunkError
 from ._executor import sweep_on as _sweep_on
 
 __all__ = [
+    "MODES",
     "VERDICTS",
     "AboveNyquistError",
     "ArrayError",
     "ChunkError",
     "ConfigError",
     "ContactError",
+    "Controller",
+    "Controllers",
     "DtypeError",
     "FieldTypeError",
     "ImproperError",
+    "Measurement",
     "NegativeError",
     "NonFiniteError",
     "NotPositiveError",
     "OrderTooHighError",
     "OutOfRangeError",
+    "Output",
+    "Plant",
     "RecordingError",
     "Run",
     "Scenario",
+    "Sensors",
     "ShapeError",
     "SingularError",
     "SweepResult",
+    "Truth",
     "UnknownFieldError",
     "UnknownNameError",
     "UnorderedError",

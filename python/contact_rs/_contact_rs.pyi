@@ -15,20 +15,28 @@ __all__ = [
     "ArrayError",
     "ConfigError",
     "ContactError",
+    "Controller",
+    "Controllers",
     "DtypeError",
     "FieldTypeError",
     "ImproperError",
+    "MODES",
+    "Measurement",
     "NegativeError",
     "NonFiniteError",
     "NotPositiveError",
     "OrderTooHighError",
     "OutOfRangeError",
+    "Output",
+    "Plant",
     "RecordingError",
     "Run",
     "Scenario",
+    "Sensors",
     "ShapeError",
     "SingularError",
     "SweepResult",
+    "Truth",
     "UnknownFieldError",
     "UnknownNameError",
     "UnorderedError",
@@ -452,3 +460,203 @@ def read_run(path: str | PathLike[str]) -> Run:
     says where); a file that is not a recording raises `RecordingError`. `scenario` is rebuilt
     from the recorded configuration: `simulate(read_run(p).scenario)` replays the recording bit
     for bit; a configuration with missing or unknown fields raises `RecordingError` naming them."""
+
+# The stepping API: the scenario's controller, plant and sensors one tick at a time.
+
+MODES: tuple[str, str, str, str]
+"""The mode names by code (``Run.mode``, ``Controllers.mode``): free, transition, post_contact,
+fault."""
+
+@final
+class Output:
+    """What one ``Controller.update`` returns."""
+
+    @property
+    def command(self) -> float:
+        """The command to the actuator (after the command limits; zero in fault)."""
+    @property
+    def mode(self) -> str:
+        """The mode this tick ran in ("free", "transition", "post_contact", "fault")."""
+    @property
+    def event(self) -> dict[str, Any] | None:
+        """The mode switch of this tick (a dict like ``Run.events``' entries), or None."""
+
+@final
+class Controller:
+    """The scenario's controller (the one ``simulate`` runs), stepped one tick per ``update``."""
+
+    def __new__(cls, scenario: Scenario) -> Controller:
+        """The controller of ``scenario``; raises the ``ConfigError`` ``simulate`` raises."""
+    def update(
+        self,
+        position: float,
+        velocity: float,
+        acceleration: float,
+        force: float,
+        f_d: float | None = None,
+    ) -> Output:
+        """One control period on the readings (sensor units); ``f_d`` None follows the
+        scenario's reference at this tick (pulse included). A non-finite or out-of-range reading
+        latches the fault (zero command); it never raises."""
+    def reset(self) -> None:
+        """Back to the initial state (free motion, tick 0), clearing a fault."""
+    @property
+    def mode(self) -> str:
+        """The current mode's name."""
+    @property
+    def tick(self) -> int:
+        """Ticks run since construction or reset."""
+    @property
+    def dt(self) -> float:
+        """The control period, s."""
+    @property
+    def fault(self) -> dict[str, Any] | None:
+        """The latched fault's event, or None."""
+    @property
+    def f_d(self) -> float:
+        """The scenario's desired force at this tick."""
+    @property
+    def scenario(self) -> Scenario:
+        """A copy of the scenario it was built from."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, state: Any) -> None: ...
+
+@final
+class Controllers:
+    """``n`` copies of the scenario's controller stepped by one call on arrays of shape (n,),
+    the GIL released; bit for bit ``n`` ``Controller``s."""
+
+    def __new__(cls, scenario: Scenario, n: int) -> Controllers:
+        """``n`` controllers of ``scenario`` (``NotPositiveError`` naming ``n`` for n < 1)."""
+    def update(
+        self,
+        position: npt.ArrayLike,
+        velocity: npt.ArrayLike,
+        acceleration: npt.ArrayLike,
+        force: npt.ArrayLike,
+        f_d: float | npt.ArrayLike | None = None,
+        *,
+        out: _F64 | None = None,
+    ) -> _F64:
+        """One control period of every controller; returns the commands (into ``out`` when
+        given). ``f_d`` None: each controller's scenario reference at its tick."""
+    def reset(self, index: int | None = None) -> None:
+        """Back to the initial state: every controller, or the one at ``index``."""
+    @property
+    def mode(self) -> npt.NDArray[np.uint8]:
+        """Each controller's mode code (an index into ``MODES``)."""
+    @property
+    def tick(self) -> npt.NDArray[np.uint64]:
+        """Each controller's tick."""
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """The mode switches of the last ``update``, each with the controller's ``index``."""
+    @property
+    def dt(self) -> float:
+        """The control period, s."""
+    @property
+    def scenario(self) -> Scenario:
+        """A copy of the scenario they were built from."""
+    def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, states: Any) -> None: ...
+
+@final
+class Measurement:
+    """What the controller reads after a period: the four sensor signals, in sensor units."""
+
+    def __new__(
+        cls, position: float, velocity: float, acceleration: float, force: float
+    ) -> Measurement: ...
+    @property
+    def position(self) -> float:
+        """Joint angle from the encoder, rad."""
+    @property
+    def velocity(self) -> float:
+        """Joint velocity from the tachometer, tachometer units."""
+    @property
+    def acceleration(self) -> float:
+        """Joint acceleration from the tip accelerometer, accelerometer units."""
+    @property
+    def force(self) -> float:
+        """Sensed force, force-sensor units."""
+    def __reduce__(self) -> tuple[Any, tuple[float, float, float, float]]: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class Truth:
+    """What the plant really did at the end of the last period (not seen by the controller)."""
+
+    @property
+    def time(self) -> float:
+        """Time, s."""
+    @property
+    def theta(self) -> float:
+        """Joint angle, rad."""
+    @property
+    def omega(self) -> float:
+        """Joint velocity, rad/s."""
+    @property
+    def alpha(self) -> float:
+        """Joint acceleration, rad/s^2."""
+    @property
+    def x(self) -> float:
+        """Tip penetration of the surface, m (negative: the gap)."""
+    @property
+    def f_e(self) -> float:
+        """Reaction force of the surface, N."""
+    @property
+    def tau_a(self) -> float:
+        """Applied torque after saturation over the last period, N m."""
+    @property
+    def in_contact(self) -> bool:
+        """The tip on the contact side of the surface."""
+    @property
+    def a_tip(self) -> float:
+        """The accelerometer's band-limited tip acceleration (before quantisation and noise)."""
+
+@final
+class Plant:
+    """The scenario's plant (link, surface, sensors, actuator), one control period per ``step``."""
+
+    def __new__(cls, scenario: Scenario) -> Plant:
+        """The plant of ``scenario`` at its initial state; raises what ``simulate`` raises."""
+    def measurement(self) -> Measurement:
+        """The last measurement (the initial one before the first step)."""
+    def step(self, command: float) -> Measurement:
+        """One period with ``command`` held and the scenario's disturbance; returns the
+        measurement at its end."""
+    def reset(self) -> None:
+        """Back to the initial state (the noise restarts from the seed)."""
+    @property
+    def truth(self) -> Truth:
+        """The true state at the end of the last period."""
+    @property
+    def tick(self) -> int:
+        """Periods stepped since construction or reset."""
+    @property
+    def dt(self) -> float:
+        """The control period, s."""
+    @property
+    def scenario(self) -> Scenario:
+        """A copy of the scenario it was built from."""
+
+@final
+class Sensors:
+    """The scenario's sensor models (gains, encoder counts, accelerometer band and resolution,
+    seeded noise), reading any true state as the built-in plant reads its own."""
+
+    def __new__(cls, scenario: Scenario) -> Sensors:
+        """The sensors of ``scenario``; raises what ``simulate`` raises."""
+    def measure(
+        self, theta: float, omega: float, alpha: float, f_e: float, *, a_tip: float | None = None
+    ) -> Measurement:
+        """The reading of a true state, once per control tick in order; ``a_tip``: the
+        band-limited tip acceleration when the caller has it (the low-pass is then not used)."""
+    def reset(self) -> None:
+        """Back to the initial state: the noise from the seed, the low-pass from rest."""
+    @property
+    def scenario(self) -> Scenario:
+        """A copy of the scenario it was built from."""

@@ -117,6 +117,28 @@ impl<T: Float> SimConfig<T> {
     }
 }
 
+impl<T: Float + Default> SimConfig<T> {
+    /// The controller of this loop, as [`Simulation::new`] builds it: the controller settings
+    /// with the rig's link length and tachometer gain and the period `dt`. A controller stepped
+    /// by another loop (another plant, a Python driver) is built here so it is the same one.
+    ///
+    /// # Errors
+    /// As [`Controller::new`]; the run-level fields are checked by [`SimConfig::validate`].
+    pub fn build_controller(&self) -> Result<Controller<T>, Error> {
+        let kinematics = Kinematics {
+            link_length: self.plant.link.length.to_f64().unwrap_or(f64::NAN),
+            tachometer_gain: self
+                .plant
+                .sensors
+                .tachometer
+                .gain
+                .to_f64()
+                .unwrap_or(f64::NAN),
+        };
+        Controller::new(&self.controller, &kinematics, self.dt)
+    }
+}
+
 /// What the plant really did at a tick (not seen by the controller).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Truth<T> {
@@ -199,17 +221,7 @@ impl<T: Float + Default> Simulation<T> {
         config.validate()?;
         let dt_t = T::from(config.dt).ok_or(Error::NonFinite { param: "dt" })?;
         let plant = Plant::new(&config.plant, dt_t)?;
-        let kinematics = Kinematics {
-            link_length: config.plant.link.length.to_f64().unwrap_or(f64::NAN),
-            tachometer_gain: config
-                .plant
-                .sensors
-                .tachometer
-                .gain
-                .to_f64()
-                .unwrap_or(f64::NAN),
-        };
-        let controller = Controller::new(&config.controller, &kinematics, config.dt)?;
+        let controller = config.build_controller()?;
         let metrics = Metrics::new(MetricsConfig::new(config.force.f_d, dt_t))?;
         Ok(Self {
             config: *config,

@@ -4,13 +4,17 @@
 
 mod analysis;
 mod budget;
+mod controller;
+mod controllers;
 mod errors;
 mod fields;
 mod filters;
 mod interrupt;
+mod plant;
 mod record;
 mod run;
 mod scenario;
+mod sensors;
 mod sweep;
 mod trace;
 
@@ -21,6 +25,12 @@ use pyo3::prelude::*;
 fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     scenario::register(m)?;
+    controller::register(m)?;
+    m.add_class::<controllers::PyControllers>()?;
+    m.add_class::<plant::PyMeasurement>()?;
+    m.add_class::<plant::PyTruth>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<sensors::PySensors>()?;
     m.add_class::<run::PyRun>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;

@@ -24,6 +24,7 @@ mod measurement;
 mod mode;
 mod output;
 mod robust;
+mod state;
 mod switches;
 
 pub use config::{ControllerConfig, Feedback, Kinematics, SensorRange, Topology};
@@ -32,6 +33,7 @@ pub use laws::{ContinuousLaw, Laws, DEFAULT_K_P, LAW_LEN};
 pub use measurement::Measurement;
 pub use mode::{Cause, Mode, ModeConfig, ModeEvent, ModeMachine};
 pub use output::{Output, Terms};
+pub use state::ControllerState;
 pub use switches::Switches;
 
 use crate::error::Error;

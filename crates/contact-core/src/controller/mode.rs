@@ -220,6 +220,18 @@ impl<T: Float> ModeMachine<T> {
         self.mode
     }
 
+    /// The dwell counters: ticks below the loss threshold, ticks inside the settle band.
+    pub(crate) fn counters(&self) -> (u32, u32) {
+        (self.below, self.inside)
+    }
+
+    /// Sets the mode and the dwell counters (a saved machine restored).
+    pub(crate) fn restore(&mut self, mode: Mode, below: u32, inside: u32) {
+        self.mode = mode;
+        self.below = below;
+        self.inside = inside;
+    }
+
     /// Back to Free, counters cleared (also clears a latched fault).
     pub fn reset(&mut self) {
         self.mode = Mode::Free;

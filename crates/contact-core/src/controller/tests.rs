@@ -548,3 +548,38 @@ mod random {
         }
     }
 }
+
+/// A controller restored from a saved state continues bit for bit, in every mode (through
+/// contact, settling, post-contact with a post-contact gain, contact loss and a fault).
+#[test]
+fn a_restored_state_continues_bit_for_bit() {
+    for fb in Feedback::ALL {
+        let mut config = ControllerConfig::paper(fb, F_D);
+        config.post_contact_gain = 0.5;
+        let mut a = Controller::new(&config, &KIN, DT).unwrap();
+        let force = |k: usize| match k {
+            0..=20 => 0.0,
+            21..=120 => F_D,
+            121..=140 => 0.0,
+            141..=200 => 1.5 * F_D,
+            _ => f64::NAN,
+        };
+        let mut saw = [false; 4];
+        for k in 0..210 {
+            let reading = m(1e-4 * k as f64, 0.1, -0.2, force(k));
+            let mut b = Controller::new(&config, &KIN, DT).unwrap();
+            b.restore(&a.state());
+            assert_eq!(b.state(), a.state());
+            let (oa, ob) = (a.update(&reading, F_D), b.update(&reading, F_D));
+            assert_eq!(
+                oa.command.to_bits(),
+                ob.command.to_bits(),
+                "{fb:?} tick {k}"
+            );
+            assert_eq!((oa.mode, oa.event), (ob.mode, ob.event));
+            assert_eq!(a.state(), b.state());
+            saw[oa.mode.code() as usize] = true;
+        }
+        assert_eq!(saw, [true; 4], "{fb:?}: every mode visited");
+    }
+}

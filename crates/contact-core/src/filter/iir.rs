@@ -47,6 +47,17 @@ impl<T: Copy, const M: usize> IirState<T, M> {
     }
 }
 
+impl<T: Copy + Default, const M: usize> IirState<T, M> {
+    /// The delay line of saved contents (from [`Self::as_array`]), to restore a filter mid-run;
+    /// element `M - 1` is unused and cleared.
+    pub fn from_array(mut s: [T; M]) -> Self {
+        if let Some(last) = s.last_mut() {
+            *last = T::default();
+        }
+        Self { s }
+    }
+}
+
 /// Float-to-float conversion; num-traits never fails here (out-of-range values saturate to
 /// infinity), and NaN is the no-panic fallback that `try_cast` then rejects.
 fn conv<A: Float, B: Float>(x: A) -> B {

@@ -460,19 +460,10 @@ impl<T: Float> Plant<T> {
             work_friction: s[integrate::E_F],
             work_disturbance: s[integrate::E_N],
         };
-        let sn = &self.config.sensors;
-        // Fixed draw order (force, velocity, acceleration) keeps runs reproducible.
-        let force = sn.force.gain * f_e + self.noise.gaussian(sn.force.noise);
-        let velocity = sn.tachometer.gain * omega + self.noise.gaussian(sn.tachometer.noise);
-        let acc = &sn.accelerometer;
-        let a_tip =
-            sensors::quantise(s[integrate::ACC], acc.resolution) + self.noise.gaussian(acc.noise);
-        self.measurement = Measurement {
-            position: sn.encoder.read(theta),
-            velocity,
-            acceleration: acc.gain * a_tip / l,
-            force,
-        };
+        self.measurement =
+            self.config
+                .sensors
+                .read(&mut self.noise, theta, omega, s[integrate::ACC], f_e, l);
     }
 
     /// The last measurement (the initial one right after [`Plant::new`]).
@@ -483,6 +474,12 @@ impl<T: Float> Plant<T> {
     /// The true state at the end of the last period.
     pub fn state(&self) -> &PlantState<T> {
         &self.state
+    }
+
+    /// The accelerometer's band-limited tip acceleration at the end of the last period, m/s^2:
+    /// the output of its low-pass, before quantisation and noise ([`Sensors::read`] takes it).
+    pub fn tip_acceleration(&self) -> T {
+        self.x[integrate::ACC]
     }
 
     /// Kinetic energy `E_r = J θ'^2 / 2`, eq. (6), J.

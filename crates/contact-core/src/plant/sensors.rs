@@ -1,6 +1,8 @@
 //! Sensor models: force sensor (eq. (3)), tachometer, tip accelerometer, encoder.
 
+use crate::controller::Measurement;
 use crate::error::{check, Error};
+use crate::rng::Noise;
 use num_traits::Float;
 
 /// The force sensor at the tip: `f_f = k_s f_e + noise` (eq. (3)).
@@ -164,6 +166,35 @@ impl<T: Float> Sensors<T> {
             self.encoder.counts_per_rev,
         )?;
         Ok(())
+    }
+}
+
+impl<T: Float> Sensors<T> {
+    /// The reading of a true state: the joint angle `theta` through the encoder, the velocity
+    /// `omega` through the tachometer, the force `f_e` through the force sensor, and the
+    /// accelerometer's band-limited tip acceleration `a_tip` (m/s^2, the output of its low-pass)
+    /// quantised, noisy and reported in joint units for a link of length `length`. The plant
+    /// reads its own state through this, so any other mechanics read through it is measured
+    /// alike; the noise is drawn in a fixed order (force, velocity, acceleration).
+    pub fn read(
+        &self,
+        noise: &mut Noise,
+        theta: T,
+        omega: T,
+        a_tip: T,
+        f_e: T,
+        length: T,
+    ) -> Measurement<T> {
+        let force = self.force.gain * f_e + noise.gaussian(self.force.noise);
+        let velocity = self.tachometer.gain * omega + noise.gaussian(self.tachometer.noise);
+        let acc = &self.accelerometer;
+        let a_tip = quantise(a_tip, acc.resolution) + noise.gaussian(acc.noise);
+        Measurement {
+            position: self.encoder.read(theta),
+            velocity,
+            acceleration: acc.gain * a_tip / length,
+            force,
+        }
     }
 }
 

@@ -1,0 +1,80 @@
+//! The mutable part of a controller, saved and restored: a controller can be stored mid-run
+//! (a Python pickle, a checkpoint) and continue bit for bit in one built from the same
+//! configuration.
+
+use super::discrete::LawState;
+use super::laws::LAW_LEN;
+use super::mode::{Mode, ModeEvent};
+use super::Controller;
+use num_traits::Float;
+
+/// Everything of a [`Controller`] that changes while it runs (what [`Controller::reset`]
+/// clears); the designed laws and the settings are not in it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerState<T> {
+    /// The current mode.
+    pub mode: Mode,
+    /// Consecutive ticks with the sensed force below the loss threshold.
+    pub below: u32,
+    /// Consecutive ticks with the force error inside the settle band.
+    pub inside: u32,
+    /// The delay lines of G_f, G_a, G_v and G_p, in that order.
+    pub laws: [[T; LAW_LEN]; 4],
+    /// The free-motion position reference (`None` before the first tick).
+    pub theta_ref: Option<T>,
+    /// The last command.
+    pub last_command: T,
+    /// The last force-law output (for anti-windup).
+    pub last_u_f: T,
+    /// Ticks run since construction or reset.
+    pub tick: u64,
+    /// The latched fault, if any.
+    pub fault: Option<ModeEvent>,
+}
+
+impl<T: Float + Default> Controller<T> {
+    /// The state now, to [`restore`](Self::restore) later.
+    pub fn state(&self) -> ControllerState<T> {
+        let (below, inside) = self.machine.counters();
+        let s = &self.states;
+        ControllerState {
+            mode: self.machine.mode(),
+            below,
+            inside,
+            laws: [
+                *s.f.as_array(),
+                *s.a.as_array(),
+                *s.v.as_array(),
+                *s.p.as_array(),
+            ],
+            theta_ref: self.theta_ref,
+            last_command: self.last_command,
+            last_u_f: self.last_u_f,
+            tick: self.tick,
+            fault: self.fault,
+        }
+    }
+
+    /// Continue from a saved state. The state of a controller of another configuration is
+    /// accepted too (it is only numbers); the tick stays panic-free and a state that makes the
+    /// command non-finite latches the fault as any divergence does.
+    pub fn restore(&mut self, state: &ControllerState<T>) {
+        self.machine.restore(state.mode, state.below, state.inside);
+        let [f, a, v, p] = state.laws;
+        self.states.f = LawState::from_array(f);
+        self.states.a = LawState::from_array(a);
+        self.states.v = LawState::from_array(v);
+        self.states.p = LawState::from_array(p);
+        self.theta_ref = state.theta_ref;
+        self.last_command = state.last_command;
+        self.last_u_f = state.last_u_f;
+        self.tick = state.tick;
+        self.fault = state.fault;
+        // Set on each switch: the post-contact gain in post-contact, else 1.
+        self.force_scale = if state.mode == Mode::PostContact {
+            self.post_contact_gain
+        } else {
+            T::one()
+        };
+    }
+}
