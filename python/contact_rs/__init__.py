@@ -17,9 +17,12 @@ The public names:
 - :class:`Controller` (one tick per call), :class:`Controllers` (n at once on numpy arrays),
   :class:`Plant` and :class:`Sensors`: the loop of :func:`simulate` one tick at a time, to put
   the controller around another plant or to measure other mechanics with the same sensors.
+- :func:`external_run`: the :class:`Run` of a loop stepped outside Rust (another plant, such as
+  :mod:`contact_rs.mujoco` (needs the ``mujoco`` extra), with :class:`Sensors` and
+  :class:`Controller`).
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
-- The :class:`ContactError` hierarchy.
+- :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
 """
 
 from __future__ import annotations
@@ -30,39 +33,23 @@ from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
+from . import exceptions as exceptions
 from ._contact_rs import (
     MODES,
     VERDICTS,
-    AboveNyquistError,
-    ArrayError,
-    ConfigError,
-    ContactError,
     Controller,
     Controllers,
-    DtypeError,
-    FieldTypeError,
-    ImproperError,
     Measurement,
-    NegativeError,
-    NonFiniteError,
-    NotPositiveError,
-    OrderTooHighError,
-    OutOfRangeError,
     Output,
     Plant,
-    RecordingError,
     Run,
     Scenario,
     Sensors,
-    ShapeError,
-    SingularError,
     SweepResult,
     Truth,
-    UnknownFieldError,
-    UnknownNameError,
-    UnorderedError,
     __version__,
     check_grid,
+    external_run,
     frequency_response,
     loop_bandwidth_hz,
     read_run,
@@ -70,8 +57,28 @@ from ._contact_rs import (
     spectral_radius,
     tustin,
 )
-from ._executor import ChunkError
 from ._executor import sweep_on as _sweep_on
+from .exceptions import (
+    AboveNyquistError,
+    ArrayError,
+    ChunkError,
+    ConfigError,
+    ContactError,
+    DtypeError,
+    FieldTypeError,
+    ImproperError,
+    NegativeError,
+    NonFiniteError,
+    NotPositiveError,
+    OrderTooHighError,
+    OutOfRangeError,
+    RecordingError,
+    ShapeError,
+    SingularError,
+    UnknownFieldError,
+    UnknownNameError,
+    UnorderedError,
+)
 
 __all__ = [
     "MODES",
@@ -107,6 +114,7 @@ __all__ = [
     "UnorderedError",
     "__version__",
     "check_grid",
+    "external_run",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",
