@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import pickle
 
+import contact_rs as cr
 import numpy as np
 import pytest
-
-import contact_rs as cr
 
 SURFACES = ("sponge", "cardboard", "steel")
 FEEDBACKS = ("integral", "velocity", "accel_velocity")
