@@ -22,8 +22,17 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(String::new, |v| format!("{v:.6}"))
 }
 
+/// Writes one data file; a file that cannot be written ends the program with one line (exit 1),
+/// as the other programs do, instead of a panic.
 fn write(path: &Path, text: &str) {
-    fs::write(path, text).unwrap_or_else(|e| panic!("writing {}: {e}", path.display()));
+    if let Err(e) = fs::write(path, text) {
+        fail(&format!("cannot write {}: {e}", path.display()));
+    }
+}
+
+fn fail(message: &str) -> ! {
+    eprintln!("reproduce: {message}");
+    std::process::exit(1);
 }
 
 fn write_trace(dir: &Path, name: &str, run: &Run) {
@@ -182,7 +191,9 @@ fn main() {
         search: do_search,
         write_docs,
     } = Args::parse();
-    fs::create_dir_all(&out).expect("creating the output directory");
+    if let Err(e) = fs::create_dir_all(&out) {
+        fail(&format!("--out: cannot create {}: {e}", out.display()));
+    }
     let mut summary = String::from(SUMMARY_HEADER);
     let mut surfaces = String::from("surface,k_e,b_e,zeta,natural_hz\n");
     for surface in Surface::ALL {

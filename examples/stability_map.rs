@@ -28,7 +28,7 @@ fn opt(x: Option<f64>) -> String {
 /// The stability map: the three feedback configurations over a log grid of contact stiffness
 /// and damping ratio, by simulation and by the discrete closed loop's spectral radius.
 #[derive(Parser, Debug)]
-#[command(name = "stability_map", version)]
+#[command(name = "stability_map", version, allow_negative_numbers = true)]
 struct Args {
     /// Directory for the CSV data (created if missing).
     #[arg(long, default_value = "target/figdata")]
@@ -52,7 +52,10 @@ fn main() {
         nz,
         write_docs,
     } = Args::parse();
-    std::fs::create_dir_all(&out).expect("creating the output directory");
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("stability_map: --out: cannot create {}: {e}", out.display());
+        std::process::exit(1);
+    }
     let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
     let map = Map::compute(usize::from(nk), usize::from(nz), workers).expect("a valid grid");
     let mut csv = String::from(
@@ -79,7 +82,10 @@ fn main() {
         );
     }
     let path = out.join("stability_map.csv");
-    std::fs::write(&path, csv).expect("writing stability_map.csv");
+    if let Err(e) = std::fs::write(&path, csv) {
+        eprintln!("stability_map: cannot write {}: {e}", path.display());
+        std::process::exit(1);
+    }
 
     for feedback in Feedback::ALL {
         println!(

@@ -65,7 +65,7 @@ fn row(
     agree: bool,
 ) -> String {
     format!(
-        "{:<15} {:>8.2} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8.3}  {:<21} {:<8} {}",
+        "{:<15} {:>8.2} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8.3}  {:<21} {:<14} {}",
         feedback.name(),
         r.peak_force,
         r.bounces,
@@ -89,6 +89,30 @@ oscillation from the spacing of force extrema; zeta: its damping ratio by logari
 at the end; verdict: judged on the last 0.2 s; agree/disagree: this run against the paper's claim
 (frequencies within 10 %, damped = settled without a bounce, substantially reduced = at most half
 the bounces of velocity only).";
+
+/// Why a row's zeta is `-`: the ringing it would be measured on was cut by a bounce, or there
+/// was no ringing to measure. `None` when every row has one.
+fn zeta_note(rows: &[(Feedback, bool)]) -> Option<String> {
+    let names = |bounced: bool| {
+        rows.iter()
+            .filter(|r| r.1 == bounced)
+            .map(|r| r.0.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (cut, flat) = (names(true), names(false));
+    let mut parts = Vec::new();
+    if !cut.is_empty() {
+        parts.push(format!(
+            "{cut}: the contact was lost during the ringing, and a force clipped at zero gives no \
+             decrement"
+        ));
+    }
+    if !flat.is_empty() {
+        parts.push(format!("{flat}: too few force extrema to measure"));
+    }
+    (!parts.is_empty()).then(|| format!("zeta - ({})", parts.join("; ")))
+}
 
 /// The velocity-only run on `surface`, which the steel claim of Fig. 7 is measured against.
 fn velocity_only(surface: Surface, duration: f64) -> Report<f64> {
@@ -125,7 +149,7 @@ fn main() -> ExitCode {
         o.duration
     );
     println!(
-        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} {:<8} paper's claim",
+        "{:<15} {:>8} {:>5} {:>8} {:>7} {:>9} {:>9} {:>8}  {:<21} {:<14} paper's claim",
         "feedback",
         "peak N",
         "bnc",
@@ -135,9 +159,10 @@ fn main() -> ExitCode {
         "post ms",
         "final N",
         "verdict",
-        "",
+        "agree/disagree",
     );
     let mut recorded = Vec::new();
+    let mut no_zeta = Vec::new();
     for &feedback in &o.feedback {
         let mut config = paper::<f64>(o.surface, feedback);
         config.duration = o.duration;
@@ -176,9 +201,15 @@ fn main() -> ExitCode {
                 agree
             )
         );
+        if run.report.damping_ratio.is_none() {
+            no_zeta.push((feedback, run.report.bounces > 0));
+        }
         if let (Some(p), Some(rec)) = (path, run.summary.recording) {
             recorded.push((p, rec.written, rec.dropped));
         }
+    }
+    if let Some(note) = zeta_note(&no_zeta) {
+        println!("{note}");
     }
     println!("\n{LEGEND}");
     if o.out.is_none() {

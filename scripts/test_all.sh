@@ -37,7 +37,7 @@ cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 # The command-line tests run the examples' own binaries, which `cargo test --all-targets` builds
 # only as test harnesses: build them as programs first.
-cargo build --workspace --exclude contact-py --release --examples
+cargo build --workspace --exclude contact-py --release --examples --bins
 cargo test --workspace --exclude contact-py --release --all-targets --no-fail-fast
 cargo test --workspace --exclude contact-py --release --doc
 # contact-py's unit tests link against libpython (the `extension-module` feature is maturin's);

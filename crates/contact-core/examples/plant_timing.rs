@@ -14,7 +14,7 @@ use std::time::Instant;
 
 /// Times the plant alone (commands replayed) and whole closed-loop runs.
 #[derive(Parser, Debug)]
-#[command(name = "plant_timing", version)]
+#[command(name = "plant_timing", version, allow_negative_numbers = true)]
 struct Args {
     /// Repetitions of each 1 s run.
     #[arg(default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]

@@ -5,6 +5,7 @@
 //! `cargo build --release -p contact-core --example tick_profile`, then
 //! `valgrind --tool=callgrind --toggle-collect='*replay*' target/release/examples/tick_profile
 //! 100000 accel_velocity/contact` and divide the inclusive `Controller::update` cost by 100 000.
+use clap::builder::PossibleValuesParser;
 use clap::Parser;
 use contact_core::controller::Measurement;
 use contact_core::controller::{Controller, Feedback, Mode, Output};
@@ -74,17 +75,29 @@ fn replay(w: &W<f64>, c: &mut Controller<f64>, n: usize) -> u64 {
 
 /// Replays recorded controller inputs through `Controller::update` for instruction counting.
 #[derive(Parser, Debug)]
-#[command(name = "tick_profile", version)]
+#[command(name = "tick_profile", version, allow_negative_numbers = true)]
 struct Args {
-    /// Ticks to replay per window.
-    #[arg(default_value_t = 100_000)]
-    n: usize,
+    /// Ticks to replay per window (at least 1).
+    #[arg(default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    n: u64,
     /// Only this window, `<feedback>/<free|contact>` (for example `accel_velocity/contact`).
+    #[arg(value_parser = PossibleValuesParser::new(WINDOWS))]
     which: Option<String>,
 }
 
+/// The six windows, `<feedback>/<free|contact>`, in the order they run.
+const WINDOWS: [&str; 6] = [
+    "integral/free",
+    "integral/contact",
+    "velocity/free",
+    "velocity/contact",
+    "accel_velocity/free",
+    "accel_velocity/contact",
+];
+
 fn main() {
     let Args { n, which } = Args::parse();
+    let n = usize::try_from(n).unwrap_or(usize::MAX);
     for fb in Feedback::ALL {
         for contact in [false, true] {
             let name = format!("{}/{}", fb.name(), if contact { "contact" } else { "free" });

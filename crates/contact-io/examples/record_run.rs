@@ -30,7 +30,9 @@ use std::time::Duration;
 /// Run a paper scenario of Xu, Han and Tso (2000) through contact-io's runner and record
 /// every tick to MCAP (open it in Foxglove).
 #[derive(Debug, Parser)]
-#[command(name = "record_run")]
+// Negative numbers parse as values, so that `--seconds -1` is refused by its value check
+// (naming the flag) rather than read as an unknown flag `-1`.
+#[command(name = "record_run", version, allow_negative_numbers = true)]
 struct Args {
     /// Contact surface.
     #[arg(value_enum, default_value = "steel")]
@@ -48,7 +50,7 @@ struct Args {
     #[arg(long)]
     forever: bool,
     /// Run for this many seconds instead of the scenario's duration.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
     seconds: Option<f64>,
     /// Keep running through any number of consecutive deadline misses.
     #[arg(long)]
@@ -77,6 +79,14 @@ struct Args {
     /// Port of the live view.
     #[arg(long, default_value_t = 8765)]
     live_port: u16,
+}
+
+/// A positive, finite number of seconds.
+fn positive_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .ok_or_else(|| format!("`{v}` is not a positive, finite number of seconds"))
 }
 
 fn main() -> ExitCode {
@@ -137,9 +147,6 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         rc.pacing = LoopPacing::Backend;
     }
     if let Some(s) = args.seconds {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--seconds must be positive, got {s}").into());
-        }
         rc.ticks = Some((s / cfg.dt).round() as u64);
     }
     if args.forever {

@@ -11,7 +11,7 @@ use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
 use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
-use contact_io::emulator::{Emulator, EmulatorConfig, Faults, Pacing};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults, Pacing};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use std::io::Write;
 use std::process::ExitCode;
@@ -20,7 +20,8 @@ use std::time::Duration;
 /// Play a contact rig of Xu, Han and Tso (2000) on a pseudo-terminal: prints its path, serves
 /// one session of the paper scenario over the wire protocol, then prints a report.
 #[derive(Debug, Parser)]
-#[command(name = "contact-emulator")]
+// Negative numbers parse as values, so that `--drop-frame -1` is refused naming the flag.
+#[command(name = "contact-emulator", version, allow_negative_numbers = true)]
 struct Args {
     /// Contact surface.
     #[arg(long, value_enum, default_value = "steel")]
@@ -131,18 +132,53 @@ fn run(args: &Args) -> Result<(), String> {
     };
     // The path alone on the first line, for scripts; then what to do with it.
     println!("{}", handle.path());
+    // The suggested command names its recording, so that it does not land as `run.mcap` in
+    // whatever directory the second terminal is in.
     eprintln!(
         "contact-emulator: {} {} rig, {pacing}, {status}; waiting {} ms for a host. Run:\n  \
-         cargo run -p contact-io --release --example record_run -- {} {} --serial {}",
+         cargo run -p contact-io --release --example record_run -- {} {} {}_{}.mcap --serial {}",
         surface.name(),
         feedback.name(),
         args.idle_ms,
+        surface.name(),
+        feedback.name(),
         surface.name(),
         feedback.name(),
         handle.path()
     );
     std::io::stdout().flush().map_err(|e| e.to_string())?;
     let report = handle.join();
-    eprintln!("{report:?}");
+    eprintln!("{}", summary(&report));
     Ok(())
+}
+
+/// Why the session ended, in words.
+fn end_text(end: EndReason) -> String {
+    match end {
+        EndReason::Stopped => "the host sent STOP".into(),
+        EndReason::HostHungUp => "the host closed the line".into(),
+        EndReason::Idle => "no word from the host within --idle-ms".into(),
+        EndReason::HungUp => "the device hung up (--hang-up)".into(),
+        EndReason::Io(kind) => format!("I/O error on the line ({kind})"),
+    }
+}
+
+/// The end-of-session report, two lines in the manner of `record_run`'s.
+fn summary(r: &EmulatorReport) -> String {
+    let last = r
+        .last_command
+        .map_or_else(|| "none".to_string(), |c| format!("{:.4}", c.command));
+    format!(
+        "contact-emulator: {} periods, end: {}\n\
+         frames sent {}, commands received {} (last {last}), rejected host frames {}, \
+         out-of-sequence commands {}, non-finite commands {}, lost periods {}",
+        r.ticks,
+        end_text(r.end),
+        r.frames_sent,
+        r.commands,
+        r.wire_errors,
+        r.sequence_errors,
+        r.bad_commands,
+        r.lost_periods,
+    )
 }
