@@ -21,6 +21,7 @@ import itertools
 import math
 import re
 from dataclasses import dataclass, field, replace
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -77,6 +78,21 @@ def run_sweep(scenario: cr.Scenario, grid: dict[str, list[Any]], **kw: Any) -> c
     if kw.get("traces"):
         return cr.sweep(scenario, grid, **kw)
     return cr.sweep(scenario, grid, **SWEEP_KW, **kw)
+
+
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
 
 
 def use_executor(args: argparse.Namespace) -> None:
@@ -1655,7 +1671,7 @@ def main() -> None:
     )
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("search", help="the seeded search")
-    s.add_argument("--seed", type=int, default=SEED)
+    s.add_argument("--seed", type=at_least(0), default=SEED)
     s.add_argument("--quick", action="store_true", help="a smaller search (for a smoke test)")
     s.add_argument("--write", action="store_true", help="the summary into docs/robust-law.md")
     s.add_argument(
@@ -1666,7 +1682,9 @@ def main() -> None:
     e.add_argument("--check", action="store_true")
     sub.add_parser("figures", help="docs/figures/design_*.png")
     for p in (s, e):
-        p.add_argument("--processes", type=int, help="run the sweeps on a local process pool")
+        p.add_argument(
+            "--processes", type=at_least(1), help="run the sweeps on a local process pool"
+        )
         p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a Dask cluster")
     args = ap.parse_args()
     use_executor(args)

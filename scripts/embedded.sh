@@ -22,6 +22,10 @@ cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
 root=$PWD
 only=${1:-all}
+case "$only:$#" in
+    all:0 | all:1 | hil:1) ;;
+    *) echo "embedded.sh: unknown argument '$*' (usage: bash scripts/embedded.sh [hil])" >&2; exit 2 ;;
+esac
 
 step() { printf '\n=== embedded: %s ===\n' "$*"; }
 
@@ -61,7 +65,8 @@ status=0
 cargo test -q --release -p contact-io --test serial_firmware -- --ignored --test-threads=1 "${filter[@]}" || status=$?
 
 if [ "$only" = hil ]; then
-    [ -f "$summary.hil" ] && sed 's/ /\n/g' "$summary.hil"
+    # One key=value a line; the summary file has no final newline, so add it.
+    [ -f "$summary.hil" ] && sed 's/ /\n/g; $a\' "$summary.hil"
     exit "$status"
 fi
 

@@ -6,8 +6,8 @@ Usage: python scripts/make_figures.py DATA_DIR FIGURE_DIR
 
 from __future__ import annotations
 
+import argparse
 import csv
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -52,8 +52,10 @@ def metric_line(row: dict[str, str]) -> str:
     def g(k: str, fmt: str) -> str:
         return "-" if row[k] == "" else format(float(row[k]), fmt)
 
+    n = int(row["bounces"])
     return (
-        f"{row['verdict']}, {row['bounces']} bounces, osc {g('oscillation_hz', '.1f')} Hz, "
+        f"{row['verdict']}, {n} {'bounce' if n == 1 else 'bounces'}, "
+        f"osc {g('oscillation_hz', '.1f')} Hz, "
         f"zeta {g('damping_ratio', '.2f')}, peak {g('peak_force', '.1f')} N"
     )
 
@@ -123,7 +125,9 @@ def bode_figure(
             am.axvline(bw[loop], color=c, lw=0.6, ls=":")
             ap.axvline(bw[loop], color=c, lw=0.6, ls=":")
     am.set_ylabel("magnitude [dB]")
-    am.set_ylim(-40, 15)
+    # Room above the highest resonance peak drawn, so no curve is clipped at the top.
+    peak = max(float(np.nanmax(read_csv(data / f"bode_{loop}.csv")["mag_db"])) for loop, _ in loops)
+    am.set_ylim(-40, max(15.0, 5.0 * np.ceil((peak + 3.0) / 5.0)))
     am.grid(True, which="both", lw=0.3)
     am.legend(fontsize=8, loc="lower left")
     ap.set_ylabel("phase [deg]")
@@ -177,7 +181,8 @@ def stability_map_figure(data: Path, figs: Path) -> None:
     d = read_csv(path)
     ks = np.unique(d["k_e"])
     zs = np.unique(d["zeta"])
-    fig, axes = plt.subplots(1, 3, figsize=(15.0, 4.8), sharey=True)
+    # One panel per row, as wide as a document shows a figure, so the cell numbers stay legible.
+    fig, axes = plt.subplots(3, 1, figsize=(9.0, 11.0), sharex=True)
     for ax, fb in zip(axes, ["integral", "velocity", "accel_velocity"]):
         grid = np.full((len(zs), len(ks)), 3.0)
         bounces = np.zeros((len(zs), len(ks)))
@@ -199,51 +204,76 @@ def stability_map_figure(data: Path, figs: Path) -> None:
             vmin=-0.5,
             vmax=3.5,
             edgecolors="w",
-            linewidth=0.3,
+            linewidth=0.5,
         )
         for a in range(len(zs)):
             for b in range(len(ks)):
                 txt = f"{int(bounces[a, b])}" + ("*" if unstable_lin[a, b] else "")
-                ax.text(b + 0.5, a + 0.5, txt, ha="center", va="center", fontsize=6)
-        # The calibrated surfaces inside the grid (the sponge, ~160 N/m, lies below it).
+                ax.text(b + 0.5, a + 0.5, txt, ha="center", va="center", fontsize=8)
+        # The calibrated surfaces inside the grid (the sponge, ~160 N/m, lies below it): the
+        # cell nearest each is outlined, so its number stays readable; the legend names them.
         for r in summary(data):
             if r["case"] == "paper" and r["feedback"] == fb and r["surface"] != "sponge":
                 env = CALIBRATED.get(r["surface"])
                 if env is None:
                     continue
-                x = np.interp(np.log10(env[0]), np.log10(ks), np.arange(len(ks))) + 0.5
-                y = np.interp(np.log10(env[1]), np.log10(zs), np.arange(len(zs))) + 0.5
-                ax.plot([x], [y], marker="o", mfc="none", mec="k", ms=12, mew=1.5)
-                ax.annotate(
-                    r["surface"],
-                    (x, y),
-                    xytext=(6, 8),
-                    textcoords="offset points",
-                    fontsize=7,
-                    fontweight="bold",
+                b = int(np.argmin(np.abs(np.log10(ks) - np.log10(env[0]))))
+                a = int(np.argmin(np.abs(np.log10(zs) - np.log10(env[1]))))
+                ax.add_patch(
+                    plt.Rectangle(
+                        (b + 0.04, a + 0.06),
+                        0.92,
+                        0.88,
+                        fill=False,
+                        ec="k",
+                        lw=2.0,
+                        ls=SURFACE_OUTLINE[r["surface"]],
+                    )
                 )
-        ax.set_xticks(np.arange(len(ks)) + 0.5)
-        ax.set_xticklabels([f"{k:.0e}".replace("e+0", "e") for k in ks], rotation=90, fontsize=7)
         ax.set_yticks(np.arange(len(zs)) + 0.5)
-        ax.set_yticklabels([f"{z:.3g}" for z in zs], fontsize=7)
-        ax.set_xlabel("environment stiffness $k_e$ [N/m]")
+        ax.set_yticklabels([f"{z:.3g}" for z in zs], fontsize=8)
+        ax.set_ylabel(r"damping ratio $\zeta$")
         ax.set_title(FEEDBACK_LABEL[fb], fontsize=10)
-    axes[0].set_ylabel(r"environment damping ratio $\zeta = B_e / (2\sqrt{k_e m})$")
+    axes[-1].set_xticks(np.arange(len(ks)) + 0.5)
+    axes[-1].set_xticklabels([f"{k:.0e}".replace("e+0", "e") for k in ks], fontsize=8)
+    axes[-1].set_xlabel("environment stiffness $k_e$ [N/m]")
     handles = [plt.Rectangle((0, 0), 1, 1, color=VERDICT_COLORS(i)) for i in range(len(VERDICTS))]
-    fig.legend(handles, VERDICTS, loc="upper right", ncol=4, fontsize=8)
+    labels = list(VERDICTS)
+    for surface, style in SURFACE_OUTLINE.items():
+        handles.append(plt.Rectangle((0, 0), 1, 1, fill=False, ec="k", lw=2.0, ls=style))
+        labels.append(f"{surface} (nearest cell)")
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8.5)
     fig.suptitle(
-        "Stability map, eq. (24) filters unchanged, 1 s runs (cell: bounces; "
-        "* = discrete linear force loop unstable)",
+        "Stability map, eq. (24) filters unchanged, 1 s runs\n"
+        r"cell: bounces; * = discrete linear force loop unstable; "
+        r"$\zeta = B_e / (2\sqrt{k_e m})$",
         fontsize=10,
-        x=0.4,
     )
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(figs / "stability_map.png", dpi=110)
     plt.close(fig)
 
 
+#: How the map outlines the cell nearest each calibrated surface.
+SURFACE_OUTLINE = {"cardboard": "--", "steel": "-"}
+
+
+def data_dir(v: str) -> Path:
+    """An argparse type: a directory holding the examples' CSV data."""
+    path = Path(v)
+    if not (path / "summary.csv").is_file():
+        raise argparse.ArgumentTypeError(
+            f"{v} holds no summary.csv: run scripts/make_figures.sh, which writes the data first"
+        )
+    return path
+
+
 def main() -> None:
-    data, figs = Path(sys.argv[1]), Path(sys.argv[2])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("data", type=data_dir, help="the CSV data of `reproduce` and `stability_map`")
+    ap.add_argument("figures", type=Path, help="the directory the PNG files go to")
+    args = ap.parse_args()
+    data, figs = args.data, args.figures
     figs.mkdir(parents=True, exist_ok=True)
     transition_figure(
         data,

@@ -19,6 +19,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-60}"
+# Refused before the build: a positive whole number of seconds (record_run's --seconds).
+if ! [[ "$secs" =~ ^[0-9]+$ ]] || [ "$secs" -eq 0 ] || [ "$#" -gt 1 ]; then
+  echo "realtime_load.sh: seconds must be a positive whole number, got '$*' (usage: bash scripts/realtime_load.sh [seconds])" >&2
+  exit 2
+fi
 cargo build --release -p contact-io --example record_run --bin contact-emulator >/dev/null 2>&1 \
   || cargo build --release -p contact-io --example record_run --bin contact-emulator
 rr=target/release/examples/record_run

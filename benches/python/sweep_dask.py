@@ -16,6 +16,7 @@ import argparse
 import os
 import pathlib
 import time
+from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
@@ -29,16 +30,51 @@ def timed(fn: Any) -> tuple[float, Any]:
     return time.perf_counter() - start, out
 
 
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
+def positive_list(v: str) -> list[int]:
+    """An argparse type: comma-separated integers, each at least 1."""
+    try:
+        out = [int(x) for x in v.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{v!r} is not a comma-separated list of integers"
+        ) from None
+    if not out or min(out) < 1:
+        raise argparse.ArgumentTypeError(f"{v}: every value must be at least 1")
+    return out
+
+
 def load() -> str:
     return "%.1f / %.1f / %.1f" % os.getloadavg()
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", type=int, default=2000)
-    ap.add_argument("--chunks", default="16,64,250,1000", help="chunk sizes, comma-separated")
-    ap.add_argument("--workers", default="1,2", help="worker counts, comma-separated")
-    ap.add_argument("--overhead-chunks", type=int, default=200)
+    ap.add_argument("--runs", type=at_least(1), default=2000)
+    ap.add_argument(
+        "--chunks",
+        type=positive_list,
+        default="16,64,250,1000",
+        help="chunk sizes, comma-separated",
+    )
+    ap.add_argument(
+        "--workers", type=positive_list, default="1,2", help="worker counts, comma-separated"
+    )
+    ap.add_argument("--overhead-chunks", type=at_least(1), default=200)
     ap.add_argument("--write", type=pathlib.Path, help="a document to update between its markers")
     args = ap.parse_args()
 
@@ -55,7 +91,7 @@ def main() -> None:
     t2, _ = timed(lambda: cr.sweep(s, grid, threads=2))
     rows.append(("local, 2 threads", "-", f"{t2:.2f}", f"{args.runs / t2:.0f}"))
     overhead: list[tuple[int, float]] = []
-    for w in [int(x) for x in args.workers.split(",")]:
+    for w in args.workers:
         with (
             LocalCluster(
                 n_workers=w, threads_per_worker=1, dashboard_address=":0", silence_logs=40
@@ -67,7 +103,7 @@ def main() -> None:
             cr.sweep(
                 tiny, {"seed": range(2 * w)}, executor=ex, chunk_size=1
             )  # import contact_rs on every worker
-            for size in [int(x) for x in args.chunks.split(",")]:
+            for size in args.chunks:
                 t, res = timed(lambda: cr.sweep(s, grid, executor=ex, chunk_size=size))
                 assert res.columns["peak_force"].tobytes() == ref.columns["peak_force"].tobytes()
                 n_chunks = -(-args.runs // size)

@@ -41,10 +41,37 @@ import itertools
 import math
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
 import numpy as np
+
+
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
+def positive_seconds(v: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        s = float(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{v!r} is not a number") from None
+    if not (math.isfinite(s) and s > 0):
+        raise argparse.ArgumentTypeError(f"{v} is not a positive, finite number of seconds")
+    return s
 
 
 def params(scenarios: list[cr.Scenario]) -> dict[str, Any]:
@@ -359,16 +386,23 @@ def main() -> None:
     )
     ap.add_argument(
         "--batch",
-        type=int,
+        type=at_least(1),
         nargs="+",
         default=[2000, 10000],
         help="runs per sweep (k_e x b_e grid)",
     )
-    ap.add_argument("--duration", type=float, default=0.5, help="simulated seconds per run")
-    ap.add_argument("--surface", default="steel", choices=["sponge", "cardboard", "steel"])
-    ap.add_argument("--feedback", default="accel_velocity")
     ap.add_argument(
-        "--repeats", type=int, default=2, help="numpy / contact_rs pairs per batch, interleaved"
+        "--duration", type=positive_seconds, default=0.5, help="simulated seconds per run"
+    )
+    ap.add_argument("--surface", default="steel", choices=["sponge", "cardboard", "steel"])
+    ap.add_argument(
+        "--feedback", default="accel_velocity", choices=["integral", "velocity", "accel_velocity"]
+    )
+    ap.add_argument(
+        "--repeats",
+        type=at_least(1),
+        default=2,
+        help="numpy / contact_rs pairs per batch, interleaved",
     )
     ap.add_argument(
         "--peer",
@@ -378,7 +412,7 @@ def main() -> None:
         help="rk4: the plant's integrator with the crossing search; plain: RK4 sub-steps without it",
     )
     ap.add_argument(
-        "--threads", type=int, default=None, help="contact_rs threads (default: all cores)"
+        "--threads", type=at_least(1), default=None, help="contact_rs threads (default: all cores)"
     )
     args = ap.parse_args()
 

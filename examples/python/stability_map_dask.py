@@ -26,11 +26,38 @@ import concurrent.futures as cf
 import math
 import pathlib
 import time
+from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
 
 FEEDBACKS = ["integral", "velocity", "accel_velocity"]
+
+
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
+def positive_seconds(v: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        s = float(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{v!r} is not a number") from None
+    if not (math.isfinite(s) and s > 0):
+        raise argparse.ArgumentTypeError(f"{v} is not a positive, finite number of seconds")
+    return s
 
 
 def substeps_for(w_n: float, dt: float) -> int:
@@ -131,16 +158,20 @@ def main() -> None:
     ap.add_argument(
         "--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)"
     )
-    ap.add_argument("--workers", type=int, default=2, help="worker processes of the LocalCluster")
     ap.add_argument(
-        "--nk", type=int, default=60, help="stiffness points, log-spaced over 1e3-1e7 N/m"
+        "--workers", type=at_least(1), default=2, help="worker processes of the LocalCluster"
     )
     ap.add_argument(
-        "--nz", type=int, default=30, help="damping-ratio points, log-spaced over 0.01-0.5"
+        "--nk", type=at_least(2), default=60, help="stiffness points, log-spaced over 1e3-1e7 N/m"
     )
-    ap.add_argument("--duration", type=float, default=1.0, help="simulated seconds per run")
     ap.add_argument(
-        "--chunk-size", type=int, default=None, help="runs per chunk (default: the sweep's)"
+        "--nz", type=at_least(2), default=30, help="damping-ratio points, log-spaced over 0.01-0.5"
+    )
+    ap.add_argument(
+        "--duration", type=positive_seconds, default=1.0, help="simulated seconds per run"
+    )
+    ap.add_argument(
+        "--chunk-size", type=at_least(1), default=None, help="runs per chunk (default: the sweep's)"
     )
     ap.add_argument(
         "--out",

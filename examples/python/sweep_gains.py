@@ -8,14 +8,42 @@ settle with their verdict.
 from __future__ import annotations
 
 import argparse
+import math
 import pathlib
 import time
+from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
 
 ENVIRONMENTS = ["sponge", "cardboard", "steel"]
 MARK = {"no_contact": "0", "sustained_oscillation": "~", "diverging": "x", "fault": "F"}
+
+
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
+def positive_seconds(v: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        s = float(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{v!r} is not a number") from None
+    if not (math.isfinite(s) and s > 0):
+        raise argparse.ArgumentTypeError(f"{v} is not a positive, finite number of seconds")
+    return s
 
 
 def scaled(
@@ -31,11 +59,11 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--out", default="docs/figures/sweep_gains.png", help="PNG path")
-    ap.add_argument("--n", type=int, default=9, help="grid points per gain axis")
+    ap.add_argument("--n", type=at_least(2), default=9, help="grid points per gain axis")
     ap.add_argument(
         "--feedback", default="accel_velocity", choices=["integral", "velocity", "accel_velocity"]
     )
-    ap.add_argument("--duration", type=float, default=1.0, help="run length, s")
+    ap.add_argument("--duration", type=positive_seconds, default=1.0, help="run length, s")
     args = ap.parse_args()
 
     import matplotlib

@@ -17,6 +17,21 @@ from typing import Any
 import contact_rs as cr
 
 
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
 class RayExecutor(cf.Executor):
     """``submit(fn, *args)`` runs ``fn(*args)`` as a Ray task; ``cancel()`` on its future
     cancels the task (``ray.cancel``)."""
@@ -60,9 +75,9 @@ class RayExecutor(cf.Executor):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--address", default=None, help="Ray cluster address (default: start one here)")
-    ap.add_argument("--cpus", type=int, default=2, help="CPUs of the local Ray instance")
-    ap.add_argument("--seeds", type=int, default=16)
-    ap.add_argument("--chunk-size", type=int, default=8)
+    ap.add_argument("--cpus", type=at_least(1), default=2, help="CPUs of the local Ray instance")
+    ap.add_argument("--seeds", type=at_least(1), default=16, help="seeds per feedback")
+    ap.add_argument("--chunk-size", type=at_least(1), default=8, help="runs per Ray task")
     args = ap.parse_args()
 
     import ray
