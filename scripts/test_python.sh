@@ -49,11 +49,15 @@ print("wheel:", cr.__file__, "simulate ok, verdict", run.metrics["verdict"])
 PY
 
 # Ray: examples/python/sweep_ray.py on a local Ray instance, in an environment of its own (Ray
-# pins its own dependencies) with the wheel just built; kept in target/ between runs.
+# pins its own dependencies) with the wheel just built and its `ray` extra; kept in target/
+# between runs. Ray writes its session files under RAY_TMPDIR and its settings under HOME
+# (~/.ray): both point into the temporary directory, so the run leaves nothing outside it.
 ray_venv="$root/target/venv-ray"
 [ -x "$ray_venv/bin/python" ] || "$base_python" -m venv "$ray_venv"
-"$ray_venv/bin/python" -m pip install --quiet "ray>=2.9" pandas
 "$ray_venv/bin/python" -m pip install --quiet --force-reinstall --no-deps "${built[0]}"
-(cd "$wheels" && "$ray_venv/bin/python" "$root/examples/python/sweep_ray.py" --seeds 4 --chunk-size 3 | tee ray.out)
+"$ray_venv/bin/python" -m pip install --quiet "${built[0]}[ray]"
+mkdir -p "$wheels/home" "$wheels/ray"
+(cd "$wheels" && HOME="$wheels/home" RAY_TMPDIR="$wheels/ray" \
+    "$ray_venv/bin/python" "$root/examples/python/sweep_ray.py" --seeds 4 --chunk-size 3 | tee ray.out)
 grep -q "equal to the local sweep: True" "$wheels/ray.out"
 echo "python: all tests passed"

@@ -1,10 +1,17 @@
-//! The measurement on the target: instructions per controller update and per plant period.
+//! The measurement on the target: SysTick steps per controller update and per plant period,
+//! with the calibration that turns them into instructions.
 //!
-//! 1. SysTick's step is calibrated with a loop of known length, and the cost of reading it.
-//! 2. For each of the nine paper configurations (three surfaces x three feedbacks), the loop
-//!    of `Simulation::step` written out so SysTick can bracket `Controller::update` and the
+//! 1. `calibration`: the SysTick steps of a loop of known length (`instructions`), and
+//!    `overhead`: the steps of reading SysTick itself (`n` empty brackets).
+//! 2. `cost`, for each of the nine paper configurations (three surfaces x three feedbacks): the
+//!    loop of `Simulation::step` written out so SysTick can bracket `Controller::update` and the
 //!    plant period separately: SysTick steps summed over free-motion and in-contact ticks.
-//! 3. The stack high-water mark of all of it.
+//! 3. `stack`: the stack high-water mark of all of it.
+//!
+//! The program prints steps, not instructions: the mean instructions of an update are
+//! `(free_steps / free_n - overhead steps / n) * instructions / steps` (about 40 instructions a
+//! step under QEMU's `-icount shift=0`), which the host computes (`scripts/embedded.sh`, the
+//! table of docs/embedded.md).
 //!
 //! Built with the `release` profile (speed), as a deployed controller would be; the
 //! self-contained run with its hash is `steel`.
