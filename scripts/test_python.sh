@@ -11,6 +11,12 @@ py="$root/.venv/bin/python"
 "$py" -m pip install --quiet --upgrade pip
 "$py" -m pip install --quiet -r python/requirements-dev.txt
 
+# Every file the tests write outside the clone goes to this temporary directory: matplotlib's
+# font cache and settings (MPLCONFIGDIR, else ~/.config and ~/.cache), the wheel, Ray's files.
+wheels="$(mktemp -d)"
+trap 'rm -rf "$wheels"' EXIT
+export MPLCONFIGDIR="$wheels/matplotlib"
+
 # Build in the workspace target dir (shared with cargo) and install into .venv.
 export CARGO_TARGET_DIR="$root/target"
 export VIRTUAL_ENV="$root/.venv"
@@ -25,8 +31,6 @@ export PATH="$root/.venv/bin:$PATH"
 
 # The wheel: `maturin build --release` gives one abi3 wheel, which installs into a fresh venv
 # and runs with no Rust toolchain on PATH.
-wheels="$(mktemp -d)"
-trap 'rm -rf "$wheels"' EXIT
 (cd python && maturin build --release --quiet --out "$wheels/dist")
 shopt -s nullglob
 built=("$wheels"/dist/*.whl)

@@ -165,9 +165,11 @@ fn end_text(end: EndReason) -> String {
 
 /// The end-of-session report, two lines in the manner of `record_run`'s.
 fn summary(r: &EmulatorReport) -> String {
-    let last = r
-        .last_command
-        .map_or_else(|| "none".to_string(), |c| format!("{:.4}", c.command));
+    let last = match r.last_command {
+        None => "none".to_string(),
+        Some(c) if c.is_stop() => "STOP".to_string(),
+        Some(c) => format!("{:.4}", c.command),
+    };
     format!(
         "contact-emulator: {} periods, end: {}\n\
          frames sent {}, commands received {} (last {last}), rejected host frames {}, \
