@@ -11,6 +11,12 @@ py="$root/.venv/bin/python"
 "$py" -m pip install --quiet --upgrade pip
 "$py" -m pip install --quiet -r python/requirements-dev.txt
 
+# Every file the tests write outside the clone goes to this temporary directory: matplotlib's
+# font cache and settings (MPLCONFIGDIR, else ~/.config and ~/.cache), the wheel, Ray's files.
+wheels="$(mktemp -d)"
+trap 'rm -rf "$wheels"' EXIT
+export MPLCONFIGDIR="$wheels/matplotlib"
+
 # Build in the workspace target dir (shared with cargo) and install into .venv.
 export CARGO_TARGET_DIR="$root/target"
 export VIRTUAL_ENV="$root/.venv"
@@ -25,8 +31,6 @@ export PATH="$root/.venv/bin:$PATH"
 
 # The wheel: `maturin build --release` gives one abi3 wheel, which installs into a fresh venv
 # and runs with no Rust toolchain on PATH.
-wheels="$(mktemp -d)"
-trap 'rm -rf "$wheels"' EXIT
 (cd python && maturin build --release --quiet --out "$wheels/dist")
 shopt -s nullglob
 built=("$wheels"/dist/*.whl)
@@ -49,11 +53,15 @@ print("wheel:", cr.__file__, "simulate ok, verdict", run.metrics["verdict"])
 PY
 
 # Ray: examples/python/sweep_ray.py on a local Ray instance, in an environment of its own (Ray
-# pins its own dependencies) with the wheel just built; kept in target/ between runs.
+# pins its own dependencies) with the wheel just built and its `ray` extra; kept in target/
+# between runs. Ray writes its session files under RAY_TMPDIR and its settings under HOME
+# (~/.ray): both point into the temporary directory, so the run leaves nothing outside it.
 ray_venv="$root/target/venv-ray"
 [ -x "$ray_venv/bin/python" ] || "$base_python" -m venv "$ray_venv"
-"$ray_venv/bin/python" -m pip install --quiet "ray>=2.9" pandas
 "$ray_venv/bin/python" -m pip install --quiet --force-reinstall --no-deps "${built[0]}"
-(cd "$wheels" && "$ray_venv/bin/python" "$root/examples/python/sweep_ray.py" --seeds 4 --chunk-size 3 | tee ray.out)
+"$ray_venv/bin/python" -m pip install --quiet "${built[0]}[ray]"
+mkdir -p "$wheels/home" "$wheels/ray"
+(cd "$wheels" && HOME="$wheels/home" RAY_TMPDIR="$wheels/ray" \
+    "$ray_venv/bin/python" "$root/examples/python/sweep_ray.py" --seeds 4 --chunk-size 3 | tee ray.out)
 grep -q "equal to the local sweep: True" "$wheels/ray.out"
 echo "python: all tests passed"
