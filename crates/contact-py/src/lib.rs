@@ -4,16 +4,20 @@
 
 mod analysis;
 mod budget;
+mod controller;
+mod controllers;
 mod errors;
 mod external;
 mod fields;
 mod filters;
 mod interrupt;
 mod metrics;
+mod plant;
 mod record;
 mod result;
 mod run;
 mod scenario;
+mod sensors;
 mod sweep;
 mod trace;
 
@@ -24,6 +28,12 @@ use pyo3::prelude::*;
 fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     scenario::register(m)?;
+    controller::register(m)?;
+    m.add_class::<controllers::PyControllers>()?;
+    m.add_class::<plant::PyMeasurement>()?;
+    m.add_class::<plant::PyTruth>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<sensors::PySensors>()?;
     m.add_class::<result::PyRun>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
