@@ -2,7 +2,8 @@
 //! free and contact windows of the `controller` bench (closed-loop paper steel run, 6 cm gap)
 //! `n` times and prints a hash of every output, then a hash of all the paper runs (f64 and
 //! f32, every surface and feedback), so a change can be checked to be bit-identical.
-//! `cargo build --release -p contact-core --example tick_profile`, then
+//! `cargo build --workspace --exclude contact-py --release --examples` (the test command's
+//! build), then
 //! `valgrind --tool=callgrind --toggle-collect='*replay*' target/release/examples/tick_profile
 //! 100000 accel_velocity/contact` and divide the inclusive `Controller::update` cost by 100 000.
 use clap::builder::PossibleValuesParser;

@@ -136,10 +136,11 @@ fn run(args: &Args) -> Result<(), String> {
     // whatever directory the second terminal is in.
     eprintln!(
         "contact-emulator: {} {} rig, {pacing}, {status}; waiting {} ms for a host. Run:\n  \
-         cargo run -p contact-io --release --example record_run -- {} {} {}_{}.mcap --serial {}",
+         {} {} {} {}_{}.mcap --serial {}",
         surface.name(),
         feedback.name(),
         args.idle_ms,
+        record_run_command(),
         surface.name(),
         feedback.name(),
         surface.name(),
@@ -150,6 +151,19 @@ fn run(args: &Args) -> Result<(), String> {
     let report = handle.join();
     eprintln!("{}", summary(&report));
     Ok(())
+}
+
+/// How to start `record_run`: the program built beside this one (`target/<profile>/examples`),
+/// which runs at once, or else the cargo command that builds it.
+fn record_run_command() -> String {
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.join("examples").join("record_run")))
+        .filter(|path| path.exists())
+        .map_or_else(
+            || "cargo run -p contact-io --release --example record_run --".to_string(),
+            |path| path.display().to_string(),
+        )
 }
 
 /// Why the session ended, in words.
