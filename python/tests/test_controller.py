@@ -3,7 +3,9 @@ loop bit for bit; a controller faults on bad readings instead of raising; it pic
 
 from __future__ import annotations
 
+import pathlib
 import pickle
+import re
 
 import contact_rs as cr
 import numpy as np
@@ -288,3 +290,28 @@ def test_controllers_read_any_real_arrays_and_name_bad_ones() -> None:
     assert e.value.field == "n"
     with pytest.raises(IndexError):
         a.reset(n)
+
+
+def test_the_benchmark_section_says_what_its_table_says() -> None:
+    """docs/benchmarks.md's generated stepping-API block: its summary line and its reading (the
+    batched cost per controller below the criterion tick) follow from its own table."""
+    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "benchmarks.md").read_text()
+    block = doc.split("<!-- controller_step:begin -->")[1].split("<!-- controller_step:end -->")[0]
+    rows = [
+        [c.strip() for c in line.strip("|").split("|")]
+        for line in block.splitlines()
+        if line.startswith("| ") and not line.startswith("| configuration")
+    ]
+    assert len(rows) == 6
+    walls, ratios = [], []
+    for row in rows:
+        rust = float(row[2])
+        walls += [float(x) for x in row[4].split(",")]
+        big = [float(x) for x in row[7].split(",")]
+        assert abs(sum(big) / 2 / rust - float(row[8])) < 0.03, row
+        ratios.append(float(row[8]))
+    summary = re.search(r"at most (\d+) ns of wall time.*?: ([\d.]+)-([\d.]+) times", block)
+    assert summary is not None
+    assert float(summary[1]) == max(walls)
+    assert (float(summary[2]), float(summary[3])) == (min(ratios), max(ratios))
+    assert max(ratios) < 1.0, "the reading below the block says the batched loop is cheaper"
