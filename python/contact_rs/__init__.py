@@ -14,6 +14,9 @@ The public names:
 - :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
   machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
   :func:`check_grid` counts and validates a grid's runs without running them.
+- :class:`Controller` (one tick per call), :class:`Controllers` (n at once on numpy arrays),
+  :class:`Plant` and :class:`Sensors`: the loop of :func:`simulate` one tick at a time, to put
+  the controller around another plant or to measure other mechanics with the same sensors.
 - :func:`external_run`: the :class:`Run` of a loop stepped outside Rust (another plant, such as
   :mod:`contact_rs.mujoco` (needs the ``mujoco`` extra), with :class:`Sensors` and
   :class:`Controller`).
@@ -32,10 +35,18 @@ from typing import Any
 from . import _contact_rs
 from . import exceptions as exceptions
 from ._contact_rs import (
+    MODES,
     VERDICTS,
+    Controller,
+    Controllers,
+    Measurement,
+    Output,
+    Plant,
     Run,
     Scenario,
+    Sensors,
     SweepResult,
+    Truth,
     __version__,
     check_grid,
     external_run,
@@ -70,26 +81,34 @@ from .exceptions import (
 )
 
 __all__ = [
+    "MODES",
     "VERDICTS",
     "AboveNyquistError",
     "ArrayError",
     "ChunkError",
     "ConfigError",
     "ContactError",
+    "Controller",
+    "Controllers",
     "DtypeError",
     "FieldTypeError",
     "ImproperError",
+    "Measurement",
     "NegativeError",
     "NonFiniteError",
     "NotPositiveError",
     "OrderTooHighError",
     "OutOfRangeError",
+    "Output",
+    "Plant",
     "RecordingError",
     "Run",
     "Scenario",
+    "Sensors",
     "ShapeError",
     "SingularError",
     "SweepResult",
+    "Truth",
     "UnknownFieldError",
     "UnknownNameError",
     "UnorderedError",
