@@ -24,6 +24,7 @@ import pathlib
 import pickle
 import subprocess
 import time
+from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
@@ -161,9 +162,24 @@ def report(first: dict, second: dict, rust: dict, load: list[str], repeats: int)
     return "\n".join(lines)
 
 
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=at_least(1), default=7)
     ap.add_argument("--no-rust", action="store_true")
     ap.add_argument("--write", type=pathlib.Path, help="a document to update between its markers")
     args = ap.parse_args()

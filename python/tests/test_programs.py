@@ -59,6 +59,10 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--chunks", "x"], "--chunks"),
         (["--overhead-chunks", "-1"], "--overhead-chunks"),
     ],
+    "benches/python/controller_step.py": [
+        (["--repeats", "0"], "--repeats"),
+        (["--repeats", "x"], "--repeats"),
+    ],
     "benches/python/sweep_vs_numpy.py": [
         (["--batch", "0"], "--batch"),
         (["--duration", "-1"], "--duration"),
