@@ -671,10 +671,18 @@ class Sensors:
     def __new__(cls, scenario: Scenario) -> Sensors:
         """The sensors of ``scenario``; raises what ``simulate`` raises."""
     def measure(
-        self, theta: float, omega: float, alpha: float, f_e: float, *, a_tip: float | None = None
+        self,
+        theta: float,
+        omega: float,
+        alpha: float | npt.ArrayLike,
+        f_e: float,
+        *,
+        a_tip: float | None = None,
     ) -> Measurement:
-        """The reading of a true state, once per control tick in order; ``a_tip``: the
-        band-limited tip acceleration when the caller has it (the low-pass is then not used)."""
+        """The reading of a true state, once per control tick in order. ``alpha``: the tick's
+        joint acceleration, or samples evenly spaced over the period (the last at the tick) for
+        the low-pass to run at their rate; ``a_tip``: the band-limited tip acceleration when the
+        caller has it (the low-pass is then not used)."""
     def reset(self) -> None:
         """Back to the initial state: the noise from the seed, the low-pass from rest."""
     @property

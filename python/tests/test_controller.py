@@ -218,6 +218,33 @@ def test_the_sampled_accelerometer_band_passes_slow_motion_and_stops_fast() -> N
     assert gain(450.0) < 0.1
 
 
+def test_sub_step_samples_run_the_band_at_their_rate() -> None:
+    """Samples of the joint acceleration between the ticks (20 per period here, as a simulator
+    with sub-steps has them) run the low-pass at their rate: the paper's 1 kHz band at 1 kHz
+    ticks, transparent on one sample per tick, then has the continuous Butterworth's gain
+    1 / sqrt(1 + (f / f_c)^4) within 1 % at 230 Hz and 1.13 kHz; at 2.87 kHz Tustin's frequency
+    warping at 20 kHz rolls it off faster, below the continuous gain by less than 15 %."""
+    s = cr.Scenario.paper("steel", "velocity", accelerometer_resolution=0.0, accelerometer_gain=1.0)
+    fc, k = s.accelerometer_bandwidth_hz, 20
+
+    def gain(f_hz: float) -> float:
+        sensors = cr.Sensors(s)
+        t = (np.arange(400 * k) + 1) * s.dt / k
+        alpha = np.sin(2 * np.pi * f_hz * t).reshape(400, k)
+        out = [sensors.measure(0.0, 0.0, a, 0.0).acceleration for a in alpha]
+        return float(np.abs(out[200:]).max())
+
+    for f_hz in (230.0, 1130.0):
+        want = 1 / np.sqrt(1 + (f_hz / fc) ** 4)
+        assert abs(gain(f_hz) / want - 1) < 0.01, f_hz
+    assert 0.85 < gain(2870.0) * np.sqrt(1 + (2870.0 / fc) ** 4) < 1.0
+    # One sample per tick: the band is above their Nyquist frequency and passes them unchanged.
+    sensors = cr.Sensors(s)
+    alpha = np.sin(2 * np.pi * 230.0 * np.arange(50) * s.dt)
+    out = [sensors.measure(0.0, 0.0, a, 0.0).acceleration for a in alpha]
+    assert np.allclose(out, alpha, rtol=1e-12, atol=1e-15)
+
+
 def test_controllers_are_n_controllers_bit_for_bit() -> None:
     s = cr.Scenario.pulse("steel", "accel_velocity")
     n = 6
