@@ -918,7 +918,10 @@ def map_text(m: MapResult, points: list[MapPoint], i: int = 0) -> str:
         for k in ks:
             j = next(n for n, p in enumerate(points) if p.k_e == k and p.zeta == z)
             star = "*" if m.radius[i, j] >= 1.0 else ""
-            row.append(f"{m.verdicts[i, j]}{m.bounces[i, j]}{star}".rjust(7))
+            # A run with bounces is an impact oscillator: its count and even its verdict move
+            # with the last bit of b_e, so the map shows only that it bounced.
+            cell = "b" if m.bounces[i, j] > 0 else m.verdicts[i, j]
+            row.append(f"{cell}{star}".rjust(7))
         lines.append(f"  {z:.3f} " + " ".join(row))
     return "\n".join(lines)
 
@@ -929,27 +932,30 @@ def section_map(
     results = {name: evaluate_map(s, one(s), points) for name, s in confs.items()}
     rows = []
     for name, m in results.items():
-        settled = int((m.verdicts[0] == "S").sum())
+        bounced = m.bounces[0] > 0
         rows.append(
             [
                 name,
-                f"{settled}",
                 f"**{int(m.score[0])}** ({100 * m.score[0] / len(points):.0f} %)",
-                f"{int(m.bounces[0].sum())}",
+                f"{int((~bounced & (m.verdicts[0] != 'S')).sum())}",
+                f"{int(bounced.sum())}",
                 f"{int((m.radius[0] >= 1.0).sum())}",
             ]
         )
     text = table(
         [
             "law",
-            "settled",
             "settled without a bounce",
-            "bounces, all points",
+            "not settled, no bounce",
+            "bounced",
             "linear loop unstable",
         ],
         rows,
     )
-    text += "\n\nThe robust law over the map (verdict S/O/D and bounces; `*`: a linear loop unstable):\n\n```\n"
+    text += (
+        "\n\nThe robust law over the map (`S`/`O`/`D`: settled, sustained oscillation, diverging, "
+        "without a bounce; `b`: bounced; `*`: a linear loop unstable):\n\n```\n"
+    )
     text += map_text(results["robust"], points) + "\n```"
     return text, results
 
