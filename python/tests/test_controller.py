@@ -3,6 +3,7 @@ loop bit for bit; a controller faults on bad readings instead of raising; it pic
 
 from __future__ import annotations
 
+import copy
 import pathlib
 import pickle
 import re
@@ -342,3 +343,20 @@ def test_the_benchmark_section_says_what_its_table_says() -> None:
     assert float(summary[1]) == max(walls)
     assert (float(summary[2]), float(summary[3])) == (min(ratios), max(ratios))
     assert max(ratios) < 1.0, "the reading below the block says the batched loop is cheaper"
+
+
+def test_bad_states_and_sizes_are_errors_naming_them() -> None:
+    s = cr.Scenario.paper("steel", "velocity")
+    c = cr.Controller(s)
+    state = c.__reduce__()[2]
+    for bad in [(9, *state[1:]), (*state[:3], [0.0] * 11, *state[4:])]:
+        with pytest.raises(cr.OutOfRangeError) as e:
+            cr.Controller(s).__setstate__(bad)
+        assert e.value.field == "state"
+    with pytest.raises(cr.OutOfRangeError) as e:
+        cr.Controllers(s, 10**12)  # refused before anything is allocated
+    assert e.value.field == "n"
+    many = cr.Controllers(s, 3)
+    with pytest.raises(cr.OutOfRangeError):
+        many.__setstate__([state] * 2)
+    assert list(copy.deepcopy(many).tick) == [0, 0, 0]
