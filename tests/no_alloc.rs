@@ -48,3 +48,41 @@ fn f32_ticks_do_not_allocate() {
     let info = allocation_counter::measure(|| while sim.step().is_some() {});
     assert_eq!(info.count_total, 0);
 }
+
+/// The Rust side of the Python stepping API: a controller built by `build_controller`, the
+/// plant stepped alone, its truth read again through `Sensors::read`, and a state saved and
+/// restored every tick (the pickle's path) do not allocate either.
+#[test]
+fn stepping_pieces_do_not_allocate() {
+    use contact_core::plant::Plant;
+    use contact_core::rng::Noise;
+    let config = pulse::<f64>(Surface::Cardboard, Feedback::AccelVelocity);
+    let mut controller = config.build_controller().unwrap();
+    let mut plant = Plant::new(&config.plant, config.dt).unwrap();
+    let mut noise = Noise::new(config.plant.seed);
+    let sensors = config.plant.sensors;
+    let length = config.plant.link.length;
+    let mut checksum = 0.0;
+    let info = allocation_counter::measure(|| {
+        for k in 0..config.ticks() {
+            let s = *plant.state();
+            let m = sensors.read(
+                &mut noise,
+                s.theta,
+                s.omega,
+                plant.tip_acceleration(),
+                s.f_e,
+                length,
+            );
+            assert_eq!(m, plant.measurement());
+            let saved = controller.state();
+            controller.restore(&saved);
+            let f_d = config.force.at(k as f64 * config.dt);
+            let out = controller.update(&m, f_d);
+            plant.step(out.command, 0.0);
+            checksum += out.command;
+        }
+    });
+    assert!(checksum.is_finite());
+    assert_eq!(info.count_total, 0, "{} allocations", info.count_total);
+}
