@@ -182,7 +182,7 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         }
         None => {
             let mut rig = SimRig::new(&cfg)?;
-            runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
+            runner.run_simulated(&mut rig, &mut controller, Some(recorder), |_| {})?
         }
     };
     let via = args.serial.as_deref().unwrap_or("simulated rig");

@@ -1,7 +1,9 @@
 //! Fault injection for tests: a [`Rig`] wrapper that fails, returns NaN or stalls on cue, and
-//! records what the runner commanded, so a test can check that a fault ends in zero torque.
+//! records what the runner commanded, so a test can check that a fault ends in zero torque. It
+//! passes a simulated rig's [`Simulated`] capability through.
 
 use crate::hal::{Error, ErrorKind, ErrorType, Rig};
+use crate::sim::Simulated;
 use contact_core::controller::Measurement;
 use contact_core::metrics::EnergyTerms;
 use contact_core::sim::Truth;
@@ -150,13 +152,16 @@ impl<R: Rig> Rig for FaultRig<R> {
     fn time(&self) -> Option<f64> {
         self.inner.time()
     }
-    fn disturbance(&self) -> Option<f64> {
+}
+
+impl<R: Simulated> Simulated for FaultRig<R> {
+    fn disturbance(&self) -> f64 {
         self.inner.disturbance()
     }
-    fn truth(&self) -> Option<Truth<f64>> {
+    fn truth(&self) -> Truth<f64> {
         self.inner.truth()
     }
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
+    fn energy(&self) -> EnergyTerms<f64> {
         self.inner.energy()
     }
 }

@@ -1,12 +1,8 @@
-//! Sensor and actuator traits in embedded-hal's style: one small trait per capability, every
-//! method fallible, errors classified by a `#[non_exhaustive]` [`ErrorKind`].
-//!
-//! The loop is read (state) -> update -> write (command): a [`Rig`] bundles the capabilities
-//! the runner needs; [`Bundle`] builds one from separate sensors and an actuator.
+//! The hardware side of the loop in embedded-hal's style: a [`Rig`] reads its sensors, takes a
+//! command and stops; every method is fallible, errors classified by a `#[non_exhaustive]`
+//! [`ErrorKind`] the runner acts on.
 
 use contact_core::controller::Measurement;
-use contact_core::metrics::EnergyTerms;
-use contact_core::sim::Truth;
 use core::convert::Infallible;
 use core::fmt;
 
@@ -102,41 +98,68 @@ impl<T: ErrorType + ?Sized> ErrorType for &mut T {
     type Error = T::Error;
 }
 
-/// Reads the sensed contact force f_f of eq. (3).
-pub trait ForceSensor: ErrorType {
-    /// The sensed force, in the sensor's units.
-    fn read_force(&mut self) -> Result<f64, Self::Error>;
-}
-
-/// Reads the joint angle.
-pub trait JointEncoder: ErrorType {
-    /// The joint angle, rad.
-    fn read_position(&mut self) -> Result<f64, Self::Error>;
-}
-
-/// Reads the joint velocity.
-pub trait Tachometer: ErrorType {
-    /// The joint velocity, in the tachometer's units.
-    fn read_velocity(&mut self) -> Result<f64, Self::Error>;
-}
-
-/// Reads the joint acceleration (from the tip accelerometer).
-pub trait Accelerometer: ErrorType {
-    /// The joint acceleration, in the accelerometer's units.
-    fn read_acceleration(&mut self) -> Result<f64, Self::Error>;
-}
-
-/// Applies a torque command (tau of eq. (1), before actuator gain and saturation).
-pub trait TorqueActuator: ErrorType {
-    /// Apply `command`.
-    fn write_command(&mut self, command: f64) -> Result<(), Self::Error>;
-}
-
-/// A rig bundles the capabilities; the loop is read (state) -> update -> write (command).
+/// A rig: the sensors read together, the torque command, zero torque, and its errors. The loop is
+/// read (state) -> update -> write (command).
+///
+/// This is all a real rig has to offer. What only a simulation knows (ground truth, the energy
+/// terms, the disturbance) is the separate [`crate::sim::Simulated`] capability, which
+/// [`crate::Runner::run_simulated`] uses.
+///
+/// # A new robot
+///
+/// Its devices are read in [`Rig::read`], each failure classified as an [`ErrorKind`]; the
+/// runner ends the run on the first one, with zero torque:
+///
+/// ```
+/// use contact_core::controller::{Feedback, Measurement};
+/// use contact_core::scenario::{paper, Surface};
+/// use contact_io::diagnostics::Phase;
+/// use contact_io::hal::{ErrorKind, ErrorType, Rig};
+/// use contact_io::{controller_for, RunEnd, Runner, RunnerConfig};
+///
+/// /// A robot whose force sensor cable comes loose at tick 50.
+/// struct Robot {
+///     amplifier: f64,
+///     ticks: u64,
+/// }
+///
+/// impl ErrorType for Robot {
+///     type Error = ErrorKind;
+/// }
+///
+/// impl Rig for Robot {
+///     fn read(&mut self) -> Result<Measurement<f64>, ErrorKind> {
+///         if self.ticks == 50 {
+///             return Err(ErrorKind::Disconnected);
+///         }
+///         self.ticks += 1;
+///         let (position, velocity, acceleration, force) = (0.0, 0.0, 0.0, 0.0);
+///         Ok(Measurement { position, velocity, acceleration, force })
+///     }
+///     fn write(&mut self, command: f64) -> Result<(), ErrorKind> {
+///         self.amplifier = command;
+///         Ok(())
+///     }
+///     fn stop(&mut self) -> Result<(), ErrorKind> {
+///         self.amplifier = 0.0;
+///         Ok(())
+///     }
+/// }
+///
+/// let config = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+/// let mut controller = controller_for(&config)?;
+/// let mut robot = Robot { amplifier: 1.0, ticks: 0 };
+/// let runner = Runner::new(RunnerConfig::from_sim(&config))?;
+/// let summary = runner.run(&mut robot, &mut controller, None, |_| {})?;
+/// let failed = RunEnd::Backend { tick: 50, phase: Phase::Read, kind: ErrorKind::Disconnected };
+/// assert_eq!((summary.ticks, summary.end), (50, failed));
+/// assert_eq!(robot.amplifier, 0.0, "the run ends in zero torque");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Rig: ErrorType {
-    /// Read the state for this tick.
+    /// Read the state for this tick (joint angle, tachometer, accelerometer, sensed force).
     fn read(&mut self) -> Result<Measurement<f64>, Self::Error>;
-    /// Write this tick's command.
+    /// Write this tick's command (tau of eq. (1), before actuator gain and saturation).
     fn write(&mut self, command: f64) -> Result<(), Self::Error>;
     /// Command zero torque (called on every fault and at the end of a run).
     fn stop(&mut self) -> Result<(), Self::Error>;
@@ -148,37 +171,7 @@ pub trait Rig: ErrorType {
     fn time(&self) -> Option<f64> {
         None
     }
-    /// The torque disturbance acting at this tick, if the backend knows it (simulation only),
-    /// for recording.
-    fn disturbance(&self) -> Option<f64> {
-        None
-    }
-    /// Ground truth for recording, when a backend knows it (simulation only).
-    fn truth(&self) -> Option<Truth<f64>> {
-        None
-    }
-    /// The energy terms of eqs. (5)-(6) so far, when a backend knows them (simulation only),
-    /// for the metrics' energy balance.
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
-        None
-    }
 }
-
-macro_rules! forward_mut {
-    ($tr:ident, $m:ident, $ret:ty $(, $arg:ident: $ty:ty)*) => {
-        impl<T: $tr + ?Sized> $tr for &mut T {
-            #[inline]
-            fn $m(&mut self $(, $arg: $ty)*) -> Result<$ret, Self::Error> {
-                T::$m(self $(, $arg)*)
-            }
-        }
-    };
-}
-forward_mut!(ForceSensor, read_force, f64);
-forward_mut!(JointEncoder, read_position, f64);
-forward_mut!(Tachometer, read_velocity, f64);
-forward_mut!(Accelerometer, read_acceleration, f64);
-forward_mut!(TorqueActuator, write_command, (), command: f64);
 
 impl<T: Rig + ?Sized> Rig for &mut T {
     #[inline]
@@ -199,214 +192,11 @@ impl<T: Rig + ?Sized> Rig for &mut T {
     fn time(&self) -> Option<f64> {
         T::time(self)
     }
-    fn disturbance(&self) -> Option<f64> {
-        T::disturbance(self)
-    }
-    fn truth(&self) -> Option<Truth<f64>> {
-        T::truth(self)
-    }
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
-        T::energy(self)
-    }
-}
-
-/// Which part of a [`Bundle`] failed, with that part's error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BundleError<F, E, V, A, Q> {
-    /// The force sensor.
-    Force(F),
-    /// The joint encoder.
-    Encoder(E),
-    /// The tachometer.
-    Tachometer(V),
-    /// The accelerometer.
-    Accelerometer(A),
-    /// The torque actuator.
-    Actuator(Q),
-}
-
-impl<F: Error, E: Error, V: Error, A: Error, Q: Error> fmt::Display for BundleError<F, E, V, A, Q> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            BundleError::Force(e) => write!(f, "force sensor: {e}"),
-            BundleError::Encoder(e) => write!(f, "joint encoder: {e}"),
-            BundleError::Tachometer(e) => write!(f, "tachometer: {e}"),
-            BundleError::Accelerometer(e) => write!(f, "accelerometer: {e}"),
-            BundleError::Actuator(e) => write!(f, "torque actuator: {e}"),
-        }
-    }
-}
-
-impl<F: Error, E: Error, V: Error, A: Error, Q: Error> Error for BundleError<F, E, V, A, Q> {
-    fn kind(&self) -> ErrorKind {
-        match self {
-            BundleError::Force(e) => e.kind(),
-            BundleError::Encoder(e) => e.kind(),
-            BundleError::Tachometer(e) => e.kind(),
-            BundleError::Accelerometer(e) => e.kind(),
-            BundleError::Actuator(e) => e.kind(),
-        }
-    }
-}
-
-/// A [`Rig`] made of separate devices: force sensor `F`, encoder `E`, tachometer `V`,
-/// accelerometer `A` and torque actuator `Q`. Pass `&mut` devices to share one device between
-/// several roles.
-#[derive(Debug)]
-pub struct Bundle<F, E, V, A, Q> {
-    /// The force sensor.
-    pub force: F,
-    /// The joint encoder.
-    pub encoder: E,
-    /// The tachometer.
-    pub tachometer: V,
-    /// The accelerometer.
-    pub accelerometer: A,
-    /// The torque actuator.
-    pub actuator: Q,
-}
-
-impl<F, E, V, A, Q> Bundle<F, E, V, A, Q> {
-    /// Bundle the devices.
-    pub fn new(force: F, encoder: E, tachometer: V, accelerometer: A, actuator: Q) -> Self {
-        Self {
-            force,
-            encoder,
-            tachometer,
-            accelerometer,
-            actuator,
-        }
-    }
-}
-
-impl<F, E, V, A, Q> ErrorType for Bundle<F, E, V, A, Q>
-where
-    F: ForceSensor,
-    E: JointEncoder,
-    V: Tachometer,
-    A: Accelerometer,
-    Q: TorqueActuator,
-{
-    type Error = BundleError<F::Error, E::Error, V::Error, A::Error, Q::Error>;
-}
-
-impl<F, E, V, A, Q> Rig for Bundle<F, E, V, A, Q>
-where
-    F: ForceSensor,
-    E: JointEncoder,
-    V: Tachometer,
-    A: Accelerometer,
-    Q: TorqueActuator,
-{
-    fn read(&mut self) -> Result<Measurement<f64>, Self::Error> {
-        Ok(Measurement {
-            position: self.encoder.read_position().map_err(BundleError::Encoder)?,
-            velocity: self
-                .tachometer
-                .read_velocity()
-                .map_err(BundleError::Tachometer)?,
-            acceleration: self
-                .accelerometer
-                .read_acceleration()
-                .map_err(BundleError::Accelerometer)?,
-            force: self.force.read_force().map_err(BundleError::Force)?,
-        })
-    }
-
-    fn write(&mut self, command: f64) -> Result<(), Self::Error> {
-        self.actuator
-            .write_command(command)
-            .map_err(BundleError::Actuator)
-    }
-
-    fn stop(&mut self) -> Result<(), Self::Error> {
-        self.write(0.0)
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A device that reads `value` until `fail` is set, then fails with `kind`.
-    struct Dev {
-        value: f64,
-        fail: Option<ErrorKind>,
-        written: Vec<f64>,
-    }
-    impl Dev {
-        fn new(value: f64) -> Self {
-            Self {
-                value,
-                fail: None,
-                written: Vec::new(),
-            }
-        }
-        fn get(&self) -> Result<f64, ErrorKind> {
-            self.fail.map_or(Ok(self.value), Err)
-        }
-    }
-    impl ErrorType for Dev {
-        type Error = ErrorKind;
-    }
-    impl ForceSensor for Dev {
-        fn read_force(&mut self) -> Result<f64, ErrorKind> {
-            self.get()
-        }
-    }
-    impl JointEncoder for Dev {
-        fn read_position(&mut self) -> Result<f64, ErrorKind> {
-            self.get()
-        }
-    }
-    impl Tachometer for Dev {
-        fn read_velocity(&mut self) -> Result<f64, ErrorKind> {
-            self.get()
-        }
-    }
-    impl Accelerometer for Dev {
-        fn read_acceleration(&mut self) -> Result<f64, ErrorKind> {
-            self.get()
-        }
-    }
-    impl TorqueActuator for Dev {
-        fn write_command(&mut self, c: f64) -> Result<(), ErrorKind> {
-            self.get()?;
-            self.written.push(c);
-            Ok(())
-        }
-    }
-
-    #[test]
-    fn a_bundle_reads_each_device_and_names_the_failing_one() {
-        let (mut f, mut e, mut v, mut a, mut q) = (
-            Dev::new(2.9),
-            Dev::new(0.1),
-            Dev::new(-0.5),
-            Dev::new(7.0),
-            Dev::new(0.0),
-        );
-        {
-            // `&mut` devices work through the blanket impls.
-            let mut rig = Bundle::new(&mut f, &mut e, &mut v, &mut a, &mut q);
-            let m = rig.read().unwrap();
-            assert_eq!(
-                (m.force, m.position, m.velocity, m.acceleration),
-                (2.9, 0.1, -0.5, 7.0)
-            );
-            rig.write(1.5).unwrap();
-            rig.stop().unwrap();
-            rig.accelerometer.fail = Some(ErrorKind::Timeout);
-            let err = rig.read().unwrap_err();
-            assert_eq!(err, BundleError::Accelerometer(ErrorKind::Timeout));
-            assert_eq!(err.kind(), ErrorKind::Timeout);
-            assert_eq!(err.to_string(), "accelerometer: timeout");
-            rig.actuator.fail = Some(ErrorKind::Disconnected);
-            assert_eq!(rig.write(1.0).unwrap_err().kind(), ErrorKind::Disconnected);
-            assert!(!rig.drives_clock() && rig.time().is_none() && rig.truth().is_none());
-        }
-        assert_eq!(q.written, [1.5, 0.0], "stop writes zero torque");
-    }
 
     #[test]
     fn error_kinds_have_distinct_names() {

@@ -2,11 +2,12 @@
 //!
 //! The host side of contact-rs, around the contact-core controller of Xu, Han and Tso (2000):
 //!
-//! - [`hal`]: small sensor/actuator traits in embedded-hal's style, every method fallible, a
-//!   `#[non_exhaustive]` [`hal::ErrorKind`]; a [`hal::Rig`] bundles them. The loop is
-//!   read (state) -> update -> write (command).
-//! - [`sim`]: the contact-core plant behind the traits; a run through the runner equals
-//!   [`contact_core::sim::Simulation`] bit for bit.
+//! - [`hal`]: the [`hal::Rig`] trait a real rig implements (read the sensors, write the
+//!   command, stop), in embedded-hal's style: every method fallible, a `#[non_exhaustive]`
+//!   [`hal::ErrorKind`]. The loop is read (state) -> update -> write (command).
+//! - [`sim`]: the contact-core plant as a rig, plus the [`sim::Simulated`] capability (ground
+//!   truth, energy, disturbance) that [`Runner::run_simulated`] records; a run through the
+//!   runner equals [`contact_core::sim::Simulation`] bit for bit.
 //! - [`runner`]: the real-time loop: host-clock pacing with absolute deadlines, or the
 //!   backend's clock; deadline, jitter and compute-time statistics; watchdog; stop request; on
 //!   every fault zero torque, a typed [`RunEnd`] and a finished recording.
@@ -171,7 +172,7 @@ pub fn run_simulation_with(
     };
     // Preallocated, so the sink never allocates on the tick path.
     let mut trace = Vec::with_capacity(usize::try_from(config.ticks()).unwrap_or(0));
-    let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
+    let summary = runner.run_simulated(&mut rig, &mut controller, recorder, |r| {
         trace.push(*r);
     })?;
     let report = summary.report;

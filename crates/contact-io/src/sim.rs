@@ -1,4 +1,7 @@
-//! The `sim` backend: the contact-core plant of eqs. (1)-(3) behind the [`Rig`] trait.
+//! The `sim` backend: the contact-core plant of eqs. (1)-(3) behind the [`Rig`] trait, and the
+//! [`Simulated`] capability: what only a simulation knows about a tick (ground truth, the energy
+//! terms, the disturbance), which [`crate::Runner::run_simulated`] records and feeds to the
+//! metrics.
 //!
 //! A tick is `read` (the plant's measurement at `t_k`) then `write` (zero-order hold of the
 //! command over one period, with the disturbance tau_n(t_k)), exactly as
@@ -11,6 +14,29 @@ use contact_core::metrics::EnergyTerms;
 use contact_core::plant::Plant;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use core::convert::Infallible;
+
+/// What a simulated backend knows about the tick about to run, beyond what its sensors read.
+/// The runner asks before [`Rig::write`] advances the backend.
+pub trait Simulated {
+    /// The torque disturbance tau_n acting at this tick.
+    fn disturbance(&self) -> f64;
+    /// The plant's true state at this tick.
+    fn truth(&self) -> Truth<f64>;
+    /// The energy terms of eqs. (5)-(6) so far, for the metrics' energy balance.
+    fn energy(&self) -> EnergyTerms<f64>;
+}
+
+impl<T: Simulated + ?Sized> Simulated for &mut T {
+    fn disturbance(&self) -> f64 {
+        T::disturbance(self)
+    }
+    fn truth(&self) -> Truth<f64> {
+        T::truth(self)
+    }
+    fn energy(&self) -> EnergyTerms<f64> {
+        T::energy(self)
+    }
+}
 
 /// The simulated rig: a [`Plant`] built from a [`SimConfig`], with its disturbance pulse.
 #[derive(Clone, Debug)]
@@ -86,16 +112,18 @@ impl Rig for SimRig {
     fn time(&self) -> Option<f64> {
         Some(self.t())
     }
+}
 
-    fn disturbance(&self) -> Option<f64> {
-        Some(self.disturbance.map_or(0.0, |p| p.at(self.t())))
+impl Simulated for SimRig {
+    fn disturbance(&self) -> f64 {
+        self.disturbance.map_or(0.0, |p| p.at(self.t()))
     }
 
-    fn truth(&self) -> Option<Truth<f64>> {
-        Some(Truth::of(self.plant.state()))
+    fn truth(&self) -> Truth<f64> {
+        Truth::of(self.plant.state())
     }
 
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
-        Some(contact_core::sim::energy_terms(&self.plant))
+    fn energy(&self) -> EnergyTerms<f64> {
+        contact_core::sim::energy_terms(&self.plant)
     }
 }

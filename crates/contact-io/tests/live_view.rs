@@ -80,7 +80,7 @@ fn a_websocket_client_decodes_state_messages_during_a_run() {
         let mut ctl = controller_for(&cfg).unwrap();
         Runner::new(rc)
             .unwrap()
-            .run(&mut rig, &mut ctl, Some(recorder), |_| {})
+            .run_simulated(&mut rig, &mut ctl, Some(recorder), |_| {})
             .unwrap()
     });
     let started_unix_ns = std::time::SystemTime::now()

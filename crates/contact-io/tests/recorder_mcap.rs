@@ -33,7 +33,7 @@ fn run_with(
     let mut trace = Vec::new();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
         .expect("the run starts");
     (s, trace, rig)
 }
@@ -167,7 +167,7 @@ fn non_finite_values_read_back_bit_for_bit() {
     let mut trace = Vec::new();
     Runner::new(RunnerConfig::from_sim(&c))
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |r| trace.push(*r))
         .expect("the run starts");
     let nan_force = trace
         .iter()

@@ -60,7 +60,7 @@ fn child_records_forever() {
     let mut ctl = controller_for(&c).unwrap();
     Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |_| {})
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |_| {})
         .expect("the run starts");
 }
 

@@ -25,7 +25,7 @@ fn run_fault(fault: Fault, rc: RunnerConfig) -> (RunSummary, FaultRig<SimRig>, V
     let mut commands = Vec::new();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, None, |r| {
+        .run_simulated(&mut rig, &mut ctl, None, |r| {
             commands.push(r.output.command)
         })
         .expect("the run starts");
@@ -120,7 +120,7 @@ fn a_stalled_read_trips_the_watchdog_and_its_hook() {
         .with_watchdog_hook(Arc::new(move || {
             h.fetch_add(1, Ordering::SeqCst);
         }))
-        .run(&mut rig, &mut ctl, None, |_| {})
+        .run_simulated(&mut rig, &mut ctl, None, |_| {})
         .expect("the run starts");
     assert_eq!(s.end, RunEnd::Watchdog { tick: 50 });
     assert_eq!(hits.load(Ordering::SeqCst), 1, "hook ran once");
@@ -152,7 +152,7 @@ fn a_stop_request_ends_the_run_cleanly() {
     });
     let t0 = Instant::now();
     let s = runner
-        .run(&mut rig, &mut ctl, None, |_| {})
+        .run_simulated(&mut rig, &mut ctl, None, |_| {})
         .expect("the run starts");
     assert!(matches!(s.end, RunEnd::Stopped { tick } if tick == s.ticks));
     assert!(!s.end.is_fault());
@@ -232,7 +232,7 @@ fn host_paced_one_khz_keeps_time_and_reports_jitter() {
     let t0 = Instant::now();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, None, |_| {})
+        .run_simulated(&mut rig, &mut ctl, None, |_| {})
         .expect("the run starts");
     let wall = t0.elapsed().as_secs_f64();
     assert_eq!(s.end, RunEnd::Completed);

@@ -38,7 +38,7 @@ fn run_counting(ticks: u64, pacing: LoopPacing, record: bool, allocating_sink: b
     let mut count = 0u64;
     let info = allocation_counter::measure(|| {
         let summary = runner
-            .run(&mut rig, &mut controller, recorder, |r| {
+            .run_simulated(&mut rig, &mut controller, recorder, |r| {
                 sum += r.output.command;
                 count += 1;
                 if allocating_sink {

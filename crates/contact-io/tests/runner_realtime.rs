@@ -45,7 +45,7 @@ fn run(mode: Realtime, path: &Path, sink: impl FnMut(u64)) -> Result<RunSummary,
     let mut sink = sink;
     Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |r| sink(r.tick))
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |r| sink(r.tick))
 }
 
 /// Scheduling policy of a thread (`/proc/<pid>/task/<tid>/stat`, field 41): 0 other, 1 FIFO.

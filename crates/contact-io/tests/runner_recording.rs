@@ -170,7 +170,7 @@ fn a_paced_run_that_drops_records_says_so_in_the_file() {
     let mut ctl = controller_for(&cfg).unwrap();
     let s = Runner::new(rc)
         .unwrap()
-        .run(&mut rig, &mut ctl, Some(recorder), |_| {})
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |_| {})
         .unwrap();
     assert!(s.dropped_records > 0);
     let run = read_run(&path).unwrap();
@@ -194,7 +194,7 @@ fn an_unstartable_watchdog_is_an_error_before_the_first_tick() {
     let mut rig = SimRig::new(&cfg).unwrap();
     let mut ctl = controller_for(&cfg).unwrap();
     let mut ticks = 0;
-    let r = runner.run(&mut rig, &mut ctl, None, |_| ticks += 1);
+    let r = runner.run_simulated(&mut rig, &mut ctl, None, |_| ticks += 1);
     assert!(matches!(r, Err(StartError::Watchdog(_))), "{r:?}");
     assert!(r.unwrap_err().to_string().contains("watchdog"));
     assert_eq!(ticks, 0, "no tick ran");

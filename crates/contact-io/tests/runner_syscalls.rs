@@ -47,7 +47,7 @@ fn traced_run(ticks: u64, dir: &Path) {
     let mut ctl = controller_for(&cfg).unwrap();
     let _ = std::fs::metadata(BEGIN);
     let s = runner
-        .run(&mut rig, &mut ctl, Some(recorder), |_| {})
+        .run_simulated(&mut rig, &mut ctl, Some(recorder), |_| {})
         .unwrap();
     let _ = std::fs::metadata(END);
     assert_eq!(s.end, RunEnd::Completed);

@@ -45,7 +45,7 @@ fn a_clock_paced_run_measures_every_sleep_and_an_unpaced_one_none() {
         let mut ctl = controller_for(&c).unwrap();
         let s = Runner::new(rc)
             .unwrap()
-            .run(&mut rig, &mut ctl, None, |_| {})
+            .run_simulated(&mut rig, &mut ctl, None, |_| {})
             .unwrap();
         assert_eq!(s.ticks, ticks);
         let w = s.wakeup;

@@ -68,7 +68,8 @@ pub fn run_recorded(
             &recorder::run_metadata(sim.dt, &[(CONTACT_MODELS, contact_models(scenario))]),
             RecorderOptions::default(),
         )?;
-        let summary = runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?;
+        let summary =
+            runner.run_simulated(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?;
         Ok((summary, controller.fault()))
     };
     let (summary, fault) = interruptible(py, &stop, run)?.map_err(|e| match &e {

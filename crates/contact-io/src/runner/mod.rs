@@ -19,8 +19,9 @@ pub use crate::diagnostics::{Phase, RunEnd};
 use crate::hal::{Error as _, ErrorKind, Rig};
 use crate::realtime::{self, RealtimeConfig, RealtimeError, RealtimeStatus};
 use crate::recorder::{Msg, Recorder, RecorderSummary, StateMsg};
+use crate::sim::Simulated;
 use contact_core::controller::{Cause, Controller, Mode, ModeEvent};
-use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
+use contact_core::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::{ForceProfile, SimConfig, TickRecord, Truth};
 use core::fmt;
 use counters::ThreadCounters;
@@ -204,14 +205,49 @@ impl Runner {
     /// Run the loop over `rig` with `controller` until the configured ticks, a stop request or a
     /// fault; hand every tick to `sink` and to `recorder`. Always ends with `rig.stop()`.
     ///
+    /// A rig knows no ground truth: the records carry NaN truth, the disturbance reads 0 and
+    /// the metrics take contact from the controller's mode. A simulated backend runs through
+    /// [`Runner::run_simulated`] instead.
+    ///
     /// Fails before the first tick (with the recording finished, empty) if the watchdog
     /// thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
     pub fn run<R: Rig>(
         &self,
         rig: &mut R,
         controller: &mut Controller<f64>,
+        recorder: Option<Recorder>,
+        sink: impl FnMut(&TickRecord<f64>),
+    ) -> Result<RunSummary, StartError> {
+        self.run_observed(rig, controller, recorder, sink, |_| None)
+    }
+
+    /// [`Runner::run`] over a simulated backend: each tick also records the backend's ground
+    /// truth and disturbance, and the metrics take contact and the energy balance of eqs.
+    /// (5)-(6) from it, as [`contact_core::sim::Simulation`] does.
+    pub fn run_simulated<R: Rig + Simulated>(
+        &self,
+        rig: &mut R,
+        controller: &mut Controller<f64>,
+        recorder: Option<Recorder>,
+        sink: impl FnMut(&TickRecord<f64>),
+    ) -> Result<RunSummary, StartError> {
+        self.run_observed(rig, controller, recorder, sink, |r| {
+            Some(Observed {
+                disturbance: r.disturbance(),
+                truth: r.truth(),
+                energy: r.energy(),
+            })
+        })
+    }
+
+    /// The run of both entry points; `observe` reads what the backend knows beyond its sensors.
+    fn run_observed<R: Rig>(
+        &self,
+        rig: &mut R,
+        controller: &mut Controller<f64>,
         mut recorder: Option<Recorder>,
         mut sink: impl FnMut(&TickRecord<f64>),
+        observe: impl Fn(&R) -> Option<Observed>,
     ) -> Result<RunSummary, StartError> {
         let started = match self.start() {
             Ok(s) => s,
@@ -231,7 +267,14 @@ impl Runner {
         if let Some(w) = &started.watchdog {
             w.feed();
         }
-        let end = ticks.run(rig, controller, &mut recorder, &started, &mut sink);
+        let end = ticks.run(
+            rig,
+            controller,
+            &mut recorder,
+            &started,
+            &mut sink,
+            &observe,
+        );
         let mut summary = self.finish(rig, ticks, end, recorder, started);
         // As `Simulation::report`: a faulted run's verdict is the fault.
         if let Some(e) = controller.fault() {
@@ -333,6 +376,14 @@ impl std::error::Error for StartError {
     }
 }
 
+/// What a simulated backend told the runner about a tick.
+#[derive(Clone, Copy)]
+struct Observed {
+    disturbance: f64,
+    truth: Truth<f64>,
+    energy: EnergyTerms<f64>,
+}
+
 /// What [`Runner::start`] set up, undone by [`Runner::finish`].
 struct Started {
     watchdog: Option<Watchdog>,
@@ -396,11 +447,12 @@ impl TickLoop {
         recorder: &mut Option<Recorder>,
         started: &Started,
         sink: &mut impl FnMut(&TickRecord<f64>),
+        observe: &impl Fn(&R) -> Option<Observed>,
     ) -> RunEnd {
         let before = ThreadCounters::now();
         self.start_ns = now_ns();
         let end = loop {
-            if let Err(end) = self.tick(rig, controller, recorder, started, sink) {
+            if let Err(end) = self.tick(rig, controller, recorder, started, sink, observe) {
                 break end;
             }
         };
@@ -416,6 +468,7 @@ impl TickLoop {
         recorder: &mut Option<Recorder>,
         started: &Started,
         sink: &mut impl FnMut(&TickRecord<f64>),
+        observe: &impl Fn(&R) -> Option<Observed>,
     ) -> Result<(), RunEnd> {
         let tick = self.tick;
         if self.config.ticks.is_some_and(|n| tick >= n) {
@@ -465,9 +518,10 @@ impl TickLoop {
         self.prev_start = Some(tick_start);
         // Everything the backend knows about this tick, before `write` advances it.
         let t = rig.time().unwrap_or(tick as f64 * self.config.dt);
-        let disturbance = rig.disturbance().unwrap_or(0.0);
-        let truth = rig.truth();
-        let energy = rig.energy();
+        let observed = observe(rig);
+        let disturbance = observed.map_or(0.0, |o| o.disturbance);
+        let truth = observed.map(|o| o.truth);
+        let energy = observed.map(|o| o.energy);
         let force_desired = self.config.force.at(t);
         let output = controller.update(&measurement, force_desired);
         rig.write(output.command)
@@ -622,5 +676,39 @@ mod tests {
         );
         config.dt = 1e-3;
         assert!(Runner::new(config).is_ok());
+    }
+
+    #[test]
+    fn only_a_simulated_backend_records_truth_and_the_energy_balance() {
+        let sim = contact_core::scenario::paper::<f64>(
+            contact_core::scenario::Surface::Steel,
+            contact_core::controller::Feedback::AccelVelocity,
+        );
+        let runner = Runner::new(RunnerConfig::from_sim(&sim)).unwrap();
+        let (mut rig_trace, mut sim_trace) = (Vec::new(), Vec::new());
+        // The same plant, once seen as a rig only and once with its `Simulated` capability.
+        let mut rig = crate::SimRig::new(&sim).unwrap();
+        let mut ctl = crate::controller_for(&sim).unwrap();
+        let as_rig = runner
+            .run(&mut rig, &mut ctl, None, |r| rig_trace.push(*r))
+            .unwrap();
+        let mut rig = crate::SimRig::new(&sim).unwrap();
+        let mut ctl = crate::controller_for(&sim).unwrap();
+        let simulated = runner
+            .run_simulated(&mut rig, &mut ctl, None, |r| sim_trace.push(*r))
+            .unwrap();
+        assert_eq!(
+            (as_rig.end, simulated.end),
+            (RunEnd::Completed, RunEnd::Completed)
+        );
+        assert_eq!(rig_trace.len(), sim_trace.len());
+        for (a, b) in rig_trace.iter().zip(&sim_trace) {
+            // The loop is the same: the controller sees only the sensors.
+            assert_eq!((a.measurement, a.output), (b.measurement, b.output));
+            assert!(a.truth.theta.is_nan() && !a.truth.in_contact && a.disturbance == 0.0);
+            assert!(b.truth.theta.is_finite());
+        }
+        assert!(sim_trace.iter().any(|r| r.truth.in_contact));
+        assert!(as_rig.report.energy.is_none() && simulated.report.energy.is_some());
     }
 }
