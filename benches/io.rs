@@ -9,7 +9,7 @@ use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{Simulation, TickRecord};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use contact_io::recorder::{run_metadata, StateMsg};
-use contact_io::wire::{self, CommandFrame, Decoder, DeviceMsg, FrameBuf, HostMsg, SensorFrame};
+use contact_io::wire::{self, CommandFrame, ControllerMsg, Decoder, FrameBuf, RigMsg, SensorFrame};
 use contact_io::{config_json, Recorder, RecorderOptions};
 use criterion::measurement::Measurement as Clock;
 use criterion::{black_box, Criterion};
@@ -183,7 +183,7 @@ fn bench_wire<M: Clock>(c: &mut Criterion<M>) {
     group.bench_function("sensor_encode", |b| {
         b.iter(|| {
             k = (k + 1) % frames.len();
-            let msg = DeviceMsg::Sensor(frames[k]);
+            let msg = RigMsg::Sensor(frames[k]);
             black_box(wire::encode(black_box(&msg), &mut out).map(<[u8]>::len))
         })
     });
@@ -191,12 +191,12 @@ fn bench_wire<M: Clock>(c: &mut Criterion<M>) {
         .iter()
         .map(|f| {
             let mut buf: FrameBuf = [0; wire::MAX_FRAME];
-            wire::encode(&DeviceMsg::Sensor(*f), &mut buf)
+            wire::encode(&RigMsg::Sensor(*f), &mut buf)
                 .expect("a sensor frame fits")
                 .to_vec()
         })
         .collect();
-    let mut decoder = Decoder::<DeviceMsg>::new();
+    let mut decoder = Decoder::<RigMsg>::new();
     group.bench_function("sensor_decode", |b| {
         b.iter(|| {
             k = (k + 1) % encoded.len();
@@ -204,11 +204,11 @@ fn bench_wire<M: Clock>(c: &mut Criterion<M>) {
             black_box(msg)
         })
     });
-    let mut host = Decoder::<HostMsg>::new();
+    let mut host = Decoder::<ControllerMsg>::new();
     group.bench_function("command_roundtrip", |b| {
         b.iter(|| {
             k = (k + 1) % trace.len();
-            let msg = HostMsg::Command(CommandFrame {
+            let msg = ControllerMsg::Command(CommandFrame {
                 seq: k as u32,
                 command: trace[k].output.command,
                 flags: 0,
@@ -220,17 +220,17 @@ fn bench_wire<M: Clock>(c: &mut Criterion<M>) {
     group.bench_function("sensor_roundtrip", |b| {
         b.iter(|| {
             k = (k + 1) % frames.len();
-            let msg = DeviceMsg::Sensor(frames[k]);
+            let msg = RigMsg::Sensor(frames[k]);
             let bytes = wire::encode(black_box(&msg), &mut out).expect("a sensor frame fits");
             black_box(decoder.push(bytes).0)
         })
     });
     group.finish();
     // The codec round-trips (so the benches time real frames).
-    let mut d = Decoder::<DeviceMsg>::new();
+    let mut d = Decoder::<RigMsg>::new();
     for (f, e) in frames.iter().zip(&encoded) {
         match d.push(e).0 {
-            Some(Ok(DeviceMsg::Sensor(g))) => assert_eq!(*f, g),
+            Some(Ok(RigMsg::Sensor(g))) => assert_eq!(*f, g),
             other => panic!("frame {f:?} decoded as {other:?}"),
         }
     }

@@ -232,8 +232,8 @@ def with_pulse(s: cr.Scenario) -> cr.Scenario:
 
 
 @dataclass
-class Figures:
-    """The constrained figures of one candidate."""
+class FiguresOfMerit:
+    """The constrained figures of merit of one candidate."""
 
     settle: dict[str, float] = field(default_factory=dict)
     bounces: dict[str, int] = field(default_factory=dict)
@@ -245,7 +245,7 @@ class Figures:
     pulse: dict[str, float] = field(default_factory=dict)
     command: float = 0.0
 
-    def failed(self, ref: Figures) -> list[str]:
+    def failed(self, ref: FiguresOfMerit) -> list[str]:
         """The constraints that do not hold, by name."""
         out = []
         for e in SURFACES:
@@ -276,7 +276,7 @@ class Figures:
         self.osc[env] = osc_rms(run)
         self.command = max(self.command, peak_command(run))
 
-    def slack(self, ref: Figures) -> float:
+    def slack(self, ref: FiguresOfMerit) -> float:
         """The least relative margin to a limit (negative when one is missed; -1 per bounce or
         unsettled surface; for the bounce, the grip: how close the force comes to zero after the
         impact peak): the tie-break among the candidates that meet every constraint."""
@@ -295,7 +295,7 @@ class Figures:
         m += [1.0 - self.post[e] / POST_MAX for e in SURFACES]
         return max(-1e9, min(m))
 
-    def meets(self, env: str, ref: Figures) -> bool:
+    def meets(self, env: str, ref: FiguresOfMerit) -> bool:
         """Whether the run on `env` meets every limit one surface is judged on: settled without
         a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and, where they apply, the
         oscillation and pulse limits."""
@@ -307,7 +307,7 @@ class Figures:
             ok = ok and self.pulse[env] <= PULSE_RATIO * ref.pulse[env]
         return ok
 
-    def violation(self, ref: Figures) -> float:
+    def violation(self, ref: FiguresOfMerit) -> float:
         """Sum of the relative constraint violations (0: every constraint holds)."""
         v = 0.0
         for e in SURFACES:
@@ -324,19 +324,19 @@ class Figures:
         return v
 
 
-def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[Figures]:
+def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[FiguresOfMerit]:
     """The constrained figures of every grid candidate (in sweep row order), with `base` on
     each paper surface. Traced sweeps are run one value of the first two axes at a time, to
     bound the memory the traces take."""
     keys = list(grid)[:2]
-    figs: list[Figures] = []
+    figs: list[FiguresOfMerit] = []
     for values in itertools.product(*(grid[k] for k in keys)):
         part = dict(grid, **{k: [v] for k, v in zip(keys, values)})
-        chunk: list[Figures] = []
+        chunk: list[FiguresOfMerit] = []
         for env in SURFACES:
             res = run_sweep(base.replace(environment=env), part, traces=True)
             if not chunk:
-                chunk = [Figures() for _ in range(len(res))]
+                chunk = [FiguresOfMerit() for _ in range(len(res))]
             for f, run in zip(chunk, res.traces or []):
                 f.take_impact(env, run)
         for env in PULSE_SURFACES:
@@ -348,7 +348,7 @@ def evaluate_constraints(base: cr.Scenario, grid: dict[str, list[Any]]) -> list[
     return figs
 
 
-def velocity_reference() -> Figures:
+def velocity_reference() -> FiguresOfMerit:
     """Velocity feedback only (Figs. 5 and 9): the reference of the ratio constraints."""
     return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[
         0
@@ -652,11 +652,11 @@ class Scored:
 def score_candidate(
     c: Candidate,
     base: cr.Scenario,
-    ref: Figures,
+    ref: FiguresOfMerit,
     points,
     draws: int,
     seed: int,
-    fig: Figures | None = None,
+    fig: FiguresOfMerit | None = None,
 ) -> Scored:
     s = base.replace(**c.controller())
     f = fig if fig is not None else evaluate_constraints(s, one(s))[0]
@@ -939,8 +939,8 @@ def section_map(
 
 
 def section_constraints(
-    confs: dict[str, cr.Scenario], ref: Figures
-) -> tuple[str, dict[str, Figures]]:
+    confs: dict[str, cr.Scenario], ref: FiguresOfMerit
+) -> tuple[str, dict[str, FiguresOfMerit]]:
     figs = {name: evaluate_constraints(s, one(s))[0] for name, s in confs.items()}
     figs = {"velocity only": ref, **figs}
     rows = []
@@ -991,11 +991,11 @@ def mc_draws(
     return out
 
 
-def draw_figures(s: cr.Scenario) -> Figures:
+def draw_figures_of_merit(s: cr.Scenario) -> FiguresOfMerit:
     """The constrained figures of one rig on its own surface: the impact, and on sponge and
     steel the pulse run."""
     env = s.environment
-    f = Figures()
+    f = FiguresOfMerit()
     f.take_impact(env, (run_sweep(s, one(s), traces=True).traces or [])[0])
     if env in PULSE_SURFACES:
         p = with_pulse(s)
@@ -1007,11 +1007,11 @@ def draw_figures(s: cr.Scenario) -> Figures:
 
 def monte_carlo(
     s: cr.Scenario, draws: int, seed: int, noise: bool = True
-) -> dict[str, list[Figures]]:
+) -> dict[str, list[FiguresOfMerit]]:
     """The controller of `s` over `draws` rigs per surface (seeds `seed`, `seed + 1`, ... per
     surface)."""
     return {
-        env: [draw_figures(d) for d in mc_draws(env, seed + n, noise, s, draws)]
+        env: [draw_figures_of_merit(d) for d in mc_draws(env, seed + n, noise, s, draws)]
         for n, env in enumerate(SURFACES)
     }
 
@@ -1042,10 +1042,10 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
     return table(["laws, feedback", "surface", "verdict", "bounces", "peak force", "settles"], rows)
 
 
-MCRuns = dict[str, tuple[list[cr.Scenario], list[Figures]]]
+MCRuns = dict[str, tuple[list[cr.Scenario], list[FiguresOfMerit]]]
 
 
-def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int], MCRuns]:
+def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns]:
     """The Monte Carlo table, the bounce-free counts with noise on, and the noisy draws with
     their figures (for the timing section)."""
     rows = []
@@ -1053,7 +1053,7 @@ def section_montecarlo(ref: Figures) -> tuple[str, dict[str, int], MCRuns]:
     runs: MCRuns = {}
     for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
         rigs = mc_draws(env, SEED + n, noise)
-        figs = [draw_figures(s) for s in rigs]
+        figs = [draw_figures_of_merit(s) for s in rigs]
         ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
@@ -1153,7 +1153,9 @@ def speed_scaled(s: cr.Scenario, g: float, h: float = 1.0) -> cr.Scenario:
     )
 
 
-def timing_counts(figs: list[Figures], env: str, ref: Figures) -> tuple[int, int, int]:
+def timing_counts(
+    figs: list[FiguresOfMerit], env: str, ref: FiguresOfMerit
+) -> tuple[int, int, int]:
     """Draws settled without a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and
     meeting every limit."""
     settle = sum(
@@ -1163,7 +1165,7 @@ def timing_counts(figs: list[Figures], env: str, ref: Figures) -> tuple[int, int
     return settle, sum(f.post[env] <= POST_MAX for f in figs), sum(f.meets(env, ref) for f in figs)
 
 
-def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
+def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) -> str:
     """The timing over the rig's spread: settle and post times against the draws' force-loop
     factor, what speed of the transition's force law covers most of the spread, and the preset
     against the earlier one (bounce-free, then the map)."""
@@ -1228,7 +1230,7 @@ def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
         for h in POST_SCALES:
             counts = []
             for env in SURFACES:
-                figs = [draw_figures(speed_scaled(s, g, h)) for s in runs[env][0]]
+                figs = [draw_figures_of_merit(speed_scaled(s, g, h)) for s in runs[env][0]]
                 counts.append(timing_counts(figs, env, ref)[2])
             cells.append(f"{sum(counts)} ({' / '.join(str(n) for n in counts)})")
             best = max(best, (sum(counts), g, h, " / ".join(str(n) for n in counts)))
@@ -1280,7 +1282,7 @@ def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
             figs = (
                 runs[env][1]
                 if c is None
-                else [draw_figures(d) for d in mc_draws(env, SEED + n, True, s)]
+                else [draw_figures_of_merit(d) for d in mc_draws(env, SEED + n, True, s)]
             )
             ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
             cells.append(f"{ok} / {timing_counts(figs, env, ref)[2]}")
@@ -1294,7 +1296,7 @@ def section_timing(ref: Figures, runs: MCRuns, points: list[MapPoint]) -> str:
     return text + table(header, rows)
 
 
-def section_margin(ref: Figures) -> str:
+def section_margin(ref: FiguresOfMerit) -> str:
     """The trade the nominal optimum makes: the preset with its damping gains (k_v, k_a)
     scaled, judged nominally and over the Monte Carlo's gain draws (no noise)."""
     rows = []
@@ -1311,7 +1313,7 @@ def section_margin(ref: Figures) -> str:
         f = evaluate_constraints(nominal, one(nominal))[0]
         cells = [f"{scale:g}", f"{f.violation(ref):.3f}", "; ".join(f.failed(ref)) or "none"]
         for n, env in enumerate(SURFACES):
-            figs = [draw_figures(damped(d)) for d in mc_draws(env, SEED + n, noise=False)]
+            figs = [draw_figures_of_merit(damped(d)) for d in mc_draws(env, SEED + n, noise=False)]
             ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
             cells.append(f"{ok}/{len(figs)}")
         rows.append(cells)
@@ -1320,7 +1322,7 @@ def section_margin(ref: Figures) -> str:
     return table(header, rows)
 
 
-def section_neighbours(ref: Figures, points: list[MapPoint]) -> str:
+def section_neighbours(ref: FiguresOfMerit, points: list[MapPoint]) -> str:
     """The preset against its neighbours, one parameter scaled at a time: whether a neighbour
     keeps every constraint, and its map score (is the preset's score the most the constraints
     allow near it)."""
@@ -1428,7 +1430,7 @@ def section_limits(points: list[MapPoint]) -> str:
 
 
 def section_headline(
-    maps: dict[str, MapResult], figs: dict[str, Figures], ref: Figures, n: int, mc: dict[str, int]
+    maps: dict[str, MapResult], figs: dict[str, FiguresOfMerit], ref: FiguresOfMerit, n: int, mc: dict[str, int]
 ) -> str:
     r, e24, e15 = (int(maps[k].score[0]) for k in ("robust", "eq. (24)", "eq. (15)"))
     failed = figs["robust"].failed(ref)
@@ -1553,7 +1555,7 @@ def cmd_evaluate(args) -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# Figures.
+# FiguresOfMerit.
 
 
 def cmd_figures(args) -> None:

@@ -6,7 +6,7 @@
 
 #![no_main]
 
-use contact_wire::{encode, Decoder, DeviceMsg, FrameBuf, HostMsg, MAX_FRAME};
+use contact_wire::{encode, ControllerMsg, Decoder, FrameBuf, RigMsg, MAX_FRAME};
 use libfuzzer_sys::fuzz_target;
 use serde::{de::DeserializeOwned, Serialize};
 
@@ -34,6 +34,6 @@ fn check<M: Serialize + DeserializeOwned + core::fmt::Debug>(bytes: &[u8], split
 
 fuzz_target!(|data: &[u8]| {
     let split = data.first().map_or(0, |&b| usize::from(b));
-    check::<DeviceMsg>(data, split);
-    check::<HostMsg>(data, split);
+    check::<RigMsg>(data, split);
+    check::<ControllerMsg>(data, split);
 });

@@ -96,7 +96,7 @@ def test_the_monte_carlo_headline_on_steel(design: ModuleType) -> None:
     # The draws of docs/robust-law.md's Monte Carlo table on steel (seed 2002, noise on).
     draws = design.mc_draws("steel", design.SEED + 2)
     assert len(draws) == 200
-    figs = [design.draw_figures(d) for d in draws]
+    figs = [design.draw_figures_of_merit(d) for d in draws]
     ok = sum(f.verdict["steel"] == "settled" and f.bounces["steel"] == 0 for f in figs)
     assert ok == MC_STEEL_SETTLED_WITHOUT_BOUNCE
 

@@ -6,7 +6,7 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::SimConfig;
 use contact_io::emulator::{
-    Emulator, EmulatorConfig, EmulatorHandle, EmulatorReport, EndReason, Faults,
+    Emulator, EmulatorConfig, EmulatorHandle, EmulatorReport, Faults, SessionEnd,
 };
 use contact_io::hal::{Error as _, ErrorKind, Rig};
 use contact_io::serial::{SerialError, SerialRig};
@@ -46,7 +46,7 @@ fn run_until_fault(rig: &mut SerialRig, max: u64) -> (u64, SerialError, Result<(
 }
 
 fn stopped(report: &EmulatorReport) {
-    assert_eq!(report.end, EndReason::Stopped);
+    assert_eq!(report.end, SessionEnd::Stopped);
     let last = report.last_command.unwrap();
     assert!(last.is_stop());
     assert_eq!(last.command, 0.0);
@@ -275,7 +275,7 @@ fn hang_up_is_disconnected() {
     assert_eq!(e.kind(), ErrorKind::Disconnected);
     // Nobody is left to take the STOP.
     assert_eq!(stop.unwrap_err().kind(), ErrorKind::Disconnected);
-    assert_eq!(emulator.join().end, EndReason::HungUp);
+    assert_eq!(emulator.join().end, SessionEnd::InjectedHangUp);
 }
 
 #[test]
@@ -286,7 +286,7 @@ fn host_closing_the_line_ends_the_device_session() {
     rig.read().unwrap();
     drop(rig);
     let report = emulator.join();
-    assert_eq!(report.end, EndReason::HostHungUp);
+    assert_eq!(report.end, SessionEnd::ControllerHungUp);
     assert_eq!(report.ticks, 1);
 }
 
@@ -406,7 +406,7 @@ fn stop_is_acknowledged_after_the_device_pauses() {
         "stop() returned after {waited:?}, before the device was back"
     );
     assert!(report.stop_received, "{report:?}");
-    assert_eq!(report.end, EndReason::Stopped);
+    assert_eq!(report.end, SessionEnd::Stopped);
     let last = report.last_command.unwrap();
     assert!(last.is_stop() && last.command == 0.0, "{last:?}");
 }

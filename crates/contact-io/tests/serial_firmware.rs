@@ -628,8 +628,8 @@ const HIL_TICKS: usize = 500;
 /// the firmware answers, decoded with the same codec.
 struct Tap<P> {
     inner: P,
-    from_device: Decoder<DeviceMsg>,
-    from_host: Decoder<HostMsg>,
+    from_device: Decoder<RigMsg>,
+    from_host: Decoder<ControllerMsg>,
     sensors: Vec<SensorFrame>,
     commands: Vec<CommandFrame>,
 }
@@ -650,7 +650,7 @@ impl<P: Read> Read for Tap<P> {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
         let n = self.inner.read(buf)?;
         for &b in &buf[..n] {
-            if let Some(Ok(HostMsg::Command(c))) = self.from_host.feed(b) {
+            if let Some(Ok(ControllerMsg::Command(c))) = self.from_host.feed(b) {
                 self.commands.push(c);
             }
         }
@@ -662,7 +662,7 @@ impl<P: Write> Write for Tap<P> {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let n = self.inner.write(buf)?;
         for &b in &buf[..n] {
-            if let Some(Ok(DeviceMsg::Sensor(s))) = self.from_device.feed(b) {
+            if let Some(Ok(RigMsg::Sensor(s))) = self.from_device.feed(b) {
                 self.sensors.push(s);
             }
         }
@@ -898,10 +898,10 @@ fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn hil_run_equals_in_process_simulation() {
     let (tap, report, counters) = hil_session(EmulatorConfig::lockstep());
-    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert_eq!(report.end, SessionEnd::Stopped, "{report:?}");
     assert!(report.stop_received);
     assert_eq!(num(&counters, "ticks"), HIL_TICKS as u64, "{counters:?}");
-    assert_eq!(counters["end"], "complete", "{counters:?}");
+    assert_eq!(counters["end"], "completed", "{counters:?}");
     for k in [
         "framing",
         "checksum",
@@ -1074,8 +1074,8 @@ fn hil_bad_frames_are_counted_by_kind_and_never_acted_on() {
             .elapsing_lost_periods();
         let (tap, report, counters) = hil_session(config);
         let name = format!("{faults:?}");
-        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
-        assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
+        assert_eq!(report.end, SessionEnd::Stopped, "{name}: {report:?}");
+        assert_eq!(counters["end"], "completed", "{name}: {counters:?}");
         assert_eq!(
             num(&counters, "ticks"),
             HIL_TICKS as u64,
@@ -1173,10 +1173,10 @@ fn lost_periods_at_the_limit(firmware: &Path, set: Option<u64>) -> u64 {
             .elapsing_lost_periods();
         let (tap, report, counters) = hil_session_of(firmware, config);
         let name = format!("{}: {faults:?}", firmware.display());
-        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(report.end, SessionEnd::Stopped, "{name}: {report:?}");
         assert_eq!(num(&counters, "checksum"), checksum, "{name}: {counters:?}");
         if !ends {
-            assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
+            assert_eq!(counters["end"], "completed", "{name}: {counters:?}");
             assert_eq!(
                 num(&counters, "lost_max"),
                 limit - 1,
@@ -1219,7 +1219,7 @@ fn hil_quiet_line_ends_in_zero_torque_on_the_firmware_clock() {
         ..Faults::default()
     };
     let (tap, report, counters) = hil_session(EmulatorConfig::lockstep().with_faults(faults));
-    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert_eq!(report.end, SessionEnd::Stopped, "{report:?}");
     assert_eq!(
         report.ticks, AT,
         "the plant advanced past the dropped frame"

@@ -64,7 +64,7 @@ fn lockstep_equals_simulation(cfg: &SimConfig<f64>) -> f64 {
     let elapsed = start.elapsed().as_secs_f64();
     rig.stop().unwrap();
     let report = emulator.join();
-    assert_eq!(report.end, EndReason::Stopped);
+    assert_eq!(report.end, SessionEnd::Stopped);
     assert_eq!(report.ticks, sim.ticks());
     assert_eq!(report.frames_sent, sim.ticks() + 1);
     assert_eq!(report.commands, sim.ticks() + 1);

@@ -99,7 +99,7 @@ fn runner_over_serial_completes_and_equals_simulation() {
     assert_eq!(summary.ticks, cfg().ticks());
     assert_eq!(matched, cfg().ticks());
     assert_eq!(summary.stop_error, None);
-    assert_eq!(device.end, DeviceEnd::Stopped);
+    assert_eq!(device.end, SessionEnd::Stopped);
     assert_eq!(device.ticks, cfg().ticks());
     zero_stop_last(&device);
     assert!(summary.report.peak_force > 0.0, "the run made contact");
@@ -121,7 +121,7 @@ fn corrupted_frame_ends_the_run_with_checksum() {
     );
     assert_eq!((summary.ticks, matched), (120, 120));
     assert_eq!(summary.stop_error, None);
-    assert_eq!(device.end, DeviceEnd::Stopped);
+    assert_eq!(device.end, SessionEnd::Stopped);
     zero_stop_last(&device);
 }
 
@@ -166,7 +166,7 @@ fn truncated_and_out_of_sequence_frames_end_the_run_with_their_kind() {
         );
         assert_eq!((summary.ticks, matched), (90, 90), "{faults:?}");
         assert_eq!(summary.stop_error, None);
-        assert_eq!(device.end, DeviceEnd::Stopped);
+        assert_eq!(device.end, SessionEnd::Stopped);
         assert_eq!(
             device.ticks, 90,
             "{faults:?}: the plant advanced past the bad frame"
@@ -227,5 +227,5 @@ fn hang_up_ends_the_run_with_disconnected() {
     );
     // The STOP could not be delivered: the runner says so.
     assert_eq!(summary.stop_error, Some(ErrorKind::Disconnected));
-    assert_eq!(device.end, DeviceEnd::HungUp);
+    assert_eq!(device.end, SessionEnd::InjectedHangUp);
 }

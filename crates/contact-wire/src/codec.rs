@@ -48,8 +48,8 @@ pub fn encode_raw<'a>(
     out.get(..n + 2).ok_or(WireError::MessageTooLarge)
 }
 
-/// Streaming frame decoder for messages of type `M` ([`super::DeviceMsg`] on the host,
-/// [`super::HostMsg`] on the device).
+/// Streaming frame decoder for messages of type `M` ([`super::RigMsg`] on the host,
+/// [`super::ControllerMsg`] on the device).
 ///
 /// Feed it bytes as they arrive; it returns a message or a typed error at each delimiter and
 /// resynchronises on the next `0x00` after any error, so garbage on the line costs at most

@@ -16,8 +16,10 @@
 //!   preceded and followed by `0x00`: after line noise the leading delimiter ends the garbage,
 //!   so the first good frame is never lost. Empty frames (two delimiters in a row) are ignored.
 //!
-//! The device sends [`DeviceMsg`]s ([`Hello`], [`SensorFrame`]), the host [`HostMsg`]s
-//! ([`HostMsg::Connect`], [`CommandFrame`]). Sensor frames carry a sequence number that
+//! Messages are named by the side that sends them, whichever machine runs it: the rig sends
+//! [`RigMsg`]s ([`Hello`], [`SensorFrame`]), the controller [`ControllerMsg`]s
+//! ([`ControllerMsg::Connect`], [`CommandFrame`]); the controller is the host's runner, or the
+//! firmware when it runs on the microcontroller. Sensor frames carry a sequence number that
 //! increases by one per frame (wrapping); a command carries the sequence number of the sensor
 //! frame it answers. [`SequenceCheck`] reports gaps and repeats. The full description, with
 //! the lockstep rules, is `docs/wire-protocol.md`.
@@ -47,7 +49,9 @@ mod sequence;
 mod tests;
 
 pub use codec::{encode, encode_raw, Decoder, FrameBuf};
-pub use message::{flags, status, CommandFrame, DeviceMsg, Hello, HostMsg, SensorFrame, VERSION};
+pub use message::{
+    flags, status, CommandFrame, ControllerMsg, Hello, RigMsg, SensorFrame, VERSION,
+};
 pub use sequence::SequenceCheck;
 
 use core::fmt;

@@ -3,7 +3,7 @@
 use contact_core::controller::Measurement;
 use serde::{Deserialize, Serialize};
 
-/// Protocol version carried in [`Hello`] and [`HostMsg::Connect`]; both sides must agree.
+/// Protocol version carried in [`Hello`] and [`ControllerMsg::Connect`]; both sides must agree.
 pub const VERSION: u8 = 1;
 
 /// Bits of [`SensorFrame::status`].
@@ -98,7 +98,7 @@ impl CommandFrame {
     }
 }
 
-/// Device -> host: the answer to [`HostMsg::Connect`], sent before sensor frame 0.
+/// Device -> host: the answer to [`ControllerMsg::Connect`], sent before sensor frame 0.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Hello {
     /// The device's protocol version ([`VERSION`]).
@@ -109,18 +109,19 @@ pub struct Hello {
     pub status: u8,
 }
 
-/// Everything the device sends.
+/// Everything the rig side sends (the device emulator, a real rig's interface board).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum DeviceMsg {
+pub enum RigMsg {
     /// Answer to a connect request.
     Hello(Hello),
     /// A sensor sample.
     Sensor(SensorFrame),
 }
 
-/// Everything the host sends.
+/// Everything the controller side sends: the host's runner, or the firmware when the controller
+/// runs on the microcontroller.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum HostMsg {
+pub enum ControllerMsg {
     /// Ask the device to (re)start the stream: it answers [`Hello`] then sensor frame 0.
     Connect {
         /// The host's protocol version ([`VERSION`]).

@@ -30,11 +30,11 @@ fn sensor() -> impl Strategy<Value = SensorFrame> {
         )
 }
 
-fn device_msg() -> impl Strategy<Value = DeviceMsg> {
+fn rig_msg() -> impl Strategy<Value = RigMsg> {
     prop_oneof![
-        sensor().prop_map(DeviceMsg::Sensor),
+        sensor().prop_map(RigMsg::Sensor),
         (any::<u8>(), f64_any(), any::<u8>()).prop_map(|(version, period, status)| {
-            DeviceMsg::Hello(Hello {
+            RigMsg::Hello(Hello {
                 version,
                 period,
                 status,
@@ -43,11 +43,11 @@ fn device_msg() -> impl Strategy<Value = DeviceMsg> {
     ]
 }
 
-fn host_msg() -> impl Strategy<Value = HostMsg> {
+fn controller_msg() -> impl Strategy<Value = ControllerMsg> {
     prop_oneof![
-        any::<u8>().prop_map(|version| HostMsg::Connect { version }),
+        any::<u8>().prop_map(|version| ControllerMsg::Connect { version }),
         (any::<u32>(), f64_any(), any::<u8>()).prop_map(|(seq, command, flags)| {
-            HostMsg::Command(CommandFrame {
+            ControllerMsg::Command(CommandFrame {
                 seq,
                 command,
                 flags,
@@ -83,7 +83,7 @@ fn crc_is_iso_hdlc() {
 fn golden_command_frame() {
     // Pinned byte layout (docs/wire-protocol.md); CRC and COBS computed independently with
     // Python's zlib.crc32 and a reference COBS encoder.
-    let m = HostMsg::Command(CommandFrame {
+    let m = ControllerMsg::Command(CommandFrame {
         seq: 1,
         command: 1.0,
         flags: flags::STOP,
@@ -99,7 +99,7 @@ fn golden_command_frame() {
 
 #[test]
 fn largest_frame_fits() {
-    let m = DeviceMsg::Sensor(SensorFrame {
+    let m = RigMsg::Sensor(SensorFrame {
         seq: u32::MAX,
         time: f64::MAX,
         position: -1.0,
@@ -118,13 +118,13 @@ fn largest_frame_fits() {
 fn oversize_frame_is_reported_once_then_resyncs() {
     let mut bytes = vec![0x55u8; 3 * MAX_ENCODED];
     bytes.push(0);
-    let good = DeviceMsg::Hello(Hello {
+    let good = RigMsg::Hello(Hello {
         version: VERSION,
         period: 1e-3,
         status: 0,
     });
     bytes.extend(frame(&good));
-    let out = decode_all::<DeviceMsg>(&bytes);
+    let out = decode_all::<RigMsg>(&bytes);
     assert_eq!(out, vec![Err(WireError::Oversize), Ok(good)]);
     assert_eq!(WireError::Oversize.class(), ErrorClass::Framing);
 }
@@ -134,27 +134,27 @@ fn good_crc_on_a_wrong_message_is_malformed() {
     let mut buf = [0u8; MAX_FRAME];
     // Variant tag 7 exists in neither direction.
     let f = encode_raw(&[7, 1, 2], CRC.checksum(&[7, 1, 2]), &mut buf).unwrap();
-    assert_eq!(decode_all::<DeviceMsg>(f), vec![Err(WireError::Malformed)]);
+    assert_eq!(decode_all::<RigMsg>(f), vec![Err(WireError::Malformed)]);
     // A host message decoded as a device message leaves bytes over or fails.
-    let cmd = frame(&HostMsg::Connect { version: 1 });
-    assert!(matches!(decode_all::<DeviceMsg>(&cmd)[..], [Err(_)]));
+    let cmd = frame(&ControllerMsg::Connect { version: 1 });
+    assert!(matches!(decode_all::<RigMsg>(&cmd)[..], [Err(_)]));
 }
 
 #[test]
 fn wrong_crc_is_checksum() {
     let mut buf = [0u8; MAX_FRAME];
     let f = encode_raw(&[0, 1], CRC.checksum(&[0, 1]) ^ 1, &mut buf).unwrap();
-    let out = decode_all::<HostMsg>(f);
+    let out = decode_all::<ControllerMsg>(f);
     assert!(matches!(out[..], [Err(WireError::Checksum { .. })]));
     assert_eq!(out[0].unwrap_err().class(), ErrorClass::Checksum);
 }
 
 #[test]
 fn empty_frames_are_ignored_and_short_ones_rejected() {
-    assert!(decode_all::<HostMsg>(&[0, 0, 0]).is_empty());
+    assert!(decode_all::<ControllerMsg>(&[0, 0, 0]).is_empty());
     // COBS of [1, 2] is [3, 1, 2]: two bytes is shorter than a CRC.
     assert_eq!(
-        decode_all::<HostMsg>(&[0, 3, 1, 2, 0]),
+        decode_all::<ControllerMsg>(&[0, 3, 1, 2, 0]),
         vec![Err(WireError::TooShort)]
     );
 }
@@ -215,12 +215,12 @@ fn an_undecodable_frame_stands_for_the_number_expected() {
 /// error at that delimiter, and the frame that follows decodes.
 #[test]
 fn truncated_frame_then_the_next_frame_decodes() {
-    let a = HostMsg::Command(CommandFrame {
+    let a = ControllerMsg::Command(CommandFrame {
         seq: 41,
         command: -0.25,
         flags: 0,
     });
-    let b = HostMsg::Command(CommandFrame {
+    let b = ControllerMsg::Command(CommandFrame {
         seq: 42,
         command: 0.5,
         flags: 0,
@@ -236,7 +236,7 @@ fn truncated_frame_then_the_next_frame_decodes() {
                 line.push(0);
             }
             line.extend_from_slice(&fb);
-            let out = decode_all::<HostMsg>(&line);
+            let out = decode_all::<ControllerMsg>(&line);
             assert_eq!(out.last(), Some(&Ok(b)), "cut {cut}: {out:?}");
             assert_eq!(out.len(), 2, "cut {cut}: {out:?}");
             let e = out[0].unwrap_err();
@@ -252,20 +252,20 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
     #[test]
-    fn device_round_trip(m in device_msg()) {
+    fn device_round_trip(m in rig_msg()) {
         let f = frame(&m);
         prop_assert!(f.len() <= MAX_FRAME);
         prop_assert_eq!(f[0], 0);
         prop_assert_eq!(f[f.len() - 1], 0);
         prop_assert!(f[1..f.len() - 1].iter().all(|&b| b != 0));
-        let out = decode_all::<DeviceMsg>(&f);
+        let out = decode_all::<RigMsg>(&f);
         prop_assert_eq!(out.len(), 1);
         prop_assert!(same(out[0].as_ref().unwrap(), &m));
     }
 
     #[test]
-    fn host_round_trip(m in host_msg()) {
-        let out = decode_all::<HostMsg>(&frame(&m));
+    fn host_round_trip(m in controller_msg()) {
+        let out = decode_all::<ControllerMsg>(&frame(&m));
         prop_assert_eq!(out.len(), 1);
         prop_assert!(same(out[0].as_ref().unwrap(), &m));
     }
@@ -273,14 +273,14 @@ proptest! {
     /// Any single bit flip anywhere in a frame (delimiters included) is detected: the decoder
     /// reports at least one error and never accepts a message; the next frame still decodes.
     #[test]
-    fn single_bit_flip_is_detected(m in device_msg(), pos in any::<prop::sample::Index>(), bit in 0u8..8) {
+    fn single_bit_flip_is_detected(m in rig_msg(), pos in any::<prop::sample::Index>(), bit in 0u8..8) {
         let mut f = frame(&m);
         let i = pos.index(f.len());
         f[i] ^= 1 << bit;
         f.push(0);
-        let next = DeviceMsg::Hello(Hello { version: VERSION, period: 0.5, status: 3 });
+        let next = RigMsg::Hello(Hello { version: VERSION, period: 0.5, status: 3 });
         f.extend(frame(&next));
-        let out = decode_all::<DeviceMsg>(&f);
+        let out = decode_all::<RigMsg>(&f);
         let (last, before) = out.split_last().unwrap();
         prop_assert!(!before.is_empty(), "flip at {} not detected", i);
         for r in before {
@@ -295,13 +295,13 @@ proptest! {
     fn resync_after_garbage(garbage in prop::collection::vec(any::<u8>(), 0..400), frames in prop::collection::vec(sensor(), 1..5)) {
         let mut bytes = garbage;
         for s in &frames {
-            bytes.extend(frame(&DeviceMsg::Sensor(*s)));
+            bytes.extend(frame(&RigMsg::Sensor(*s)));
         }
-        let out = decode_all::<DeviceMsg>(&bytes);
+        let out = decode_all::<RigMsg>(&bytes);
         prop_assert!(out.len() >= frames.len());
         let tail = &out[out.len() - frames.len()..];
         for (r, s) in tail.iter().zip(&frames) {
-            prop_assert!(same(r.as_ref().unwrap(), &DeviceMsg::Sensor(*s)));
+            prop_assert!(same(r.as_ref().unwrap(), &RigMsg::Sensor(*s)));
         }
         // Garbage yields errors, never a message (a false accept would need a CRC match).
         prop_assert!(out[..out.len() - frames.len()].iter().all(|r| r.is_err()));
@@ -310,8 +310,8 @@ proptest! {
     /// A decoder fed in arbitrary chunks gives the same messages as byte by byte.
     #[test]
     fn push_in_chunks(frames in prop::collection::vec(sensor(), 1..6), chunk in 1usize..40) {
-        let bytes: Vec<u8> = frames.iter().flat_map(|s| frame(&DeviceMsg::Sensor(*s))).collect();
-        let mut d = Decoder::<DeviceMsg>::new();
+        let bytes: Vec<u8> = frames.iter().flat_map(|s| frame(&RigMsg::Sensor(*s))).collect();
+        let mut d = Decoder::<RigMsg>::new();
         let mut got = Vec::new();
         for mut c in bytes.chunks(chunk) {
             while !c.is_empty() {
@@ -322,7 +322,7 @@ proptest! {
         }
         prop_assert_eq!(got.len(), frames.len());
         for (g, s) in got.iter().zip(&frames) {
-            prop_assert!(same(g, &DeviceMsg::Sensor(*s)));
+            prop_assert!(same(g, &RigMsg::Sensor(*s)));
         }
     }
 
@@ -366,8 +366,8 @@ proptest! {
     /// exactly its frame).
     #[test]
     fn arbitrary_bytes_never_give_a_corrupt_message(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {
-        assert_accepts_only_true_frames::<DeviceMsg>(&bytes);
-        assert_accepts_only_true_frames::<HostMsg>(&bytes);
+        assert_accepts_only_true_frames::<RigMsg>(&bytes);
+        assert_accepts_only_true_frames::<ControllerMsg>(&bytes);
     }
 
     /// A stream of good frames with random bits flipped (one to many flips, anywhere,
@@ -375,7 +375,7 @@ proptest! {
     /// every frame left untouched by the flips still comes out.
     #[test]
     fn bit_flipped_stream_accepts_only_sent_frames(
-        msgs in prop::collection::vec(device_msg(), 1..12),
+        msgs in prop::collection::vec(rig_msg(), 1..12),
         flips in prop::collection::vec((any::<prop::sample::Index>(), 0u8..8), 1..24),
     ) {
         let frames: Vec<Vec<u8>> = msgs.iter().map(frame).collect();
@@ -396,7 +396,7 @@ proptest! {
                 start += f.len();
             }
         }
-        let got: Vec<DeviceMsg> = decode_all::<DeviceMsg>(&bytes).into_iter().filter_map(Result::ok).collect();
+        let got: Vec<RigMsg> = decode_all::<RigMsg>(&bytes).into_iter().filter_map(Result::ok).collect();
         // Accepted messages are a subsequence of the sent ones...
         let mut sent = msgs.iter().enumerate();
         let mut matched = vec![false; msgs.len()];

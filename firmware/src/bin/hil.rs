@@ -28,8 +28,8 @@ use contact_firmware::hash::Fnv1a;
 use contact_firmware::uart::Uart0;
 use contact_firmware::{exit, stack};
 use contact_wire::{
-    flags, status, CommandFrame, Decoder, DeviceMsg, ErrorClass, FrameBuf, HostMsg, SequenceCheck,
-    MAX_FRAME, VERSION,
+    flags, status, CommandFrame, ControllerMsg, Decoder, ErrorClass, FrameBuf, RigMsg,
+    SequenceCheck, MAX_FRAME, VERSION,
 };
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
@@ -78,23 +78,24 @@ struct Counters {
     lost_max: u32,
 }
 
-/// Why the control loop ended.
+/// How the control loop ended, in the words of the host runner's `RunEnd` where they mean the
+/// same.
 #[derive(Clone, Copy)]
-enum End {
+enum RunEnd {
     /// `TICKS` periods done.
-    Complete,
+    Completed,
     /// `LOST_PERIODS` device periods without a frame to act on.
     Lost,
     /// `SILENT_PERIODS` of the firmware's own periods without one.
     Silent,
 }
 
-impl End {
+impl RunEnd {
     fn name(self) -> &'static str {
         match self {
-            End::Complete => "complete",
-            End::Lost => "lost",
-            End::Silent => "silent",
+            RunEnd::Completed => "completed",
+            RunEnd::Lost => "lost",
+            RunEnd::Silent => "silent",
         }
     }
 }
@@ -172,9 +173,9 @@ fn main() -> ! {
     while uart.try_recv().is_none() {
         cortex_m::asm::wfi();
     }
-    send(&mut uart, &HostMsg::Connect { version: VERSION });
+    send(&mut uart, &ControllerMsg::Connect { version: VERSION });
 
-    let mut decoder = Decoder::<DeviceMsg>::new();
+    let mut decoder = Decoder::<RigMsg>::new();
     let mut seq = SequenceCheck::new();
     let mut n = Counters::default();
     let mut hash = Fnv1a::default();
@@ -185,7 +186,7 @@ fn main() -> ! {
     let mut heard = PERIODS.load(Ordering::Relaxed);
     let end = loop {
         if PERIODS.load(Ordering::Relaxed).wrapping_sub(heard) >= SILENT_PERIODS {
-            break End::Silent;
+            break RunEnd::Silent;
         }
         let Some(byte) = uart.try_recv() else {
             // Sleep until the next byte or period. A byte that lands between the check and
@@ -208,7 +209,7 @@ fn main() -> ! {
                 }
                 None
             }
-            Ok(DeviceMsg::Hello(h)) => {
+            Ok(RigMsg::Hello(h)) => {
                 if connected {
                     n.restarts += 1;
                 }
@@ -219,7 +220,7 @@ fn main() -> ! {
                 heard = PERIODS.load(Ordering::Relaxed);
                 continue;
             }
-            Ok(DeviceMsg::Sensor(s)) if connected => {
+            Ok(RigMsg::Sensor(s)) if connected => {
                 if seq.check(s.seq).is_err() {
                     n.sequence += 1;
                     Some(s.seq)
@@ -228,7 +229,7 @@ fn main() -> ! {
                     Some(s.seq)
                 } else {
                     if ticks == TICKS {
-                        break End::Complete;
+                        break RunEnd::Completed;
                     }
                     lost.acted(s.seq);
                     heard = PERIODS.load(Ordering::Relaxed);
@@ -242,7 +243,7 @@ fn main() -> ! {
                     hash.command(command);
                     send(
                         &mut uart,
-                        &HostMsg::Command(CommandFrame {
+                        &ControllerMsg::Command(CommandFrame {
                             seq: s.seq,
                             command: f64::from(command),
                             flags: 0,
@@ -253,7 +254,7 @@ fn main() -> ! {
                     continue;
                 }
             }
-            Ok(DeviceMsg::Sensor(_)) => {
+            Ok(RigMsg::Sensor(_)) => {
                 // Before the hello: not this session's stream.
                 n.sequence += 1;
                 continue;
@@ -263,7 +264,7 @@ fn main() -> ! {
             let periods = lost.not_acted(rejected);
             n.lost_max = n.lost_max.max(periods);
             if periods >= LOST_PERIODS {
-                break End::Lost;
+                break RunEnd::Lost;
             }
         }
     };
@@ -271,7 +272,7 @@ fn main() -> ! {
     // Zero torque, held: STOP answering the last good frame, repeated every STOP_RETRY
     // periods until the device acknowledges it (a sensor frame with STOPPED) or
     // STOP_PERIODS pass.
-    let stop = HostMsg::Command(CommandFrame {
+    let stop = ControllerMsg::Command(CommandFrame {
         seq: last_seq,
         command: 0.0,
         flags: flags::STOP,
@@ -295,7 +296,7 @@ fn main() -> ! {
             cortex_m::asm::wfi();
             continue;
         };
-        if let Some(Ok(DeviceMsg::Sensor(s))) = decoder.feed(byte) {
+        if let Some(Ok(RigMsg::Sensor(s))) = decoder.feed(byte) {
             if s.status & status::STOPPED != 0 {
                 stop_acked = true;
                 break;
@@ -324,7 +325,7 @@ fn main() -> ! {
     exit(true)
 }
 
-fn send(uart: &mut Uart0, msg: &HostMsg) {
+fn send(uart: &mut Uart0, msg: &ControllerMsg) {
     let mut buf: FrameBuf = [0; MAX_FRAME];
     if let Ok(bytes) = contact_wire::encode(msg, &mut buf) {
         uart.send(bytes);

@@ -18,7 +18,7 @@ pub(crate) fn running_mean<T: Float>(m: T, x: T, n: u64) -> T {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Block<T> {
     /// Samples in the block.
-    pub n: u64,
+    pub samples: u64,
     /// Mean of `f_d(t) - f` over the block.
     pub mean_err: T,
     /// Largest `|f - f_d(t)|` in the block.
@@ -31,7 +31,7 @@ impl<T: Float> Block<T> {
     /// A block without samples.
     pub fn empty() -> Self {
         Self {
-            n: 0,
+            samples: 0,
             mean_err: T::zero(),
             max_abs_err: T::zero(),
             lost_contact: false,
@@ -39,20 +39,20 @@ impl<T: Float> Block<T> {
     }
 
     fn push(&mut self, err: T, in_contact: bool) {
-        self.n = self.n.saturating_add(1);
-        self.mean_err = running_mean(self.mean_err, err, self.n);
+        self.samples = self.samples.saturating_add(1);
+        self.mean_err = running_mean(self.mean_err, err, self.samples);
         self.max_abs_err = self.max_abs_err.max(err.abs());
         self.lost_contact |= !in_contact;
     }
 
     fn merge(&mut self, b: &Block<T>) {
-        if b.n == 0 {
+        if b.samples == 0 {
             return;
         }
-        let n = self.n.saturating_add(b.n);
-        let w = T::from(b.n).unwrap_or_else(T::one) / T::from(n).unwrap_or_else(T::one);
+        let samples = self.samples.saturating_add(b.samples);
+        let w = T::from(b.samples).unwrap_or_else(T::one) / T::from(samples).unwrap_or_else(T::one);
         self.mean_err = self.mean_err + (b.mean_err - self.mean_err) * w;
-        self.n = n;
+        self.samples = samples;
         self.max_abs_err = self.max_abs_err.max(b.max_abs_err);
         self.lost_contact |= b.lost_contact;
     }
@@ -100,7 +100,7 @@ impl<T: Float> TailWindow<T> {
     /// Adds one sample with tracking error `err = f_d(t) - f`.
     pub fn push(&mut self, err: T, in_contact: bool) {
         self.current.push(err, in_contact);
-        if self.current.n >= self.block_len {
+        if self.current.samples >= self.block_len {
             self.ring[(self.done % TAIL_BLOCKS as u64) as usize] = self.current;
             self.done = self.done.saturating_add(1);
             self.current = Block::empty();
@@ -110,13 +110,13 @@ impl<T: Float> TailWindow<T> {
     /// Summaries of the window, or `None` before its first sample.
     pub fn stats(&self) -> Option<TailStats<T>> {
         // With a partly filled current block, one ring block fewer keeps the span <= tail.
-        let want = if self.current.n > 0 {
+        let want = if self.current.samples > 0 {
             TAIL_BLOCKS - 1
         } else {
             TAIL_BLOCKS
         };
         let have = (self.done.min(want as u64)) as usize;
-        let blocks = have + usize::from(self.current.n > 0);
+        let blocks = have + usize::from(self.current.samples > 0);
         if blocks == 0 {
             return None;
         }
@@ -155,7 +155,7 @@ pub struct Settling<T> {
     /// Mean of `e^2` since `entered`.
     pub mean_sq: T,
     /// Samples since `entered`.
-    pub n: u64,
+    pub samples: u64,
 }
 
 impl<T: Float> Default for Settling<T> {
@@ -163,7 +163,7 @@ impl<T: Float> Default for Settling<T> {
         Self {
             entered: None,
             mean_sq: T::zero(),
-            n: 0,
+            samples: 0,
         }
     }
 }
@@ -178,13 +178,13 @@ impl<T: Float> Settling<T> {
         if self.entered.is_none() {
             self.entered = Some(t);
         }
-        self.n = self.n.saturating_add(1);
-        self.mean_sq = running_mean(self.mean_sq, err * err, self.n);
+        self.samples = self.samples.saturating_add(1);
+        self.mean_sq = running_mean(self.mean_sq, err * err, self.samples);
     }
 
     /// RMS error since the force last entered the band.
     pub fn rms(&self) -> Option<T> {
-        (self.n > 0).then(|| self.mean_sq.sqrt())
+        (self.samples > 0).then(|| self.mean_sq.sqrt())
     }
 }
 
@@ -205,7 +205,7 @@ mod tests {
         }
         let s = w.stats().unwrap();
         assert!(s.full);
-        assert_eq!(s.all.n, 160);
+        assert_eq!(s.all.samples, 160);
         assert_eq!(s.all.mean_err, 1.0);
         assert_eq!(s.all.max_abs_err, 1.0);
         // A partial block: 15 ring blocks + 3 samples.
@@ -213,7 +213,7 @@ mod tests {
             w.push(-2.0, false);
         }
         let s = w.stats().unwrap();
-        assert_eq!(s.all.n, 153);
+        assert_eq!(s.all.samples, 153);
         assert!((s.all.mean_err - (150.0 - 6.0) / 153.0).abs() < 1e-12);
         assert!(s.all.lost_contact && s.late.lost_contact && !s.early.lost_contact);
         assert_eq!(s.late.max_abs_err, 2.0);
@@ -227,7 +227,7 @@ mod tests {
         }
         let s = w.stats().unwrap();
         assert!(!s.full);
-        assert_eq!(s.all.n, 25);
+        assert_eq!(s.all.samples, 25);
     }
 
     #[test]

@@ -118,11 +118,11 @@ pub fn classify<T: Float>(
         (Some(_), None) => None,
         (None, _) => Some(T::zero()),
     };
-    let half_span = T::from(tail.early.n.min(tail.late.n)).unwrap_or_else(T::zero) * dt;
+    let half_span = T::from(tail.early.samples.min(tail.late.samples)).unwrap_or_else(T::zero) * dt;
     let tail_test_valid = period.is_some_and(|p| p <= half_span);
     if tail_test_valid
-        && tail.late.n > 0
-        && tail.early.n > 0
+        && tail.late.samples > 0
+        && tail.early.samples > 0
         && tail.late.max_abs_err > growth * tail.early.max_abs_err
     {
         return Verdict::Diverging;

@@ -2,13 +2,14 @@
 //! happens inside: no boundary crossing and no unilateral clamp.
 //!
 //! On one side of the boundary with Kelvin-Voigt contact (or in free motion with any law) the
-//! plant is linear time-invariant with the held input `a0 = (τ_a - τ_n) / J`, so `n` RK4
-//! sub-steps of it are exactly (in exact arithmetic) `z_n = P z_0 + g a0` on the motion
+//! plant is linear time-invariant with the held input `a0 = (τ_a - τ_n) / J`, so the period's
+//! RK4 sub-steps of it are exactly (in exact arithmetic) `z_n = P z_0 + g a0` on the motion
 //! `z = (θ, θ', y, y')`, and the RK4 quadratures of the work integrals `E_c`, `E_friction` are
 //! quadratic forms of the start (see [`ContactBound`] for the centred form used in contact).
 //! Both are built at construction by running the sub-steps themselves on basis vectors, so the
 //! map reproduces the sub-step loop up to rounding: the physics (step size, scheme, fidelity)
-//! is unchanged, only the cost of a quiet period drops from `n` RK4 steps to one 4x4 product.
+//! is unchanged, only the cost of a quiet period drops from one RK4 step per sub-step to one 4x4
+//! product.
 //! A period is taken this way only when bounds on the motion prove the sub-step loop would see
 //! no crossing and no clamp. The loop's located force peak is reproduced too: at an end of the
 //! period when the force cannot have a maximum inside, else by stepping the link's 2x2 motion
@@ -20,7 +21,7 @@ use super::integrate::{
 };
 use num_traits::Float;
 
-/// The `n`-sub-step map of one side.
+/// The map of a period's sub-steps on one side.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Propagator<T> {
     /// Motion map, row-major.
@@ -32,13 +33,13 @@ pub(crate) struct Propagator<T> {
     ef: [T; 6],
 }
 
-/// `n` sub-steps of length `h` of `dynamics` (a law without clamp, so superposition holds) on
-/// the side `contact` from the motion `z` with input `a0`.
+/// `substeps` sub-steps of length `h` of `dynamics` (a law without clamp, so superposition
+/// holds) on the side `contact` from the motion `z` with input `a0`.
 fn run<T: Float, F: ForceLaw<T>>(
     dynamics: &Dynamics<T, F>,
     contact: bool,
     h: T,
-    n: u32,
+    substeps: u32,
     z: [T; 4],
     a0: T,
 ) -> X<T> {
@@ -46,26 +47,26 @@ fn run<T: Float, F: ForceLaw<T>>(
     d.set_a0(a0);
     let o = T::zero();
     let mut s = [z[0], z[1], z[2], z[3], o, o, o, o];
-    for _ in 0..n {
+    for _ in 0..substeps {
         let k1 = d.eval(&s, contact);
         s = d.rk4(&s, &k1, h, contact);
     }
     s
 }
 
-/// `n` sub-steps without input from each unit motion `e_j` (the columns of the motion map;
+/// `substeps` sub-steps without input from each unit motion `e_j` (the columns of the motion map;
 /// the first two are also the pure `θ` and `θ'` points of the work forms).
 fn basis_runs<T: Float, F: ForceLaw<T>>(
     dynamics: &Dynamics<T, F>,
     contact: bool,
     h: T,
-    n: u32,
+    substeps: u32,
 ) -> [X<T>; 4] {
     let (o, i) = (T::zero(), T::one());
     core::array::from_fn(|j| {
         let mut e = [o; 4];
         e[j] = i;
-        run(dynamics, contact, h, n, e, o)
+        run(dynamics, contact, h, substeps, e, o)
     })
 }
 
@@ -83,10 +84,10 @@ fn mul<T: Float>(p: &[[T; 4]; 4], z: &[T; 4]) -> [T; 4] {
 
 impl<T: Float> Propagator<T> {
     /// The map of free motion (any law: the force is zero there).
-    fn build<F: ForceLaw<T>>(dynamics: &Dynamics<T, F>, h: T, n: u32) -> Self {
-        let run = |z: [T; 4], a0: T| run(dynamics, false, h, n, z, a0);
+    fn build<F: ForceLaw<T>>(dynamics: &Dynamics<T, F>, h: T, substeps: u32) -> Self {
+        let run = |z: [T; 4], a0: T| run(dynamics, false, h, substeps, z, a0);
         let (o, i) = (T::zero(), T::one());
-        let basis = basis_runs(dynamics, false, h, n);
+        let basis = basis_runs(dynamics, false, h, substeps);
         let p = motion_map(&basis);
         let sg = run([o; 4], i);
         let g = [sg[0], sg[1], sg[2], sg[3]];
@@ -159,7 +160,7 @@ struct ContactBound<T> {
     /// fall has its peak at an end.
     one_extremum: bool,
     h: T,
-    n: u32,
+    substeps: u32,
     /// `Q_c`, `Q_f` as `q0 u^2 + q1 θ'^2 + q2 u θ'`.
     qc: [T; 3],
     qf: [T; 3],
@@ -209,7 +210,7 @@ impl<T: Float> ContactBound<T> {
         let (mut f0, mut r0) = at(u, w);
         let mut peak = f0;
         let m = &self.m1;
-        for _ in 0..self.n {
+        for _ in 0..self.substeps {
             (u, w) = (m[0][0] * u + m[0][1] * w, m[1][0] * u + m[1][1] * w);
             let (f1, r1) = at(u, w);
             peak = peak.max(f1);
@@ -230,7 +231,7 @@ pub(crate) struct Period<T> {
     contact: Option<ContactBound<T>>,
     dt: T,
     h: T,
-    /// `n` sub-steps of `h` summed as the loop sums them (the contact time of a full period).
+    /// The sub-steps of `h` summed as the loop sums them (the contact time of a full period).
     contact_time: T,
 }
 
@@ -242,15 +243,15 @@ pub(crate) struct Quiet<T> {
 }
 
 impl<T: Float> Period<T> {
-    /// The maps for `dynamics` (inputs irrelevant) with `n` sub-steps of `h`; `linear` is the
-    /// Kelvin-Voigt `(k_e l, b_e l, unilateral)` when the law is linear.
-    pub fn new(dynamics: &Dynamics<T>, linear: Option<(T, T, bool)>, h: T, n: u32) -> Self {
+    /// The maps for `dynamics` (inputs irrelevant) with `substeps` sub-steps of `h`; `linear` is
+    /// the Kelvin-Voigt `(k_e l, b_e l, unilateral)` when the law is linear.
+    pub fn new(dynamics: &Dynamics<T>, linear: Option<(T, T, bool)>, h: T, substeps: u32) -> Self {
         let mut contact_time = T::zero();
-        for _ in 0..n {
+        for _ in 0..substeps {
             contact_time = contact_time + h;
         }
-        let dt = h * T::from(n).unwrap_or_else(T::one);
-        let free = Propagator::build(dynamics, h, n);
+        let dt = h * T::from(substeps).unwrap_or_else(T::one);
+        let free = Propagator::build(dynamics, h, substeps);
         let contact = linear.and_then(|(kl, bl, unilateral)| {
             let lin = dynamics.with_law(Linear::<T, false> { kl, bl });
             let k = dynamics.l_j() * kl;
@@ -268,21 +269,21 @@ impl<T: Float> Period<T> {
             let margin2 = m * m;
             let c = kl / sk + bl;
             let (o, i) = (T::zero(), T::one());
-            let basis = basis_runs(&lin, true, h, n);
-            let uw = run(&lin, true, h, n, [i, i, o, o], o);
+            let basis = basis_runs(&lin, true, h, substeps);
+            let uw = run(&lin, true, h, substeps, [i, i, o, o], o);
             let works = |s: &X<T>| (s[E_C], s[E_F]);
             let (uu, ww, uw) = (works(&basis[0]), works(&basis[1]), works(&uw));
-            let one = |u: T, w: T| {
+            let one_substep = |u: T, w: T| {
                 let s = run(&lin, true, h, 1, [u, w, o, o], o);
                 [s[THETA], s[OMEGA]]
             };
-            let (cu, cw) = (one(i, o), one(o, i));
+            let (cu, cw) = (one_substep(i, o), one_substep(o, i));
             Some(ContactBound {
                 p: motion_map(&basis),
                 m1: [[cu[0], cw[0]], [cu[1], cw[1]]],
                 one_extremum,
                 h,
-                n,
+                substeps,
                 qc: [uu.0, ww.0, uw.0 - uu.0 - ww.0],
                 qf: [uu.1, ww.1, uw.1 - uu.1 - ww.1],
                 length: dynamics.length(),

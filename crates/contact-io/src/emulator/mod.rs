@@ -2,7 +2,7 @@
 //! tested for real on a pseudo-terminal.
 //!
 //! The emulator owns a contact-core [`Plant`] built from a [`SimConfig`] and plays the device:
-//! it answers [`HostMsg::Connect`] with a [`Hello`] and sensor frame 0, and then
+//! it answers [`ControllerMsg::Connect`] with a [`Hello`] and sensor frame 0, and then
 //!
 //! * in [`Pacing::Lockstep`] advances exactly one control period per command received: the
 //!   command answering frame `k` is applied with the configuration's torque disturbance
@@ -28,7 +28,7 @@
 
 use crate::serial::Port;
 use crate::wire::{
-    self, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
+    self, status, CommandFrame, ControllerMsg, Decoder, FrameBuf, Hello, RigMsg, SensorFrame,
     SequenceCheck, WireError, CRC, MAX_FRAME, MAX_MESSAGE, VERSION,
 };
 use contact_core::plant::Plant;
@@ -147,17 +147,18 @@ impl EmulatorConfig {
     }
 }
 
-/// Why an emulator session ended.
+/// How an emulator session ended, in the words of the runner's [`crate::RunEnd`] and the
+/// firmware's where they mean the same.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EndReason {
+pub enum SessionEnd {
     /// A STOP command arrived ([`EmulatorConfig::exit_on_stop`]).
     Stopped,
-    /// The host closed the line.
-    HostHungUp,
-    /// The host said nothing for [`EmulatorConfig::idle_timeout`].
-    Idle,
+    /// The controller closed the line.
+    ControllerHungUp,
+    /// The controller said nothing for [`EmulatorConfig::idle_timeout`].
+    Silent,
     /// The emulator hung up ([`Faults::hang_up`]).
-    HungUp,
+    InjectedHangUp,
     /// Another I/O error on the line.
     Io(io::ErrorKind),
 }
@@ -184,7 +185,7 @@ pub struct EmulatorReport {
     /// Periods elapsed without waiting for the host ([`EmulatorConfig::elapse_lost_periods`]).
     pub lost_periods: u64,
     /// Why the session ended.
-    pub end: EndReason,
+    pub end: SessionEnd,
 }
 
 /// The emulated device (see the module docs).
@@ -229,9 +230,6 @@ impl EmulatorHandle {
     }
 }
 
-/// How a session step ends early.
-type End = EndReason;
-
 impl Emulator {
     /// An emulator for the rig and disturbance of `sim` (its controller and force profile are
     /// the host's business).
@@ -259,7 +257,7 @@ impl Emulator {
                 sequence_errors: 0,
                 bad_commands: 0,
                 lost_periods: 0,
-                end: EndReason::Idle,
+                end: SessionEnd::Silent,
             },
         })
     }
@@ -288,12 +286,12 @@ impl Emulator {
         self.run_holding(port, None::<()>)
     }
 
-    /// Run, keeping `keep` (the pty's own slave end) open until the host connects: a pty master
-    /// reads EIO while no slave is open, which would look like a hang-up.
-    fn run_holding<P: Port, K>(&mut self, mut port: P, mut keep: Option<K>) -> EmulatorReport {
+    /// Run, keeping `pty_slave` (the pty's own slave end) open until the host connects: a pty
+    /// master reads EIO while no slave is open, which would look like a hang-up.
+    fn run_holding<P: Port, K>(&mut self, mut port: P, mut pty_slave: Option<K>) -> EmulatorReport {
         let result = match self.config.pacing {
-            Pacing::Lockstep => self.lockstep(&mut port, &mut keep),
-            Pacing::FreeRunning => self.free_running(&mut port, &mut keep),
+            Pacing::Lockstep => self.lockstep(&mut port, &mut pty_slave),
+            Pacing::FreeRunning => self.free_running(&mut port, &mut pty_slave),
         };
         let end = match result {
             Ok(never) => match never {},
@@ -307,9 +305,9 @@ impl Emulator {
     fn lockstep<P: Port, K>(
         &mut self,
         port: &mut P,
-        keep: &mut Option<K>,
-    ) -> Result<Infallible, End> {
-        let mut decoder = Decoder::<HostMsg>::new();
+        pty_slave: &mut Option<K>,
+    ) -> Result<Infallible, SessionEnd> {
+        let mut decoder = Decoder::<ControllerMsg>::new();
         let mut rx = [0u8; 256];
         let mut pending = (0usize, 0usize);
         loop {
@@ -317,15 +315,15 @@ impl Emulator {
             let Some(message) =
                 self.next_message(port, &mut decoder, &mut rx, &mut pending, deadline)?
             else {
-                return Err(EndReason::Idle);
+                return Err(SessionEnd::Silent);
             };
             match message {
-                HostMsg::Connect { .. } => {
-                    *keep = None;
+                ControllerMsg::Connect { .. } => {
+                    *pty_slave = None;
                     let answerable = self.start(port)?;
                     self.elapse_unanswerable(port, answerable)?;
                 }
-                HostMsg::Command(c) => {
+                ControllerMsg::Command(c) => {
                     if !self.accept(port, &c)? {
                         continue;
                     }
@@ -347,7 +345,7 @@ impl Emulator {
         &mut self,
         port: &mut P,
         mut answerable: bool,
-    ) -> Result<(), End> {
+    ) -> Result<(), SessionEnd> {
         while self.config.elapse_lost_periods && !answerable {
             self.report.lost_periods += 1;
             self.step();
@@ -364,9 +362,9 @@ impl Emulator {
     fn free_running<P: Port, K>(
         &mut self,
         port: &mut P,
-        keep: &mut Option<K>,
-    ) -> Result<Infallible, End> {
-        let mut decoder = Decoder::<HostMsg>::new();
+        pty_slave: &mut Option<K>,
+    ) -> Result<Infallible, SessionEnd> {
+        let mut decoder = Decoder::<ControllerMsg>::new();
         let mut rx = [0u8; 256];
         let mut pending = (0usize, 0usize);
         let mut start = Instant::now();
@@ -378,20 +376,20 @@ impl Emulator {
                 heard + self.config.idle_timeout
             };
             match self.next_message(port, &mut decoder, &mut rx, &mut pending, next)? {
-                Some(HostMsg::Connect { .. }) => {
-                    *keep = None;
+                Some(ControllerMsg::Connect { .. }) => {
+                    *pty_slave = None;
                     heard = Instant::now();
                     start = heard;
                     let _ = self.start(port)?;
                 }
-                Some(HostMsg::Command(c)) => {
+                Some(ControllerMsg::Command(c)) => {
                     heard = Instant::now();
                     self.accept(port, &c)?;
                 }
-                None if !self.connected => return Err(EndReason::Idle),
+                None if !self.connected => return Err(SessionEnd::Silent),
                 None => {
                     if heard.elapsed() > self.config.idle_timeout {
-                        return Err(EndReason::Idle);
+                        return Err(SessionEnd::Silent);
                     }
                     self.step();
                     let _ = self.send_frame(port)?;
@@ -402,7 +400,7 @@ impl Emulator {
 
     /// (Re)start the run at t = 0: fresh plant, hello, frame 0 (whether the host can answer
     /// it, as [`Emulator::send_frame`]).
-    fn start<P: Port>(&mut self, port: &mut P) -> Result<bool, End> {
+    fn start<P: Port>(&mut self, port: &mut P) -> Result<bool, SessionEnd> {
         // Cannot fail: the same configuration was accepted by `new`.
         if let Ok(p) = Plant::new(&self.sim.plant, self.sim.dt) {
             self.plant = p;
@@ -414,21 +412,21 @@ impl Emulator {
         self.seq_offset = 0;
         self.receiver = SequenceCheck::expecting(0);
         self.last_frame = None;
-        let hello = DeviceMsg::Hello(Hello {
+        let hello = RigMsg::Hello(Hello {
             version: VERSION,
             period: self.sim.dt,
             status: self.status(),
         });
         let mut buf: FrameBuf = [0; MAX_FRAME];
         let bytes =
-            wire::encode(&hello, &mut buf).map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+            wire::encode(&hello, &mut buf).map_err(|_| SessionEnd::Io(io::ErrorKind::Other))?;
         write(port, bytes)?;
         self.send_frame(port)
     }
 
     /// Record a command and hold it; `Ok(false)` if it does not drive the plant (not
     /// connected yet, or a STOP without exit). A STOP is acknowledged at once.
-    fn accept<P: Port>(&mut self, port: &mut P, c: &CommandFrame) -> Result<bool, End> {
+    fn accept<P: Port>(&mut self, port: &mut P, c: &CommandFrame) -> Result<bool, SessionEnd> {
         self.report.commands += 1;
         self.report.last_command = Some(*c);
         if c.is_stop() {
@@ -438,7 +436,7 @@ impl Emulator {
             self.acknowledge_stop(port);
             if self.config.exit_on_stop {
                 self.linger(port);
-                return Err(EndReason::Stopped);
+                return Err(SessionEnd::Stopped);
             }
         }
         if !self.connected {
@@ -495,7 +493,7 @@ impl Emulator {
             self.status(),
         );
         let mut buf: FrameBuf = [0; MAX_FRAME];
-        if let Ok(bytes) = wire::encode(&DeviceMsg::Sensor(frame), &mut buf) {
+        if let Ok(bytes) = wire::encode(&RigMsg::Sensor(frame), &mut buf) {
             let _ = write(port, bytes);
         }
     }
@@ -505,13 +503,13 @@ impl Emulator {
     /// once could take the acknowledgement with it (a pseudo-terminal discards unread bytes
     /// when its other side closes).
     fn linger<P: Port>(&mut self, port: &mut P) {
-        let mut decoder = Decoder::<HostMsg>::new();
+        let mut decoder = Decoder::<ControllerMsg>::new();
         let mut rx = [0u8; 256];
         let mut pending = (0usize, 0usize);
         loop {
             let deadline = Instant::now() + LINGER;
             match self.next_message(port, &mut decoder, &mut rx, &mut pending, deadline) {
-                Ok(Some(HostMsg::Command(c))) if c.is_stop() => {
+                Ok(Some(ControllerMsg::Command(c))) if c.is_stop() => {
                     self.report.commands += 1;
                     self.report.last_command = Some(c);
                     self.acknowledge_stop(port);
@@ -525,11 +523,11 @@ impl Emulator {
     /// Send the current tick's sensor frame, with any fault due. `Ok(true)` when the host
     /// can act on it (or the device is silent and listens); `Ok(false)` when the frame was
     /// dropped, spoiled or out of sequence for the receiver.
-    fn send_frame<P: Port>(&mut self, port: &mut P) -> Result<bool, End> {
+    fn send_frame<P: Port>(&mut self, port: &mut P) -> Result<bool, SessionEnd> {
         let f = self.config.faults;
         let tick = self.tick;
         if f.hang_up == Some(tick) {
-            return Err(EndReason::HungUp);
+            return Err(SessionEnd::InjectedHangUp);
         }
         if f.covers(f.drop_frame, tick) {
             return Ok(false);
@@ -540,8 +538,8 @@ impl Emulator {
         if f.covers(f.repeat_frame, tick) {
             if let Some(previous) = self.last_frame {
                 let mut buf: FrameBuf = [0; MAX_FRAME];
-                let bytes = wire::encode(&DeviceMsg::Sensor(previous), &mut buf)
-                    .map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+                let bytes = wire::encode(&RigMsg::Sensor(previous), &mut buf)
+                    .map_err(|_| SessionEnd::Io(io::ErrorKind::Other))?;
                 write(port, bytes)?;
                 self.report.frames_sent += 1;
                 let _ = self.receiver.check(previous.seq);
@@ -560,10 +558,10 @@ impl Emulator {
         if non_finite {
             frame.force = f64::NAN;
         }
-        let message = DeviceMsg::Sensor(frame);
+        let message = RigMsg::Sensor(frame);
         let mut bytes = [0u8; MAX_MESSAGE];
         let len = postcard::to_slice(&message, &mut bytes)
-            .map_err(|_| EndReason::Io(io::ErrorKind::Other))?
+            .map_err(|_| SessionEnd::Io(io::ErrorKind::Other))?
             .len();
         let mut crc = CRC.checksum(&bytes[..len]);
         let corrupt = f.covers(f.corrupt_crc, tick);
@@ -572,7 +570,7 @@ impl Emulator {
         }
         let mut buf: FrameBuf = [0; MAX_FRAME];
         let out = wire::encode_raw(&bytes[..len], crc, &mut buf)
-            .map_err(|_| EndReason::Io(io::ErrorKind::Other))?;
+            .map_err(|_| SessionEnd::Io(io::ErrorKind::Other))?;
         let truncate = f.covers(f.truncate_frame, tick);
         if truncate {
             // The leading delimiter and part of the body, then a delimiter too early.
@@ -598,11 +596,11 @@ impl Emulator {
     fn next_message<P: Port>(
         &mut self,
         port: &mut P,
-        decoder: &mut Decoder<HostMsg>,
+        decoder: &mut Decoder<ControllerMsg>,
         rx: &mut [u8; 256],
         pending: &mut (usize, usize),
         deadline: Instant,
-    ) -> Result<Option<HostMsg>, End> {
+    ) -> Result<Option<ControllerMsg>, SessionEnd> {
         loop {
             while pending.0 < pending.1 {
                 let (r, rest) = decoder.push(&rx[pending.0..pending.1]);
@@ -626,9 +624,9 @@ impl Emulator {
                 deadline - now
             };
             port.set_read_timeout(wait)
-                .map_err(|e| EndReason::Io(e.kind()))?;
+                .map_err(|e| SessionEnd::Io(e.kind()))?;
             match port.read(rx) {
-                Ok(0) => return Err(EndReason::HostHungUp),
+                Ok(0) => return Err(SessionEnd::ControllerHungUp),
                 Ok(n) => {
                     *pending = (0, n);
                     continue;
@@ -665,16 +663,18 @@ fn truncation_point(body: &[u8]) -> usize {
 }
 
 /// `None` for errors that only mean "nothing yet".
-fn classify(e: &io::Error) -> Option<End> {
+fn classify(e: &io::Error) -> Option<SessionEnd> {
     match e.kind() {
         io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted => None,
-        io::ErrorKind::BrokenPipe | io::ErrorKind::UnexpectedEof => Some(EndReason::HostHungUp),
-        _ if e.raw_os_error() == Some(5) => Some(EndReason::HostHungUp),
-        k => Some(EndReason::Io(k)),
+        io::ErrorKind::BrokenPipe | io::ErrorKind::UnexpectedEof => {
+            Some(SessionEnd::ControllerHungUp)
+        }
+        _ if e.raw_os_error() == Some(5) => Some(SessionEnd::ControllerHungUp),
+        k => Some(SessionEnd::Io(k)),
     }
 }
 
-fn write<P: Port>(port: &mut P, bytes: &[u8]) -> Result<(), End> {
+fn write<P: Port>(port: &mut P, bytes: &[u8]) -> Result<(), SessionEnd> {
     port.write_all(bytes)
-        .map_err(|e| classify(&e).unwrap_or(EndReason::Io(e.kind())))
+        .map_err(|e| classify(&e).unwrap_or(SessionEnd::Io(e.kind())))
 }

@@ -29,8 +29,8 @@ pub use port::Port;
 
 use crate::hal::{self, ErrorKind, ErrorType, Rig};
 use crate::wire::{
-    self, flags, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
-    SequenceCheck, WireError, MAX_FRAME, VERSION,
+    self, flags, status, CommandFrame, ControllerMsg, Decoder, FrameBuf, Hello, RigMsg,
+    SensorFrame, SequenceCheck, WireError, MAX_FRAME, VERSION,
 };
 use contact_core::controller::Measurement;
 use core::fmt;
@@ -147,7 +147,7 @@ fn io_error(e: &io::Error) -> SerialError {
 pub struct SerialRig<P: Port = serialport::TTYPort> {
     port: P,
     timeout: Duration,
-    decoder: Decoder<DeviceMsg>,
+    decoder: Decoder<RigMsg>,
     rx: [u8; 256],
     rx_start: usize,
     rx_end: usize,
@@ -189,7 +189,7 @@ impl SerialRig<serialport::TTYPort> {
 }
 
 impl<P: Port> SerialRig<P> {
-    /// Connect over an open `port`: send [`HostMsg::Connect`], wait up to
+    /// Connect over an open `port`: send [`ControllerMsg::Connect`], wait up to
     /// [`HANDSHAKE_TIMEOUT`] for the device's [`Hello`], and expect sensor frame 0 next.
     /// Bytes before the hello (a stream already running) are discarded.
     pub fn connect(port: P, timeout: Duration) -> Result<Self, SerialError> {
@@ -209,11 +209,11 @@ impl<P: Port> SerialRig<P> {
             last: None,
             stop_timeout: STOP_TIMEOUT,
         };
-        rig.send(&HostMsg::Connect { version: VERSION })?;
+        rig.send(&ControllerMsg::Connect { version: VERSION })?;
         let deadline = Instant::now() + HANDSHAKE_TIMEOUT;
         loop {
             match rig.receive(deadline) {
-                Ok(DeviceMsg::Hello(h)) => {
+                Ok(RigMsg::Hello(h)) => {
                     if h.version != VERSION {
                         return Err(SerialError::Version { device: h.version });
                     }
@@ -221,7 +221,7 @@ impl<P: Port> SerialRig<P> {
                     return Ok(rig);
                 }
                 // Old stream or line noise before the hello: not our session yet.
-                Ok(DeviceMsg::Sensor(_)) | Err(SerialError::Wire(_)) => {}
+                Ok(RigMsg::Sensor(_)) | Err(SerialError::Wire(_)) => {}
                 Err(e) => return Err(e),
             }
         }
@@ -268,14 +268,14 @@ impl<P: Port> SerialRig<P> {
     }
 
     /// Encode and send one message.
-    fn send(&mut self, message: &HostMsg) -> Result<(), SerialError> {
+    fn send(&mut self, message: &ControllerMsg) -> Result<(), SerialError> {
         let mut buf: FrameBuf = [0; MAX_FRAME];
         let bytes = wire::encode(message, &mut buf)?;
         self.port.write_all(bytes).map_err(|e| io_error(&e))
     }
 
     /// Receive the next decoded message (or frame error) before `deadline`.
-    fn receive(&mut self, deadline: Instant) -> Result<DeviceMsg, SerialError> {
+    fn receive(&mut self, deadline: Instant) -> Result<RigMsg, SerialError> {
         loop {
             if self.rx_start < self.rx_end {
                 let (r, rest) = self.decoder.push(&self.rx[self.rx_start..self.rx_end]);
@@ -305,7 +305,7 @@ impl<P: Port> SerialRig<P> {
 
     fn send_command(&mut self, command: f64, flags: u8) -> Result<(), SerialError> {
         let seq = self.last.map_or(0, |f| f.seq);
-        self.send(&HostMsg::Command(CommandFrame {
+        self.send(&ControllerMsg::Command(CommandFrame {
             seq,
             command,
             flags,
@@ -323,7 +323,7 @@ impl<P: Port> Rig for SerialRig<P> {
     fn read(&mut self) -> Result<Measurement<f64>, SerialError> {
         let deadline = Instant::now() + self.timeout;
         match self.receive(deadline)? {
-            DeviceMsg::Sensor(frame) => {
+            RigMsg::Sensor(frame) => {
                 self.sequence.check(frame.seq)?;
                 if let Some(field) = frame.non_finite_field() {
                     return Err(SerialError::NonFinite { field });
@@ -331,7 +331,7 @@ impl<P: Port> Rig for SerialRig<P> {
                 self.last = Some(frame);
                 Ok(frame.measurement())
             }
-            DeviceMsg::Hello(_) => Err(SerialError::Restarted),
+            RigMsg::Hello(_) => Err(SerialError::Restarted),
         }
     }
 
@@ -358,7 +358,7 @@ impl<P: Port> Rig for SerialRig<P> {
             let retry = (Instant::now() + STOP_RETRY).min(give_up);
             loop {
                 match self.receive(retry) {
-                    Ok(DeviceMsg::Sensor(f)) if f.status & status::STOPPED != 0 => return Ok(()),
+                    Ok(RigMsg::Sensor(f)) if f.status & status::STOPPED != 0 => return Ok(()),
                     // Frames still in flight, or noise: keep waiting for the acknowledgement.
                     Ok(_) | Err(SerialError::Wire(_)) => {}
                     Err(SerialError::Timeout) => break,

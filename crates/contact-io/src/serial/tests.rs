@@ -46,13 +46,13 @@ impl Port for Script {
     }
 }
 
-fn bytes(m: &DeviceMsg) -> Vec<u8> {
+fn bytes(m: &RigMsg) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME];
     wire::encode(m, &mut buf).unwrap().to_vec()
 }
 
 fn hello() -> Vec<u8> {
-    bytes(&DeviceMsg::Hello(Hello {
+    bytes(&RigMsg::Hello(Hello {
         version: VERSION,
         period: 1e-3,
         status: status::LOCKSTEP,
@@ -60,7 +60,7 @@ fn hello() -> Vec<u8> {
 }
 
 fn sensor(seq: u32, force: f64) -> Vec<u8> {
-    bytes(&DeviceMsg::Sensor(SensorFrame {
+    bytes(&RigMsg::Sensor(SensorFrame {
         seq,
         time: seq as f64 * 1e-3,
         position: 0.1,
@@ -73,7 +73,7 @@ fn sensor(seq: u32, force: f64) -> Vec<u8> {
 
 /// The device's acknowledgement of a STOP: a frame with the STOPPED bit.
 fn ack(seq: u32) -> Vec<u8> {
-    bytes(&DeviceMsg::Sensor(SensorFrame {
+    bytes(&RigMsg::Sensor(SensorFrame {
         seq,
         time: seq as f64 * 1e-3,
         position: 0.1,
@@ -101,8 +101,8 @@ fn rig(reads: Vec<io::Result<Vec<u8>>>) -> SerialRig<Script> {
     .unwrap()
 }
 
-fn sent(rig: &SerialRig<Script>) -> Vec<HostMsg> {
-    let mut d = Decoder::<HostMsg>::new();
+fn sent(rig: &SerialRig<Script>) -> Vec<ControllerMsg> {
+    let mut d = Decoder::<ControllerMsg>::new();
     rig.port()
         .written
         .iter()
@@ -114,7 +114,7 @@ fn sent(rig: &SerialRig<Script>) -> Vec<HostMsg> {
 #[test]
 fn connect_sends_connect_and_reads_hello() {
     let r = rig(vec![]);
-    assert_eq!(sent(&r), vec![HostMsg::Connect { version: VERSION }]);
+    assert_eq!(sent(&r), vec![ControllerMsg::Connect { version: VERSION }]);
     assert_eq!(r.period(), 1e-3);
     assert!(r.drives_clock());
     assert_eq!(r.time(), None);
@@ -138,7 +138,7 @@ fn garbage_and_old_frames_before_hello_are_skipped() {
 
 #[test]
 fn wrong_version_is_refused() {
-    let bad = bytes(&DeviceMsg::Hello(Hello {
+    let bad = bytes(&RigMsg::Hello(Hello {
         version: VERSION + 1,
         period: 1e-3,
         status: 0,
@@ -175,12 +175,12 @@ fn frames_split_across_reads_and_commands_answer_them() {
     assert_eq!(
         sent(&r)[1..],
         [
-            HostMsg::Command(CommandFrame {
+            ControllerMsg::Command(CommandFrame {
                 seq: 0,
                 command: 0.25,
                 flags: 0
             }),
-            HostMsg::Command(CommandFrame {
+            ControllerMsg::Command(CommandFrame {
                 seq: 1,
                 command: 0.0,
                 flags: flags::STOP
@@ -276,7 +276,7 @@ fn stop_repeats_until_acknowledged() {
     r.stop().unwrap();
     let stops: Vec<_> = sent(&r)
         .into_iter()
-        .filter(|m| matches!(m, HostMsg::Command(c) if c.is_stop() && c.command == 0.0))
+        .filter(|m| matches!(m, ControllerMsg::Command(c) if c.is_stop() && c.command == 0.0))
         .collect();
     assert_eq!(stops.len(), 3);
 }
