@@ -58,7 +58,7 @@ step "on QEMU, against the host"
 filter=()
 [ "$only" = hil ] && filter=(hil_run_equals_in_process_simulation)
 status=0
-cargo test -q --release -p contact-io --test serial_firmware -- --ignored --test-threads=1 "${filter[@]}" || status=$?
+cargo test -q --release -p contact-rs --test firmware -- --ignored --test-threads=1 "${filter[@]}" || status=$?
 
 if [ "$only" = hil ]; then
     [ -f "$summary.hil" ] && sed 's/ /\n/g' "$summary.hil"

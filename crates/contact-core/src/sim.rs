@@ -1,7 +1,7 @@
 //! Controller and plant stepped together: the closed loop of Fig. 2 around eq. (1)-(2).
 //! No allocation, and bit-for-bit deterministic for the same configuration and seed.
 
-use crate::controller::{Controller, ControllerConfig, Kinematics, Measurement, Output};
+use crate::controller::{Controller, ControllerConfig, Measurement, Output};
 use crate::error::{check, Error};
 use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
 use crate::plant::{Plant, PlantConfig, PlantState};
@@ -199,17 +199,8 @@ impl<T: Float + Default> Simulation<T> {
         config.validate()?;
         let dt_t = T::from(config.dt).ok_or(Error::NonFinite { param: "dt" })?;
         let plant = Plant::new(&config.plant, dt_t)?;
-        let kinematics = Kinematics {
-            link_length: config.plant.link.length.to_f64().unwrap_or(f64::NAN),
-            tachometer_gain: config
-                .plant
-                .sensors
-                .tachometer
-                .gain
-                .to_f64()
-                .unwrap_or(f64::NAN),
-        };
-        let controller = Controller::new(&config.controller, &kinematics, config.dt)?;
+        let controller =
+            Controller::new(&config.controller, &config.plant.kinematics(), config.dt)?;
         let metrics = Metrics::new(MetricsConfig::new(config.force.f_d, dt_t))?;
         Ok(Self {
             config: *config,

@@ -6,7 +6,7 @@
 //! 10 % below the bound settles, 10 % above grows.
 
 use contact_core::analysis::{continuous_bound_kf, discrete_bound_kf, routh_bound_kf};
-use contact_core::controller::{Controller, Kinematics};
+use contact_core::controller::Controller;
 use contact_core::controller::{ControllerConfig, Feedback, Laws, ModeConfig, Topology};
 use contact_core::controller::{Measurement, SensorRange};
 use contact_core::plant::{ContactModel, Environment, PlantConfig};
@@ -109,10 +109,7 @@ fn growth(cfg: &SimConfig<f64>) -> f64 {
         b_e,
         wc: core::f64::consts::TAU * p.sensors.accelerometer.bandwidth_hz,
     };
-    let kin = Kinematics {
-        link_length: p.link.length,
-        tachometer_gain: p.sensors.tachometer.gain,
-    };
+    let kin = p.kinematics();
     // The unstable side of a bound grows without limit: let the readings grow past the default
     // sensor range rather than fault, so the growth itself is measured.
     let mut controller = cfg.controller;

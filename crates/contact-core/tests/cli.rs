@@ -1,5 +1,5 @@
-//! The contact-core examples' command lines: `--help` exits 0 with usage, unknown flags and bad
-//! values are errors (exit 2).
+//! The contact-core example's command line: `--help` exits 0 with usage, unknown flags are
+//! errors (exit 2).
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -14,7 +14,7 @@ fn example(name: &str) -> PathBuf {
 
 #[test]
 fn help_and_errors() {
-    for name in ["plant_timing", "tick_profile", "substeps_error"] {
+    for name in ["tick_profile"] {
         let path = example(name);
         assert!(path.exists(), "{} not built", path.display());
         let help = Command::new(&path).arg("--help").output().expect("runs");
@@ -23,9 +23,4 @@ fn help_and_errors() {
         let bad = Command::new(&path).arg("--bogus").output().expect("runs");
         assert_eq!(bad.status.code(), Some(2), "{name} --bogus");
     }
-    let bad = Command::new(example("plant_timing"))
-        .arg("0")
-        .output()
-        .expect("runs");
-    assert_eq!(bad.status.code(), Some(2), "plant_timing 0 runs");
 }

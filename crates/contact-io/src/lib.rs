@@ -48,7 +48,7 @@ pub use recorder::{Recorder, RecorderOptions};
 pub use runner::{LoopPacing, RunSummary, Runner, RunnerConfig};
 pub use sim::SimRig;
 
-use contact_core::controller::{Controller, Kinematics, ModeEvent};
+use contact_core::controller::{Controller, ModeEvent};
 use contact_core::metrics::Report;
 use contact_core::sim::{SimConfig, TickRecord};
 use std::fmt;
@@ -136,11 +136,7 @@ pub struct RunOutput {
 
 /// The controller of a [`SimConfig`], as [`contact_core::sim::Simulation`] builds it.
 pub fn controller_for(config: &SimConfig<f64>) -> Result<Controller<f64>, contact_core::Error> {
-    let kinematics = Kinematics {
-        link_length: config.plant.link.length,
-        tachometer_gain: config.plant.sensors.tachometer.gain,
-    };
-    Controller::new(&config.controller, &kinematics, config.dt)
+    Controller::new(&config.controller, &config.plant.kinematics(), config.dt)
 }
 
 /// Simulate `config` through the traits and the runner (unpaced), optionally recording to

@@ -1,19 +1,16 @@
 //! The serial path for real: a controller on the host drives the device emulator over a
 //! pseudo-terminal in lockstep, and every tick equals the in-process `Simulation` bit for bit.
 
-use contact_core::controller::{Controller, Feedback, Kinematics, Mode};
+use contact_core::controller::{Controller, Feedback, Mode};
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::{Pulse, SimConfig, Simulation};
-use contact_io::emulator::{Emulator, EmulatorConfig, EndReason};
+use contact_io::emulator::{Emulator, EmulatorConfig, SessionEnd};
 use contact_io::hal::Rig;
 use contact_io::serial::SerialRig;
 use std::time::{Duration, Instant};
 
 fn controller(cfg: &SimConfig<f64>) -> Controller<f64> {
-    let kinematics = Kinematics {
-        link_length: cfg.plant.link.length,
-        tachometer_gain: cfg.plant.sensors.tachometer.gain,
-    };
+    let kinematics = cfg.plant.kinematics();
     Controller::new(&cfg.controller, &kinematics, cfg.dt).unwrap()
 }
 

@@ -1,12 +1,10 @@
 //! The loop runner over the serial backend: lockstep runs equal the in-process `Simulation`
 //! bit for bit, and link faults end the run with a typed reason after a zero-torque STOP.
 
-use contact_core::controller::{Controller, Feedback, Kinematics};
+use contact_core::controller::{Controller, Feedback};
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::{SimConfig, Simulation};
-use contact_io::emulator::{
-    Emulator, EmulatorConfig, EmulatorReport, EndReason as DeviceEnd, Faults,
-};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, SessionEnd};
 use contact_io::hal::ErrorKind;
 use contact_io::runner::{LoopPacing, Phase, RunEnd, RunSummary, Runner, RunnerConfig};
 use contact_io::serial::SerialRig;
@@ -18,10 +16,7 @@ fn cfg() -> SimConfig<f64> {
 }
 
 fn controller(cfg: &SimConfig<f64>) -> Controller<f64> {
-    let kinematics = Kinematics {
-        link_length: cfg.plant.link.length,
-        tachometer_gain: cfg.plant.sensors.tachometer.gain,
-    };
+    let kinematics = cfg.plant.kinematics();
     Controller::new(&cfg.controller, &kinematics, cfg.dt).unwrap()
 }
 

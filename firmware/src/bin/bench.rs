@@ -14,7 +14,7 @@
 #![no_std]
 #![no_main]
 
-use contact_core::controller::{Controller, Feedback, Kinematics, Measurement, Mode, Output};
+use contact_core::controller::{Controller, Feedback, Measurement, Mode, Output};
 use contact_core::plant::Plant;
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::SimConfig;
@@ -99,10 +99,7 @@ fn plant_period(p: &mut Plant<f32>, command: f32) -> Measurement<f32> {
 #[inline(never)]
 fn cost(out: &mut Console, counter: &Counter, surface: Surface, feedback: Feedback) {
     let cfg = config(surface, feedback);
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let (Ok(mut plant), Ok(mut controller)) = (
         Plant::new(&cfg.plant, cfg.dt as f32),
         Controller::new(&cfg.controller, &kinematics, cfg.dt),

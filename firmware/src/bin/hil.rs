@@ -20,7 +20,7 @@
 #![no_std]
 #![no_main]
 
-use contact_core::controller::{Controller, Feedback, Kinematics, Measurement};
+use contact_core::controller::{Controller, Feedback, Measurement};
 use contact_core::scenario::{self, Surface};
 use contact_firmware::config::{LOST_PERIODS, SILENT_PERIODS};
 use contact_firmware::console::Console;
@@ -151,10 +151,7 @@ fn main() -> ! {
     let mut uart = Uart0::new();
 
     let cfg = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let Ok(mut controller) = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt) else {
         out.str("hil error=controller_config\n");
         exit(false)

@@ -35,7 +35,7 @@ pub use environment::{ContactModel, Environment};
 pub use link::Link;
 pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer, MAX_SENSOR_SCALE};
 
-use crate::controller::Measurement;
+use crate::controller::{Kinematics, Measurement};
 use crate::error::{check, Error};
 use crate::rng::Noise;
 use integrate::{Dynamics, Eval, ForceLaw, Law, X};
@@ -87,6 +87,18 @@ impl<T: Float> Default for PlantConfig<T> {
             gap: c(5e-3),
             approach_speed: c(0.195),
             seed: 0,
+        }
+    }
+}
+
+impl<T: Float> PlantConfig<T> {
+    /// What the controller must know of this rig: the link length and the tachometer gain (in
+    /// `f64`, the controller's design precision; a value `f64` cannot hold is NaN, which
+    /// [`Kinematics::validate`] refuses naming it).
+    pub fn kinematics(&self) -> Kinematics {
+        Kinematics {
+            link_length: self.link.length.to_f64().unwrap_or(f64::NAN),
+            tachometer_gain: self.sensors.tachometer.gain.to_f64().unwrap_or(f64::NAN),
         }
     }
 }

@@ -22,8 +22,8 @@ const STACK_LIMIT: u64 = 8 * 1024;
 const INSN_LIMIT: u64 = 200;
 
 fn repo() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    root.canonicalize().unwrap_or(root)
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    root.canonicalize().unwrap_or_else(|_| root.to_path_buf())
 }
 
 /// Every program of `firmware/src/bin` and the cargo profile it is built with: `bench`
@@ -610,13 +610,13 @@ fn target_instruction_mix_gives_cycle_estimate() {
 
 // ---- hardware in the loop: the firmware's controller against the host's device emulator ----
 
-use contact_core::controller::{Controller, Kinematics, Measurement};
+use contact_core::controller::{Controller, Measurement};
 use contact_core::plant::Plant;
 use contact_core::sim::{TickRecord, Truth};
-use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, SessionEnd};
 use contact_io::recorder::{run_metadata, Recorder, RecorderOptions, StateMsg};
 use contact_io::serial::Port;
-use contact_io::wire::{CommandFrame, Decoder, DeviceMsg, HostMsg, SensorFrame};
+use contact_io::wire::{CommandFrame, ControllerMsg, Decoder, RigMsg, SensorFrame};
 use std::io::{self, Read, Write};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
@@ -808,10 +808,7 @@ fn commands_missing(ticks: u64, missed: &[u64]) -> Vec<f64> {
     let rig = rig_f64();
     let cfg = steel_f32();
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
     let (mut command, mut out) = (0.0f64, Vec::new());
     for k in 0..ticks {
@@ -838,10 +835,7 @@ fn in_process(ticks: usize) -> Vec<(Measurement<f64>, f64, TickRecord<f64>)> {
     let rig = rig_f64();
     let cfg = steel_f32();
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
     let mut out = Vec::new();
     for k in 0..ticks {
