@@ -10,10 +10,12 @@ use contact_core::sim::Simulation;
 
 /// The reference sub-step count.
 const REFERENCE: u32 = 80;
-/// Largest relative peak-force error at the rig's sub-steps.
-const PEAK_TOL: f64 = 1e-2;
-/// Largest relative oscillation-frequency error at the rig's sub-steps.
-const FREQ_TOL: f64 = 1e-2;
+/// Largest relative peak-force error at the rig's sub-steps (a margin of a few times over the
+/// worst run, steel with velocity feedback).
+const PEAK_TOL: f64 = 1e-4;
+/// Largest relative oscillation-frequency error at the rig's sub-steps (the worst run is
+/// further inside it).
+const FREQ_TOL: f64 = 1e-4;
 
 fn run(surface: Surface, feedback: Feedback, substeps: u32) -> Report<f64> {
     let mut cfg = paper::<f64>(surface, feedback);
