@@ -14,13 +14,11 @@ fn example(name: &str) -> PathBuf {
 
 #[test]
 fn help_and_errors() {
-    for name in ["tick_profile"] {
-        let path = example(name);
-        assert!(path.exists(), "{} not built", path.display());
-        let help = Command::new(&path).arg("--help").output().expect("runs");
-        assert!(help.status.success(), "{name} --help");
-        assert!(String::from_utf8_lossy(&help.stdout).contains("Usage:"));
-        let bad = Command::new(&path).arg("--bogus").output().expect("runs");
-        assert_eq!(bad.status.code(), Some(2), "{name} --bogus");
-    }
+    let path = example("tick_profile");
+    assert!(path.exists(), "{} not built", path.display());
+    let help = Command::new(&path).arg("--help").output().expect("runs");
+    assert!(help.status.success(), "tick_profile --help");
+    assert!(String::from_utf8_lossy(&help.stdout).contains("Usage:"));
+    let bad = Command::new(&path).arg("--bogus").output().expect("runs");
+    assert_eq!(bad.status.code(), Some(2), "tick_profile --bogus");
 }
