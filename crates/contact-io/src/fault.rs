@@ -161,7 +161,7 @@ impl<R: Simulated> Simulated for FaultRig<R> {
     fn truth(&self) -> Truth<f64> {
         self.inner.truth()
     }
-    fn energy(&self) -> EnergyTerms<f64> {
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
         self.inner.energy()
     }
 }

@@ -22,8 +22,11 @@ pub trait Simulated {
     fn disturbance(&self) -> f64;
     /// The plant's true state at this tick.
     fn truth(&self) -> Truth<f64>;
-    /// The energy terms of eqs. (5)-(6) so far, for the metrics' energy balance.
-    fn energy(&self) -> EnergyTerms<f64>;
+    /// The energy terms of eqs. (5)-(6) so far, for the metrics' energy balance, when the
+    /// backend integrates them (a replayed loop may not).
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
+        None
+    }
 }
 
 impl<T: Simulated + ?Sized> Simulated for &mut T {
@@ -33,7 +36,7 @@ impl<T: Simulated + ?Sized> Simulated for &mut T {
     fn truth(&self) -> Truth<f64> {
         T::truth(self)
     }
-    fn energy(&self) -> EnergyTerms<f64> {
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
         T::energy(self)
     }
 }
@@ -123,7 +126,7 @@ impl Simulated for SimRig {
         Truth::of(self.plant.state())
     }
 
-    fn energy(&self) -> EnergyTerms<f64> {
-        contact_core::sim::energy_terms(&self.plant)
+    fn energy(&self) -> Option<EnergyTerms<f64>> {
+        Some(contact_core::sim::energy_terms(&self.plant))
     }
 }

@@ -13,6 +13,7 @@ use contact_core::controller::Measurement;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use contact_io::hal::{ErrorType, Rig};
 use contact_io::recorder::{self, Recorder, RecorderOptions};
+use contact_io::sim::Simulated;
 use contact_io::{IoError, Runner, RunnerConfig};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -86,15 +87,18 @@ impl Rig for Replay<'_> {
     fn stop(&mut self) -> Result<(), Infallible> {
         Ok(())
     }
+}
 
-    fn disturbance(&self) -> Option<f64> {
+/// The loop's plant is simulated: its true state is known (its energy terms are not).
+impl Simulated for Replay<'_> {
+    fn disturbance(&self) -> f64 {
         // The time as `simulate` computes it, so a pulse covers the same ticks.
         let t = self.tick as f64 * self.dt;
-        Some(self.disturbance.map_or(0.0, |p| p.at(t)))
+        self.disturbance.map_or(0.0, |p| p.at(t))
     }
 
-    fn truth(&self) -> Option<Truth<f64>> {
-        Some(Truth {
+    fn truth(&self) -> Truth<f64> {
+        Truth {
             theta: self.at(5),
             omega: self.at(6),
             alpha: self.at(7),
@@ -107,7 +111,7 @@ impl Rig for Replay<'_> {
                 .get(self.tick)
                 .copied()
                 .unwrap_or(false),
-        })
+        }
     }
 }
 
@@ -193,7 +197,7 @@ fn replay(
             RecorderOptions::default(),
         )?),
     };
-    let summary = runner.run(rig, &mut controller, recorder, |r| trace.push(r))?;
+    let summary = runner.run_simulated(rig, &mut controller, recorder, |r| trace.push(r))?;
     Ok((summary, controller.fault()))
 }
 

@@ -381,7 +381,7 @@ impl std::error::Error for StartError {
 struct Observed {
     disturbance: f64,
     truth: Truth<f64>,
-    energy: EnergyTerms<f64>,
+    energy: Option<EnergyTerms<f64>>,
 }
 
 /// What [`Runner::start`] set up, undone by [`Runner::finish`].
@@ -521,7 +521,7 @@ impl TickLoop {
         let observed = observe(rig);
         let disturbance = observed.map_or(0.0, |o| o.disturbance);
         let truth = observed.map(|o| o.truth);
-        let energy = observed.map(|o| o.energy);
+        let energy = observed.and_then(|o| o.energy);
         let force_desired = self.config.force.at(t);
         let output = controller.update(&measurement, force_desired);
         rig.write(output.command)
