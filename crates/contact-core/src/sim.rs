@@ -117,6 +117,18 @@ impl<T: Float> SimConfig<T> {
     }
 }
 
+impl<T: Float + Default> SimConfig<T> {
+    /// The controller of this loop, as [`Simulation::new`] builds it: the controller settings
+    /// with the rig's link length and tachometer gain and the period `dt`. A controller stepped
+    /// by another loop (another plant, a Python driver) is built here so it is the same one.
+    ///
+    /// # Errors
+    /// As [`Controller::new`]; the run-level fields are checked by [`SimConfig::validate`].
+    pub fn build_controller(&self) -> Result<Controller<T>, Error> {
+        Controller::new(&self.controller, &self.plant.kinematics(), self.dt)
+    }
+}
+
 /// What the plant really did at a tick (not seen by the controller).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Truth<T> {
@@ -199,8 +211,7 @@ impl<T: Float + Default> Simulation<T> {
         config.validate()?;
         let dt_t = T::from(config.dt).ok_or(Error::NonFinite { param: "dt" })?;
         let plant = Plant::new(&config.plant, dt_t)?;
-        let controller =
-            Controller::new(&config.controller, &config.plant.kinematics(), config.dt)?;
+        let controller = config.build_controller()?;
         let metrics = Metrics::new(MetricsConfig::new(config.force.f_d, dt_t))?;
         Ok(Self {
             config: *config,

@@ -136,7 +136,7 @@ pub struct RunOutput {
 
 /// The controller of a [`SimConfig`], as [`contact_core::sim::Simulation`] builds it.
 pub fn controller_for(config: &SimConfig<f64>) -> Result<Controller<f64>, contact_core::Error> {
-    Controller::new(&config.controller, &config.plant.kinematics(), config.dt)
+    config.build_controller()
 }
 
 /// Simulate `config` through the traits and the runner (unpaced), optionally recording to
