@@ -238,6 +238,17 @@ impl PyControllers {
             Desired::All(x) => Ok(*x),
             Desired::Each(c) => Err(Some(c.slice())),
         };
+        // Checked when each column was made; kept here so the loop can never index past one.
+        let each = if let Err(Some(e)) = f_d { e.len() } else { n };
+        if input.iter().any(|c| c.len() != n) || each != n || slot.len() != n {
+            return Err(errors::raise(
+                py,
+                Exc::Shape,
+                format!("every array must have shape ({n},)"),
+                None,
+                None,
+            ));
+        }
         let (controllers, events) = (&mut self.controllers, &mut self.events);
         let (fp, dt) = (&self.force, self.dt);
         py.detach(|| step_all(controllers, events, fp, dt, input, f_d, slot));
