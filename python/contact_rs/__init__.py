@@ -57,6 +57,7 @@ from ._contact_rs import (
     spectral_radius,
     tustin,
 )
+from ._executor import grid_dict as _grid_dict
 from ._executor import sweep_on as _sweep_on
 from .exceptions import (
     AboveNyquistError,
@@ -174,9 +175,11 @@ def sweep(
     rows (default: about 64 chunks of 16 to 10,000 runs), each chunk runs the Rust sweep on a
     worker (``threads`` threads per chunk, default 1), and the result is identical to the
     local sweep's, column for column. A chunk that fails is submitted once more; a second
-    failure raises :class:`ChunkError`. Ctrl-C cancels the chunks not finished. Each chunk
-    builds its own thread pool, so a ``ProcessPoolExecutor`` works with any start method
-    (``fork`` included, after sweeps in the parent).
+    failure raises :class:`ChunkError`, as do a result that is not its chunk's rows (checked
+    before it is joined) and a chunk the executor cancels. Ctrl-C cancels the chunks not
+    finished. Sweeps work in a forked child (a child builds a thread pool of its own), so a
+    ``ProcessPoolExecutor`` works with any start method (``fork`` included, after sweeps in the
+    parent).
 
     ``rows=range(start, stop)`` runs only those consecutive rows of the grid (the unit of work
     of a chunk; ``SweepResult.concat`` joins such parts).
@@ -229,7 +232,7 @@ def sweep(
             err.field, err.value = "chunk_size", chunk_size
             raise err
         return _contact_rs.sweep(
-            scenario, dict(grid), traces=traces, threads=threads, progress=callback, rows=rows
+            scenario, _grid_dict(grid), traces=traces, threads=threads, progress=callback, rows=rows
         )
     finally:
         if bar is not None:

@@ -393,6 +393,9 @@ class SweepResult:
     @staticmethod
     def concat(parts: Sequence[SweepResult]) -> SweepResult:
         """The results of consecutive row ranges of one sweep, joined in order."""
+    def _digest(self) -> str: ...
+    def _axis_columns(self, start: int, stop: int) -> dict[str, npt.NDArray[Any]]: ...
+    def _row_scenario(self, i: int) -> Scenario: ...
     def _part(
         self,
         rows: range | tuple[int, int],

@@ -159,10 +159,12 @@ def test_a_bad_pickle_state_is_refused() -> None:
     run = cr.simulate(cr.Scenario.paper("steel", "integral", duration=0.05))
     ctor, (state,) = run.__reduce__()
     short = dict(state, force=state["force"][:-1])
-    with pytest.raises(ValueError, match="differ in length"):
+    with pytest.raises(cr.ConfigError, match=r"force.*49 values beside 50 times") as e:
         ctor(short)
-    with pytest.raises(KeyError):
+    assert e.value.field == "force"
+    with pytest.raises(cr.ConfigError, match="missing") as e:
         ctor({k: v for k, v in state.items() if k != "t"})
+    assert e.value.field == "t"
 
 
 def test_the_documented_replay_recipe_runs_as_pasted(tmp_path: pathlib.Path) -> None:

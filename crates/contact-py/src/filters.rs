@@ -1,6 +1,7 @@
 //! `tustin`: the bilinear design of contact-core's filter module for any continuous transfer
 //! function up to order 8, returning numpy coefficient arrays.
 
+use crate::bounded;
 use crate::errors::{self, Exc};
 use contact_core::filter::{Iir, TransferFunction};
 use contact_core::Error;
@@ -10,12 +11,18 @@ use pyo3::prelude::*;
 /// Coefficient bound: order 8.
 const M: usize = 9;
 
-/// A 1-D float array from any array-like, or a `DtypeError` / `ShapeError` naming `param`.
+/// A 1-D float array from any array-like, or a `DtypeError` / `ShapeError` naming `param`
+/// (a `FieldTypeError` for a set or mapping, or a container whose length lies: see
+/// [`bounded::ordered`]).
 pub fn float_vector(obj: &Bound<'_, PyAny>, param: &str) -> PyResult<Vec<f64>> {
     let py = obj.py();
     let np = py.import("numpy")?;
     let shown = || errors::shown(obj);
-    let arr = np.call_method1("asarray", (obj,)).map_err(|_| {
+    let items = bounded::ordered(obj, param)?;
+    let arr = np.call_method1("asarray", (&items,)).map_err(|e| {
+        if bounded::passes_through(py, &e) {
+            return e;
+        }
         errors::raise(
             py,
             Exc::Dtype,

@@ -3,6 +3,7 @@
 //! module; `_contact_rs.pyi` documents it.
 
 mod analysis;
+mod bounded;
 mod budget;
 mod controller;
 mod controllers;

@@ -2,11 +2,15 @@
 //! back from a recording): the per-tick channels as numpy arrays, the metrics and the mode
 //! events. `run` (simulate) and `record` (MCAP) both build on it; it depends on neither.
 
+use crate::controller::MODES;
+use crate::errors::{self, Exc};
+use crate::metrics::{METRICS, VERDICTS};
 use crate::scenario::PyScenario;
 use crate::trace::{Trace, CHANNELS};
+use contact_core::controller::Cause;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyFloat, PyInt, PyList};
 
 /// The result of one closed-loop run: per-tick numpy arrays (one row per 1 ms control period),
 /// the metrics and the mode events.
@@ -137,6 +141,18 @@ impl PyRun {
     }
 }
 
+impl PyRun {
+    /// The scenario that produced the run, if known.
+    pub fn scenario(&self) -> Option<&Py<PyScenario>> {
+        self.scenario.as_ref()
+    }
+
+    /// The metrics dict.
+    pub fn metrics(&self) -> &Py<PyDict> {
+        &self.metrics
+    }
+}
+
 #[pymethods]
 impl PyRun {
     /// Force error f_d - f_f, N (the third panel of the paper's figures).
@@ -178,17 +194,39 @@ impl PyRun {
         Ok((ctor, (state,)))
     }
 
-    /// A `Run` from the state `__reduce__` gives (for pickle).
+    /// A `Run` from the state `__reduce__` gives (for pickle), checked as [`check_state`]
+    /// says: a state that no run can have is refused (a `ConfigError` naming the key).
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let py = state.py();
+        let bad = |k: &str, why: String| {
+            errors::raise(
+                py,
+                Exc::Config,
+                format!("Run state[{k:?}]: {why}"),
+                Some(k),
+                None,
+            )
+        };
+        for k in state.keys() {
+            let known = k
+                .extract::<String>()
+                .is_ok_and(|k| STATE.contains(&k.as_str()) || CHANNELS.contains(&k.as_str()));
+            if !known {
+                let name = k.str().map(|s| s.to_string()).unwrap_or_default();
+                return Err(bad(&name, "not a key of a Run's state".into()));
+            }
+        }
         let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
-            state.get_item(k)?.ok_or_else(|| {
-                pyo3::exceptions::PyKeyError::new_err(format!("Run state has no {k:?}"))
-            })
+            state.get_item(k)?.ok_or_else(|| bad(k, "missing".into()))
         };
         let f = |k: &str| -> PyResult<Py<PyArray1<f64>>> {
-            Ok(item(k)?.cast_into::<PyArray1<f64>>()?.unbind())
+            Ok(item(k)?
+                .cast_into::<PyArray1<f64>>()
+                .map_err(|_| bad(k, "must be a one-dimensional float64 array".into()))?
+                .unbind())
         };
+        let typed = |k: &str, what: &str| bad(k, format!("must be {what}"));
         let run = Self {
             t: f("t")?,
             force: f("force")?,
@@ -197,7 +235,10 @@ impl PyRun {
             position: f("position")?,
             velocity: f("velocity")?,
             acceleration: f("acceleration")?,
-            mode: item("mode")?.cast_into::<PyArray1<u8>>()?.unbind(),
+            mode: item("mode")?
+                .cast_into::<PyArray1<u8>>()
+                .map_err(|_| typed("mode", "a one-dimensional uint8 array"))?
+                .unbind(),
             f_e: f("f_e")?,
             theta: f("theta")?,
             omega: f("omega")?,
@@ -205,23 +246,23 @@ impl PyRun {
             u_p: f("u_p")?,
             u_v: f("u_v")?,
             u_a: f("u_a")?,
-            metrics: item("metrics")?.cast_into::<PyDict>()?.unbind(),
-            events: item("events")?.cast_into::<PyList>()?.unbind(),
-            scenario: item("scenario")?.extract::<Option<Py<PyScenario>>>()?,
-            info: item("info")?.cast_into::<PyDict>()?.unbind(),
+            metrics: item("metrics")?
+                .cast_into_exact::<PyDict>()
+                .map_err(|_| typed("metrics", "a dict"))?
+                .unbind(),
+            events: item("events")?
+                .cast_into_exact::<PyList>()
+                .map_err(|_| typed("events", "a list"))?
+                .unbind(),
+            scenario: item("scenario")?
+                .extract::<Option<Py<PyScenario>>>()
+                .map_err(|_| typed("scenario", "a Scenario or None"))?,
+            info: item("info")?
+                .cast_into_exact::<PyDict>()
+                .map_err(|_| typed("info", "a dict"))?
+                .unbind(),
         };
-        let py = state.py();
-        let n = run.t.bind(py).len();
-        let same = run
-            .float_channels()
-            .iter()
-            .all(|(_, a)| a.bind(py).len() == n)
-            && run.mode.bind(py).len() == n;
-        if !same {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "Run state arrays differ in length",
-            ));
-        }
+        check_state(py, &run).map_err(|(k, why)| bad(k, why))?;
         Ok(run)
     }
 
@@ -247,4 +288,90 @@ impl PyRun {
             self.events.bind(py).len()
         ))
     }
+}
+
+/// The keys of a `Run`'s pickled state besides its [`CHANNELS`].
+const STATE: [&str; 4] = ["metrics", "events", "scenario", "info"];
+
+/// What every run holds, whichever way it was made: channels of one length, mode codes of
+/// [`Mode`], times finite and strictly increasing, the [`METRICS`] (numbers or None, a
+/// verdict of [`VERDICTS`]) and mode events at ticks of the run, in order, between modes.
+/// The error names the state key at fault.
+fn check_state(py: Python<'_>, run: &PyRun) -> Result<(), (&'static str, String)> {
+    let n = run.t.bind(py).len();
+    for (name, a) in run.float_channels() {
+        if a.bind(py).len() != n {
+            return Err((
+                name,
+                format!("{} values beside {n} times", a.bind(py).len()),
+            ));
+        }
+    }
+    let mode = run
+        .mode
+        .bind(py)
+        .to_vec()
+        .map_err(|e| ("mode", e.to_string()))?;
+    if mode.len() != n {
+        return Err(("mode", format!("{} values beside {n} times", mode.len())));
+    }
+    if let Some(m) = mode.iter().find(|&&m| usize::from(m) >= MODES.len()) {
+        return Err(("mode", format!("mode code {m} (there are {})", MODES.len())));
+    }
+    let t = run.t.bind(py).to_vec().map_err(|e| ("t", e.to_string()))?;
+    if t.iter().any(|x| !x.is_finite()) || t.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(("t", "times must be finite and strictly increasing".into()));
+    }
+    let metrics = run.metrics.bind(py);
+    let names: Vec<String> = metrics
+        .keys()
+        .iter()
+        .map(|k| k.extract::<String>().unwrap_or_default())
+        .collect();
+    if names != METRICS {
+        return Err(("metrics", format!("keys {names:?} instead of {METRICS:?}")));
+    }
+    for (k, v) in metrics.iter() {
+        let ok = if k.extract::<String>().is_ok_and(|k| k == "verdict") {
+            v.extract::<String>()
+                .is_ok_and(|v| VERDICTS.contains(&v.as_str()))
+        } else {
+            v.is_none() || v.is_exact_instance_of::<PyFloat>() || v.is_exact_instance_of::<PyInt>()
+        };
+        if !ok {
+            return Err(("metrics", format!("{k} = {}", crate::errors::shown(&v))));
+        }
+    }
+    let mut last: Option<u64> = None;
+    for e in run.events.bind(py).iter() {
+        let event = || -> Option<(u64, f64, String, String, String)> {
+            let d = e.cast_exact::<PyDict>().ok()?;
+            let get = |k: &str| d.get_item(k).ok().flatten();
+            (d.len() == 5).then_some(())?;
+            Some((
+                get("tick")?.extract().ok()?,
+                get("t")?.extract().ok()?,
+                get("from")?.extract().ok()?,
+                get("to")?.extract().ok()?,
+                get("cause")?.extract().ok()?,
+            ))
+        };
+        let shown = || crate::errors::shown(&e);
+        let Some((tick, time, from, to, cause)) = event() else {
+            return Err(("events", format!("{} is not a mode event", shown())));
+        };
+        let in_order = last.is_none_or(|l| tick >= l) && (tick as usize) < n.max(1);
+        let named = MODES.contains(&from.as_str())
+            && MODES.contains(&to.as_str())
+            && from != to
+            && Cause::from_name(&cause).is_some();
+        if !in_order || !named || !time.is_finite() {
+            return Err((
+                "events",
+                format!("{} is not a mode event of this run", shown()),
+            ));
+        }
+        last = Some(tick);
+    }
+    Ok(())
 }

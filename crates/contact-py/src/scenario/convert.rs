@@ -1,10 +1,11 @@
 //! Python values to field values and back, checked against the field's [`Kind`]: the only
 //! place that runs Python code (`__float__`, `__index__`, iterators) on a value.
 
+use crate::bounded;
 use crate::errors::{self, Exc};
 use crate::fields::{Field, Kind, Value};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyFloat, PyInt, PyString, PyTuple};
+use pyo3::types::{PyBool, PyComplex, PyFloat, PyInt, PyString, PyTuple};
 
 /// Python value of a field value.
 pub fn to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
@@ -38,20 +39,40 @@ fn type_error(py: Python<'_>, field: &Field, obj: &Bound<'_, PyAny>) -> PyErr {
 }
 
 /// Coefficients read from an iterable: at most [`MAX_COEFFICIENTS`] of them are drawn, so an
-/// endless iterator is refused instead of filling memory.
-fn coefficients(obj: &Bound<'_, PyAny>) -> Option<Vec<f64>> {
-    if obj.is_instance_of::<PyString>() {
-        return None;
+/// endless iterator is refused instead of filling memory; a set or mapping is refused (its
+/// order is not the order of the powers). `Ok(None)`: not coefficients; an exception that must
+/// pass through ([`bounded::passes_through`]) propagates as it is.
+fn coefficients(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+    let py = obj.py();
+    if obj.is_instance_of::<PyString>() || bounded::is_unordered(obj)? {
+        return Ok(None);
     }
-    let mut out = Vec::new();
-    for item in obj.try_iter().ok()? {
-        let item = item.ok()?;
-        if out.len() == MAX_COEFFICIENTS || is_bool(&item) {
-            return None;
+    let through = |e: PyErr| {
+        if bounded::passes_through(py, &e) {
+            Err(e)
+        } else {
+            Ok(None)
         }
-        out.push(number(&item)?);
+    };
+    let iter = match obj.try_iter() {
+        Ok(it) => it,
+        Err(e) => return through(e),
+    };
+    let mut out = Vec::new();
+    for item in iter {
+        let item = match item {
+            Ok(item) => item,
+            Err(e) => return through(e),
+        };
+        if out.len() == MAX_COEFFICIENTS || is_bool(&item) {
+            return Ok(None);
+        }
+        match number(&item)? {
+            Some(x) => out.push(x),
+            None => return Ok(None),
+        }
     }
-    Some(out)
+    Ok(Some(out))
 }
 
 /// More coefficients than any law can hold (order 8, the bound of `tustin`), so a longer
@@ -67,27 +88,53 @@ fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
             .is_ok_and(|n| n.to_str().is_ok_and(|n| n == "bool_" || n == "bool"))
 }
 
-/// A real number (`float`, `int`, `numpy.float64`, anything with `__float__` or
-/// `__index__`), refusing `bool` and `str`.
-fn number(obj: &Bound<'_, PyAny>) -> Option<f64> {
-    if is_bool(obj) || obj.is_instance_of::<PyString>() {
-        None
-    } else {
-        obj.extract::<f64>().ok()
+/// A complex number of any kind: Python's `complex`, a numpy complex scalar (whose
+/// `__float__` would give its real part) or a complex 0-d array.
+fn is_complex(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if obj.is_instance_of::<PyComplex>() {
+        return Ok(true);
     }
+    let py = obj.py();
+    let numbers = py.import("numbers")?;
+    if obj.is_instance(&numbers.getattr("Complex")?)?
+        && !obj.is_instance(&numbers.getattr("Real")?)?
+    {
+        return Ok(true);
+    }
+    let np = py.import("numpy")?;
+    if obj.is_instance(&np.getattr("ndarray")?)? || obj.is_instance(&np.getattr("generic")?)? {
+        let kind: String = obj.getattr("dtype")?.getattr("kind")?.extract()?;
+        return Ok(kind == "c");
+    }
+    Ok(false)
 }
 
-/// An exception to show as "the value of `field` is of the wrong type", or `None` when the
-/// conversion failed on something the caller must see as it is (Ctrl-C, `MemoryError`).
-fn passes_through(py: Python<'_>, err: &PyErr) -> bool {
-    !err.is_instance_of::<pyo3::exceptions::PyException>(py)
-        || err.is_instance_of::<pyo3::exceptions::PyMemoryError>(py)
+/// A real number (`float`, `int`, `numpy.float64`, anything with `__float__` or
+/// `__index__`), refusing `bool`, `str` and complex numbers (`Ok(None)`); an exception that
+/// must pass through ([`bounded::passes_through`]) propagates as it is.
+fn number(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+    // Floats (numpy's too) and ints first: no module lookups per value of a long axis.
+    let plain = obj.is_instance_of::<PyFloat>() || (obj.is_instance_of::<PyInt>() && !is_bool(obj));
+    if !plain && (is_bool(obj) || obj.is_instance_of::<PyString>() || is_complex(obj)?) {
+        return Ok(None);
+    }
+    match obj.extract::<f64>() {
+        Ok(x) => Ok(Some(x)),
+        Err(e) if bounded::passes_through(obj.py(), &e) => Err(e),
+        Err(_) => Ok(None),
+    }
 }
 
 /// An integer field with `operator.index` semantics: `int` and its subclasses, or an object
 /// whose `__index__` returns an `int` (numpy integers); `bool` is refused, as it is for floats.
 fn integer(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
     let py = obj.py();
+    // A plain int first: no type-name lookup per value of a long axis.
+    if obj.is_exact_instance_of::<PyInt>() {
+        if let Ok(x) = obj.extract::<u64>() {
+            return Ok(x);
+        }
+    }
     if is_bool(obj) {
         return Err(type_error(py, field, obj));
     }
@@ -100,7 +147,7 @@ fn integer(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
             .and_then(|m| m.getattr("index"))
             .and_then(|index| index.call1((obj,)))
             .map_err(|e| {
-                if passes_through(py, &e) {
+                if bounded::passes_through(py, &e) {
                     e
                 } else {
                     let err = type_error(py, field, obj);
@@ -127,7 +174,7 @@ pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     let py = obj.py();
     let bad = || type_error(py, field, obj);
     let float = |o: &Bound<'_, PyAny>| -> PyResult<f64> {
-        number(o).ok_or_else(|| {
+        number(o)?.ok_or_else(|| {
             if o.is_instance_of::<PyInt>() && !is_bool(o) {
                 let r = errors::shown(o);
                 errors::raise(
@@ -161,13 +208,20 @@ pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
                 .to_owned(),
         ),
         Kind::Tf => {
-            if obj.is_instance_of::<PyString>() {
+            if obj.is_instance_of::<PyString>() || bounded::is_unordered(obj)? {
                 return Err(bad());
             }
+            let through = |e: PyErr| {
+                if bounded::passes_through(py, &e) {
+                    e
+                } else {
+                    bad()
+                }
+            };
             // (num, den): draw at most three items, so an endless iterator is refused.
             let mut parts: Vec<Bound<'_, PyAny>> = Vec::with_capacity(2);
-            for item in obj.try_iter().map_err(|_| bad())? {
-                parts.push(item.map_err(|_| bad())?);
+            for item in obj.try_iter().map_err(through)? {
+                parts.push(item.map_err(through)?);
                 if parts.len() > 2 {
                     break;
                 }
@@ -175,8 +229,8 @@ pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
             if parts.len() != 2 {
                 return Err(bad());
             }
-            let num = coefficients(&parts[0]).ok_or_else(bad)?;
-            let den = coefficients(&parts[1]).ok_or_else(bad)?;
+            let num = coefficients(&parts[0])?.ok_or_else(bad)?;
+            let den = coefficients(&parts[1])?.ok_or_else(bad)?;
             Value::Tf(num, den)
         }
     })

@@ -22,9 +22,36 @@ use pyo3::types::{PyDict, PyFloat, PyType};
 /// A complete configuration of one closed-loop run: the rig (link, sensors, actuator), the
 /// environment, the controller (laws, feedback, thresholds) and the desired-force profile.
 #[pyclass(module = "contact_rs._contact_rs", name = "Scenario", eq)]
-#[derive(Clone, PartialEq)]
+#[derive(Clone)]
 pub struct PyScenario {
     pub config: Config,
+}
+
+impl PartialEq for PyScenario {
+    /// Equal when every field is: a NaN equals a NaN (a scenario equals its copy, its pickle
+    /// and its `repr` evaluated back), and `0.0` equals `-0.0`, as floats compare.
+    fn eq(&self, other: &Self) -> bool {
+        FIELDS
+            .iter()
+            .all(|f| same_value(&(f.get)(&self.config), &(f.get)(&other.config)))
+    }
+}
+
+/// Field values equal as Python compares them, except that a NaN equals a NaN.
+pub fn same_value(a: &Value, b: &Value) -> bool {
+    let same = |x: f64, y: f64| x == y || (x.is_nan() && y.is_nan());
+    match (a, b) {
+        (Value::F(x), Value::F(y)) => same(*x, *y),
+        (Value::Tf(n, d), Value::Tf(m, e)) => {
+            n.len() == m.len()
+                && d.len() == e.len()
+                && n.iter()
+                    .zip(m)
+                    .chain(d.iter().zip(e))
+                    .all(|(x, y)| same(*x, *y))
+        }
+        (a, b) => a == b,
+    }
 }
 
 fn surface(py: Python<'_>, name: &str) -> PyResult<Surface> {

@@ -61,6 +61,20 @@ pub(super) fn field_column<'py>(
     })
 }
 
+/// The swept fields' columns of rows `rows`, in grid order.
+pub(super) fn axis_columns<'py>(
+    py: Python<'py>,
+    grid: &Grid,
+    rows: Range<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let columns = PyDict::new(py);
+    for (k, a) in grid.axes.iter().enumerate() {
+        let vals = rows.clone().map(|i| a.values.get(grid.index(i, k)));
+        columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
+    }
+    Ok(columns)
+}
+
 /// The columns of rows `rows`: the swept fields in grid order, then every metric.
 pub(super) fn collect<'py>(
     py: Python<'py>,
@@ -68,23 +82,20 @@ pub(super) fn collect<'py>(
     rows: Range<usize>,
     outs: &[Out],
 ) -> PyResult<Bound<'py, PyDict>> {
-    let columns = PyDict::new(py);
-    for (k, a) in grid.axes.iter().enumerate() {
-        let vals = rows.clone().map(|i| a.values.get(grid.index(i, k)));
-        columns.set_item(a.field.name, field_column(py, a.field, vals)?)?;
-    }
+    let columns = axis_columns(py, grid, rows)?;
     // Column by column straight from the runs' results (no second copy of every row).
     let np = py.import("numpy")?;
     for (j, name) in METRICS.iter().enumerate() {
-        match outs.first().map(|o| o.metric(j)) {
-            Some(Metric::U(_)) => {
+        // By name, not from a run: an empty sweep has none, and its columns keep their dtypes.
+        match *name {
+            "bounces" | "samples" => {
                 let v: Vec<u64> = outs
                     .iter()
                     .map(|o| if let Metric::U(x) = o.metric(j) { x } else { 0 })
                     .collect();
                 columns.set_item(name, v.into_pyarray(py))?;
             }
-            Some(Metric::V(_)) => {
+            "verdict" => {
                 let codes = outs
                     .iter()
                     .map(|o| match o.metric(j) {
@@ -109,22 +120,6 @@ pub(super) fn collect<'py>(
                 columns.set_item(name, v.into_pyarray(py))?;
             }
         }
-    }
-    if outs.is_empty() {
-        // Keep every metric column present (empty, with its dtype) for an empty sweep.
-        for name in METRICS {
-            if !columns.contains(name)? {
-                let empty = match name {
-                    "bounces" | "samples" => Vec::<u64>::new().into_pyarray(py).into_any(),
-                    "verdict" => np
-                        .call_method1("asarray", (VERDICTS.to_vec(),))?
-                        .call_method1("take", (Vec::<u8>::new().into_pyarray(py),))?,
-                    _ => Vec::<f64>::new().into_pyarray(py).into_any(),
-                };
-                columns.set_item(name, empty)?;
-            }
-        }
-        columns.set_item("verdict_code", Vec::<u8>::new().into_pyarray(py))?;
     }
     Ok(columns)
 }

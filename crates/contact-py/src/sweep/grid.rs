@@ -2,10 +2,12 @@
 //! its index without the GIL, and the rows a call runs (`rows=`).
 
 use super::MAX_RUNS;
+use crate::bounded;
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Field, Kind, Value, FIELDS};
 use crate::scenario::{config_error, field_named, from_py, set_value, to_py, validate};
 use contact_core::sim::SimConfig;
+use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyRange, PyString};
 use std::ops::Range;
@@ -16,11 +18,14 @@ pub(super) struct Axis {
     pub(super) values: Values,
 }
 
-/// The values of an axis: converted from Python, or an integer range kept as its bounds (so
-/// `range(10**7)` of seeds takes no memory).
+/// The values of an axis: converted from Python (integers and floats as plain vectors, 8
+/// bytes a value), or an integer range kept as its bounds (so `range(10**7)` of seeds takes no
+/// memory).
 #[derive(PartialEq)]
 pub(super) enum Values {
     List(Vec<Value>),
+    Ints(Vec<u64>),
+    Floats(Vec<f64>),
     Range { start: u64, step: i64, len: usize },
 }
 
@@ -28,6 +33,8 @@ impl Values {
     pub(super) fn len(&self) -> usize {
         match self {
             Values::List(v) => v.len(),
+            Values::Ints(v) => v.len(),
+            Values::Floats(v) => v.len(),
             Values::Range { len, .. } => *len,
         }
     }
@@ -35,6 +42,8 @@ impl Values {
     pub(super) fn get(&self, j: usize) -> Value {
         match self {
             Values::List(v) => v[j].clone(),
+            Values::Ints(v) => Value::U(v[j]),
+            Values::Floats(v) => Value::F(v[j]),
             Values::Range { start, step, .. } => {
                 Value::U((i128::from(*start) + i128::from(*step) * j as i128) as u64)
             }
@@ -194,7 +203,8 @@ impl Grid {
                         .call1((*start, stop, *step))?;
                     d.set_item(a.field.name, range)?;
                 }
-                Values::List(vs) => {
+                Values::List(_) | Values::Ints(_) | Values::Floats(_) => {
+                    let vs: Vec<Value> = (0..a.values.len()).map(|j| a.values.get(j)).collect();
                     let vs = vs
                         .iter()
                         .map(|v| to_py(py, v))
@@ -204,6 +214,24 @@ impl Grid {
             }
         }
         Ok(d)
+    }
+
+    /// A digest of the base configuration and the axes (names and values, bit for bit), the
+    /// same in every process that parses the same grid: a chunk's result carries the digest
+    /// of what its worker ran.
+    pub(super) fn digest(&self) -> String {
+        let mut d = Digest::new();
+        for f in FIELDS {
+            d.value(&(f.get)(&self.base));
+        }
+        for a in &self.axes {
+            d.bytes(a.field.name.as_bytes());
+            d.u64(a.values.len() as u64);
+            for j in 0..a.values.len() {
+                d.value(&a.values.get(j));
+            }
+        }
+        d.hex()
     }
 
     pub(super) fn same(&self, other: &Self) -> bool {
@@ -217,6 +245,64 @@ impl Grid {
     }
 }
 
+/// Two FNV-1a hashes (of different offsets) over a canonical encoding of values: stable across
+/// processes, builds and machines (unlike `std`'s hasher), 128 bits against accidents.
+struct Digest([u64; 2]);
+
+impl Digest {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+    fn new() -> Self {
+        Self([0xcbf2_9ce4_8422_2325, 0x6c62_272e_07bb_0142])
+    }
+
+    fn bytes(&mut self, b: &[u8]) {
+        for h in &mut self.0 {
+            for &x in b {
+                *h = (*h ^ u64::from(x)).wrapping_mul(Self::PRIME);
+            }
+            // The length ends the field, so ("ab", "c") and ("a", "bc") differ.
+            *h = (*h ^ b.len() as u64).wrapping_mul(Self::PRIME);
+        }
+    }
+
+    fn u64(&mut self, x: u64) {
+        self.bytes(&x.to_le_bytes());
+    }
+
+    fn value(&mut self, v: &Value) {
+        match v {
+            Value::F(x) => {
+                self.bytes(b"f");
+                self.u64(x.to_bits());
+            }
+            Value::None => self.bytes(b"n"),
+            Value::U(x) => {
+                self.bytes(b"u");
+                self.u64(*x);
+            }
+            Value::B(x) => self.bytes(if *x { b"t" } else { b"b" }),
+            Value::S(x) => {
+                self.bytes(b"s");
+                self.bytes(x.as_bytes());
+            }
+            Value::Tf(n, den) => {
+                self.bytes(b"tf");
+                for c in [n, den] {
+                    self.u64(c.len() as u64);
+                    for x in c {
+                        self.u64(x.to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    fn hex(&self) -> String {
+        format!("{:016x}{:016x}", self.0[0], self.0[1])
+    }
+}
+
 pub(super) fn type_name(o: &Bound<'_, PyAny>) -> String {
     o.get_type()
         .name()
@@ -224,13 +310,10 @@ pub(super) fn type_name(o: &Bound<'_, PyAny>) -> String {
         .unwrap_or_default()
 }
 
-/// The length of an axis: a sized sequence (list, tuple, range, numpy array); strings and
-/// iterators without a length (generators, `itertools.count()`) are refused.
-pub(super) fn axis_len(
-    py: Python<'_>,
-    field: &'static Field,
-    vs: &Bound<'_, PyAny>,
-) -> PyResult<usize> {
+/// The length of an axis: a sized sequence (list, tuple, range, numpy array); strings, sets,
+/// mappings and iterators without a length (generators, `itertools.count()`) are refused, and
+/// so is a length above [`MAX_RUNS`] (whatever the other axes: one may be empty).
+fn axis_len(py: Python<'_>, field: &'static Field, vs: &Bound<'_, PyAny>) -> PyResult<usize> {
     let refuse = |why: String| {
         errors::raise(
             py,
@@ -248,18 +331,35 @@ pub(super) fn axis_len(
             "(a list, tuple, range or numpy array), got a string".into(),
         ));
     }
-    vs.len().map_err(|_| {
-        refuse(format!(
+    if bounded::is_unordered(vs)? {
+        return Err(refuse(format!(
+            "in row order, got a {}, whose order is not an order of rows",
+            type_name(vs)
+        )));
+    }
+    let what = format!("grid[{:?}]", field.name);
+    let Some(len) = bounded::stated_len(vs, &what, field.name)? else {
+        return Err(refuse(format!(
             "(a list, tuple, range or numpy array), got a {} object, which has no length; pass \
              list(...) of a finite iterator",
             type_name(vs)
-        ))
-    })
+        )));
+    };
+    if len > MAX_RUNS {
+        return Err(errors::raise(
+            py,
+            Exc::OutOfRange,
+            format!("{what} has {len} values: more than the {MAX_RUNS} runs of one sweep"),
+            Some(field.name),
+            None,
+        ));
+    }
+    Ok(len)
 }
 
 /// Converts an axis' values; a `range` of integers is kept as its bounds (its end values are
 /// converted, so their errors are those of any other value).
-pub(super) fn axis_values(
+fn axis_values(
     py: Python<'_>,
     field: &'static Field,
     vs: &Bound<'_, PyAny>,
@@ -276,27 +376,68 @@ pub(super) fn axis_values(
             }
         }
     }
-    let mut values = Vec::with_capacity(len);
-    for (j, v) in vs.try_iter()?.enumerate() {
+    if let Some(values) = numeric_array(py, field, vs)? {
+        return Ok(values);
+    }
+    // At most `len + 1` items are drawn: a `__len__` that lies is refused, not followed.
+    let what = format!("grid[{:?}]", field.name);
+    let items = bounded::items(vs, len, &what, field.name)?;
+    let cap = |k: Kind| if field.kind == k { len } else { 0 };
+    let (mut ints, mut floats) = (
+        Vec::with_capacity(cap(Kind::Int)),
+        Vec::with_capacity(cap(Kind::Float)),
+    );
+    let numeric = matches!(field.kind, Kind::Int | Kind::Float);
+    let mut values = Vec::with_capacity(if numeric { 0 } else { len });
+    for (j, v) in items.iter().enumerate() {
         if j % 65_536 == 65_535 {
             py.check_signals()?;
         }
-        values.push(from_py(field, &v?)?);
+        // Integers and floats straight into plain vectors (8 bytes a value, not 56).
+        match (field.kind, from_py(field, v)?) {
+            (Kind::Int, Value::U(x)) => ints.push(x),
+            (Kind::Float, Value::F(x)) => floats.push(x),
+            (_, v) => values.push(v),
+        }
     }
-    if values.len() != len {
-        return Err(errors::raise(
-            py,
-            Exc::FieldType,
-            format!(
-                "grid[{:?}] gave {} values but its length is {len}",
-                field.name,
-                values.len()
-            ),
-            Some(field.name),
-            Some(vs.clone().unbind()),
-        ));
+    Ok(match field.kind {
+        Kind::Int => Values::Ints(ints),
+        Kind::Float => Values::Floats(floats),
+        _ => Values::List(values),
+    })
+}
+
+/// The values of a one-dimensional numpy array of real numbers for an integer or float field,
+/// converted in bulk (ten million seeds in a fraction of a second, not one Python object
+/// each); `None` for anything else, or an array holding a value a field refuses (negative
+/// integers, for one), which the item by item conversion then reports as for any sequence.
+fn numeric_array(
+    py: Python<'_>,
+    field: &'static Field,
+    vs: &Bound<'_, PyAny>,
+) -> PyResult<Option<Values>> {
+    let np = py.import("numpy")?;
+    if !vs.get_type().is(&np.getattr("ndarray")?) || vs.getattr("ndim")?.extract::<usize>()? != 1 {
+        return Ok(None);
     }
-    Ok(Values::List(values))
+    let kind: String = vs.getattr("dtype")?.getattr("kind")?.extract()?;
+    let converted = match (field.kind, kind.as_str()) {
+        (Kind::Int, "u" | "i") => {
+            if kind == "i" && vs.call_method0("min").and_then(|m| m.lt(0)).unwrap_or(true) {
+                return Ok(None);
+            }
+            let a = vs.call_method1("astype", ("uint64",))?;
+            let a = a.cast::<numpy::PyArray1<u64>>()?.readonly();
+            Values::Ints(a.as_slice()?.to_vec())
+        }
+        (Kind::Float | Kind::OptFloat, "f" | "u" | "i") => {
+            let a = vs.call_method1("astype", ("float64",))?;
+            let a = a.cast::<numpy::PyArray1<f64>>()?.readonly();
+            Values::Floats(a.as_slice()?.to_vec())
+        }
+        _ => return Ok(None),
+    };
+    Ok(Some(converted))
 }
 
 /// The rows a call runs: all of them, or `rows` (a `range` with step 1, or a `(start, stop)`

@@ -14,7 +14,9 @@
 //! [`result`] (`SweepResult`) and [`tables`] (its Arrow, polars and Parquet forms).
 
 mod columns;
+mod design;
 mod grid;
+mod part;
 mod pool;
 mod result;
 mod runs;
@@ -54,7 +56,7 @@ pub fn sweep(
     let rows = grid::row_range(py, rows.as_ref(), grid.runs)?;
     let threads = pool::thread_count(py, threads.as_ref(), rows.len())?;
     let progress = progress.filter(|p| !p.is_none());
-    let pool = pool::pool(threads)?;
+    let pool = pool::pool(threads, rows.len())?;
     runs::check_rows(py, &grid, rows.clone(), pool.as_ref(), traces)?;
     let outs = runs::run_rows(
         py,
@@ -92,7 +94,7 @@ pub fn check_grid(
     let base = PyScenario::config_of(scenario)?;
     let grid = Grid::parse(py, &base, grid)?;
     let threads = pool::thread_count(py, threads.as_ref(), grid.runs)?;
-    let pool = pool::pool(threads)?;
+    let pool = pool::pool(threads, grid.runs)?;
     runs::check_rows(py, &grid, 0..grid.runs, pool.as_ref(), false)?;
     Ok(grid.runs)
 }

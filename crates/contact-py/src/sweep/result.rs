@@ -2,7 +2,10 @@
 //! came from, so results pickle, join (`concat`) and convert (see [`super::tables`]).
 
 use super::grid::{row_range, Grid};
+use super::part;
 use super::tables;
+use crate::bounded;
+use crate::errors::{self, Exc};
 use crate::scenario::PyScenario;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyRange, PyTuple};
@@ -69,6 +72,42 @@ impl PySweepResult {
         Ok(PyScenario { config })
     }
 
+    /// The digest of the base scenario and the grid (what a chunk's worker ran; see
+    /// `contact_rs._executor`).
+    fn _digest(&self) -> String {
+        self.grid.digest()
+    }
+
+    /// The swept fields' columns of grid rows `start..stop` (whatever rows these results
+    /// hold), as the sweep of those rows gives them.
+    fn _axis_columns<'py>(
+        &self,
+        py: Python<'py>,
+        start: usize,
+        stop: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let rows = row_range(
+            py,
+            Some(&(start, stop).into_pyobject(py)?.into_any()),
+            self.grid.runs,
+        )?;
+        super::columns::axis_columns(py, &self.grid, rows)
+    }
+
+    /// The scenario of grid row `i` (whatever rows these results hold).
+    fn _row_scenario(&self, i: usize) -> PyResult<PyScenario> {
+        if i >= self.grid.runs {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "row {i} out of range for {} runs",
+                self.grid.runs
+            )));
+        }
+        let config = self.grid.row(i).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!("row {i} is invalid"))
+        })?;
+        Ok(PyScenario { config })
+    }
+
     /// The columns as a pandas DataFrame (needs pandas).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pd = py.import("pandas").map_err(|_| {
@@ -97,7 +136,20 @@ impl PySweepResult {
 
     /// The results of consecutive row ranges of one sweep, joined in order.
     #[staticmethod]
-    fn concat(py: Python<'_>, parts: Vec<Bound<'_, PySweepResult>>) -> PyResult<Self> {
+    fn concat(py: Python<'_>, parts: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let len = bounded::stated_len(parts, "parts", "parts")?.ok_or_else(|| {
+            errors::raise(
+                py,
+                Exc::FieldType,
+                "concat needs a sequence of SweepResult".into(),
+                Some("parts"),
+                None,
+            )
+        })?;
+        let parts = bounded::items(parts, len, "parts", "parts")?
+            .into_iter()
+            .map(|p| p.cast_into::<PySweepResult>().map_err(PyErr::from))
+            .collect::<PyResult<Vec<_>>>()?;
         let Some(first) = parts.first().map(|p| p.get()) else {
             return Err(pyo3::exceptions::PyValueError::new_err(
                 "concat needs at least one SweepResult",
@@ -162,7 +214,8 @@ impl PySweepResult {
     }
 
     /// Results for `rows` of this result's grid from their columns and traces (what a worker
-    /// of a chunked sweep sends back), checked against this result's column names.
+    /// of a chunked sweep sends back), checked against what those rows of the grid give (see
+    /// [`part::check`]): a `ConfigError` naming `columns` or `traces` if they are not.
     fn _part(
         &self,
         py: Python<'_>,
@@ -171,37 +224,21 @@ impl PySweepResult {
         traces: Option<Bound<'_, PyList>>,
     ) -> PyResult<Self> {
         let rows = row_range(py, Some(rows), self.grid.runs)?;
-        let own = self.columns.bind(py);
-        if own.len() != columns.len() {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "a part has {} columns, the sweep {}",
-                columns.len(),
-                own.len()
-            )));
+        if traces.is_some() != self.traces.is_some() {
+            let why = if traces.is_some() {
+                "traces that were not asked for"
+            } else {
+                "no traces"
+            };
+            return Err(errors::raise(
+                py,
+                Exc::Config,
+                why.into(),
+                Some("traces"),
+                None,
+            ));
         }
-        for (name, _) in own.iter() {
-            let col = columns.get_item(&name)?.ok_or_else(|| {
-                pyo3::exceptions::PyValueError::new_err(format!("a part has no column {name}"))
-            })?;
-            if col.len()? != rows.len() {
-                return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                    "column {name} of rows {}..{} has {} values",
-                    rows.start,
-                    rows.end,
-                    col.len()?
-                )));
-            }
-        }
-        if let Some(t) = &traces {
-            if t.len() != rows.len() {
-                return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                    "{} traces for rows {}..{}",
-                    t.len(),
-                    rows.start,
-                    rows.end
-                )));
-            }
-        }
+        part::check(py, &self.grid, rows.clone(), &columns, traces.as_ref())?;
         Ok(Self {
             columns: columns.unbind(),
             traces: traces.map(Bound::unbind),
@@ -225,11 +262,19 @@ impl PySweepResult {
         let grid = Grid::parse(py, &base, grid)?;
         let rows = rows.0..rows.1;
         if rows.end > grid.runs || rows.start > rows.end {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "rows {}..{} out of range for {} runs",
-                rows.start, rows.end, grid.runs
-            )));
+            return Err(errors::raise(
+                py,
+                Exc::OutOfRange,
+                format!(
+                    "rows {}..{} out of range for {} runs",
+                    rows.start, rows.end, grid.runs
+                ),
+                Some("rows"),
+                None,
+            ));
         }
+        // A state is checked as a chunk's result is: it must be what its grid's rows give.
+        part::check(py, &grid, rows.clone(), &columns, traces.as_ref())?;
         Ok(Self {
             columns: columns.unbind(),
             traces: traces.map(Bound::unbind),
