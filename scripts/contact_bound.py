@@ -865,7 +865,9 @@ def figures(b: Bound) -> None:
         "(c) 1 kHz, limit x4, the runs' phase",
     ]
     cmap = ListedColormap(["#d7191c", "#bbbbbb", "#2c7bb6"])
-    fig, axes = plt.subplots(1, len(names), figsize=(18, 4.2), sharey=True)
+    # Two by two, so that at the width a document shows it the labels and the S marks stay legible.
+    fig, grid = plt.subplots(2, 2, figsize=(11, 8), sharex=True, sharey=True)
+    axes = list(grid.ravel())
     for ax, name in zip(axes, names):
         t = b.tiers[name]
         img = np.zeros((len(zs), len(ks)))
@@ -874,14 +876,16 @@ def figures(b: Bound) -> None:
             img[zs.index(p.zeta), ks.index(p.k_e)] = 2 if v else 0 if v is False else 1
             if b.laws["robust"][j]:
                 ax.text(
-                    ks.index(p.k_e), zs.index(p.zeta), "S", ha="center", va="center", fontsize=7
+                    ks.index(p.k_e), zs.index(p.zeta), "S", ha="center", va="center", fontsize=8
                 )
         ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, aspect="auto")
         ax.set_xticks(range(0, len(ks), 4), [f"{ks[i]:.0e}" for i in range(0, len(ks), 4)])
         ax.set_yticks(range(0, len(zs), 2), [f"{zs[i]:.3f}" for i in range(0, len(zs), 2)])
-        ax.set_title(f"{name}: {int(t.feasible.sum())}/{len(b.points)}", fontsize=9)
+        ax.set_title(f"{name}: {int(t.feasible.sum())}/{len(b.points)}", fontsize=10)
+    for ax in grid[1]:
         ax.set_xlabel("k_e, N/m")
-    axes[0].set_ylabel("zeta")
+    for ax in grid[:, 0]:
+        ax.set_ylabel("zeta")
     handles = [plt.Rectangle((0, 0), 1, 1, color=cmap(i)) for i in (2, 0, 1)]
     fig.legend(
         handles,
@@ -889,7 +893,7 @@ def figures(b: Bound) -> None:
         loc="lower center",
         ncol=3,
     )
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
     plt.close(fig)

@@ -80,7 +80,8 @@ def transition_figure(
         ax.plot(t, tr["f_d"][m], "k--", lw=1.0, label="desired $f_d$")
         ax.plot(t, tr["f_f"][m], "C0", lw=1.0, label="actual $f_f$ (sensed)")
         r = rows.get((case, s, feedback))
-        ax.set_title(TITLES[s] + ("\n" + metric_line(r) if r is not None else ""), fontsize=8.5)
+        # Legible where a document shows the figure, about 900 px wide (0.65 of its size).
+        ax.set_title(TITLES[s] + ("\n" + metric_line(r) if r is not None else ""), fontsize=10)
         ax.set_ylabel("force [N]")
         top = max(3.5, float(np.nanmax(tr["f_f"][m])) * 1.05)
         ax.set_ylim(min(-0.5, float(np.nanmin(tr["f_f"][m])) * 1.05), min(top, 40.0))
@@ -88,7 +89,7 @@ def transition_figure(
         if post.any():
             ax.axvline(t[np.argmax(post)], color="C2", lw=0.8, ls=":", label="post-contact")
         if j == 0:
-            ax.legend(fontsize=7, loc="lower right")
+            ax.legend(fontsize=8.5, loc="lower right")
         ax = axes[1][j]
         ax.plot(t, tr["error"][m], "C3", lw=1.0)
         ax.axhline(0, color="k", lw=0.5)
@@ -96,7 +97,7 @@ def transition_figure(
         ax.set_xlabel("time [s]")
         lim = max(3.5, min(40.0, float(np.nanmax(np.abs(tr["error"][m]))) * 1.05))
         ax.set_ylim(-lim, lim)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title, fontsize=12)
     fig.tight_layout()
     fig.savefig(figs / f"{name}.png", dpi=110)
     plt.close(fig)
@@ -235,7 +236,8 @@ def stability_map_figure(data: Path, figs: Path) -> None:
         ax.set_ylabel(r"damping ratio $\zeta$")
         ax.set_title(FEEDBACK_LABEL[fb], fontsize=10)
     axes[-1].set_xticks(np.arange(len(ks)) + 0.5)
-    axes[-1].set_xticklabels([f"{k:.0e}".replace("e+0", "e") for k in ks], fontsize=8)
+    # Two significant digits (5.6e3, not 6e3), as the document's tables print the grid.
+    axes[-1].set_xticklabels([f"{k:.1e}".replace("e+0", "e") for k in ks], fontsize=8)
     axes[-1].set_xlabel("environment stiffness $k_e$ [N/m]")
     handles = [plt.Rectangle((0, 0), 1, 1, color=VERDICT_COLORS(i)) for i in range(len(VERDICTS))]
     labels = list(VERDICTS)
