@@ -71,22 +71,6 @@ const PROGRAMS: &[Program] = &[
         ],
     },
     Program {
-        name: "plant_timing",
-        kind: Kind::Example,
-        source: "crates/contact-core/examples/plant_timing.rs",
-        bad: &[
-            (&["0"], 2, "[RUNS]"),
-            (&["-1"], 2, "[RUNS]"),
-            (&["many"], 2, "[RUNS]"),
-        ],
-    },
-    Program {
-        name: "substeps_error",
-        kind: Kind::Example,
-        source: "crates/contact-core/examples/substeps_error.rs",
-        bad: &[(&["3"], 2, "'3'")],
-    },
-    Program {
         name: "tick_profile",
         kind: Kind::Example,
         source: "crates/contact-core/examples/tick_profile.rs",

@@ -2,11 +2,12 @@
 //!
 //! The host side of contact-rs, around the contact-core controller of Xu, Han and Tso (2000):
 //!
-//! - [`hal`]: small sensor/actuator traits in embedded-hal's style, every method fallible, a
-//!   `#[non_exhaustive]` [`hal::ErrorKind`]; a [`hal::Rig`] bundles them. The loop is
-//!   read (state) -> update -> write (command).
-//! - [`sim`]: the contact-core plant behind the traits; a run through the runner equals
-//!   [`contact_core::sim::Simulation`] bit for bit.
+//! - [`hal`]: the [`hal::Rig`] trait a real rig implements (read the sensors, write the
+//!   command, stop), in embedded-hal's style: every method fallible, a `#[non_exhaustive]`
+//!   [`hal::ErrorKind`]. The loop is read (state) -> update -> write (command).
+//! - [`sim`]: the contact-core plant as a rig, plus the [`sim::Simulated`] capability (ground
+//!   truth, energy, disturbance) that [`Runner::run_simulated`] records; a run through the
+//!   runner equals [`contact_core::sim::Simulation`] bit for bit.
 //! - [`runner`]: the real-time loop: host-clock pacing with absolute deadlines, or the
 //!   backend's clock; deadline, jitter and compute-time statistics; watchdog; stop request; on
 //!   every fault zero torque, a typed [`RunEnd`] and a finished recording.
@@ -47,7 +48,7 @@ pub use recorder::{Recorder, RecorderOptions};
 pub use runner::{LoopPacing, RunSummary, Runner, RunnerConfig};
 pub use sim::SimRig;
 
-use contact_core::controller::{Controller, Kinematics, ModeEvent};
+use contact_core::controller::{Controller, ModeEvent};
 use contact_core::metrics::Report;
 use contact_core::sim::{SimConfig, TickRecord};
 use std::fmt;
@@ -135,11 +136,7 @@ pub struct RunOutput {
 
 /// The controller of a [`SimConfig`], as [`contact_core::sim::Simulation`] builds it.
 pub fn controller_for(config: &SimConfig<f64>) -> Result<Controller<f64>, contact_core::Error> {
-    let kinematics = Kinematics {
-        link_length: config.plant.link.length,
-        tachometer_gain: config.plant.sensors.tachometer.gain,
-    };
-    Controller::new(&config.controller, &kinematics, config.dt)
+    config.build_controller()
 }
 
 /// Simulate `config` through the traits and the runner (unpaced), optionally recording to
@@ -171,7 +168,7 @@ pub fn run_simulation_with(
     };
     // Preallocated, so the sink never allocates on the tick path.
     let mut trace = Vec::with_capacity(usize::try_from(config.ticks()).unwrap_or(0));
-    let summary = runner.run(&mut rig, &mut controller, recorder, |r| {
+    let summary = runner.run_simulated(&mut rig, &mut controller, recorder, |r| {
         trace.push(*r);
     })?;
     let report = summary.report;
