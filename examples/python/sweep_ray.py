@@ -2,7 +2,7 @@
 cuts the grid into chunks and runs each as a Ray task, with the same result as the local sweep,
 bit for bit.
 
-    pip install ray
+    pip install './python[ray]'                          # from the clone: the package with Ray
     python examples/python/sweep_ray.py                  # a local Ray instance (ray.init())
     python examples/python/sweep_ray.py --address auto   # an existing Ray cluster
 """
@@ -80,7 +80,12 @@ def main() -> None:
     ap.add_argument("--chunk-size", type=at_least(1), default=8, help="runs per Ray task")
     args = ap.parse_args()
 
-    import ray
+    try:
+        import ray
+    except ModuleNotFoundError:
+        raise SystemExit(
+            "sweep_ray.py needs Ray: pip install './python[ray]' from the clone (or pip install ray)"
+        ) from None
 
     if args.address:
         ray.init(address=args.address)

@@ -154,3 +154,13 @@ def test_help_exits_0(program: str, tmp_path: pathlib.Path) -> None:
     proc = run(command(program, ["--help"]), tmp_path)
     assert proc.returncode == 0, f"{program} --help:\n{proc.stderr}"
     assert "usage:" in proc.stdout, proc.stdout
+
+
+def test_sweep_ray_without_ray_says_how_to_get_it(tmp_path: pathlib.Path) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is not None:
+        pytest.skip("Ray is installed here")
+    proc = run(command("examples/python/sweep_ray.py", ["--seeds", "2"]), tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    assert "pip install './python[ray]'" in proc.stderr and "Traceback" not in proc.stderr
