@@ -158,6 +158,38 @@ fn sweep_runs(configs: &[SimConfig<f64>]) -> f64 {
     acc
 }
 
+/// The command line.
+const USAGE: &str = "sim_profile runs N [surface] [feedback] | grid N [duration] | hash";
+/// What `--help` prints above the usage.
+const HELP: &str = "\
+Instruction-count and bit-identity driver of Simulation::step, for callgrind.
+  runs N [surface] [feedback]  N paper runs of 1 s (default 100, steel, accel_velocity)
+  grid N [duration]            the steel stiffness x damping grid, about N runs (default 100, 0.5 s)
+  hash                         one hash per run of the fixed corpus
+  (no argument)                a short smoke run";
+
+/// The command line refused: one line naming the argument, exit 2 (as clap's programs do).
+fn refuse(message: &str) -> ! {
+    eprintln!("sim_profile: {message}\nUsage: {USAGE}");
+    std::process::exit(2);
+}
+
+/// Argument `i` as a positive whole number named `name`, or `default` when it is absent.
+fn count(args: &[String], i: usize, name: &str) -> usize {
+    match args.get(i) {
+        None => 100,
+        Some(v) => v
+            .parse()
+            .ok()
+            .filter(|n: &usize| *n > 0)
+            .unwrap_or_else(|| {
+                refuse(&format!(
+                    "{name} must be a positive whole number, got '{v}'"
+                ))
+            }),
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -165,6 +197,9 @@ fn main() {
         .collect();
     match args.first().map(String::as_str) {
         Some("hash") => {
+            if let Some(extra) = args.get(1) {
+                refuse(&format!("hash takes no argument, got '{extra}'"));
+            }
             let mut all = Fnv(0);
             for (name, c) in corpus::<f64>() {
                 let h = trace_hash(&c);
@@ -179,15 +214,21 @@ fn main() {
             println!("all {:016x}", all.0);
         }
         Some("runs") => {
-            let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
-            let surface = args
-                .get(2)
-                .and_then(|s| Surface::from_name(s))
-                .unwrap_or(Surface::Steel);
-            let feedback = args
-                .get(3)
-                .and_then(|s| Feedback::from_name(s))
-                .unwrap_or(Feedback::AccelVelocity);
+            let n = count(&args, 1, "runs N");
+            let surface = args.get(2).map_or(Surface::Steel, |s| {
+                Surface::from_name(s).unwrap_or_else(|| {
+                    refuse(&format!(
+                        "runs: surface must be sponge, cardboard or steel, got '{s}'"
+                    ))
+                })
+            });
+            let feedback = args.get(3).map_or(Feedback::AccelVelocity, |s| {
+                Feedback::from_name(s).unwrap_or_else(|| {
+                    refuse(&format!(
+                        "runs: feedback must be integral, velocity or accel_velocity, got '{s}'"
+                    ))
+                })
+            });
             let config = paper::<f64>(surface, feedback);
             let sum = sweep_runs(&vec![config; n]);
             println!(
@@ -199,9 +240,18 @@ fn main() {
             );
         }
         Some("grid") => {
-            let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
+            let n = count(&args, 1, "grid N");
             let mut base = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
-            base.duration = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.5);
+            base.duration = args.get(2).map_or(0.5, |v| {
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|d| d.is_finite() && *d > 0.0 && *d <= 3600.0)
+                    .unwrap_or_else(|| {
+                        refuse(&format!(
+                            "grid duration must be a number of seconds in (0, 3600], got '{v}'"
+                        ))
+                    })
+            });
             let configs = grid(&base, n);
             let sum = sweep_runs(&configs);
             println!(
@@ -211,11 +261,17 @@ fn main() {
                 configs.len() as u64 * base.ticks()
             );
         }
-        _ => {
-            // Smoke run (`cargo test --all-targets`): the driver works and the hash is stable.
-            let c = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
-            assert_eq!(trace_hash(&c), trace_hash(&c));
-            assert!(sweep_runs(&grid(&c, 4)) > 0.0);
-        }
+        None => smoke(),
+        Some("--help" | "-h") => println!("{}\nUsage: {USAGE}", HELP.trim_end()),
+        Some("--version" | "-V") => println!("sim_profile {}", env!("CARGO_PKG_VERSION")),
+        Some(flag) if flag.starts_with('-') => refuse(&format!("unexpected argument '{flag}'")),
+        Some(other) => refuse(&format!("unknown command '{other}'")),
     }
+}
+
+/// Smoke run (`cargo test --all-targets`): the driver works and the hash is stable.
+fn smoke() {
+    let c = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    assert_eq!(trace_hash(&c), trace_hash(&c));
+    assert!(sweep_runs(&grid(&c, 4)) > 0.0);
 }

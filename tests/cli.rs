@@ -1,5 +1,5 @@
-//! Every Rust program's command line, from one table: the cargo examples of every crate and
-//! contact-io's binary. `--help` prints usage and exits 0 without writing anything, `-V` prints
+//! Every Rust program's command line, from one table: the cargo examples of every crate,
+//! contact-io's binary and the bench driver that reads its own arguments (`sim_profile`). `--help` prints usage and exits 0 without writing anything, `-V` prints
 //! the version, an unknown flag or a bad value is an error (exit 2) whose message names the flag,
 //! and a file that cannot be written is one line and exit 1, never a panic. Each case runs in a
 //! child process of its own process group, killed whole if it overruns its time limit.
@@ -11,11 +11,13 @@ use std::time::{Duration, Instant};
 /// The longest a case may take: each should end in milliseconds; the machine is shared.
 const LIMIT: Duration = Duration::from_secs(120);
 
-/// Where a program is built: `target/<profile>/examples/<name>` or `target/<profile>/<name>`.
+/// Where a program is built: `target/<profile>/examples/<name>`, `target/<profile>/<name>`, or
+/// for a bench `target/<profile>/deps/<name>-<hash>`.
 #[derive(Clone, Copy)]
 enum Kind {
     Example,
     Bin,
+    Bench,
 }
 
 /// One program, its source, and its bad values: (arguments, exit code, text the error names).
@@ -103,6 +105,21 @@ const PROGRAMS: &[Program] = &[
         ],
     },
     Program {
+        name: "sim_profile",
+        kind: Kind::Bench,
+        source: "benches/sim_profile.rs",
+        bad: &[
+            (&["runs", "x"], 2, "runs N"),
+            (&["runs", "0"], 2, "runs N"),
+            (&["runs", "2", "glass"], 2, "surface"),
+            (&["runs", "2", "steel", "position"], 2, "feedback"),
+            (&["grid", "-4"], 2, "grid N"),
+            (&["grid", "4", "-1"], 2, "duration"),
+            (&["hash", "extra"], 2, "extra"),
+            (&["bogus"], 2, "bogus"),
+        ],
+    },
+    Program {
         name: "contact-emulator",
         kind: Kind::Bin,
         source: "crates/contact-io/src/bin/contact-emulator.rs",
@@ -131,13 +148,33 @@ fn path_of(p: &Program) -> PathBuf {
     let path = match p.kind {
         Kind::Example => profile.join("examples").join(p.name),
         Kind::Bin => profile.join(p.name),
+        Kind::Bench => newest_bench(&profile.join("deps"), p.name),
     };
     assert!(
         path.exists(),
-        "{} not built: run `cargo build --workspace --exclude contact-py --release --examples --bins` first (as scripts/test_all.sh does)",
+        "{} not built: run `cargo build --workspace --exclude contact-py --release --examples --bins` first (as scripts/test_all.sh does; benches: `cargo test --release --all-targets`)",
         path.display()
     );
     path
+}
+
+/// The newest `<name>-<hash>` program in `deps` (cargo names a bench's binary so), or the bare
+/// path when there is none (reported as not built).
+fn newest_bench(deps: &Path, name: &str) -> PathBuf {
+    let prefix = format!("{name}-");
+    std::fs::read_dir(deps)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().is_none()
+                && p.file_name()
+                    .and_then(|f| f.to_str())
+                    .is_some_and(|f| f.starts_with(&prefix))
+        })
+        .max_by_key(|p| p.metadata().and_then(|m| m.modified()).ok())
+        .unwrap_or_else(|| deps.join(name))
 }
 
 /// Runs `p` with `args` in `cwd`, in a process group of its own; kills the group past
@@ -184,6 +221,19 @@ fn the_table_lists_every_program() {
         let krate = krate.expect("entry").path();
         dirs.push(krate.join("examples"));
         dirs.push(krate.join("src/bin"));
+    }
+    // The benches that read their own command line (the others are criterion's).
+    for e in std::fs::read_dir(repo().join("benches")).expect("benches/") {
+        let path = e.expect("entry").path();
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        if path.extension().is_some_and(|x| x == "rs") && text.contains("std::env::args") {
+            found.push(
+                path.strip_prefix(repo())
+                    .expect("in the repo")
+                    .display()
+                    .to_string(),
+            );
+        }
     }
     for dir in dirs {
         let Ok(entries) = std::fs::read_dir(&dir) else {
