@@ -500,6 +500,21 @@ class Output:
     @property
     def event(self) -> dict[str, Any] | None:
         """The mode switch of this tick (a dict like ``Run.events``' entries), or None."""
+    @property
+    def u_f(self) -> float:
+        """The force-law term G_f (f_d - f_f) (as ``Run.u_f``)."""
+    @property
+    def u_p(self) -> float:
+        """The position-law term G_p (theta_ref - theta) (as ``Run.u_p``)."""
+    @property
+    def u_v(self) -> float:
+        """The velocity-law term (as ``Run.u_v``)."""
+    @property
+    def u_a(self) -> float:
+        """The acceleration-law term (as ``Run.u_a``)."""
+    @property
+    def saturated(self) -> bool:
+        """True when the command limits cut the command."""
 
 @final
 class Controller:

@@ -53,10 +53,11 @@ def loop_scenarios() -> list[tuple[str, cr.Scenario]]:
 
 def python_loop(s: cr.Scenario) -> tuple[np.ndarray, list[str], list[dict[str, object]]]:
     """simulate's loop in Python: read the plant, update the controller, step the plant; and
-    check Sensors reads the plant's truth as the plant does."""
+    check Sensors reads the plant's truth as the plant does. Returns the command and its terms
+    (u_f, u_p, u_v, u_a) of every tick, the modes and the events."""
     plant, controller, sensors = cr.Plant(s), cr.Controller(s), cr.Sensors(s)
     ticks = round(s.duration / s.dt)
-    commands = np.empty(ticks)
+    commands = np.empty((ticks, 5))
     modes, events = [], []
     m = plant.measurement()
     for k in range(ticks):
@@ -64,7 +65,7 @@ def python_loop(s: cr.Scenario) -> tuple[np.ndarray, list[str], list[dict[str, o
         read = sensors.measure(t.theta, t.omega, t.alpha, t.f_e, a_tip=t.a_tip)
         assert read == m, f"tick {k}: {read} != {m}"
         out = controller.update(m.position, m.velocity, m.acceleration, m.force)
-        commands[k] = out.command
+        commands[k] = out.command, out.u_f, out.u_p, out.u_v, out.u_a
         modes.append(out.mode)
         if out.event is not None:
             events.append(out.event)
@@ -76,7 +77,8 @@ def python_loop(s: cr.Scenario) -> tuple[np.ndarray, list[str], list[dict[str, o
 def test_a_python_loop_is_simulate_bit_for_bit(name: str, scenario: cr.Scenario) -> None:
     run = cr.simulate(scenario)
     commands, modes, events = python_loop(scenario)
-    assert np.array_equal(commands.view(np.uint64), run.command.view(np.uint64)), name
+    want = np.stack([run.command, run.u_f, run.u_p, run.u_v, run.u_a], axis=1)
+    assert np.array_equal(commands.view(np.uint64), want.view(np.uint64)), name
     assert modes == [cr.MODES[c] for c in run.mode]
     assert events == run.events
     assert run.events, "every run makes contact"

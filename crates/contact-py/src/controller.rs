@@ -7,7 +7,9 @@
 use crate::errors::{self, Exc};
 use crate::fields::Config;
 use crate::scenario::{config_error, validate, PyScenario};
-use contact_core::controller::{Cause, Controller, ControllerState, Measurement, Mode, ModeEvent};
+use contact_core::controller::{
+    Cause, Controller, ControllerState, Measurement, Mode, ModeEvent, Terms,
+};
 use contact_core::sim::{ForceProfile, SimConfig};
 use pyo3::exceptions::PyOverflowError;
 use pyo3::prelude::*;
@@ -80,6 +82,7 @@ pub struct PyOutput {
     command: f64,
     mode: Mode,
     event: Option<ModeEvent>,
+    terms: Terms<f64>,
     dt: f64,
 }
 
@@ -101,6 +104,36 @@ impl PyOutput {
     #[getter]
     fn event<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.event.map(|e| event_dict(py, &e, self.dt)).transpose()
+    }
+
+    /// The force-law term G_f (f_d - f_f) (as `Run.u_f`).
+    #[getter]
+    fn u_f(&self) -> f64 {
+        self.terms.u_f
+    }
+
+    /// The position-law term G_p (theta_ref - theta) (as `Run.u_p`).
+    #[getter]
+    fn u_p(&self) -> f64 {
+        self.terms.u_p
+    }
+
+    /// The velocity-law term (as `Run.u_v`).
+    #[getter]
+    fn u_v(&self) -> f64 {
+        self.terms.u_v
+    }
+
+    /// The acceleration-law term (as `Run.u_a`).
+    #[getter]
+    fn u_a(&self) -> f64 {
+        self.terms.u_a
+    }
+
+    /// True when the command limits cut the command.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.terms.saturated
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -135,6 +168,7 @@ impl PyController {
             command: o.command,
             mode: o.mode,
             event: o.event,
+            terms: o.terms,
             dt: self.dt,
         }
     }
