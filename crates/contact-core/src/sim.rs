@@ -1,7 +1,7 @@
 //! Controller and plant stepped together: the closed loop of Fig. 2 around eq. (1)-(2).
 //! No allocation, and bit-for-bit deterministic for the same configuration and seed.
 
-use crate::controller::{Controller, ControllerConfig, Kinematics, Measurement, Output};
+use crate::controller::{Controller, ControllerConfig, Measurement, Output};
 use crate::error::{check, Error};
 use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
 use crate::plant::{Plant, PlantConfig, PlantState};
@@ -125,17 +125,7 @@ impl<T: Float + Default> SimConfig<T> {
     /// # Errors
     /// As [`Controller::new`]; the run-level fields are checked by [`SimConfig::validate`].
     pub fn build_controller(&self) -> Result<Controller<T>, Error> {
-        let kinematics = Kinematics {
-            link_length: self.plant.link.length.to_f64().unwrap_or(f64::NAN),
-            tachometer_gain: self
-                .plant
-                .sensors
-                .tachometer
-                .gain
-                .to_f64()
-                .unwrap_or(f64::NAN),
-        };
-        Controller::new(&self.controller, &kinematics, self.dt)
+        Controller::new(&self.controller, &self.plant.kinematics(), self.dt)
     }
 }
 

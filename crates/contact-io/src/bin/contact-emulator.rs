@@ -11,7 +11,7 @@ use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
 use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
-use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults, Pacing};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, Pacing, SessionEnd};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use std::io::Write;
 use std::process::ExitCode;
@@ -167,13 +167,13 @@ fn record_run_command() -> String {
 }
 
 /// Why the session ended, in words.
-fn end_text(end: EndReason) -> String {
+fn end_text(end: SessionEnd) -> String {
     match end {
-        EndReason::Stopped => "the host sent STOP".into(),
-        EndReason::HostHungUp => "the host closed the line".into(),
-        EndReason::Idle => "no word from the host within --idle-ms".into(),
-        EndReason::HungUp => "the device hung up (--hang-up)".into(),
-        EndReason::Io(kind) => format!("I/O error on the line ({kind})"),
+        SessionEnd::Stopped => "the host sent STOP".into(),
+        SessionEnd::ControllerHungUp => "the host closed the line".into(),
+        SessionEnd::Silent => "no word from the host within --idle-ms".into(),
+        SessionEnd::InjectedHangUp => "the device hung up (--hang-up)".into(),
+        SessionEnd::Io(kind) => format!("I/O error on the line ({kind})"),
     }
 }
 
