@@ -7,8 +7,10 @@
 //! applied, bit for bit: a loop whose commands came from another controller is refused.
 
 use crate::errors::{self, Exc};
+use crate::metrics::metrics_dict;
+use crate::result::PyRun;
 use crate::scenario::{validate_run, PyScenario};
-use crate::trace::{metrics_dict, PyRun, Trace};
+use crate::trace::Trace;
 use contact_core::controller::Measurement;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use contact_io::hal::{ErrorType, Rig};
