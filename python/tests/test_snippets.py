@@ -162,3 +162,21 @@ def test_the_dask_study_shows_what_its_text_says(tmp_path: pathlib.Path) -> None
     proc = run_child([sys.executable, str(script)], tmp_path, child_env(tmp_path))
     assert proc.returncode == 0, f"{proc.stdout}\n{proc.stderr}"
     assert "statements hold" in proc.stdout
+
+
+def test_the_recovery_recipe_makes_a_killed_recording_where_there_is_none(
+    tmp_path: pathlib.Path,
+) -> None:
+    doc = (ROOT / "docs" / "foxglove.md").read_text()
+    code = doc.split("<!-- recovery-recipe -->", 1)[1].split("```python\n", 1)[1].split("```")[0]
+    script = tmp_path / "recipe.py"
+    script.write_text(code)
+    work = tmp_path / "work"
+    work.mkdir()
+    proc = run_child([sys.executable, str(script)], work, child_env(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    # The recording it made was cut mid-run: the reader stopped at the cut, after some ticks
+    # and before the 600,000 of the whole run.
+    lines = proc.stdout.strip().splitlines()
+    assert lines[0].startswith("stopped at the cut"), proc.stdout
+    assert 0 < int(lines[-1].split()[0]) < 600_000, proc.stdout
