@@ -1,8 +1,9 @@
-//! The timing tables of `docs/realtime.md` and `docs/benchmarks.md` are written by their
-//! scripts (`scripts/realtime_load.sh`, `scripts/recorder_bench.sh`); their figures depend on
-//! the machine, so no test can regenerate them. What is checked is that the tables are the
-//! scripts' output for today's code: every row the load script writes is there with all its
-//! columns, and the recorder table is the same in both documents and names exactly the
+//! The timing tables of `docs/realtime.md`, `docs/wire-protocol.md` and `docs/benchmarks.md`
+//! are written by their scripts (`scripts/realtime_load.sh`, `scripts/recorder_bench.sh`);
+//! their figures depend on the machine, so no test can regenerate them. What is checked is that
+//! the tables are the scripts' output for today's code: every row the load script writes is
+//! there with all its columns (the rounds beside cyclictest, the runs, the pseudo-terminal's
+//! delays), and the recorder table is the same in both documents and names exactly the
 //! `recorder/` benches that `benches/io.rs` defines.
 
 use std::path::Path;
@@ -70,6 +71,53 @@ fn the_load_table_has_every_run_the_script_makes() {
             "{column}: {header:?}"
         );
     }
+}
+
+#[test]
+fn the_cyclictest_table_has_every_round_and_the_total() {
+    let doc = read("docs/realtime.md");
+    let b = block(&doc, "realtime-anchor", "docs/realtime.md");
+    assert!(
+        b.contains("`bash scripts/realtime_load.sh") && b.contains("cyclictest -m -p80 -i1000"),
+        "the table names its commands: {b}"
+    );
+    assert!(b.contains("load average"), "the load is recorded: {b}");
+    let table = rows(b);
+    let header = &table[0];
+    let rounds: Vec<&Vec<&str>> = table.iter().skip(2).collect();
+    assert!(
+        rounds.len() >= 6,
+        "at least five rounds and the total: {rounds:?}"
+    );
+    for (i, row) in rounds.iter().enumerate() {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        let want = if i + 1 == rounds.len() {
+            "all".to_string()
+        } else {
+            (i + 1).to_string()
+        };
+        assert_eq!(row[0], want, "{row:?}");
+    }
+    assert!(
+        b.contains("times cyclictest's late wake-ups") && b.contains("times cyclictest's"),
+        "the ratios against the goals: {b}"
+    );
+}
+
+#[test]
+fn the_pty_delay_table_has_both_loads() {
+    let doc = read("docs/wire-protocol.md");
+    let b = block(&doc, "pty-delay", "docs/wire-protocol.md");
+    assert!(b.contains("`bash scripts/realtime_load.sh"), "{b}");
+    let table = rows(b);
+    for load in ["no load", "two CPU-bound processes"] {
+        let row = table
+            .iter()
+            .find(|r| r[0] == load)
+            .unwrap_or_else(|| panic!("no row {load:?} in docs/wire-protocol.md: regenerate it"));
+        assert!(!row[1].starts_with("run failed"), "{row:?}");
+    }
+    assert!(table.iter().any(|r| r[0] == "delay"), "the histogram: {b}");
 }
 
 #[test]

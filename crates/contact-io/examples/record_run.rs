@@ -4,7 +4,7 @@
 //! cargo run -p contact-io --release --example record_run -- [steel|cardboard|sponge] \
 //!     [integral|velocity|accel_velocity] [out.mcap] [--realtime] [--forever] [--no-miss-limit] \
 //!     [--policy enforce|best_effort|off] [--priority N] [--cpu N] [--writer-cpu N] [--spin-us US] \
-//!     [--serial PATH] [--live]
+//!     [--serial PATH] [--live] [--latency-histogram PATH]
 //! ```
 //! Unpaced by default (as fast as possible, nothing dropped); `--realtime` paces the loop at
 //! 1 kHz from the host clock under the real-time policy (default best effort); `--forever`
@@ -77,6 +77,10 @@ struct Args {
     /// Port of the live view.
     #[arg(long, default_value_t = 8765)]
     live_port: u16,
+    /// Write the pacing sleep's wake-up latencies to PATH, one `<ns> <count>` line per bin
+    /// (the bin's largest value; host-paced runs), to compare with cyclictest's histogram.
+    #[arg(long, value_name = "PATH")]
+    latency_histogram: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -221,6 +225,19 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
             w.late,
             us(w.spin_ns)
         );
+    }
+    if s.timing.period_jitter.count > 0 {
+        println!(
+            "lost periods {} (releases skipped after a stall), late commands {} (the device applied an older command)",
+            s.timing.lost_periods, s.timing.late_commands
+        );
+    }
+    if let Some(path) = &args.latency_histogram {
+        let mut text = String::new();
+        for (ns, count) in s.wakeup_histogram.bins() {
+            text.push_str(&format!("{ns} {count}\n"));
+        }
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     if let Some(t) = s.thread {
         println!(

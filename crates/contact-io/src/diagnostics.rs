@@ -133,6 +133,13 @@ pub struct Timing {
     pub consecutive_misses: u32,
     /// Longest run of consecutive misses.
     pub max_consecutive_misses: u32,
+    /// Host-clock pacing: releases skipped because their own deadline had passed when the
+    /// loop got the CPU back (after a stall of several periods the loop resumes on the grid,
+    /// as cyclictest does, instead of running the lost ticks back to back).
+    pub lost_periods: u64,
+    /// Commands the device reported it received too late for their period (it applied an
+    /// older command for that period); each also counts as a deadline miss.
+    pub late_commands: u64,
     /// |actual period - dt| between consecutive tick starts.
     pub period_jitter: Quantiles,
     /// Time from a tick's start (release, or the backend's frame) to its command written and

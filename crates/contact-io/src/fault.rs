@@ -147,6 +147,9 @@ impl<R: Rig> Rig for FaultRig<R> {
     fn drives_clock(&self) -> bool {
         self.inner.drives_clock()
     }
+    fn late_commands(&self) -> u64 {
+        self.inner.late_commands()
+    }
     fn time(&self) -> Option<f64> {
         self.inner.time()
     }

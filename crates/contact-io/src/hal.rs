@@ -144,6 +144,13 @@ pub trait Rig: ErrorType {
     fn drives_clock(&self) -> bool {
         false
     }
+    /// Commands the device reported, so far, as having reached it too late for their period
+    /// (it applied an older command for that period). A device-paced loop counts each as a
+    /// deadline miss: the transport delay changed the experiment. 0 for a backend that cannot
+    /// tell.
+    fn late_commands(&self) -> u64 {
+        0
+    }
     /// The backend's own time of the last reading, s, if it has one.
     fn time(&self) -> Option<f64> {
         None
@@ -195,6 +202,9 @@ impl<T: Rig + ?Sized> Rig for &mut T {
     }
     fn drives_clock(&self) -> bool {
         T::drives_clock(self)
+    }
+    fn late_commands(&self) -> u64 {
+        T::late_commands(self)
     }
     fn time(&self) -> Option<f64> {
         T::time(self)

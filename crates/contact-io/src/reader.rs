@@ -281,6 +281,8 @@ fn diagnostics(v: &Value) -> Result<RecordedDiagnostics, ReadError> {
             deadline_misses: g("deadline_misses"),
             consecutive_misses: g("consecutive_misses") as u32,
             max_consecutive_misses: g("max_consecutive_misses") as u32,
+            lost_periods: g("lost_periods"),
+            late_commands: g("late_commands"),
             period_jitter: quantiles(&v["period_jitter"]),
             compute: quantiles(&v["compute"]),
         },

@@ -14,6 +14,10 @@ pub mod status {
     pub const LOCKSTEP: u8 = 1 << 1;
     /// The device replaced a non-finite or malformed command by zero torque.
     pub const BAD_COMMAND: u8 = 1 << 2;
+    /// The period before this frame ran without its own command: the command answering the
+    /// previous frame had not arrived within the device's command window, so the device
+    /// applied an older one (free-running devices; the host counts it as a deadline miss).
+    pub const LATE_COMMAND: u8 = 1 << 3;
 }
 
 /// Bits of [`CommandFrame::flags`].

@@ -74,6 +74,14 @@ struct Args {
     /// Keep serving after a STOP command.
     #[arg(long)]
     keep_on_stop: bool,
+    /// Free-running: the command answering a frame is applied for its period when it arrives
+    /// within this many microseconds of the frame (default 800); a later one is late.
+    #[arg(long, value_name = "US")]
+    command_window_us: Option<u64>,
+    /// Free-running: write the frame-to-command delays to PATH at the end, one `<ns> <count>`
+    /// line per bin (the bin's largest value).
+    #[arg(long, value_name = "PATH")]
+    delay_histogram: Option<std::path::PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -109,6 +117,9 @@ fn run(args: &Args) -> Result<(), String> {
         span: args.fault_span,
     };
     config.elapse_lost_periods = args.elapse_lost_periods;
+    if let Some(us) = args.command_window_us {
+        config.command_window = Duration::from_micros(us);
+    }
     let mode = match args.policy {
         Some(p) => Realtime::from(p),
         None if config.pacing == Pacing::FreeRunning => Realtime::BestEffort,
@@ -144,5 +155,29 @@ fn run(args: &Args) -> Result<(), String> {
     std::io::stdout().flush().map_err(|e| e.to_string())?;
     let report = handle.join();
     eprintln!("{report:?}");
+    if config.pacing == Pacing::FreeRunning {
+        let d = &report.delay;
+        let us = |q: f64| d.quantile(q) as f64 / 1e3;
+        eprintln!(
+            "contact-emulator: {} of {} periods ran without their own command (late), {} commands arrived after their {} us window; frame to command p50/p99/p99.9/max {:.0}/{:.0}/{:.0}/{:.0} us over {} commands",
+            report.late_periods,
+            report.ticks,
+            report.late_commands,
+            config.command_window.as_micros(),
+            us(0.5),
+            us(0.99),
+            us(0.999),
+            d.max() as f64 / 1e3,
+            d.count()
+        );
+    }
+    if let Some(path) = &args.delay_histogram {
+        let text: String = report
+            .delay
+            .bins()
+            .map(|(ns, count)| format!("{ns} {count}\n"))
+            .collect();
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     Ok(())
 }

@@ -11,8 +11,14 @@
 //!   [`contact_core::sim::Simulation`] reads at tick `k`, and `f64`s cross the line bit for
 //!   bit, so a controller run over the serial line equals the in-process simulation bit for
 //!   bit;
-//! * in [`Pacing::FreeRunning`] streams a frame every `dt` of host time, holding the last
-//!   command received (zero before the first), like a real device.
+//! * in [`Pacing::FreeRunning`] streams a frame every `dt` of host time from the host's first
+//!   command on (the device's cycle starts with the host's loop), like a real device with a
+//!   stated timing: the command answering frame `k` is applied for period `k` when it
+//!   arrives within [`EmulatorConfig::command_window`] of frame `k` being sent; otherwise the
+//!   device applies the newest command it received before the window closed (usually the
+//!   previous period's: one period of transport delay), counts the period and the command as
+//!   late, and sets [`status::LATE_COMMAND`] in frame `k + 1`, so the host counts it too. A
+//!   run in which every command is on time equals the lockstep run (and the simulation).
 //!
 //! [`Faults`] injects link faults at chosen ticks: a dropped frame, a corrupted CRC, a NaN
 //! force, a frame cut short, a repeated (stale) frame, a skipped sequence number, going silent
@@ -26,6 +32,11 @@
 //! wait for the host reads the line before checking its deadline, so after a pause the
 //! emulator sees what the host sent before it writes again.
 
+mod delay;
+
+pub use delay::{TransportDelay, MAX_DELAY};
+
+use crate::runner::stats::Histogram;
 use crate::serial::Port;
 use crate::wire::{
     self, status, CommandFrame, Decoder, DeviceMsg, FrameBuf, Hello, HostMsg, SensorFrame,
@@ -41,6 +52,16 @@ use std::time::{Duration, Instant};
 /// How long the emulator keeps the line open after acknowledging a STOP that ends the
 /// session, waiting for the host to hang up.
 pub const LINGER: Duration = Duration::from_millis(250);
+
+/// How long the device waits for room on the line before it gives up on the host. A host that
+/// stalls (starting up, the machine busy) lets the frames pile up until the line's buffer is
+/// full; the device then waits to send, and the periods that pass go late (counted), instead
+/// of the session ending on the first full buffer.
+pub const WRITE_WAIT: Duration = Duration::from_secs(2);
+
+/// The default [`EmulatorConfig::command_window`]: 800 us of a 1 ms period, leaving the
+/// device 200 us to latch the command before the next sample.
+pub const DEFAULT_COMMAND_WINDOW: Duration = Duration::from_micros(800);
 
 /// How the emulated device advances time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,6 +132,9 @@ pub struct EmulatorConfig {
     /// number expected, as `SequenceCheck::skip`) to know which frames those are. Going
     /// silent and hanging up still wait. Off in [`EmulatorConfig::lockstep`].
     pub elapse_lost_periods: bool,
+    /// Free-running: how long after frame `k` is sent the command answering it may arrive
+    /// and still be applied for period `k` (clamped to the period). A later command is late.
+    pub command_window: Duration,
 }
 
 impl EmulatorConfig {
@@ -122,6 +146,7 @@ impl EmulatorConfig {
             idle_timeout: Duration::from_secs(2),
             exit_on_stop: true,
             elapse_lost_periods: false,
+            command_window: DEFAULT_COMMAND_WINDOW,
         }
     }
 
@@ -163,7 +188,7 @@ pub enum EndReason {
 }
 
 /// What the emulator saw in a session.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct EmulatorReport {
     /// Control periods simulated.
     pub ticks: u64,
@@ -183,6 +208,15 @@ pub struct EmulatorReport {
     pub bad_commands: u64,
     /// Periods elapsed without waiting for the host ([`EmulatorConfig::elapse_lost_periods`]).
     pub lost_periods: u64,
+    /// Free-running: periods for which the command answering their frame had not arrived
+    /// within the command window, so an older command (or zero) was applied.
+    pub late_periods: u64,
+    /// Free-running: commands that arrived after their window (answering a frame whose window
+    /// had closed); none of them was applied for its own period.
+    pub late_commands: u64,
+    /// Free-running: per command answering a frame, the time from the frame written to the
+    /// command read, ns (the transport both ways plus the host's compute time).
+    pub delay: Histogram,
     /// Why the session ended.
     pub end: EndReason,
 }
@@ -203,7 +237,35 @@ pub struct Emulator {
     receiver: SequenceCheck,
     /// The last frame sent ([`Faults::repeat_frame`] sends it again).
     last_frame: Option<SensorFrame>,
+    /// Free-running: the previous period ran without its own command ([`status::LATE_COMMAND`]
+    /// in the next frame).
+    previous_late: bool,
     report: EmulatorReport,
+}
+
+/// Frames [`SentTimes`] remembers: a second of them at 1 kHz (a command later than that is
+/// counted late but not timed).
+const SENT_TIMES: usize = 1024;
+
+/// Free-running: when the recent frames were written, by sequence number, to time the
+/// commands that answer them.
+struct SentTimes([(u32, Option<Instant>); SENT_TIMES]);
+
+impl SentTimes {
+    fn new() -> Self {
+        Self([(0, None); SENT_TIMES])
+    }
+
+    fn mark(&mut self, seq: u32, at: Instant) {
+        self.0[seq as usize % SENT_TIMES] = (seq, Some(at));
+    }
+
+    fn get(&self, seq: u32) -> Option<Instant> {
+        match self.0[seq as usize % SENT_TIMES] {
+            (s, at) if s == seq => at,
+            _ => None,
+        }
+    }
 }
 
 /// A running emulator on a pseudo-terminal.
@@ -249,6 +311,7 @@ impl Emulator {
             seq_offset: 0,
             receiver: SequenceCheck::expecting(0),
             last_frame: None,
+            previous_late: false,
             report: EmulatorReport {
                 ticks: 0,
                 frames_sent: 0,
@@ -259,6 +322,9 @@ impl Emulator {
                 sequence_errors: 0,
                 bad_commands: 0,
                 lost_periods: 0,
+                late_periods: 0,
+                late_commands: 0,
+                delay: Histogram::new(),
                 end: EndReason::Idle,
             },
         })
@@ -301,7 +367,7 @@ impl Emulator {
         };
         self.report.end = end;
         self.report.ticks = self.tick;
-        self.report
+        self.report.clone()
     }
 
     fn lockstep<P: Port, K>(
@@ -361,6 +427,8 @@ impl Emulator {
         (self.tick as u32).wrapping_add(self.seq_offset)
     }
 
+    /// A frame every period of host time; the command for each period latched when its
+    /// window closes (see the module docs).
     fn free_running<P: Port, K>(
         &mut self,
         port: &mut P,
@@ -371,8 +439,22 @@ impl Emulator {
         let mut pending = (0usize, 0usize);
         let mut start = Instant::now();
         let mut heard = Instant::now();
+        let period = Duration::from_secs_f64(self.sim.dt);
+        let window = self.config.command_window.min(period);
+        let mut sent = SentTimes::new();
+        // The period's command as it will be latched: the newest received before its window
+        // closed, and whether that one answers the period's own frame.
+        let mut latched = 0.0;
+        let mut candidate: Option<f64> = None;
+        let mut on_time = false;
+        // The newest command received after the window closed: the next period's candidate.
+        let mut after: Option<f64> = None;
+        // The device's cycle starts with the host's first command, as a drive enters its
+        // cyclic mode when the host's loop starts: the host's own start-up (locking memory,
+        // raising its priority) is not a run of late periods.
+        let mut cycling = false;
         loop {
-            let next = if self.connected {
+            let next = if self.connected && cycling {
                 start + Duration::from_secs_f64((self.tick + 1) as f64 * self.sim.dt)
             } else {
                 heard + self.config.idle_timeout
@@ -382,19 +464,58 @@ impl Emulator {
                     *keep = None;
                     heard = Instant::now();
                     start = heard;
+                    (latched, candidate, on_time, after) = (0.0, None, false, None);
+                    cycling = false;
                     let _ = self.start(port)?;
+                    sent.mark(self.seq(), Instant::now());
                 }
                 Some(HostMsg::Command(c)) => {
                     heard = Instant::now();
-                    self.accept(port, &c)?;
+                    if !self.accept(port, &c)? {
+                        continue;
+                    }
+                    if !cycling {
+                        // Period 0 runs from this command: frame 0 counts as sent now.
+                        cycling = true;
+                        start = heard;
+                        sent.mark(self.seq(), heard);
+                    }
+                    let current = c.seq == self.seq();
+                    if let Some(at) = sent.get(c.seq) {
+                        self.report
+                            .delay
+                            .record_duration(heard.saturating_duration_since(at));
+                    }
+                    let window_open = sent.get(self.seq()).is_some_and(|at| heard <= at + window);
+                    if window_open {
+                        candidate = Some(self.command);
+                        on_time = current;
+                    } else {
+                        after = Some(self.command);
+                    }
+                    if !(current && window_open) {
+                        self.report.late_commands += 1;
+                    }
                 }
-                None if !self.connected => return Err(EndReason::Idle),
+                None if !self.connected || !cycling => return Err(EndReason::Idle),
                 None => {
                     if heard.elapsed() > self.config.idle_timeout {
                         return Err(EndReason::Idle);
                     }
+                    if let Some(c) = candidate.take() {
+                        latched = c;
+                    }
+                    if self.stopped {
+                        latched = 0.0;
+                    }
+                    self.previous_late = !on_time;
+                    self.report.late_periods += u64::from(!on_time);
+                    self.command = latched;
                     self.step();
                     let _ = self.send_frame(port)?;
+                    sent.mark(self.seq(), Instant::now());
+                    candidate = after.take();
+                    on_time = false;
                 }
             }
         }
@@ -414,6 +535,7 @@ impl Emulator {
         self.seq_offset = 0;
         self.receiver = SequenceCheck::expecting(0);
         self.last_frame = None;
+        self.previous_late = false;
         let hello = DeviceMsg::Hello(Hello {
             version: VERSION,
             period: self.sim.dt,
@@ -479,6 +601,9 @@ impl Emulator {
         }
         if self.report.bad_commands > 0 {
             s |= status::BAD_COMMAND;
+        }
+        if self.previous_late {
+            s |= status::LATE_COMMAND;
         }
         s
     }
@@ -674,7 +799,11 @@ fn classify(e: &io::Error) -> Option<End> {
     }
 }
 
+/// Write `bytes`, waiting up to [`WRITE_WAIT`] for room on the line (the port's timeout
+/// bounds its writes as well as its reads).
 fn write<P: Port>(port: &mut P, bytes: &[u8]) -> Result<(), End> {
+    port.set_read_timeout(WRITE_WAIT)
+        .map_err(|e| EndReason::Io(e.kind()))?;
     port.write_all(bytes)
         .map_err(|e| classify(&e).unwrap_or(EndReason::Io(e.kind())))
 }

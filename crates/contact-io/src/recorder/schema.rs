@@ -273,7 +273,7 @@ pub fn diagnostics_schema() -> &'static str {
     concat!(
         r##"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"contact_rs.Diagnostics","description":"Loop timing (durations in ns), faults and recorder losses","type":"object","$defs":{"q":{"type":"object","properties":{"count":{"type":"integer"},"p50_ns":{"type":"integer"},"p99_ns":{"type":"integer"},"max_ns":{"type":"integer"}}}},"properties":{"tick":{"type":"integer"},"t":{"##,
         number_type!(),
-        r##"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"dropped_events":{"type":"integer"},"realtime":{"type":"object","properties":{"mode":{"type":"string","enum":["enforce","best_effort","off"]},"priority":{"type":["integer","null"]},"memory_locked":{"type":"boolean"},"cpu":{"type":["integer","null"]},"stack_prefaulted":{"type":"integer"},"refused":{"type":"array","items":{"type":"string"}}}},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
+        r##"},"kind":{"type":"string","enum":["periodic","fault","final"]},"ticks":{"type":"integer"},"deadline_misses":{"type":"integer"},"consecutive_misses":{"type":"integer"},"max_consecutive_misses":{"type":"integer"},"lost_periods":{"type":"integer"},"late_commands":{"type":"integer"},"period_jitter":{"$ref":"#/$defs/q"},"compute":{"$ref":"#/$defs/q"},"dropped_records":{"type":"integer"},"dropped_events":{"type":"integer"},"realtime":{"type":"object","properties":{"mode":{"type":"string","enum":["enforce","best_effort","off"]},"priority":{"type":["integer","null"]},"memory_locked":{"type":"boolean"},"cpu":{"type":["integer","null"]},"stack_prefaulted":{"type":"integer"},"refused":{"type":"array","items":{"type":"string"}}}},"end_reason":{"type":["string","null"]},"end_detail":{"type":["string","null"]},"stop_error":{"type":["string","null"]}},"required":["tick","kind","deadline_misses","dropped_records"]}"##
     )
 }
 
@@ -373,6 +373,8 @@ pub fn encode_diagnostics(out: &mut String, d: &Diagnostics) {
         deadline_misses,
         consecutive_misses,
         max_consecutive_misses,
+        lost_periods,
+        late_commands,
         period_jitter,
         compute,
     } = d.timing;
@@ -380,7 +382,7 @@ pub fn encode_diagnostics(out: &mut String, d: &Diagnostics) {
     num(out, "t", d.t);
     let _ = write!(
         out,
-        r#""kind":"{}","ticks":{ticks},"deadline_misses":{deadline_misses},"consecutive_misses":{consecutive_misses},"max_consecutive_misses":{max_consecutive_misses},"dropped_records":{},"#,
+        r#""kind":"{}","ticks":{ticks},"deadline_misses":{deadline_misses},"consecutive_misses":{consecutive_misses},"max_consecutive_misses":{max_consecutive_misses},"lost_periods":{lost_periods},"late_commands":{late_commands},"dropped_records":{},"#,
         d.kind.name(),
         d.dropped
     );

@@ -26,7 +26,7 @@ use core::fmt;
 use counters::ThreadCounters;
 pub use pacing::LoopPacing;
 use pacing::{now_ns, release, wait_until, Clock};
-use stats::{TimingStats, Wakeup};
+use stats::{Histogram, TimingStats, Wakeup};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -97,6 +97,9 @@ pub struct RunSummary {
     pub timing: Timing,
     /// The pacing sleep's wake-up latency (host-clock pacing only; `count` 0 otherwise).
     pub wakeup: Wakeup,
+    /// Every pacing sleep's wake-up latency, ns (what [`RunSummary::wakeup`] summarises), to
+    /// compare with another tool's histogram or to add up over runs.
+    pub wakeup_histogram: Histogram,
     /// The control thread's page faults and context switches from the first tick to the
     /// last (`None` without `/proc`).
     pub thread: Option<ThreadCounters>,
@@ -244,8 +247,13 @@ impl Runner {
     fn start(&self) -> Result<Started, StartError> {
         let watchdog = match self.config.watchdog {
             Some(t) => Some(
-                Watchdog::start_with_stack(t, self.hook.clone(), self.watchdog_stack)
-                    .map_err(StartError::Watchdog)?,
+                Watchdog::start_off_cpu(
+                    t,
+                    self.hook.clone(),
+                    self.watchdog_stack,
+                    self.config.realtime.cpu,
+                )
+                .map_err(StartError::Watchdog)?,
             ),
             None => None,
         };
@@ -292,6 +300,7 @@ impl Runner {
             stop_error,
             timing: ticks.stats.timing(),
             wakeup: ticks.stats.wakeup(ticks.spin_ns),
+            wakeup_histogram: ticks.stats.wakeup_histogram().clone(),
             thread: ticks.thread,
             dropped_records: recording.as_ref().map_or(0, |r| r.dropped),
             recording,
@@ -347,6 +356,8 @@ struct TickLoop {
     period_ns: u64,
     spin_ns: u64,
     start_ns: u64,
+    /// The release the next host-paced tick waits for (ahead of `tick` by the lost periods).
+    release_k: u64,
     prev_start: Option<u64>,
     stats: TimingStats,
     metrics: Metrics<f64>,
@@ -358,6 +369,8 @@ struct TickLoop {
     realtime: RealtimeStatus,
     stop: Arc<AtomicBool>,
     thread: Option<ThreadCounters>,
+    /// The backend's late-command count already accounted for.
+    late_seen: u64,
 }
 
 impl TickLoop {
@@ -371,6 +384,7 @@ impl TickLoop {
             period_ns: u64::try_from(period.as_nanos()).unwrap_or(u64::MAX),
             spin_ns: u64::try_from(config.spin.as_nanos()).unwrap_or(u64::MAX),
             start_ns: now_ns(),
+            release_k: 0,
             prev_start: None,
             stats: TimingStats::new(),
             metrics: runner.metrics.clone(),
@@ -385,6 +399,7 @@ impl TickLoop {
             realtime,
             stop: Arc::clone(&runner.stop),
             thread: None,
+            late_seen: 0,
         }
     }
 
@@ -425,7 +440,7 @@ impl TickLoop {
             return Err(RunEnd::Stopped { tick });
         }
         let released = if self.clock == Clock::Host {
-            let release = release(self.start_ns, self.period_ns, tick);
+            let release = release(self.start_ns, self.period_ns, self.release_k);
             // The spin warms the recorder's next push up (its slot and flag), off the deadline.
             let wait = wait_until(release, self.spin_ns, || {
                 if let Some(r) = recorder.as_mut() {
@@ -505,7 +520,7 @@ impl TickLoop {
             }
         }
         self.t_last = t;
-        self.account(tick_start, started);
+        self.account(rig, tick_start, started);
         self.tick += 1;
         self.check_end(output.mode, output.event, recorder.as_ref())?;
         self.periodic_diagnostics(recorder);
@@ -532,12 +547,35 @@ impl TickLoop {
         }
     }
 
-    /// Deadline and compute-time accounting, and the watchdog fed.
-    fn account(&mut self, tick_start: u64, started: &Started) {
+    /// Deadline and compute-time accounting, the next release chosen, and the watchdog fed.
+    ///
+    /// Host clock: a tick misses when it ends after the next release. The next tick then waits
+    /// for the first release whose own deadline is still ahead: the releases in between are
+    /// lost periods (counted, no tick runs for them), as cyclictest skips the periods a late
+    /// wake-up overran. Running them back to back instead would send a burst of commands
+    /// computed for instants already past, and count one stall of `n` periods as `n` misses.
+    /// Backend clock: a tick misses when its compute time exceeds the period, or when the
+    /// backend reports that a command reached the device too late for its period.
+    fn account<R: Rig>(&mut self, rig: &R, tick_start: u64, started: &Started) {
         let done = now_ns();
         let missed = match self.clock {
-            Clock::Host => done > release(self.start_ns, self.period_ns, self.tick + 1),
-            Clock::Backend => done.saturating_sub(tick_start) > self.period_ns,
+            Clock::Host => {
+                let next = self.release_k + 1;
+                let missed = done > release(self.start_ns, self.period_ns, next);
+                let mut resume = next;
+                while done > release(self.start_ns, self.period_ns, resume + 1) {
+                    resume += 1;
+                }
+                self.stats.lost_periods(resume - next);
+                self.release_k = resume;
+                missed
+            }
+            Clock::Backend => {
+                let late = rig.late_commands().saturating_sub(self.late_seen);
+                self.late_seen += late;
+                self.stats.late_commands(late);
+                late > 0 || done.saturating_sub(tick_start) > self.period_ns
+            }
             Clock::None => false,
         };
         self.stats.tick_ns(done.saturating_sub(tick_start), missed);

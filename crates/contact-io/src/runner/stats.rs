@@ -11,11 +11,21 @@ const LINEAR: u64 = 64;
 const BINS: usize = LINEAR as usize + (64 - 6) * SUB as usize;
 
 /// A histogram of durations in nanoseconds, allocated once.
-#[derive(Clone, Debug)]
+#[derive(Clone, PartialEq, Eq)]
 pub struct Histogram {
     counts: Box<[u64; BINS]>,
     count: u64,
     max: u64,
+}
+
+impl std::fmt::Debug for Histogram {
+    // The bins are thousands of numbers: the count and the maximum say what a debug print needs.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Histogram")
+            .field("count", &self.count)
+            .field("max", &self.max)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Default for Histogram {
@@ -95,6 +105,17 @@ impl Histogram {
         self.max
     }
 
+    /// The non-empty bins in order: (the largest value a bin holds, ns; its count). Bins of
+    /// two histograms with the same upper edge hold the same values, so these lines add up
+    /// across runs.
+    pub fn bins(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
+        self.counts
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(i, &c)| (upper(i), c))
+    }
+
     /// p50, p99 and maximum.
     pub fn quantiles(&self) -> Quantiles {
         Quantiles {
@@ -139,6 +160,8 @@ pub struct TimingStats {
     compute: Histogram,
     wakeup: Histogram,
     late_wakeups: u64,
+    lost_periods: u64,
+    late_commands: u64,
 }
 
 impl TimingStats {
@@ -170,6 +193,20 @@ impl TimingStats {
             self.consecutive = 0;
         }
         self.consecutive
+    }
+
+    /// Count `n` releases skipped: their deadline had passed before the loop could start
+    /// them, so no tick ran for them.
+    #[inline]
+    pub fn lost_periods(&mut self, n: u64) {
+        self.lost_periods += n;
+    }
+
+    /// Count `n` commands that the backend reports reached the device too late for their
+    /// period (the device applied an older one).
+    #[inline]
+    pub fn late_commands(&mut self, n: u64) {
+        self.late_commands += n;
     }
 
     /// The current run of consecutive misses.
@@ -212,6 +249,11 @@ impl TimingStats {
         }
     }
 
+    /// The wake-up latencies so far, ns.
+    pub fn wakeup_histogram(&self) -> &Histogram {
+        &self.wakeup
+    }
+
     /// The figures so far (scans the histograms; no allocation).
     pub fn timing(&self) -> Timing {
         Timing {
@@ -219,6 +261,8 @@ impl TimingStats {
             deadline_misses: self.misses,
             consecutive_misses: self.consecutive,
             max_consecutive_misses: self.max_consecutive,
+            lost_periods: self.lost_periods,
+            late_commands: self.late_commands,
             period_jitter: self.jitter.quantiles(),
             compute: self.compute.quantiles(),
         }

@@ -40,6 +40,20 @@ impl Watchdog {
         hook: Option<WatchdogHook>,
         stack: usize,
     ) -> std::io::Result<Self> {
+        Self::start_off_cpu(timeout, hook, stack, None)
+    }
+
+    /// [`Watchdog::start_with_stack`], the thread kept off `avoid_cpu` (the control thread's
+    /// CPU): its wake-ups every quarter of the timeout would otherwise land on the CPU the
+    /// scheduler finds idle most, the control CPU, where a thread inside the kernel delays
+    /// the control thread's wake-up on a kernel without preemption. Left alone when no other
+    /// CPU is allowed.
+    pub fn start_off_cpu(
+        timeout: Duration,
+        hook: Option<WatchdogHook>,
+        stack: usize,
+        avoid_cpu: Option<usize>,
+    ) -> std::io::Result<Self> {
         let shared = Arc::new(Shared::default());
         let s = Arc::clone(&shared);
         let poll = (timeout / 4).max(Duration::from_micros(100));
@@ -47,6 +61,9 @@ impl Watchdog {
             .name("contact-watchdog".into())
             .stack_size(stack)
             .spawn(move || {
+                if let Some(cpu) = avoid_cpu {
+                    keep_off(cpu);
+                }
                 let mut seen = s.heartbeat.load(Ordering::Acquire);
                 let mut since = Instant::now();
                 while !s.done.load(Ordering::Acquire) {
@@ -83,6 +100,19 @@ impl Watchdog {
     pub fn tripped(&self) -> bool {
         self.shared.tripped.load(Ordering::Acquire)
     }
+}
+
+/// Take `cpu` out of the calling thread's affinity, unless it is the only CPU allowed.
+fn keep_off(cpu: usize) {
+    use rustix::thread::{sched_getaffinity, sched_setaffinity, CpuSet};
+    let Ok(mut set) = sched_getaffinity(None) else {
+        return;
+    };
+    if cpu >= CpuSet::MAX_CPU || !set.is_set(cpu) || set.count() < 2 {
+        return;
+    }
+    set.unset(cpu);
+    let _ = sched_setaffinity(None, &set);
 }
 
 impl Drop for Watchdog {
@@ -122,5 +152,35 @@ mod tests {
         assert!(w.tripped());
         assert!(t0.elapsed() >= Duration::from_millis(90), "tripped early");
         assert_eq!(hits.load(Ordering::SeqCst), 1);
+    }
+
+    #[test]
+    fn keeps_off_the_cpu_it_is_told_to_avoid() {
+        use rustix::thread::sched_getaffinity;
+        let allowed = sched_getaffinity(None).unwrap();
+        let Some(cpu) = (0..rustix::thread::CpuSet::MAX_CPU).find(|&c| allowed.is_set(c)) else {
+            return;
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let hook: WatchdogHook = Arc::new(move || {
+            let set = sched_getaffinity(None).unwrap();
+            let _ = tx.send((set.is_set(cpu), set.count()));
+        });
+        let w = Watchdog::start_off_cpu(
+            Duration::from_millis(20),
+            Some(hook),
+            DEFAULT_STACK,
+            Some(cpu),
+        )
+        .unwrap();
+        w.feed();
+        let (on_it, count) = rx
+            .recv_timeout(Duration::from_secs(5))
+            .expect("the hook ran");
+        if allowed.count() > 1 {
+            assert!(!on_it, "the watchdog may still run on CPU {cpu}");
+        } else {
+            assert_eq!(count, 1, "a single allowed CPU is kept");
+        }
     }
 }

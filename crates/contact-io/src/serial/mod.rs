@@ -14,6 +14,11 @@
 //! | a sensor frame lost or repeated; device restart | [`ErrorKind::Sequence`]             |
 //! | NaN or infinity in a frame, or in a command     | [`ErrorKind::NonFinite`]            |
 //!
+//! A free-running device sets [`status::LATE_COMMAND`] in a frame when the period before it
+//! ran without its own command (the command answering the previous frame reached the device
+//! after its window); the rig counts those frames ([`Rig::late_commands`]) and the runner
+//! counts each as a deadline miss, in its summary, its diagnostics and the recording.
+//!
 //! Every error is surfaced at once: the rig does not skip bad frames, because the runner's
 //! policy is to command zero torque and end the run on any fault. Non-finite sensor
 //! values are rejected here rather than handed to the controller, so the fault is named by the
@@ -155,6 +160,7 @@ pub struct SerialRig<P: Port = serialport::TTYPort> {
     hello: Hello,
     last: Option<SensorFrame>,
     stop_timeout: Duration,
+    late: u64,
 }
 
 impl<P: Port> fmt::Debug for SerialRig<P> {
@@ -208,6 +214,7 @@ impl<P: Port> SerialRig<P> {
             },
             last: None,
             stop_timeout: STOP_TIMEOUT,
+            late: 0,
         };
         rig.send(&HostMsg::Connect { version: VERSION })?;
         let deadline = Instant::now() + HANDSHAKE_TIMEOUT;
@@ -328,6 +335,7 @@ impl<P: Port> Rig for SerialRig<P> {
                 if let Some(field) = frame.non_finite_field() {
                     return Err(SerialError::NonFinite { field });
                 }
+                self.late += u64::from(frame.status & status::LATE_COMMAND != 0);
                 self.last = Some(frame);
                 Ok(frame.measurement())
             }
@@ -376,6 +384,11 @@ impl<P: Port> Rig for SerialRig<P> {
 
     fn drives_clock(&self) -> bool {
         true
+    }
+
+    /// Frames whose status said the period before them ran without its own command.
+    fn late_commands(&self) -> u64 {
+        self.late
     }
 
     fn time(&self) -> Option<f64> {

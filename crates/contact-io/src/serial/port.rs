@@ -7,7 +7,7 @@ use std::time::Duration;
 /// double. `read` must return `Ok(0)` only at end of file and fail with
 /// [`io::ErrorKind::TimedOut`] when the timeout passes.
 pub trait Port: io::Read + io::Write {
-    /// Set how long the next `read` may wait.
+    /// Set how long the next `read` may wait (a serial port's timeout bounds its writes too).
     fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()>;
 }
 
