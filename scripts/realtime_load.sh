@@ -23,6 +23,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-12}"
 rounds="${2:-5}"
+# Refused before the build: positive whole numbers of seconds (record_run's --seconds) and rounds.
+if ! [[ "$secs" =~ ^[0-9]+$ && "$rounds" =~ ^[0-9]+$ ]] || [ "$secs" -eq 0 ] || [ "$rounds" -eq 0 ] \
+  || [ "$#" -gt 2 ]; then
+  echo "realtime_load.sh: seconds and rounds must be positive whole numbers, got '$*' (usage: bash scripts/realtime_load.sh [seconds] [rounds])" >&2
+  exit 2
+fi
 cargo build --release -p contact-io --example record_run --bin contact-emulator >/dev/null 2>&1 \
   || cargo build --release -p contact-io --example record_run --bin contact-emulator
 rr=target/release/examples/record_run

@@ -91,6 +91,6 @@ fn a_bad_duration_is_refused_by_name() {
         .args(["--seconds=0"])
         .output()
         .expect("the check runs");
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--seconds"));
 }

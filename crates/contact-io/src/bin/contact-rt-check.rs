@@ -24,11 +24,12 @@ use std::time::Duration;
 /// Check whether this host can hold a real-time control period: the wake-up latency of a bare
 /// timer thread, of contact-io's loop with its threads, and of cyclictest when installed.
 #[derive(Debug, Parser)]
-#[command(name = "contact-rt-check")]
+// Negative numbers parse as values, so that `--seconds -1` is refused naming the flag.
+#[command(name = "contact-rt-check", version, allow_negative_numbers = true)]
 struct Args {
     /// Total measuring time, s, shared by the phases (a third each with cyclictest, half
     /// each without).
-    #[arg(long, default_value_t = 45.0)]
+    #[arg(long, default_value_t = 45.0, value_parser = positive_seconds)]
     seconds: f64,
     /// Pin the measured threads to this CPU (default: the last CPU when there are two or more).
     #[arg(long, value_name = "N")]
@@ -43,6 +44,14 @@ struct Args {
     /// The control period, us.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(100..=100_000))]
     period_us: u64,
+}
+
+/// A finite, positive number of seconds.
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!("must be a positive number of seconds, got {text}")),
+    }
 }
 
 fn main() -> ExitCode {
@@ -337,9 +346,6 @@ fn verdict(loop_phase: &Phase, spin_ns: u64) -> Verdict {
 }
 
 fn check(args: &Args) -> Result<Verdict, String> {
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        return Err(format!("--seconds must be positive, got {}", args.seconds));
-    }
     let ncpu = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cpu = args.cpu.or((ncpu >= 2).then(|| ncpu - 1));
     let writer_cpu = args
