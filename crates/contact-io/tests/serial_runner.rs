@@ -1,12 +1,10 @@
 //! The loop runner over the serial backend: lockstep runs equal the in-process `Simulation`
 //! bit for bit, and link faults end the run with a typed reason after a zero-torque STOP.
 
-use contact_core::controller::{Controller, Feedback, Kinematics};
+use contact_core::controller::{Controller, Feedback};
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::{SimConfig, Simulation};
-use contact_io::emulator::{
-    Emulator, EmulatorConfig, EmulatorReport, EndReason as DeviceEnd, Faults,
-};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, SessionEnd};
 use contact_io::hal::ErrorKind;
 use contact_io::runner::{LoopPacing, Phase, RunEnd, RunSummary, Runner, RunnerConfig};
 use contact_io::serial::SerialRig;
@@ -18,10 +16,7 @@ fn cfg() -> SimConfig<f64> {
 }
 
 fn controller(cfg: &SimConfig<f64>) -> Controller<f64> {
-    let kinematics = Kinematics {
-        link_length: cfg.plant.link.length,
-        tachometer_gain: cfg.plant.sensors.tachometer.gain,
-    };
+    let kinematics = cfg.plant.kinematics();
     Controller::new(&cfg.controller, &kinematics, cfg.dt).unwrap()
 }
 
@@ -99,7 +94,7 @@ fn runner_over_serial_completes_and_equals_simulation() {
     assert_eq!(summary.ticks, cfg().ticks());
     assert_eq!(matched, cfg().ticks());
     assert_eq!(summary.stop_error, None);
-    assert_eq!(device.end, DeviceEnd::Stopped);
+    assert_eq!(device.end, SessionEnd::Stopped);
     assert_eq!(device.ticks, cfg().ticks());
     zero_stop_last(&device);
     assert!(summary.report.peak_force > 0.0, "the run made contact");
@@ -121,7 +116,7 @@ fn corrupted_frame_ends_the_run_with_checksum() {
     );
     assert_eq!((summary.ticks, matched), (120, 120));
     assert_eq!(summary.stop_error, None);
-    assert_eq!(device.end, DeviceEnd::Stopped);
+    assert_eq!(device.end, SessionEnd::Stopped);
     zero_stop_last(&device);
 }
 
@@ -166,7 +161,7 @@ fn truncated_and_out_of_sequence_frames_end_the_run_with_their_kind() {
         );
         assert_eq!((summary.ticks, matched), (90, 90), "{faults:?}");
         assert_eq!(summary.stop_error, None);
-        assert_eq!(device.end, DeviceEnd::Stopped);
+        assert_eq!(device.end, SessionEnd::Stopped);
         assert_eq!(
             device.ticks, 90,
             "{faults:?}: the plant advanced past the bad frame"
@@ -227,5 +222,5 @@ fn hang_up_ends_the_run_with_disconnected() {
     );
     // The STOP could not be delivered: the runner says so.
     assert_eq!(summary.stop_error, Some(ErrorKind::Disconnected));
-    assert_eq!(device.end, DeviceEnd::HungUp);
+    assert_eq!(device.end, SessionEnd::InjectedHangUp);
 }

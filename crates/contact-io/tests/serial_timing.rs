@@ -7,7 +7,7 @@
 use contact_core::controller::{Feedback, Measurement};
 use contact_core::scenario::{self, Surface};
 use contact_core::sim::{SimConfig, Simulation};
-use contact_io::emulator::{Emulator, EmulatorConfig, EndReason};
+use contact_io::emulator::{Emulator, EmulatorConfig, SessionEnd};
 use contact_io::hal::{ErrorType, Rig};
 use contact_io::recorder::run_metadata;
 use contact_io::runner::{LoopPacing, RunEnd, Runner, RunnerConfig};
@@ -106,7 +106,7 @@ fn late_commands_are_counted_on_both_sides_and_recorded() {
         .expect("the run starts");
     let report = emulator.join();
     assert_eq!(s.end, RunEnd::Completed, "{s:?}");
-    assert_eq!(report.end, EndReason::Stopped);
+    assert_eq!(report.end, SessionEnd::Stopped);
 
     // Each held-back command misses its window, and so do the periods that pass while the
     // host sleeps: the device flags every one of them in the next frame.

@@ -25,7 +25,7 @@ fn run(cfg: &SimConfig<f64>, delay: usize) -> Report<f64> {
     let mut controller = controller_for(cfg).unwrap();
     let s = Runner::new(RunnerConfig::from_sim(cfg))
         .unwrap()
-        .run(&mut rig, &mut controller, None, |_| {})
+        .run_simulated(&mut rig, &mut controller, None, |_| {})
         .expect("an unpaced run starts");
     s.report
 }

@@ -3,8 +3,10 @@
 use crate::errors::{self, Exc};
 use crate::fields::{Config, Model};
 use crate::interrupt::interruptible;
+use crate::metrics::metrics_dict;
+use crate::result::PyRun;
 use crate::scenario::PyScenario;
-use crate::trace::{metrics_dict, PyRun, Trace};
+use crate::trace::Trace;
 use contact_core::controller::{Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
@@ -68,7 +70,8 @@ pub fn run_recorded(
             &recorder::run_metadata(sim.dt, &[(CONTACT_MODELS, contact_models(scenario))]),
             RecorderOptions::default(),
         )?;
-        let summary = runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?;
+        let summary =
+            runner.run_simulated(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?;
         Ok((summary, controller.fault()))
     };
     let (summary, fault) = interruptible(py, &stop, run)?.map_err(|e| match &e {

@@ -203,7 +203,7 @@ fn the_loop(
         let mut rig = SimRig::new(&cfg).map_err(|e| e.to_string())?;
         let mut controller = controller_for(&cfg).map_err(|e| e.to_string())?;
         runner
-            .run(&mut rig, &mut controller, Some(recorder), |_| {})
+            .run_simulated(&mut rig, &mut controller, Some(recorder), |_| {})
             .map_err(|e| e.to_string())
     });
     let _ = std::fs::remove_dir_all(&dir);

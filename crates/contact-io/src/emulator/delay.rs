@@ -6,6 +6,7 @@
 //! experiment (the generated table of `docs/wire-protocol.md`).
 
 use crate::hal::{ErrorType, Rig};
+use crate::sim::Simulated;
 use contact_core::controller::Measurement;
 use contact_core::metrics::EnergyTerms;
 use contact_core::sim::Truth;
@@ -76,10 +77,13 @@ impl<R: Rig> Rig for TransportDelay<R> {
     fn time(&self) -> Option<f64> {
         self.inner.time()
     }
-    fn disturbance(&self) -> Option<f64> {
+}
+
+impl<R: Simulated> Simulated for TransportDelay<R> {
+    fn disturbance(&self) -> f64 {
         self.inner.disturbance()
     }
-    fn truth(&self) -> Option<Truth<f64>> {
+    fn truth(&self) -> Truth<f64> {
         self.inner.truth()
     }
     fn energy(&self) -> Option<EnergyTerms<f64>> {
