@@ -130,6 +130,20 @@ const PROGRAMS: &[Program] = &[
             (&["--priority", "100"], 2, "--priority"),
             (&["--idle-ms", "-5"], 2, "--idle-ms"),
             (&["--fault-span", "x"], 2, "--fault-span"),
+            (&["--command-window-us", "-1"], 2, "--command-window-us"),
+        ],
+    },
+    Program {
+        name: "contact-rt-check",
+        kind: Kind::Bin,
+        source: "crates/contact-io/src/bin/contact-rt-check.rs",
+        bad: &[
+            (&["--seconds", "-1"], 2, "--seconds"),
+            (&["--seconds", "0"], 2, "--seconds"),
+            (&["--seconds", "nan"], 2, "--seconds"),
+            (&["--period-us", "50"], 2, "--period-us"),
+            (&["--priority", "0"], 2, "--priority"),
+            (&["--cpu", "-1"], 2, "--cpu"),
         ],
     },
 ];
