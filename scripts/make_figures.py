@@ -53,10 +53,12 @@ def metric_line(row: dict[str, str]) -> str:
         return "-" if row[k] == "" else format(float(row[k]), fmt)
 
     n = int(row["bounces"])
+    # A fault's peak (millions of newtons) in two digits, so the caption fits its panel.
+    peak = g("peak_force", ".1f" if float(row["peak_force"]) < 1e4 else ".2e")
+    # Two lines, so that at the caption's size each fits above its panel.
     return (
-        f"{row['verdict']}, {n} {'bounce' if n == 1 else 'bounces'}, "
-        f"osc {g('oscillation_hz', '.1f')} Hz, "
-        f"zeta {g('damping_ratio', '.2f')}, peak {g('peak_force', '.1f')} N"
+        f"{row['verdict']}, {n} {'bounce' if n == 1 else 'bounces'}, peak {peak} N\n"
+        f"osc {g('oscillation_hz', '.1f')} Hz, zeta {g('damping_ratio', '.2f')}"
     )
 
 
@@ -85,11 +87,23 @@ def transition_figure(
         ax.set_ylabel("force [N]")
         top = max(3.5, float(np.nanmax(tr["f_f"][m])) * 1.05)
         ax.set_ylim(min(-0.5, float(np.nanmin(tr["f_f"][m])) * 1.05), min(top, 40.0))
+        if top > 40.0:  # a fault's force runs off any useful scale: say the axis is cut
+            ax.text(
+                0.5,
+                0.97,
+                "axis cut at 40 N",
+                transform=ax.transAxes,
+                ha="center",
+                va="top",
+                fontsize=8.5,
+                color="0.3",
+                bbox={"facecolor": "white", "edgecolor": "0.6", "pad": 2.0},
+            )
         post = tr["mode"][m] == 2
         if post.any():
             ax.axvline(t[np.argmax(post)], color="C2", lw=0.8, ls=":", label="post-contact")
         if j == 0:
-            ax.legend(fontsize=8.5, loc="lower right")
+            ax.legend(fontsize=8.5, loc="best")
         ax = axes[1][j]
         ax.plot(t, tr["error"][m], "C3", lw=1.0)
         ax.axhline(0, color="k", lw=0.5)
