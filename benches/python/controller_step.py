@@ -91,6 +91,33 @@ def time_many(saved: bytes, inputs: np.ndarray, n: int, repeats: int) -> float:
     return float(np.median(per))
 
 
+def time_staggered(saved: bytes, inputs: np.ndarray, n: int, repeats: int) -> float:
+    """As `time_many`, but controller i starts at tick i mod 256 of the window (its recorded
+    state there) and reads the window from there on, wrapping round: n different states and
+    inputs per call rather than n copies of one."""
+    c = pickle.loads(saved)
+    states = []
+    for r in inputs:
+        states.append(c.__reduce__()[2])
+        c.update(*r)
+    many = cr.Controllers(c.scenario, n)
+    offset = np.arange(n) % len(inputs)
+    start = [states[k] for k in offset]
+    cols = [
+        [np.ascontiguousarray(inputs[(offset + k) % len(inputs), j]) for j in range(5)]
+        for k in range(len(inputs))
+    ]
+    out = np.empty(n)
+    per = []
+    for _ in range(max(3, repeats)):
+        many.__setstate__(start)
+        t0 = time.thread_time_ns()
+        for p, v, a, f, f_d in cols:
+            many.update(p, v, a, f, f_d, out=out)
+        per.append((time.thread_time_ns() - t0) / (len(cols) * n))
+    return float(np.median(per))
+
+
 def python_pass(repeats: int) -> dict[tuple[str, str], dict[str, float]]:
     res = {}
     for fb in FEEDBACKS:
@@ -99,6 +126,7 @@ def python_pass(repeats: int) -> dict[tuple[str, str], dict[str, float]]:
             row = {"Controller": cpu, "Controller wall": wall}
             for n in (1, 64, 4096):
                 row[f"n={n}"] = time_many(saved, inputs, n, repeats)
+            row["n=4096 staggered"] = time_staggered(saved, inputs, 4096, repeats)
             res[(fb, phase)] = row
     return res
 
@@ -128,7 +156,7 @@ def loadavg() -> str:
 
 def report(first: dict, second: dict, rust: dict, load: list[str], repeats: int) -> str:
     """The generated block: the command, the load, the table and the goals against it."""
-    cols = ["Controller", "Controller wall", "n=1", "n=64", "n=4096"]
+    cols = ["Controller", "Controller wall", "n=1", "n=64", "n=4096", "n=4096 staggered"]
     lines = [
         f"`.venv/bin/python benches/python/controller_step.py --repeats {repeats}` (two Python "
         "passes with the Rust bench between them; each cell gives the two passes' medians, CPU "
@@ -140,14 +168,16 @@ def report(first: dict, second: dict, rust: dict, load: list[str], repeats: int)
         + " | ".join(
             f"Python {c}" if c.startswith("Controller") else f"`Controllers` {c}" for c in cols
         )
-        + " | n=4096 / Rust tick |",
+        + " | n=4096 (slower of the two) / Rust tick |",
         "|---|---|---:|" + "---:|" * (len(cols) + 1),
     ]
     ratios, single = [], []
     for key in first:
         r = rust.get(key, float("nan"))
         cells = [f"{first[key][c]:.0f}, {second[key][c]:.0f}" for c in cols]
-        ratio = (first[key]["n=4096"] + second[key]["n=4096"]) / 2 / r
+        ratio = (
+            max((first[key][c] + second[key][c]) / 2 for c in ("n=4096", "n=4096 staggered")) / r
+        )
         ratios.append(ratio)
         single += [first[key]["Controller wall"], second[key]["Controller wall"]]
         lines.append(

@@ -337,9 +337,9 @@ def test_the_benchmark_section_says_what_its_table_says() -> None:
     for row in rows:
         rust = float(row[2])
         walls += [float(x) for x in row[4].split(",")]
-        big = [float(x) for x in row[7].split(",")]
-        assert abs(sum(big) / 2 / rust - float(row[8])) < 0.03, row
-        ratios.append(float(row[8]))
+        copies, staggered = ([float(x) for x in row[i].split(",")] for i in (7, 8))
+        assert abs(max(sum(copies), sum(staggered)) / 2 / rust - float(row[9])) < 0.03, row
+        ratios.append(float(row[9]))
     summary = re.search(r"at most (\d+) ns of wall time.*?: ([\d.]+)-([\d.]+) times", block)
     assert summary is not None
     assert float(summary[1]) == max(walls)
