@@ -75,4 +75,7 @@ step "docs/robust-law.md tables current (scripts/design_search.py evaluate --che
 step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
 .venv/bin/python scripts/contact_bound.py --check
 
+step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
+.venv/bin/python scripts/mujoco_check.py --check
+
 step "all tests passed"

@@ -4,33 +4,40 @@ state and :class:`contact_rs.Controller` commanding.
 
 >>> import contact_rs as cr
 >>> from contact_rs import mujoco as crm
->>> crm.free_impact(cr.Scenario.paper("steel", "integral")).contact_time  # doctest: +SKIP
+>>> run = crm.simulate(cr.Scenario.paper("steel", "accel_velocity"))
+>>> run.info["plant"], run.metrics["verdict"]
+('mujoco', 'settled')
 
-Needs the ``mujoco`` extra (``pip install 'contact_rs[mujoco]'``, MuJoCo 4.x from PyPI).
+Needs the ``mujoco`` extra (``pip install './python[mujoco]'`` from the clone: MuJoCo 4.x from
+PyPI).
 
 The model (:func:`model`):
 
-- The link of eq. (1): a hinge with the scenario's inertia ``J`` (a point mass ``J / l^2`` at
-  the tip, so MuJoCo's contact sees the tip mass the paper's model sees), its viscous joint
-  friction as the hinge's damping, no gravity (the scenario has none).
+- The link of eq. (1) in the tip coordinate ``x = l theta`` (eq. (1) over ``l``): a slide
+  joint along the surface's normal carrying the tip mass ``J / l^2``, the joint friction as
+  its damping ``c / l^2``, no gravity (the scenario has none). This is the paper's linear
+  geometry, as the built-in plant's: a hinge against a plane would bound the penetration by
+  ``l sin(theta) <= l``, which a diverging loop reaches (its force would stop near ``k_e l``).
 - The motor: a MuJoCo actuator with the amplifier's gain and the torque limit as its force
-  range; the torque disturbance ``tau_n`` of eq. (1) enters as an applied joint force.
-- The surface of eq. (2): a plane touching the tip at ``theta = 0``; the link starts at
-  ``theta = -gap / l`` with the tip moving at ``initial_speed`` (the model's keyframe 0).
+  range, acting through the lever arm ``l`` (gear ``1 / l``); the torque disturbance ``tau_n``
+  of eq. (1) enters as an applied force ``-tau_n / l``.
+- The surface of eq. (2): a plane touching the tip at ``x = 0``; the tip starts at
+  ``x = -gap`` moving at ``initial_speed`` (the model's keyframe 0).
 - The contact: frictionless (``condim=1``) with MuJoCo's direct ``solref = (-K, -B)``. MuJoCo's
   contact force is ``f = (a_ref - a_0) / (A + R)``, with ``a_ref = (B v + K x) / d`` for a
   constant impedance ``d`` (``solimp``), the unforced acceleration ``a_0`` of the contact, its
   inverse effective mass ``A`` and the regularisation ``R = (1 - d) / d * A_approx``
-  (``A_approx`` from MuJoCo's body weights: a third of ``A`` here). So ``K = k_e * m_c`` and
-  ``B = b_e * m_c`` with ``m_c = d A + (1 - d) A_approx`` give ``f = k_e x + b_e v`` (eq. (2),
+  (``A_approx`` from MuJoCo's body weights, a third of ``A`` here). So ``K = k_e * s_c`` and
+  ``B = b_e * s_c`` with ``s_c = d A + (1 - d) A_approx`` give ``f = k_e x + b_e v`` (eq. (2),
   unilateral: MuJoCo never pulls) up to ``d a_0 / (A + R)``, the part of the motor's push that
   the contact passes on at once as a rigid constraint would. ``d`` is MuJoCo's least impedance
   (``mujoco.mjMINIMP`` = 1e-4), which keeps that part below 4e-4 of the push.
-- The accelerometer: a seismic mass (1e-6 of the tip mass) on a slide joint at the tip, tuned
+- The accelerometer: a seismic mass (1e-6 of the tip mass) on a slide joint on the tip, tuned
   as the scenario's second-order Butterworth low-pass, so MuJoCo integrates the band-limited
   tip acceleration with the mechanics, as the built-in plant integrates its filter; its
   deflection is handed to :meth:`Sensors.measure` as ``a_tip``.
-- Integration: RK4 with the timestep ``dt / substeps``.
+- Integration: RK4 with the timestep ``dt / substeps``; MuJoCo's automatic reset is off, so a
+  diverging loop runs on until the controller faults on it, as on the built-in plant.
 
 A Hunt-Crossley surface or a surface that can pull (``unilateral=False``) has no MuJoCo
 counterpart: :func:`model` raises :class:`contact_rs.ConfigError` naming the field.
@@ -40,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from os import PathLike
 from typing import Any
 
 import numpy as np
@@ -49,20 +57,21 @@ try:
 except ImportError as _e:  # pragma: no cover - exercised in a child process by the tests
     raise ImportError(
         "contact_rs.mujoco needs MuJoCo: install the 'mujoco' extra "
-        "(pip install 'contact_rs[mujoco]', which installs mujoco>=4,<5)"
+        "(pip install 'contact_rs[mujoco]'; from the clone pip install './python[mujoco]')"
     ) from _e
 
-from ._contact_rs import ConfigError, Scenario
+from . import _contact_rs
+from ._contact_rs import ConfigError, Controller, Run, Scenario, Sensors
 
 __all__ = [
     "IMPEDANCE",
     "SEISMIC_MASS",
     "Impact",
-    "Truth",
-    "contact_mass",
+    "solref_scale",
     "free_impact",
     "kelvin_voigt_impact",
     "model",
+    "simulate",
 ]
 
 #: The contact's impedance ``d`` (``solimp``): MuJoCo's least, so the least of the motor's push
@@ -96,15 +105,14 @@ def _check(scenario: Scenario) -> None:
             raise err
 
 
-def _xml(scenario: Scenario) -> str:
+def _xml(scenario: Scenario, impedance: float) -> str:
     j, length, c = scenario.inertia, scenario.link_length, scenario.friction
-    tip = j * (1.0 - SEISMIC_MASS) / length**2
-    # A tiny rotational inertia of its own keeps MuJoCo's body valid; the point mass makes up
-    # the rest, so the hinge's inertia is J (the seismic mass adds 1e-6 of it).
-    own = j * SEISMIC_MASS
-    ms = SEISMIC_MASS * j / length**2
-    spin = ms * 1e-6  # the seismic mass's own inertia (MuJoCo needs one)
-    theta0, omega0 = -scenario.gap / length, scenario.initial_speed / length
+    # Eq. (1) in the tip coordinate x = l theta: J / l^2 of mass (the seismic mass's share
+    # included), the friction c / l^2, the motor's torque through the lever arm l.
+    m = j / length**2
+    ms = SEISMIC_MASS * m
+    tip = m - ms
+    spin = ms * 1e-6  # the bodies' own rotational inertia (MuJoCo needs one; nothing turns)
     wc = 2.0 * math.pi * scenario.accelerometer_bandwidth_hz
     limit = scenario.torque_limit
     force = (
@@ -112,19 +120,22 @@ def _xml(scenario: Scenario) -> str:
         if math.isfinite(limit)
         else 'forcelimited="false"'
     )
-    r = 1e-3  # the tip sphere's radius (the plane sits r away, so contact starts at theta = 0)
+    r = 1e-3  # the tip sphere's radius (the plane sits r away, so contact starts at x = 0)
     h = scenario.dt / scenario.substeps
-    d = IMPEDANCE
+    d = impedance
     return f"""<mujoco model="contact_rs link">
   <compiler angle="radian" autolimits="false"/>
-  <option timestep="{h!r}" integrator="RK4" gravity="0 0 0"/>
+  <option timestep="{h!r}" integrator="RK4" gravity="0 0 0">
+    <!-- A loop that diverges runs on to overflow, as on the built-in plant (where the
+         controller faults on it), rather than restarting from the initial state. -->
+    <flag autoreset="disable"/>
+  </option>
   <worldbody>
     <body name="link">
-      <joint name="joint" type="hinge" axis="0 0 1" damping="{c!r}"/>
-      <inertial pos="{length!r} 0 0" mass="{tip!r}" diaginertia="{own!r} {own!r} {own!r}"/>
-      <geom name="tip" type="sphere" pos="{length!r} 0 0" size="{r}" mass="0"
-            contype="0" conaffinity="0"/>
-      <body name="accelerometer" pos="{length!r} 0 0">
+      <joint name="joint" type="slide" axis="0 1 0" damping="{c / length**2!r}"/>
+      <inertial pos="0 0 0" mass="{tip!r}" diaginertia="{spin!r} {spin!r} {spin!r}"/>
+      <geom name="tip" type="sphere" size="{r}" mass="0" contype="0" conaffinity="0"/>
+      <body name="accelerometer">
         <joint name="seismic" type="slide" axis="0 1 0" stiffness="{ms * wc * wc!r}"
                damping="{ms * math.sqrt(2.0) * wc!r}"/>
         <inertial pos="0 0 0" mass="{ms!r}" diaginertia="{spin!r} {spin!r} {spin!r}"/>
@@ -137,18 +148,18 @@ def _xml(scenario: Scenario) -> str:
     <pair geom1="tip" geom2="surface" condim="1" solref="-1 -0" solimp="{d!r} {d!r} 0.001 0.5 2"/>
   </contact>
   <actuator>
-    <general name="motor" joint="joint" gainprm="{scenario.amplifier_gain!r}" ctrllimited="false"
-             {force}/>
+    <general name="motor" joint="joint" gear="{1.0 / length!r}"
+             gainprm="{scenario.amplifier_gain!r}" ctrllimited="false" {force}/>
   </actuator>
   <keyframe>
-    <key name="start" qpos="{theta0!r} 0" qvel="{omega0!r} 0"/>
+    <key name="start" qpos="{-scenario.gap!r} 0" qvel="{scenario.initial_speed!r} 0"/>
   </keyframe>
 </mujoco>
 """
 
 
-def contact_mass(m: Any) -> float:
-    """The factor ``m_c = d A + (1 - d) A_approx`` of MuJoCo's direct ``solref`` that makes the
+def solref_scale(m: Any) -> float:
+    """The scale ``s_c = d A + (1 - d) A_approx`` of MuJoCo's direct ``solref`` that makes the
     contact force of ``m`` (a model from :func:`model`) ``k_e x + b_e v``: measured on MuJoCo's
     own constraint at a touching state (``A`` from the constraint's Jacobian and the mass
     matrix, ``A_approx`` from ``efc_R = (1 - d) / d * A_approx``)."""
@@ -167,20 +178,27 @@ def contact_mass(m: Any) -> float:
     return d * a + (1.0 - d) * a_approx
 
 
-def model(scenario: Scenario) -> Any:
+def model(scenario: Scenario, *, impedance: float = IMPEDANCE) -> Any:
     """The MuJoCo model (``mujoco.MjModel``) of ``scenario``'s link, motor, accelerometer and
     Kelvin-Voigt surface (see the module's documentation); its keyframe 0 is the initial state.
-    Raises the ConfigError ``simulate`` raises for the scenario, or one naming
-    ``contact_model`` / ``unilateral`` when the surface has no MuJoCo counterpart."""
+    ``impedance``: the contact's ``d`` (MuJoCo's least by default; a larger one passes more of
+    the motor's push on at once). Raises the ConfigError ``simulate`` raises for the scenario,
+    or one naming ``contact_model`` / ``unilateral`` when the surface has no MuJoCo
+    counterpart, or ``impedance`` outside MuJoCo's range."""
     _check(scenario)
-    m = _mj.MjModel.from_xml_string(_xml(scenario))
-    mc = contact_mass(m)
+    lo, hi = float(_mj.mjMINIMP), float(_mj.mjMAXIMP)
+    if not (isinstance(impedance, int | float) and lo <= impedance <= hi):
+        err = ConfigError(f"impedance = {impedance!r}: must be a number in [{lo}, {hi}]")
+        err.field, err.value = "impedance", impedance
+        raise err
+    m = _mj.MjModel.from_xml_string(_xml(scenario, float(impedance)))
+    mc = solref_scale(m)
     m.pair_solref[0] = (-scenario.k_e * mc, -scenario.b_e * mc)
     return m
 
 
 @dataclass(frozen=True)
-class Truth:
+class _Truth:
     """MuJoCo's true state at a tick, in the built-in plant's terms (see ``Run``'s channels)."""
 
     theta: float
@@ -201,13 +219,13 @@ def _force(m: Any, data: Any, f6: np.ndarray) -> float:
     return f
 
 
-def _truth(m: Any, data: Any, length: float, wc2: float, f6: np.ndarray) -> Truth:
-    theta = float(data.qpos[0])
-    return Truth(
-        theta=theta,
-        omega=float(data.qvel[0]),
-        alpha=float(data.qacc[0]),
-        x=length * math.sin(theta),
+def _truth(m: Any, data: Any, length: float, wc2: float, f6: np.ndarray) -> _Truth:
+    x = float(data.qpos[0])
+    return _Truth(
+        theta=x / length,
+        omega=float(data.qvel[0]) / length,
+        alpha=float(data.qacc[0]) / length,
+        x=x,
         f_e=_force(m, data, f6),
         tau_a=float(data.actuator_force[0]),
         in_contact=data.ncon > 0,
@@ -222,9 +240,128 @@ def _start(scenario: Scenario, m: Any) -> Any:
     _mj.mj_resetDataKeyframe(m, data, 0)
     _mj.mj_forward(m, data)
     wc = 2.0 * math.pi * scenario.accelerometer_bandwidth_hz
-    data.qpos[1] = -scenario.link_length * float(data.qacc[0]) / wc**2
+    data.qpos[1] = -float(data.qacc[0]) / wc**2
     _mj.mj_forward(m, data)
     return data
+
+
+def _disturbance(scenario: Scenario, t: float) -> float:
+    start, duration = scenario.disturbance_start, scenario.disturbance_duration
+    amplitude = scenario.disturbance_amplitude
+    if start is None or duration is None or amplitude is None:
+        return 0.0
+    return float(amplitude) if start <= t < start + duration else 0.0
+
+
+_FLOATS = (
+    "position",
+    "velocity",
+    "acceleration",
+    "force",
+    "command",
+    "theta",
+    "omega",
+    "alpha",
+    "x",
+    "f_e",
+    "tau_a",
+)
+
+
+def simulate(
+    scenario: Scenario,
+    record: str | PathLike[str] | None = None,
+    *,
+    impedance: float = IMPEDANCE,
+) -> Run:
+    """Runs ``scenario`` with MuJoCo as the plant: every control period, the scenario's
+    :class:`Sensors` read MuJoCo's true state, the scenario's :class:`Controller` commands, and
+    MuJoCo integrates ``substeps`` RK4 steps with the command held. The result is the ``Run``
+    ``contact_rs.simulate`` returns (metrics, events and the MCAP recording with ``record``,
+    from the same Rust code; the energy terms are None), with ``info["plant"] == "mujoco"``,
+    MuJoCo's version, its contact parameters and the counts of the warnings it raised
+    (``mujoco_warnings``: a diverging loop's overflow) in ``info``. ``impedance``: see
+    :func:`model`."""
+    m = model(scenario, impedance=impedance)
+    sensors, controller = Sensors(scenario), Controller(scenario)
+    # MuJoCo's warnings (a diverging loop's overflow) go to info, not to stderr and a log file
+    # in the working directory.
+    messages: list[str] = []
+    previous = _mj.get_mju_user_warning()
+    _mj.set_mju_user_warning(messages.append)
+    try:
+        return _loop(scenario, m, sensors, controller, impedance, messages, record)
+    finally:
+        _mj.set_mju_user_warning(previous)
+
+
+def _loop(
+    scenario: Scenario,
+    m: Any,
+    sensors: Sensors,
+    controller: Controller,
+    impedance: float,
+    messages: list[str],
+    record: str | PathLike[str] | None,
+) -> Run:
+    data = _start(scenario, m)
+    dt, substeps, length = scenario.dt, scenario.substeps, scenario.link_length
+    wc2 = (2.0 * math.pi * scenario.accelerometer_bandwidth_hz) ** 2
+    n = round(scenario.duration / dt)
+    ticks = {name: np.empty(n) for name in _FLOATS}
+    contact = np.empty(n, dtype=bool)
+    cols = [ticks[name] for name in _FLOATS]
+    f6 = np.zeros(6)
+    step, forward = _mj.mj_step, _mj.mj_forward
+    for k in range(n):
+        s = _truth(m, data, length, wc2, f6)
+        meas = sensors.measure(s.theta, s.omega, s.alpha, s.f_e, a_tip=s.a_tip)
+        out = controller.update(meas.position, meas.velocity, meas.acceleration, meas.force)
+        command = out.command
+        for col, v in zip(
+            cols,
+            (
+                meas.position,
+                meas.velocity,
+                meas.acceleration,
+                meas.force,
+                command,
+                s.theta,
+                s.omega,
+                s.alpha,
+                s.x,
+                s.f_e,
+                s.tau_a,
+            ),
+        ):
+            col[k] = v
+        contact[k] = s.in_contact
+        # The controller never commands NaN (a fault commands zero); MuJoCo would reset on it.
+        data.ctrl[0] = command if math.isfinite(command) else 0.0
+        data.qfrc_applied[0] = -_disturbance(scenario, k * dt) / length
+        step(m, data, substeps)
+        forward(m, data)
+    ticks_arg: dict[str, Any] = dict(ticks)
+    ticks_arg["in_contact"] = contact
+    warnings = {
+        _mj.mjtWarning(i).name: int(w.number) for i, w in enumerate(data.warning) if w.number
+    }
+    info = {
+        "mujoco_version": _mj.__version__,
+        "mujoco_warnings": warnings,
+        "mujoco_first_warning": messages[0] if messages else None,
+        "timestep": float(m.opt.timestep),
+        "impedance": float(impedance),
+        "solref": tuple(float(x) for x in m.pair_solref[0][:2]),
+        "solref_scale": solref_scale(m),
+    }
+    return _contact_rs.external_run(
+        scenario,
+        ticks_arg,
+        plant="mujoco",
+        info=info,
+        record=None if record is None else str(record),
+    )
 
 
 @dataclass(frozen=True)
@@ -268,10 +405,9 @@ def free_impact(scenario: Scenario) -> Impact:
     interpolated between steps (the start from the penetration's zero crossing)."""
     m = model(scenario)
     data = _start(scenario, m)
-    length = scenario.link_length
     f6 = np.zeros(6)
     h = float(m.opt.timestep)
-    prev_x, prev_f, prev_t = length * math.sin(float(data.qpos[0])), 0.0, 0.0
+    prev_x, prev_f, prev_t = float(data.qpos[0]), 0.0, 0.0
     before = 0.0  # the force a step before prev_f
     onset = end = None
     peak = 0.0
@@ -281,7 +417,7 @@ def free_impact(scenario: Scenario) -> Impact:
         _mj.mj_step(m, data)
         _mj.mj_forward(m, data)
         t = float(data.time)
-        x = length * math.sin(float(data.qpos[0]))
+        x = float(data.qpos[0])
         f = _force(m, data, f6)
         if onset is None and x >= 0.0 > prev_x:
             onset = prev_t + h * (-prev_x) / (x - prev_x)
@@ -296,4 +432,4 @@ def free_impact(scenario: Scenario) -> Impact:
         prev_x, prev_f, prev_t = x, f, t
     if onset is None or end is None:
         raise RuntimeError("the tip did not hit and leave the surface within the run")
-    return Impact(end - onset, float(data.qvel[0]) * -length, peak)
+    return Impact(end - onset, -float(data.qvel[0]), peak)

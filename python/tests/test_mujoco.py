@@ -4,6 +4,7 @@ on it is the unilateral Kelvin-Voigt impact of eq. (2), and its closed loop is a
 from __future__ import annotations
 
 import math
+import pathlib
 import subprocess
 import sys
 
@@ -45,17 +46,18 @@ def test_the_model_has_the_scenarios_mechanics() -> None:
     mujoco.mj_forward(m, d)
     assert m.opt.timestep == s.dt / 40 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     assert tuple(m.opt.gravity) == (0.0, 0.0, 0.0)
-    # The hinge's inertia is J (the seismic mass adds its 1e-6), its damping the friction.
+    # Eq. (1) over l in x = l theta: the tip mass J / l^2 (the seismic mass's share included),
+    # the friction c / l^2, the motor through the lever arm l.
     full = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, full)
-    assert full[0, 0] == pytest.approx(s.inertia, rel=2e-6)
-    assert m.dof_damping[0] == 0.01
+    assert full[0, 0] == pytest.approx(s.inertia / s.link_length**2, rel=1e-12)
+    assert m.dof_damping[0] == pytest.approx(0.01 / s.link_length**2, rel=1e-15)
     assert m.actuator_gainprm[0, 0] == s.amplifier_gain
+    assert m.actuator_gear[0, 0] == pytest.approx(1 / s.link_length, rel=1e-15)
     assert tuple(m.actuator_forcerange[0]) == (-0.7, 0.7) and m.actuator_forcelimited[0]
-    assert d.qpos[0] == -s.gap / s.link_length
-    assert d.qvel[0] * s.link_length == pytest.approx(s.initial_speed, rel=1e-15)
+    assert d.qpos[0] == -s.gap and d.qvel[0] == s.initial_speed
     # The direct solref is k_e and b_e per unit of the contact's effective mass.
-    mc = crm.contact_mass(m)
+    mc = crm.solref_scale(m)
     assert tuple(m.pair_solref[0]) == (-s.k_e * mc, -s.b_e * mc)
     # No limit: no force range.
     assert not crm.model(cr.Scenario.paper("steel", "integral")).actuator_forcelimited[0]
@@ -66,8 +68,8 @@ def test_a_static_contact_force_is_k_e_x_plus_b_e_v() -> None:
     m = crm.model(s)
     d = mujoco.MjData(m)
     for x, v in [(1e-4, 0.0), (2e-4, 0.05), (5e-5, -0.01)]:
-        d.qpos[:] = (math.asin(x / s.link_length), 0.0)
-        d.qvel[:] = (v / s.link_length / math.cos(d.qpos[0]), 0.0)
+        d.qpos[:] = (x, 0.0)
+        d.qvel[:] = (v, 0.0)
         mujoco.mj_forward(m, d)
         f = np.zeros(6)
         mujoco.mj_contactForce(m, d, 0, f)
@@ -139,6 +141,50 @@ def test_the_closed_form_is_the_undamped_half_sine_at_zero_damping() -> None:
 # --- the closed loop -------------------------------------------------------------------------
 
 
+def test_simulate_returns_a_run_like_any(tmp_path: pathlib.Path) -> None:
+    s = cr.Scenario.paper("steel", "accel_velocity", duration=0.4)
+    run = crm.simulate(s, record=tmp_path / "mujoco.mcap")
+    own = cr.simulate(s)
+    assert type(run) is type(own) and len(run) == len(own)
+    assert run.metrics.keys() == own.metrics.keys()
+    assert run.info["plant"] == "mujoco" and run.info["mujoco_version"] == mujoco.__version__
+    assert run.scenario == s
+    assert run.metrics["energy_e_a"] is None and run.metrics["samples"] == len(run)
+    assert [e["cause"] for e in run.events][:1] == ["contact"]
+    # The recording reads back as any recording: the same ticks and metrics.
+    back = cr.read_run(tmp_path / "mujoco.mcap")
+    assert back.info["complete"] and back.info["metadata"]["plant"] == "mujoco"
+    for ch in ("force", "command", "f_e", "theta"):
+        assert np.array_equal(getattr(back, ch), getattr(run, ch)), ch
+    assert back.metrics["bounces"] == run.metrics["bounces"]
+    assert back.metrics["verdict"] == run.metrics["verdict"]
+
+
+def test_simulate_is_deterministic() -> None:
+    s = cr.Scenario.paper("sponge", "velocity", duration=0.2, force_noise=0.01, seed=3)
+    a, b = crm.simulate(s), crm.simulate(s)
+    for ch in cr.Run.channels():
+        assert np.array_equal(getattr(a, ch), getattr(b, ch)), ch
+
+
+def test_the_run_follows_the_scenarios_pulse_and_disturbance() -> None:
+    s = cr.Scenario.pulse(
+        "steel",
+        "accel_velocity",
+        duration=0.8,
+        disturbance_start=0.7,
+        disturbance_duration=0.01,
+        disturbance_amplitude=0.05,
+    )
+    run = crm.simulate(s)
+    own = cr.simulate(s)
+    assert np.array_equal(run.force_desired, own.force_desired)
+    # The torque pulse moves the link on MuJoCo as on the built-in plant.
+    k = int(0.7 / s.dt)
+    assert abs(run.theta[k + 10] - run.theta[k]) > 0
+    assert np.sign(run.theta[k + 10] - run.theta[k]) == np.sign(own.theta[k + 10] - own.theta[k])
+
+
 def test_ticks_from_another_controller_are_refused() -> None:
     s = cr.Scenario.paper("steel", "accel_velocity", duration=0.05)
     run = cr.simulate(s)
@@ -158,3 +204,26 @@ def test_ticks_from_another_controller_are_refused() -> None:
         cr.external_run(s, ticks | {"force": np.zeros(3)}, plant="own")
     with pytest.raises(cr.DtypeError):
         cr.external_run(s, ticks | {"force": np.zeros(n, dtype=np.float32)}, plant="own")
+
+
+def test_the_paper_run_agrees_on_both_plants() -> None:
+    s = cr.Scenario.paper("steel", "accel_velocity")
+    run, own = crm.simulate(s), cr.simulate(s)
+    assert run.metrics["verdict"] == own.metrics["verdict"] == "settled"
+    assert run.metrics["peak_force"] == pytest.approx(own.metrics["peak_force"], rel=0.05)
+
+
+def test_a_diverging_loop_runs_on_to_the_fault() -> None:
+    # MuJoCo would restart a run that overflows from its initial state; the model keeps it
+    # running, so the controller faults on it as on the built-in plant.
+    s = cr.Scenario.paper("cardboard", "accel_velocity", accelerometer_bandwidth_hz=200.0)
+    run, own = crm.simulate(s), cr.simulate(s)
+    assert own.metrics["verdict"] == run.metrics["verdict"] == "fault"
+    assert [e["cause"] for e in run.events if e["to"] == "fault"] == ["sensor_out_of_range"]
+
+
+@pytest.mark.parametrize("bad", [0.0, 1.0, float("nan"), "0.5", True])
+def test_an_impedance_outside_mujocos_range_is_refused(bad: object) -> None:
+    with pytest.raises(cr.ConfigError) as e:
+        crm.model(PAPER, impedance=bad)  # type: ignore[arg-type]
+    assert e.value.field == "impedance"
