@@ -10,7 +10,7 @@ use contact_core::sim::{Simulation, TickRecord};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use contact_io::recorder::{run_metadata, StateMsg};
 use contact_io::wire::{self, CommandFrame, Decoder, DeviceMsg, FrameBuf, HostMsg, SensorFrame};
-use contact_io::{config_json, Recorder, RecorderOptions};
+use contact_io::{config_json, RecorderOptions};
 use criterion::measurement::Measurement as Clock;
 use criterion::{black_box, Criterion};
 use std::time::{Duration, Instant};
@@ -77,16 +77,11 @@ fn bench_recorder<M: Stopwatch>(c: &mut Criterion<M>) {
     .expect("best effort never refuses");
     eprintln!("recorder benches: {status}");
     let path = std::env::temp_dir().join(format!("contact-bench-{}.mcap", std::process::id()));
-    let mut recorder = Recorder::create(
-        &path,
-        &config_json(&config),
-        &run_metadata(config.dt, &[]),
-        RecorderOptions {
-            writer_cpu,
-            ..RecorderOptions::default()
-        },
-    )
-    .expect("a temporary recording");
+    let mut recorder = RecorderOptions::new(config_json(&config))
+        .run_metadata(run_metadata(config.dt, &[]))
+        .writer_cpu(writer_cpu)
+        .create(&path)
+        .expect("a temporary recording");
     let mut group = c.benchmark_group("recorder");
     let mut k = 0usize;
     let origin = Instant::now();

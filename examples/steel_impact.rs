@@ -26,8 +26,8 @@ struct Options {
     /// The feedback configuration, or `all` for the three of Figs. 4, 5 and 7.
     #[arg(long, default_value = "all", value_parser = PossibleValuesParser::new(["all", "integral", "velocity", "accel_velocity"]))]
     feedback: String,
-    /// Simulated seconds per run.
-    #[arg(long, default_value_t = 1.0, value_parser = positive_seconds)]
+    /// Simulated seconds per run (its whole trace is kept: at most a 4 GiB trace).
+    #[arg(long, default_value = "1.0", value_parser = run_seconds)]
     duration: f64,
     /// Directory for the MCAP recordings (created if missing).
     #[arg(long, default_value = "runs", conflicts_with = "no_record")]
@@ -37,11 +37,11 @@ struct Options {
     no_record: bool,
 }
 
-fn positive_seconds(v: &str) -> Result<f64, String> {
-    v.parse::<f64>()
-        .ok()
-        .filter(|d| d.is_finite() && *d > 0.0)
-        .ok_or_else(|| format!("`{v}` is not a positive, finite number of seconds"))
+/// `--duration`: at least one tick, and a trace (kept whole) within the memory budget.
+fn run_seconds(v: &str) -> Result<f64, String> {
+    let bytes_per_tick = std::mem::size_of::<contact_core::sim::TickRecord<f64>>();
+    contact_io::cli::kept_run_ticks(v, contact_core::scenario::DT, bytes_per_tick)?;
+    Ok(v.trim().parse().unwrap_or(0.0))
 }
 
 /// What one invocation runs.
@@ -177,16 +177,21 @@ fn main() -> ExitCode {
             )
         );
         if let (Some(p), Some(rec)) = (path, run.summary.recording) {
-            recorded.push((p, rec.written, rec.dropped));
+            // A recording that did not all reach the file fails the program, naming it.
+            if let Err(e) = rec.check() {
+                eprintln!("{}: {e}", feedback.name());
+                return ExitCode::FAILURE;
+            }
+            recorded.push((p, rec.written, rec.bytes, rec.dropped));
         }
     }
     println!("\n{LEGEND}");
     if o.out.is_none() {
         println!("not recording (--no-record)");
     }
-    for (p, written, dropped) in recorded {
+    for (p, written, bytes, dropped) in recorded {
         println!(
-            "recorded {} ({written} messages, {dropped} dropped)",
+            "recorded {} ({written} messages, {bytes} bytes, {dropped} dropped)",
             p.display()
         );
     }

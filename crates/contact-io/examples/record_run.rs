@@ -12,16 +12,18 @@
 //! (or a rig) on PATH, paced by the device; `--live` (with `--features live`) streams the run
 //! to Foxglove on ws://127.0.0.1:8765.
 
+use clap::error::ErrorKind;
+use clap::CommandFactory;
 use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
-use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
+use contact_io::cli::{self, FeedbackArg, PolicyArg, SurfaceArg};
 use contact_io::realtime::{Realtime, RealtimeConfig};
 use contact_io::recorder::{run_metadata, Tap};
 use contact_io::serial::SerialRig;
 use contact_io::{
-    config_json, controller_for, stop_on_ctrl_c, LoopPacing, Recorder, RecorderOptions, RunSummary,
-    Runner, RunnerConfig, SimRig,
+    config_json, controller_for, stop_on_ctrl_c, LoopPacing, RecorderOptions, RunSummary, Runner,
+    RunnerConfig, SimRig,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -47,9 +49,9 @@ struct Args {
     /// Run until Ctrl-C (host-paced).
     #[arg(long)]
     forever: bool,
-    /// Run for this many seconds instead of the scenario's duration.
-    #[arg(long, value_name = "S")]
-    seconds: Option<f64>,
+    /// Run for this many seconds instead of the scenario's duration (at least one tick).
+    #[arg(long, value_name = "S", value_parser = seconds, conflicts_with = "forever")]
+    seconds: Option<u64>,
     /// Keep running through any number of consecutive deadline misses.
     #[arg(long)]
     no_miss_limit: bool,
@@ -59,11 +61,11 @@ struct Args {
     /// SCHED_FIFO priority of the control thread.
     #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u8).range(1..=99))]
     priority: u8,
-    /// Pin the control thread to this CPU.
-    #[arg(long, value_name = "N")]
+    /// Pin the control thread of a paced run to this CPU.
+    #[arg(long, value_name = "N", value_parser = cli::cpu)]
     cpu: Option<usize>,
     /// Pin the recorder's writer thread to this CPU (put it beside, not on, the control CPU).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = cli::cpu)]
     writer_cpu: Option<usize>,
     /// Host pacing: spin this many microseconds before each release (default 250).
     #[arg(long, value_name = "US")]
@@ -79,8 +81,24 @@ struct Args {
     live_port: u16,
 }
 
+/// `--seconds`: the ticks of the run, one at least.
+fn seconds(text: &str) -> Result<u64, String> {
+    cli::run_ticks(text, contact_core::scenario::DT)
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
+    let paced = args.realtime || args.forever || args.serial.is_some();
+    if args.cpu.is_some() && !paced {
+        // The unpaced loop runs under no real-time policy: the pinning would be ignored.
+        Args::command()
+            .error(
+                ErrorKind::ArgumentConflict,
+                "--cpu pins the control thread of a paced run: add --realtime, --forever or \
+                 --serial",
+            )
+            .exit();
+    }
     match run(&args) {
         Ok(s) if s.end.is_fault() => ExitCode::from(2),
         Ok(_) => ExitCode::SUCCESS,
@@ -136,11 +154,8 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
     if args.serial.is_some() {
         rc.pacing = LoopPacing::Backend;
     }
-    if let Some(s) = args.seconds {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--seconds must be positive, got {s}").into());
-        }
-        rc.ticks = Some((s / cfg.dt).round() as u64);
+    if let Some(ticks) = args.seconds {
+        rc.ticks = Some(ticks);
     }
     if args.forever {
         rc.ticks = None;
@@ -162,29 +177,31 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         ..RealtimeConfig::new(mode)
     };
     let scenario = format!("{}/{}", surface.name(), feedback.name());
+    // Everything that can refuse to start does so before the recording exists: a failed start
+    // leaves the output file as it was.
     let (_live, tap) = live_view(args)?;
-    let recorder = Recorder::create_with_tap(
-        &args.out,
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[("scenario", scenario.clone())]),
-        RecorderOptions {
-            writer_cpu: args.writer_cpu,
-            ..RecorderOptions::default()
-        },
-        tap,
-    )?;
+    let serial = match &args.serial {
+        Some(path) => Some(SerialRig::open(path, 115_200)?),
+        None => None,
+    };
     let runner = Runner::new(rc)?.with_stop(stop_on_ctrl_c()?);
     let mut controller = controller_for(&cfg)?;
-    let s = match &args.serial {
-        Some(path) => {
-            let mut rig = SerialRig::open(path, 115_200)?;
-            runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
-        }
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[("scenario", scenario.clone())]))
+        .writer_cpu(args.writer_cpu)
+        .tap(tap)
+        .create(&args.out)?;
+    let s = match serial {
+        Some(mut rig) => runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?,
         None => {
             let mut rig = SimRig::new(&cfg)?;
             runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
         }
     };
+    // A recording that did not all reach the file is the program's failure, whatever the run.
+    if let Some(r) = &s.recording {
+        r.check()?;
+    }
     let via = args.serial.as_deref().unwrap_or("simulated rig");
     println!("{scenario} over {via}: {} ticks, end: {}", s.ticks, s.end);
     println!("{}", s.realtime);
@@ -232,9 +249,10 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         println!("recorder writer thread on CPU {cpu}");
     }
     println!(
-        "recorded {} ({} messages, {} dropped); peak force {:.3}, verdict {}",
+        "recorded {} ({} messages, {} bytes, {} dropped); peak force {:.3}, verdict {}",
         args.out.display(),
         s.recording.as_ref().map_or(0, |r| r.written),
+        s.recording.as_ref().map_or(0, |r| r.bytes),
         s.dropped_records,
         s.report.peak_force,
         s.report.verdict.name()

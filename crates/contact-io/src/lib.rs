@@ -161,12 +161,11 @@ pub fn run_simulation_with(
     let mut controller = controller_for(config)?;
     let runner = Runner::new(*runner)?;
     let recorder = match record {
-        Some(path) => Some(Recorder::create(
-            path,
-            &config_json(config),
-            &recorder::run_metadata(config.dt, &[]),
-            RecorderOptions::default(),
-        )?),
+        Some(path) => Some(
+            RecorderOptions::new(config_json(config))
+                .run_metadata(recorder::run_metadata(config.dt, &[]))
+                .create(path)?,
+        ),
         None => None,
     };
     // Preallocated, so the sink never allocates on the tick path.

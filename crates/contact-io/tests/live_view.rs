@@ -24,14 +24,11 @@ fn a_websocket_client_decodes_state_messages_during_a_run() {
     let cfg: SimConfig<f64> = paper(Surface::Steel, Feedback::AccelVelocity);
     let dir = std::env::temp_dir().join(format!("contact-live-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let recorder = Recorder::create_with_tap(
-        &dir.join("run.mcap"),
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[]),
-        RecorderOptions::default(),
-        Some(live.tap()),
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[]))
+        .tap(Some(live.tap()))
+        .create(dir.join("run.mcap"))
+        .unwrap();
 
     // The client first, so it is subscribed while the run streams.
     let mut req = format!("ws://127.0.0.1:{port}")

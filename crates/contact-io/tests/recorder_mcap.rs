@@ -155,13 +155,10 @@ fn non_finite_values_read_back_bit_for_bit() {
     let c = cfg();
     let dir = common::tmp_dir("nonfinite");
     let path = dir.join("nan.mcap");
-    let recorder = Recorder::create(
-        &path,
-        &config_json(&c),
-        &run_metadata(c.dt, &[]),
-        RecorderOptions::default(),
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&c))
+        .run_metadata(run_metadata(c.dt, &[]))
+        .create(&path)
+        .unwrap();
     let mut rig = FaultRig::new(SimRig::new(&c).unwrap(), Fault::NonFinite { after: 300 });
     let mut ctl = controller_for(&c).unwrap();
     let mut trace = Vec::new();
@@ -258,28 +255,26 @@ impl Seek for Disk {
     }
 }
 
-fn recorder_on(disk: &Disk, c: &SimConfig<f64>, options: RecorderOptions) -> Recorder {
-    Recorder::from_writer(
-        disk.clone(),
-        &config_json(c),
-        &run_metadata(c.dt, &[("scenario", "cardboard/accel_velocity".into())]),
-        options,
-    )
-    .unwrap()
+fn options(c: &SimConfig<f64>) -> RecorderOptions {
+    RecorderOptions::new(config_json(c)).run_metadata(run_metadata(
+        c.dt,
+        &[("scenario", "cardboard/accel_velocity".into())],
+    ))
+}
+
+fn recorder_on(disk: &Disk, options: RecorderOptions) -> Recorder {
+    options.create_writer(disk.clone()).unwrap()
 }
 
 #[test]
 fn a_full_disk_ends_the_run_with_zero_torque_and_a_readable_file() {
     let c = cfg();
     let disk = Disk::new(24 * 1024, Duration::ZERO);
-    let options = RecorderOptions {
-        flush_every: Duration::from_millis(10),
-        ..RecorderOptions::default()
-    };
+    let options = options(&c).flush_every(Duration::from_millis(10));
     let mut rc = RunnerConfig::from_sim(&c);
     rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0;
-    let (s, trace, rig) = run_with(&c, rc, recorder_on(&disk, &c, options));
+    let (s, trace, rig) = run_with(&c, rc, recorder_on(&disk, options));
     assert!(
         matches!(s.end, RunEnd::Recorder { tick } if tick + 1 == s.ticks),
         "{:?}",
@@ -322,17 +317,13 @@ fn a_full_queue_counts_every_lost_record() {
     // A disk stalling 5 x 200 ms stalls the writer thread; a clock-paced tick never waits for
     // it (an unpaced run would wait and lose nothing).
     let disk = Disk::new(u64::MAX, Duration::from_millis(200));
-    let options = RecorderOptions {
-        queue: 8,
-        flush_every: Duration::from_millis(1),
-        ..RecorderOptions::default()
-    };
+    let options = options(&c).queue(8).flush_every(Duration::from_millis(1));
     let rc = RunnerConfig {
         pacing: LoopPacing::HostClock,
         max_consecutive_misses: 0,
         ..RunnerConfig::from_sim(&c)
     };
-    let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, &c, options));
+    let (s, trace, _) = run_with(&c, rc, recorder_on(&disk, options));
     assert_eq!(s.end, RunEnd::Completed);
     let rec = s.recording.as_ref().unwrap();
     assert!(s.dropped_records > 100, "dropped {}", s.dropped_records);

@@ -10,8 +10,8 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, read_run, LoopPacing, Recorder, RecorderOptions, Runner,
-    RunnerConfig, SimRig,
+    config_json, controller_for, read_run, LoopPacing, RecorderOptions, Runner, RunnerConfig,
+    SimRig,
 };
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
@@ -40,17 +40,11 @@ fn child_records_forever() {
     rc.ticks = None; // --record-forever
     rc.pacing = LoopPacing::HostClock;
     rc.max_consecutive_misses = 0;
-    let options = RecorderOptions {
-        flush_every: Duration::from_millis(50),
-        ..RecorderOptions::default()
-    };
-    let recorder = Recorder::create(
-        path.as_ref(),
-        &config_json(&c),
-        &run_metadata(c.dt, &[]),
-        options,
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&c))
+        .run_metadata(run_metadata(c.dt, &[]))
+        .flush_every(Duration::from_millis(50))
+        .create(path)
+        .unwrap();
     let monitor = recorder.monitor();
     std::thread::spawn(move || loop {
         println!("flushed {}", monitor.flushed());

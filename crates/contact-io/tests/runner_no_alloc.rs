@@ -4,7 +4,7 @@
 
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
-use contact_io::recorder::{Recorder, RecorderOptions};
+use contact_io::recorder::RecorderOptions;
 use contact_io::runner::{LoopPacing, Runner, RunnerConfig};
 use contact_io::sim::SimRig;
 use contact_io::{config_json, controller_for};
@@ -28,11 +28,10 @@ fn run_counting(ticks: u64, pacing: LoopPacing, record: bool, allocating_sink: b
         std::process::id()
     ));
     let recorder = record.then(|| {
-        let opts = RecorderOptions {
-            queue: 4096,
-            ..RecorderOptions::default()
-        };
-        Recorder::create(&dir, &config_json(&cfg), &Default::default(), opts).unwrap()
+        RecorderOptions::new(config_json(&cfg))
+            .queue(4096)
+            .create(&dir)
+            .unwrap()
     });
     let mut sum = 0.0;
     let mut count = 0u64;

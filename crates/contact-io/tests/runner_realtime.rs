@@ -13,7 +13,7 @@ use contact_io::realtime::{Realtime, RealtimeConfig, Refusal};
 use contact_io::recorder::run_metadata;
 use contact_io::runner::StartError;
 use contact_io::{
-    config_json, controller_for, LoopPacing, Recorder, RecorderOptions, RunEnd, RunSummary, Runner,
+    config_json, controller_for, LoopPacing, RecorderOptions, RunEnd, RunSummary, Runner,
     RunnerConfig, SimRig,
 };
 use rustix::process::{getrlimit, setrlimit, Resource, Rlimit};
@@ -22,13 +22,10 @@ use std::path::Path;
 
 fn run(mode: Realtime, path: &Path, sink: impl FnMut(u64)) -> Result<RunSummary, StartError> {
     let cfg: SimConfig<f64> = paper(Surface::Steel, Feedback::AccelVelocity);
-    let recorder = Recorder::create(
-        path,
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[]),
-        RecorderOptions::default(),
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[]))
+        .create(path)
+        .unwrap();
     let rc = RunnerConfig {
         ticks: Some(100),
         pacing: LoopPacing::HostClock,

@@ -14,8 +14,8 @@ use contact_io::reader::read_run;
 use contact_io::recorder::run_metadata;
 use contact_io::runner::StartError;
 use contact_io::{
-    config_json, controller_for, run_simulation, LoopPacing, Recorder, RecorderOptions, RunEnd,
-    Runner, RunnerConfig, SimRig,
+    config_json, controller_for, run_simulation, LoopPacing, RecorderOptions, RunEnd, Runner,
+    RunnerConfig, SimRig,
 };
 use std::time::Duration;
 
@@ -148,18 +148,12 @@ fn a_paced_run_that_drops_records_says_so_in_the_file() {
     let dir = common::tmp_dir("paced_drops");
     let path = dir.join("run.mcap");
     // A ring of 4 drained every 50 ms cannot hold 1 kHz.
-    let options = RecorderOptions {
-        queue: 4,
-        drain_every: Duration::from_millis(50),
-        ..RecorderOptions::default()
-    };
-    let recorder = Recorder::create(
-        &path,
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[]),
-        options,
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[]))
+        .queue(4)
+        .drain_every(Duration::from_millis(50))
+        .create(&path)
+        .unwrap();
     let rc = RunnerConfig {
         ticks: Some(300),
         pacing: LoopPacing::HostClock,

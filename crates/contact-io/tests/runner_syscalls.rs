@@ -11,8 +11,7 @@ use contact_core::scenario::{paper, Surface};
 use contact_core::sim::SimConfig;
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, LoopPacing, Recorder, RecorderOptions, RunEnd, Runner,
-    RunnerConfig, SimRig,
+    config_json, controller_for, LoopPacing, RecorderOptions, RunEnd, Runner, RunnerConfig, SimRig,
 };
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -27,13 +26,10 @@ const END: &str = "/contact-syscalls-end";
 /// between two marker system calls (a `stat` of a path that does not exist).
 fn traced_run(ticks: u64, dir: &Path) {
     let cfg: SimConfig<f64> = paper(Surface::Steel, Feedback::AccelVelocity);
-    let recorder = Recorder::create(
-        &dir.join("run.mcap"),
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[]),
-        RecorderOptions::default(),
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[]))
+        .create(dir.join("run.mcap"))
+        .unwrap();
     let rc = RunnerConfig {
         ticks: Some(ticks),
         pacing: LoopPacing::HostClock,

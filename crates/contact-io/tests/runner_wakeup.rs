@@ -8,10 +8,9 @@ use contact_core::sim::{SimConfig, Simulation, TickRecord};
 use contact_io::reader::read_run;
 use contact_io::recorder::{run_metadata, RecordError, StateMsg};
 use contact_io::{
-    config_json, controller_for, LoopPacing, Recorder, RecorderOptions, Runner, RunnerConfig,
-    SimRig,
+    config_json, controller_for, LoopPacing, RecorderOptions, Runner, RunnerConfig, SimRig,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 fn cfg() -> SimConfig<f64> {
@@ -24,9 +23,9 @@ fn tmp(name: &str) -> PathBuf {
     d.join("run.mcap")
 }
 
-fn recorder(path: &Path, options: RecorderOptions) -> Result<Recorder, RecordError> {
+fn options() -> RecorderOptions {
     let c = cfg();
-    Recorder::create(path, &config_json(&c), &run_metadata(c.dt, &[]), options)
+    RecorderOptions::new(config_json(&c)).run_metadata(run_metadata(c.dt, &[]))
 }
 
 #[test]
@@ -74,16 +73,12 @@ fn prepare_touches_the_next_slot_but_never_reaches_the_file() {
     sim.run(|r| trace.push(*r));
     trace.truncate(300);
     let path = tmp("prepare");
-    let mut rec = recorder(
-        &path,
-        RecorderOptions {
-            // A small ring, wrapped many times: every slot is prepared and pushed again.
-            queue: 8,
-            drain_every: Duration::from_micros(200),
-            ..RecorderOptions::default()
-        },
-    )
-    .unwrap();
+    // A small ring, wrapped many times: every slot is prepared and pushed again.
+    let mut rec = options()
+        .queue(8)
+        .drain_every(Duration::from_micros(200))
+        .create(&path)
+        .unwrap();
     for r in &trace {
         rec.prepare();
         rec.prepare();
@@ -135,26 +130,15 @@ fn allowed_cpus(name: &str) -> Option<String> {
 
 #[test]
 fn the_writer_thread_runs_on_the_cpu_asked_for_and_an_impossible_one_is_refused() {
-    let rec = recorder(
-        &tmp("pinned"),
-        RecorderOptions {
-            writer_cpu: Some(0),
-            ..RecorderOptions::default()
-        },
-    )
-    .unwrap();
+    let rec = options().writer_cpu(Some(0)).create(tmp("pinned")).unwrap();
     // The name keeps 15 bytes.
     assert_eq!(allowed_cpus("contact-recorde").as_deref(), Some("0"));
     assert_eq!(rec.finish().error, None);
 
-    let e = recorder(
-        &tmp("impossible"),
-        RecorderOptions {
-            writer_cpu: Some(100_000),
-            ..RecorderOptions::default()
-        },
-    )
-    .unwrap_err();
+    let e = options()
+        .writer_cpu(Some(100_000))
+        .create(tmp("impossible"))
+        .unwrap_err();
     assert!(
         matches!(
             e,

@@ -614,7 +614,7 @@ use contact_core::controller::{Controller, Kinematics, Measurement};
 use contact_core::plant::Plant;
 use contact_core::sim::{TickRecord, Truth};
 use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults};
-use contact_io::recorder::{run_metadata, Recorder, RecorderOptions, StateMsg};
+use contact_io::recorder::{run_metadata, RecorderOptions, StateMsg};
 use contact_io::serial::Port;
 use contact_io::wire::{CommandFrame, Decoder, DeviceMsg, HostMsg, SensorFrame};
 use std::io::{self, Read, Write};
@@ -951,7 +951,10 @@ fn hil_run_equals_in_process_simulation() {
         rig_f64().dt,
         &[("backend", "qemu-mps2-an386-uart0".to_string())],
     );
-    let mut recorder = Recorder::create(&path, &config, &meta, RecorderOptions::default()).unwrap();
+    let mut recorder = RecorderOptions::new(config)
+        .run_metadata(meta)
+        .create(&path)
+        .unwrap();
     for (k, (_, _, record)) in reference.iter().enumerate() {
         let mut r = *record;
         // What crossed the line: the frame's readings and the firmware's command.

@@ -8,7 +8,7 @@ use crate::trace::{metrics_dict, PyRun, Trace};
 use contact_core::controller::{Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
 use contact_core::sim::SimConfig;
-use contact_io::recorder::{self, Recorder, RecorderOptions};
+use contact_io::recorder::{self, RecorderOptions};
 use contact_io::{IoError, RunSummary, Runner, RunnerConfig, SimRig};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -62,12 +62,12 @@ pub fn run_recorded(
             ..RunnerConfig::from_sim(sim)
         };
         let runner = Runner::new(config)?.with_stop(runner_stop);
-        let recorder = Recorder::create(
-            path,
-            &contact_io::config_json(sim),
-            &recorder::run_metadata(sim.dt, &[(CONTACT_MODELS, contact_models(scenario))]),
-            RecorderOptions::default(),
-        )?;
+        let recorder = RecorderOptions::new(contact_io::config_json(sim))
+            .run_metadata(recorder::run_metadata(
+                sim.dt,
+                &[(CONTACT_MODELS, contact_models(scenario))],
+            ))
+            .create(path)?;
         let summary = runner.run(&mut rig, &mut controller, Some(recorder), |r| trace.push(r))?;
         Ok((summary, controller.fault()))
     };
@@ -75,8 +75,9 @@ pub fn run_recorded(
         IoError::Config(c) => errors::core(py, c, None),
         _ => recording_error(py, path, &e),
     })?;
-    if let Some(err) = summary.recording.as_ref().and_then(|r| r.error.as_ref()) {
-        return Err(recording_error(py, path, err));
+    // Names the error and how much of the run reached the file.
+    if let Some(Err(e)) = summary.recording.as_ref().map(|r| r.check()) {
+        return Err(recording_error(py, path, &e));
     }
     // As `Simulation::report`: a faulted run's verdict is the fault.
     Ok(match fault {

@@ -14,12 +14,16 @@
 //! Log times are wall-clock: the Unix time of the run's start plus the tick time, so Foxglove
 //! shows the real date; the run time stays the `t` field.
 
+mod file;
 pub mod schema;
 mod writer;
+
+pub use mcap::Compression;
 
 use crate::diagnostics::Diagnostics;
 use contact_core::controller::ModeEvent;
 use contact_core::sim::TickRecord;
+use file::Counted;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::{Seek, Write};
@@ -46,32 +50,210 @@ pub(crate) enum Msg {
     Diagnostics(Diagnostics),
 }
 
-/// Recorder settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RecorderOptions {
-    /// Ring length, records (default 16384: 16 s at 1 kHz of writer stall).
-    pub queue: usize,
-    /// The writer drains the ring this often (default 5 ms).
-    pub drain_every: Duration,
-    /// Flush period (ends the current chunk; default 200 ms).
-    pub flush_every: Duration,
-    /// zstd level (default 3).
-    pub zstd_level: u32,
-    /// Pin the writer thread to this CPU (`None`: any CPU). A real-time loop pinned to one CPU
-    /// puts its writer on another, so the writer's system calls and page faults (it encodes,
-    /// compresses and writes files) never hold the control CPU.
-    pub writer_cpu: Option<usize>,
+/// How the writer thread writes: the plain settings of [`RecorderOptions`], copied into the
+/// thread.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Settings {
+    pub(crate) queue: usize,
+    pub(crate) drain_every: Duration,
+    pub(crate) flush_every: Duration,
+    pub(crate) compression: Option<Compression>,
+    pub(crate) compression_level: u32,
+    pub(crate) chunk_size: Option<u64>,
+    pub(crate) writer_cpu: Option<usize>,
 }
 
-impl Default for RecorderOptions {
+impl Default for Settings {
     fn default() -> Self {
         Self {
             queue: 16384,
             drain_every: Duration::from_millis(5),
             flush_every: Duration::from_millis(200),
-            zstd_level: 3,
+            compression: Some(Compression::Zstd),
+            compression_level: 3,
+            chunk_size: Some(DEFAULT_CHUNK_SIZE),
             writer_cpu: None,
         }
+    }
+}
+
+/// The largest chunk before the writer starts a new one, bytes (default of
+/// [`RecorderOptions::chunk_size`]); a flush ends the chunk sooner.
+pub const DEFAULT_CHUNK_SIZE: u64 = 768 * 1024;
+
+/// How a recording is made, built as `mcap`'s `WriteOptions` is: start from
+/// [`RecorderOptions::new`] with the run's configuration, change what differs from the
+/// defaults, and end with [`RecorderOptions::create`] (a file) or
+/// [`RecorderOptions::create_writer`] (any seekable writer).
+///
+/// ```no_run
+/// use contact_io::recorder::{run_metadata, Compression, RecorderOptions};
+/// let config = contact_core::scenario::paper::<f64>(
+///     contact_core::scenario::Surface::Steel,
+///     contact_core::controller::Feedback::AccelVelocity,
+/// );
+/// let recorder = RecorderOptions::new(contact_io::config_json(&config))
+///     .run_metadata(run_metadata(config.dt, &[]))
+///     .compression(Some(Compression::Lz4))
+///     .writer_cpu(Some(1))
+///     .create("run.mcap")?;
+/// # Ok::<(), contact_io::recorder::RecordError>(())
+/// ```
+pub struct RecorderOptions {
+    settings: Settings,
+    config_json: String,
+    run: BTreeMap<String, String>,
+    tap: Option<Tap>,
+}
+
+impl fmt::Debug for RecorderOptions {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("RecorderOptions")
+            .field("settings", &self.settings)
+            .field("config_json", &self.config_json.len())
+            .field("run", &self.run)
+            .field("tap", &self.tap.is_some())
+            .finish()
+    }
+}
+
+impl RecorderOptions {
+    /// Options for a recording of the run configured by `config_json` (see
+    /// [`crate::config_json`]), written as metadata before any message; every other setting at
+    /// its default.
+    pub fn new(config_json: impl Into<String>) -> Self {
+        Self {
+            settings: Settings::default(),
+            config_json: config_json.into(),
+            run: BTreeMap::new(),
+            tap: None,
+        }
+    }
+
+    /// The run metadata (see [`run_metadata`]), written before any message (default: none).
+    pub fn run_metadata(mut self, run: BTreeMap<String, String>) -> Self {
+        self.run = run;
+        self
+    }
+
+    /// Hand every message written to `tap` as well (default: none).
+    pub fn tap(mut self, tap: Option<Tap>) -> Self {
+        self.tap = tap;
+        self
+    }
+
+    /// Ring length, records (default 16384: 16 s at 1 kHz of writer stall).
+    pub fn queue(mut self, records: usize) -> Self {
+        self.settings.queue = records;
+        self
+    }
+
+    /// The writer drains the ring this often (default 5 ms).
+    pub fn drain_every(mut self, period: Duration) -> Self {
+        self.settings.drain_every = period;
+        self
+    }
+
+    /// Flush period: ends the current chunk, so a killed process leaves a file readable up to
+    /// the last flush (default 200 ms).
+    pub fn flush_every(mut self, period: Duration) -> Self {
+        self.settings.flush_every = period;
+        self
+    }
+
+    /// Chunk compression (default zstd; `None`: uncompressed). Every compression the MCAP
+    /// specification names (zstd, lz4) is written and read.
+    pub fn compression(mut self, compression: Option<Compression>) -> Self {
+        self.settings.compression = compression;
+        self
+    }
+
+    /// Compression level (default 3; 0 is the compressor's own default).
+    pub fn compression_level(mut self, level: u32) -> Self {
+        self.settings.compression_level = level;
+        self
+    }
+
+    /// The largest chunk, bytes, before a new one starts (default [`DEFAULT_CHUNK_SIZE`];
+    /// `None`: a chunk ends only at a flush).
+    pub fn chunk_size(mut self, bytes: Option<u64>) -> Self {
+        self.settings.chunk_size = bytes;
+        self
+    }
+
+    /// Pin the writer thread to this CPU (default `None`: any CPU). A real-time loop pinned to
+    /// one CPU puts its writer on another, so the writer's system calls and page faults (it
+    /// encodes, compresses and writes files) never hold the control CPU.
+    pub fn writer_cpu(mut self, cpu: Option<usize>) -> Self {
+        self.settings.writer_cpu = cpu;
+        self
+    }
+
+    /// Start recording to `path` (see [`Recorder`] for when the file takes the path's place).
+    /// Fails before the run, leaving `path` as it was, if the file cannot be created, another
+    /// recorder is writing `path`, or the writer thread cannot start where asked.
+    pub fn create(self, path: impl AsRef<Path>) -> Result<Recorder, RecordError> {
+        let path = path.as_ref();
+        let (target, file) = file::Target::open(path)?;
+        let bytes = Arc::new(AtomicU64::new(0));
+        let w = std::io::BufWriter::new(Counted::new(file, Arc::clone(&bytes)));
+        let mut r = self.start(w, Some(target), bytes)?;
+        r.path = Some(path.to_path_buf());
+        Ok(r)
+    }
+
+    /// Start recording into any seekable writer (tests inject failing writers here).
+    pub fn create_writer<W: Write + Seek + Send + 'static>(
+        self,
+        w: W,
+    ) -> Result<Recorder, RecordError> {
+        let bytes = Arc::new(AtomicU64::new(0));
+        self.start(Counted::new(w, Arc::clone(&bytes)), None, bytes)
+    }
+
+    fn start<W: Write + Seek + Send + 'static>(
+        self,
+        w: W,
+        target: Option<file::Target>,
+        bytes: Arc<AtomicU64>,
+    ) -> Result<Recorder, RecordError> {
+        let Self {
+            settings,
+            config_json,
+            run,
+            tap,
+        } = self;
+        let mcap = writer::open(w, &config_json, &run, &settings)?;
+        let shared = Arc::new(Shared {
+            bytes,
+            ..Shared::default()
+        });
+        let (mut tx, mut rx) = rtrb::RingBuffer::new(settings.queue.max(1));
+        prefault(&mut tx, &mut rx);
+        shared.epoch_ns.store(unix_now_ns(), Ordering::Release);
+        let s = Arc::clone(&shared);
+        let (pinned_tx, pinned) = std::sync::mpsc::sync_channel(1);
+        let thread = std::thread::Builder::new()
+            .name("contact-recorder".into())
+            .spawn(move || {
+                let pin = settings.writer_cpu.map_or(Ok(()), pin_to);
+                let ok = pin.is_ok();
+                let _ = pinned_tx.send(pin);
+                if ok {
+                    writer::run(mcap, target, rx, &s, &settings, tap);
+                }
+            })
+            .map_err(|e| RecordError::Write(e.to_string()))?;
+        if let Ok(Err(e)) = pinned.recv() {
+            let _ = thread.join();
+            return Err(e);
+        }
+        Ok(Recorder {
+            tx: Some(tx),
+            shared,
+            thread: Some(thread),
+            path: None,
+        })
     }
 }
 
@@ -95,6 +277,25 @@ pub enum RecordError {
         /// The OS error (`None`: no such CPU).
         source: Option<std::io::Error>,
     },
+    /// Another recorder (this process or another) is writing the path.
+    Busy {
+        /// The path.
+        path: PathBuf,
+    },
+    /// The recording failed while the run went on: what reached the file is a readable prefix
+    /// of the run, not all of it (see [`RecorderSummary::check`]).
+    Incomplete {
+        /// The file (`None`: recording into a writer).
+        path: Option<PathBuf>,
+        /// The write error.
+        error: String,
+        /// Messages in the file as of its last flush.
+        flushed: u64,
+        /// Messages handed to the writer (all channels).
+        written: u64,
+        /// Bytes the file (or writer) accepted.
+        bytes: u64,
+    },
 }
 
 impl fmt::Display for RecordError {
@@ -114,6 +315,27 @@ impl fmt::Display for RecordError {
                     "cannot pin the recorder's writer thread to CPU {cpu}: no such CPU"
                 ),
             },
+            RecordError::Busy { path } => write!(
+                f,
+                "cannot record to {}: another recorder is writing it",
+                path.display()
+            ),
+            RecordError::Incomplete {
+                path,
+                error,
+                flushed,
+                written,
+                bytes,
+            } => {
+                let file = path
+                    .as_ref()
+                    .map_or_else(|| "the writer".into(), |p| p.display().to_string());
+                write!(
+                    f,
+                    "recording to {file} failed: {error}; {flushed} of {written} messages \
+                     ({bytes} bytes) reached it"
+                )
+            }
         }
     }
 }
@@ -125,7 +347,10 @@ impl std::error::Error for RecordError {
             RecordError::WriterCpu {
                 source: Some(e), ..
             } => Some(e),
-            RecordError::Write(_) | RecordError::WriterCpu { .. } => None,
+            RecordError::Write(_)
+            | RecordError::WriterCpu { .. }
+            | RecordError::Busy { .. }
+            | RecordError::Incomplete { .. } => None,
         }
     }
 }
@@ -166,6 +391,10 @@ pub(crate) struct Shared {
     failed: Padded<AtomicBool>,
     written: Padded<AtomicU64>,
     flushed: AtomicU64,
+    /// Bytes the file (or writer) accepted.
+    bytes: Arc<AtomicU64>,
+    /// Finished, not dropped: an empty recording is kept too.
+    keep: AtomicBool,
     /// Unix time of the run's start, ns: the log times' origin.
     epoch_ns: AtomicU64,
     error: Mutex<Option<String>>,
@@ -190,6 +419,10 @@ impl RecorderMonitor {
     pub fn flushed(&self) -> u64 {
         self.0.flushed.load(Ordering::Acquire)
     }
+    /// Bytes the file (or writer) accepted so far.
+    pub fn bytes(&self) -> u64 {
+        self.0.bytes.load(Ordering::Acquire)
+    }
     /// Records dropped because the ring was full.
     pub fn dropped(&self) -> u64 {
         self.0.dropped.load(Ordering::Acquire)
@@ -207,17 +440,43 @@ pub struct RecorderSummary {
     pub path: Option<PathBuf>,
     /// Messages written (all channels).
     pub written: u64,
-    /// Records dropped because the ring was full.(or writing had failed).
+    /// Records dropped because the ring was full (or writing had failed).
     pub dropped: u64,
+    /// Messages in the file as of its last flush (all of `written` when it finished).
+    pub flushed: u64,
+    /// Bytes the file (or writer) accepted.
+    pub bytes: u64,
     /// The write error, if writing failed.
     pub error: Option<String>,
+}
+
+impl RecorderSummary {
+    /// `Err` when writing failed, naming the file, the error and how much reached the file: a
+    /// program that records ends with it, so a failed recording is never reported as made.
+    pub fn check(&self) -> Result<(), RecordError> {
+        match &self.error {
+            None => Ok(()),
+            Some(error) => Err(RecordError::Incomplete {
+                path: self.path.clone(),
+                error: error.clone(),
+                flushed: self.flushed,
+                written: self.written,
+                bytes: self.bytes,
+            }),
+        }
+    }
 }
 
 /// Receives every message the writer thread writes: its topic, JSON payload and log time (Unix
 /// ns). Runs on the writer thread, never on the control thread (the live view is one).
 pub type Tap = Box<dyn FnMut(&str, &[u8], u64) + Send>;
 
-/// An MCAP recording in progress.
+/// An MCAP recording in progress, made by [`RecorderOptions`].
+///
+/// A recording to a path is written under a temporary sibling name and takes the path's
+/// place when its first message is written (or when it is finished with none), so a run that
+/// fails to start ([`Recorder::abandon`], or a drop) leaves the path's file untouched. While it
+/// runs, the path is locked: a second recorder on it gets [`RecordError::Busy`].
 pub struct Recorder {
     tx: Option<rtrb::Producer<Msg>>,
     shared: Arc<Shared>,
@@ -290,89 +549,6 @@ pub fn run_metadata(dt: f64, extra: &[(&str, String)]) -> BTreeMap<String, Strin
 }
 
 impl Recorder {
-    /// Create `path` and start recording. `config_json` (see [`crate::config_json`]) and `run`
-    /// (see [`run_metadata`]) are written as metadata before any message. Fails before the run
-    /// if the file cannot be created.
-    pub fn create(
-        path: &Path,
-        config_json: &str,
-        run: &BTreeMap<String, String>,
-        options: RecorderOptions,
-    ) -> Result<Self, RecordError> {
-        Self::create_with_tap(path, config_json, run, options, None)
-    }
-
-    /// [`Recorder::create`], handing every message written to `tap` as well.
-    pub fn create_with_tap(
-        path: &Path,
-        config_json: &str,
-        run: &BTreeMap<String, String>,
-        options: RecorderOptions,
-        tap: Option<Tap>,
-    ) -> Result<Self, RecordError> {
-        let file = std::fs::File::create(path).map_err(|source| RecordError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut r = Self::from_writer_with_tap(
-            std::io::BufWriter::new(file),
-            config_json,
-            run,
-            options,
-            tap,
-        )?;
-        r.path = Some(path.to_path_buf());
-        Ok(r)
-    }
-
-    /// Record into any seekable writer (tests inject failing writers here).
-    pub fn from_writer<W: Write + Seek + Send + 'static>(
-        w: W,
-        config_json: &str,
-        run: &BTreeMap<String, String>,
-        options: RecorderOptions,
-    ) -> Result<Self, RecordError> {
-        Self::from_writer_with_tap(w, config_json, run, options, None)
-    }
-
-    /// [`Recorder::from_writer`] with a [`Tap`].
-    pub fn from_writer_with_tap<W: Write + Seek + Send + 'static>(
-        w: W,
-        config_json: &str,
-        run: &BTreeMap<String, String>,
-        options: RecorderOptions,
-        tap: Option<Tap>,
-    ) -> Result<Self, RecordError> {
-        let mcap = writer::open(w, config_json, run, options)?;
-        let (mut tx, mut rx) = rtrb::RingBuffer::new(options.queue.max(1));
-        prefault(&mut tx, &mut rx);
-        let shared = Arc::new(Shared::default());
-        shared.epoch_ns.store(unix_now_ns(), Ordering::Release);
-        let s = Arc::clone(&shared);
-        let (pinned_tx, pinned) = std::sync::mpsc::sync_channel(1);
-        let thread = std::thread::Builder::new()
-            .name("contact-recorder".into())
-            .spawn(move || {
-                let pin = options.writer_cpu.map_or(Ok(()), pin_to);
-                let ok = pin.is_ok();
-                let _ = pinned_tx.send(pin);
-                if ok {
-                    writer::run(mcap, rx, &s, &options, tap);
-                }
-            })
-            .map_err(|e| RecordError::Write(e.to_string()))?;
-        if let Ok(Err(e)) = pinned.recv() {
-            let _ = thread.join();
-            return Err(e);
-        }
-        Ok(Self {
-            tx: Some(tx),
-            shared,
-            thread: Some(thread),
-            path: None,
-        })
-    }
-
     /// A handle on the progress counters.
     pub fn monitor(&self) -> RecorderMonitor {
         RecorderMonitor(Arc::clone(&self.shared))
@@ -465,12 +641,20 @@ impl Recorder {
         if let Some(m) = last {
             self.record_waiting(m);
         }
+        self.shared.keep.store(true, Ordering::Release);
         self.close()
     }
 
-    /// Finish the file and join the writer thread.
+    /// Finish the file (in the path's place, even with no message) and join the writer
+    /// thread. See [`RecorderSummary::check`] for whether it all reached the file.
     pub fn finish(self) -> RecorderSummary {
         self.finish_with(None)
+    }
+
+    /// End a recording whose run never started: with no message written, the path keeps what
+    /// it had (dropping the recorder does the same).
+    pub fn abandon(mut self) {
+        self.close();
     }
 
     fn close(&mut self) -> RecorderSummary {
@@ -486,6 +670,8 @@ impl Recorder {
             path: self.path.clone(),
             written: self.shared.written.load(Ordering::Acquire),
             dropped: self.shared.dropped.load(Ordering::Acquire),
+            flushed: self.shared.flushed.load(Ordering::Acquire),
+            bytes: self.shared.bytes.load(Ordering::Acquire),
             error: self
                 .shared
                 .error

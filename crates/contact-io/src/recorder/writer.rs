@@ -1,10 +1,12 @@
 //! The writer thread: drains the ring on its own period, encodes, writes chunks, flushes on a
-//! timer. Log times are the run's Unix start time plus the tick time.
+//! timer. Log times are the run's Unix start time plus the tick time. A recording to a path
+//! takes the path's place when its first message is written (or when it is finished empty).
 
+use super::file::Target;
 use super::schema::{self, CONFIG_METADATA, RUN_METADATA};
-use super::{Msg, RecordError, RecorderOptions, Shared, Tap};
+use super::{Msg, RecordError, Settings, Shared, Tap};
 use mcap::records::{MessageHeader, Metadata};
-use mcap::{Compression, WriteOptions, Writer};
+use mcap::{WriteOptions, Writer};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 use std::sync::atomic::Ordering;
@@ -21,11 +23,12 @@ pub(super) fn open<W: Write + Seek>(
     w: W,
     config_json: &str,
     run: &BTreeMap<String, String>,
-    options: RecorderOptions,
+    settings: &Settings,
 ) -> Result<Open<W>, RecordError> {
     let mut writer = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .compression_level(options.zstd_level)
+        .compression(settings.compression)
+        .compression_level(settings.compression_level)
+        .chunk_size(settings.chunk_size)
         .profile("")
         .library(concat!("contact-io ", env!("CARGO_PKG_VERSION")))
         .create(w)?;
@@ -105,12 +108,14 @@ const TOPICS: [&str; 3] = [
 ];
 
 /// The thread body: drains the ring every `drain_every` until the producer hangs up (and the
-/// ring is empty) or a write fails.
+/// ring is empty) or a write fails. `target` is the path's file, put in place before the first
+/// message is written; a recorder dropped before any leaves the path as it was.
 pub(super) fn run<W: Write + Seek>(
     mut open: Open<W>,
+    mut target: Option<Target>,
     mut rx: rtrb::Consumer<Msg>,
     shared: &Shared,
-    options: &RecorderOptions,
+    options: &Settings,
     mut tap: Option<Tap>,
 ) {
     let mut buf = String::with_capacity(1024);
@@ -123,6 +128,14 @@ pub(super) fn run<W: Write + Seek>(
         let epoch_ns = shared.epoch_ns.load(Ordering::Acquire);
         let mut drained = Ok(());
         while let Ok(m) = rx.pop() {
+            if written == 0 {
+                if let Some(t) = target.as_mut() {
+                    drained = t.commit();
+                    if drained.is_err() {
+                        break;
+                    }
+                }
+            }
             drained = write_one(&mut open, &mut buf, &mut seq, epoch_ns, &m, &mut tap);
             if drained.is_err() {
                 break;
@@ -147,9 +160,11 @@ pub(super) fn run<W: Write + Seek>(
         std::thread::sleep(options.drain_every);
     };
     match result {
-        Ok(()) => match open.writer.finish() {
-            Ok(_) => shared.flushed.store(written, Ordering::Release),
-            Err(e) => fail(shared, e.into()),
+        // Dropped before any message: nothing to put in place.
+        Ok(()) if written == 0 && !shared.keep.load(Ordering::Acquire) => drop(target),
+        Ok(()) => match finish(open, target.as_mut()) {
+            Ok(()) => shared.flushed.store(written, Ordering::Release),
+            Err(e) => fail(shared, e),
         },
         // Stop taking records: the loop sees `failed` and ends the run. What was flushed
         // stays a readable (unfinished) MCAP file.
@@ -158,4 +173,19 @@ pub(super) fn run<W: Write + Seek>(
             drop(rx);
         }
     }
+}
+
+/// The footer and summary written, flushed (the MCAP writer leaves the last bytes in the
+/// buffer) and on disk (`sync_data`: a file system that took the bytes and fails to store them
+/// says so here), then the file put in place.
+fn finish<W: Write + Seek>(open: Open<W>, target: Option<&mut Target>) -> Result<(), RecordError> {
+    let mut writer = open.writer;
+    writer.finish()?;
+    let io = |e: std::io::Error| RecordError::Write(e.to_string());
+    writer.into_inner().flush().map_err(io)?;
+    if let Some(t) = target {
+        t.sync().map_err(io)?;
+        t.commit()?;
+    }
+    Ok(())
 }

@@ -204,8 +204,8 @@ impl Runner {
     /// Run the loop over `rig` with `controller` until the configured ticks, a stop request or a
     /// fault; hand every tick to `sink` and to `recorder`. Always ends with `rig.stop()`.
     ///
-    /// Fails before the first tick (with the recording finished, empty) if the watchdog
-    /// thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
+    /// Fails before the first tick (with the recording abandoned: its path untouched) if the
+    /// watchdog thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
     pub fn run<R: Rig>(
         &self,
         rig: &mut R,
@@ -217,7 +217,7 @@ impl Runner {
             Ok(s) => s,
             Err(e) => {
                 if let Some(r) = recorder {
-                    r.finish();
+                    r.abandon();
                 }
                 return Err(e);
             }
