@@ -27,6 +27,12 @@ command -v strace >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y 
 step "format"
 cargo fmt --all --check
 
+step "python style (ruff format --check, ruff check)"
+# The Python code's style, configured in python/pyproject.toml (the Rust code's line length).
+py_dirs=(python scripts benches/python examples/python)
+.venv/bin/ruff format --check --config python/pyproject.toml "${py_dirs[@]}"
+.venv/bin/ruff check --config python/pyproject.toml "${py_dirs[@]}"
+
 step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
@@ -37,7 +43,7 @@ cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 # The command-line tests run the examples' own binaries, which `cargo test --all-targets` builds
 # only as test harnesses: build them as programs first.
-cargo build --workspace --exclude contact-py --release --examples
+cargo build --workspace --exclude contact-py --release --examples --bins
 cargo test --workspace --exclude contact-py --release --all-targets --no-fail-fast
 cargo test --workspace --exclude contact-py --release --doc
 # contact-py's unit tests link against libpython (the `extension-module` feature is maturin's);

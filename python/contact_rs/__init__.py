@@ -14,9 +14,15 @@ The public names:
 - :func:`sweep` -> :class:`SweepResult`: a cartesian grid run in parallel in Rust, on this
   machine or in chunks on any ``concurrent.futures.Executor`` (a process pool, a Dask cluster);
   :func:`check_grid` counts and validates a grid's runs without running them.
+- :class:`Controller` (one tick per call), :class:`Controllers` (n at once on numpy arrays),
+  :class:`Plant` and :class:`Sensors`: the loop of :func:`simulate` one tick at a time, to put
+  the controller around another plant or to measure other mechanics with the same sensors.
+- :func:`external_run`: the :class:`Run` of a loop stepped outside Rust (another plant, such as
+  :mod:`contact_rs.mujoco` (needs the ``mujoco`` extra), with :class:`Sensors` and
+  :class:`Controller`).
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
-- The :class:`ContactError` hierarchy.
+- :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
 """
 
 from __future__ import annotations
@@ -27,10 +33,35 @@ from concurrent.futures import Executor as _Executor
 from typing import Any
 
 from . import _contact_rs
+from . import exceptions as exceptions
 from ._contact_rs import (
+    MODES,
     VERDICTS,
+    Controller,
+    Controllers,
+    Measurement,
+    Output,
+    Plant,
+    Run,
+    Scenario,
+    Sensors,
+    SweepResult,
+    Truth,
+    __version__,
+    check_grid,
+    external_run,
+    frequency_response,
+    loop_bandwidth_hz,
+    read_run,
+    simulate,
+    spectral_radius,
+    tustin,
+)
+from ._executor import sweep_on as _sweep_on
+from .exceptions import (
     AboveNyquistError,
     ArrayError,
+    ChunkError,
     ConfigError,
     ContactError,
     DtypeError,
@@ -42,52 +73,48 @@ from ._contact_rs import (
     OrderTooHighError,
     OutOfRangeError,
     RecordingError,
-    Run,
-    Scenario,
     ShapeError,
     SingularError,
-    SweepResult,
     UnknownFieldError,
     UnknownNameError,
     UnorderedError,
-    __version__,
-    check_grid,
-    frequency_response,
-    loop_bandwidth_hz,
-    read_run,
-    simulate,
-    spectral_radius,
-    tustin,
 )
-from ._executor import ChunkError
-from ._executor import sweep_on as _sweep_on
 
 __all__ = [
+    "MODES",
     "VERDICTS",
     "AboveNyquistError",
     "ArrayError",
     "ChunkError",
     "ConfigError",
     "ContactError",
+    "Controller",
+    "Controllers",
     "DtypeError",
     "FieldTypeError",
     "ImproperError",
+    "Measurement",
     "NegativeError",
     "NonFiniteError",
     "NotPositiveError",
     "OrderTooHighError",
     "OutOfRangeError",
+    "Output",
+    "Plant",
     "RecordingError",
     "Run",
     "Scenario",
+    "Sensors",
     "ShapeError",
     "SingularError",
     "SweepResult",
+    "Truth",
     "UnknownFieldError",
     "UnknownNameError",
     "UnorderedError",
     "__version__",
     "check_grid",
+    "external_run",
     "frequency_response",
     "loop_bandwidth_hz",
     "read_run",

@@ -32,7 +32,9 @@ use std::time::Duration;
 /// Run a paper scenario of Xu, Han and Tso (2000) through contact-io's runner and record
 /// every tick to MCAP (open it in Foxglove).
 #[derive(Debug, Parser)]
-#[command(name = "record_run")]
+// Negative numbers parse as values, so that `--seconds -1` is refused by its value check
+// (naming the flag) rather than read as an unknown flag `-1`.
+#[command(name = "record_run", version, allow_negative_numbers = true)]
 struct Args {
     /// Contact surface.
     #[arg(value_enum, default_value = "steel")]

@@ -4,13 +4,18 @@
 
 mod analysis;
 mod budget;
+mod controller;
+mod controllers;
 mod errors;
+mod external;
 mod fields;
 mod filters;
 mod interrupt;
+mod plant;
 mod record;
 mod run;
 mod scenario;
+mod sensors;
 mod sweep;
 mod trace;
 
@@ -21,6 +26,12 @@ use pyo3::prelude::*;
 fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     scenario::register(m)?;
+    controller::register(m)?;
+    m.add_class::<controllers::PyControllers>()?;
+    m.add_class::<plant::PyMeasurement>()?;
+    m.add_class::<plant::PyTruth>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<sensors::PySensors>()?;
     m.add_class::<run::PyRun>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
@@ -31,6 +42,7 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::loop_bandwidth_hz, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::spectral_radius, m)?)?;
     m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
+    m.add_function(wrap_pyfunction!(external::external_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("VERDICTS", run::VERDICTS.to_vec())?;
     Ok(())
