@@ -12,7 +12,7 @@ use crate::trace::{metrics_dict, PyRun, Trace};
 use contact_core::controller::Measurement;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use contact_io::hal::{ErrorType, Rig};
-use contact_io::recorder::{self, Recorder, RecorderOptions};
+use contact_io::recorder::{self, RecorderOptions};
 use contact_io::{IoError, Runner, RunnerConfig};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -180,18 +180,17 @@ fn replay(
     let runner = Runner::new(config)?;
     let recorder = match record {
         None => None,
-        Some((path, plant, models)) => Some(Recorder::create(
-            path,
-            &contact_io::config_json(sim),
-            &recorder::run_metadata(
-                sim.dt,
-                &[
-                    ("plant", plant.to_string()),
-                    (crate::record::CONTACT_MODELS, models),
-                ],
-            ),
-            RecorderOptions::default(),
-        )?),
+        Some((path, plant, models)) => Some(
+            RecorderOptions::new(contact_io::config_json(sim))
+                .run_metadata(recorder::run_metadata(
+                    sim.dt,
+                    &[
+                        ("plant", plant.to_string()),
+                        (crate::record::CONTACT_MODELS, models),
+                    ],
+                ))
+                .create(path)?,
+        ),
     };
     let summary = runner.run(rig, &mut controller, recorder, |r| trace.push(r))?;
     Ok((summary, controller.fault()))
@@ -279,8 +278,9 @@ pub fn external_run(
         IoError::Config(c) => errors::core(py, c, None),
         _ => recording_error(&e),
     })?;
-    if let Some(err) = summary.recording.as_ref().and_then(|r| r.error.as_ref()) {
-        return Err(recording_error(err));
+    // Names the error and how much of the run reached the file.
+    if let Some(Err(e)) = summary.recording.as_ref().map(|r| r.check()) {
+        return Err(recording_error(&e));
     }
     if let Some((tick, replayed, applied)) = rig.mismatch {
         return Err(errors::raise(

@@ -100,7 +100,7 @@ impl LiveView {
         self.port
     }
 
-    /// The recorder tap that feeds this view (give it to [`crate::Recorder::create_with_tap`]).
+    /// The recorder tap that feeds this view (give it to [`crate::RecorderOptions::tap`]).
     pub fn tap(&self) -> Tap {
         let channels = Arc::clone(&self.channels);
         Box::new(move |topic, data, log_time| {
