@@ -5,15 +5,20 @@
 //! and the data and summary section CRCs when the file has them. Reading stops at the first
 //! record that is cut short or damaged, so what comes back is always a prefix of the recorded
 //! run: every complete chunk before the damage, never a message of a damaged chunk.
-//! [`RecordedRun::complete`] is true only for a whole, undamaged file, and
-//! [`RecordedRun::damage`] says where and why reading stopped otherwise. A file that is not
-//! an MCAP recording of this crate (no header, no configuration, not a regular file) is an
-//! error.
+//! A file whose CRCs all check must still agree with itself (see [`checks`]: consecutive
+//! ticks whose times are their ticks', one channel per topic, each metadata record once and
+//! agreeing, the summary's statistics, the diagnostics' counts); where it does not, the ticks
+//! read stop before the first inconsistent one. [`RecordedRun::complete`] is true only for a
+//! whole, undamaged, consistent file, and [`RecordedRun::damage`] says what is wrong and where
+//! otherwise. A file that is not an MCAP recording of this crate (no header, no configuration,
+//! not a regular file, a message that does not follow the schema, a chunk compressed in a way
+//! MCAP does not define) is an error. Chunks compressed with zstd or lz4, or not at all, read
+//! alike.
 
 use crate::diagnostics::{Quantiles, Timing};
 use crate::recorder::schema::{
     metadata_crc, parse_number, CONFIG_METADATA, DIAGNOSTICS_TOPIC, EVENTS_TOPIC, METADATA_CRC,
-    MODE, RUN_METADATA, SATURATED, STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT,
+    MODE, MODE_NAME, RUN_METADATA, SATURATED, STATE_NUMBERS, STATE_TOPIC, TICK, TRUTH_IN_CONTACT,
     TRUTH_NUMBERS,
 };
 use contact_core::controller::Measurement;
@@ -25,6 +30,8 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
+
+mod checks;
 
 /// Why a recording could not be read.
 #[derive(Debug)]
@@ -120,16 +127,17 @@ pub struct RecordedRun {
     /// The run metadata (`contact_rs.run`: crate version, dt, start time); empty when it was
     /// damaged.
     pub metadata: BTreeMap<String, String>,
-    /// True for a whole file whose every CRC checked and that lost no record; false when it
-    /// was cut short (a killed process, a full disk), damaged, or when the run dropped records
-    /// (see `dropped_records`).
+    /// True for a whole file whose every CRC checked, that agrees with itself and that lost
+    /// no record; false when it was cut short (a killed process, a full disk), damaged,
+    /// inconsistent, or when the run dropped records (see `dropped_records`).
     pub complete: bool,
     /// Records the run dropped before they reached the file (a clock-paced run whose
     /// recorder ring was full), from the last diagnostics message.
     pub dropped_records: u64,
-    /// What is wrong with the file (`None` for a whole, undamaged file): it ends inside a
-    /// record, or the first damaged record and its byte offset (a chunk, or a metadata record
-    /// failing its CRC, which is then not used).
+    /// What is wrong with the file (`None` for a whole, undamaged, consistent file): it ends
+    /// inside a record, the first damaged record and its byte offset (a chunk, or a metadata
+    /// record failing its CRC, which is then not used), or the first inconsistency and the
+    /// message it is in.
     pub damage: Option<String>,
 }
 
@@ -178,6 +186,19 @@ fn mode(code: u64, topic: &str) -> Result<Mode, ReadError> {
         .ok_or_else(|| schema_err(topic, format!("unknown mode code {code}")))
 }
 
+/// The mode under `key`; its name under `name_key`, when present, must be the same mode's.
+fn named_mode(v: &Value, key: &str, name_key: &str, topic: &str) -> Result<Mode, ReadError> {
+    let m = mode(u(v, key, topic)?, topic)?;
+    match v.get(name_key) {
+        None => Ok(m),
+        Some(Value::String(n)) if n == m.name() => Ok(m),
+        Some(x) => Err(schema_err(
+            topic,
+            format!("`{name_key}` {x} contradicts `{key}` {} ({})", m.code(), m.name()),
+        )),
+    }
+}
+
 fn cause(name: &str) -> Option<Cause> {
     Cause::from_name(name)
 }
@@ -224,11 +245,16 @@ fn blank(tick: u64, mode: Mode, saturated: bool, in_contact: bool) -> TickRecord
 
 fn state(v: &Value) -> Result<(TickRecord<f64>, bool), ReadError> {
     let t = STATE_TOPIC;
-    let in_contact = v.get(TRUTH_IN_CONTACT).and_then(Value::as_bool);
-    let saturated = v.get(SATURATED).and_then(Value::as_bool).unwrap_or(false);
+    let flag = |key: &str| match v.get(key) {
+        None => Ok(None),
+        Some(Value::Bool(b)) => Ok(Some(*b)),
+        Some(x) => Err(schema_err(t, format!("`{key}` is not a boolean: {x}"))),
+    };
+    let in_contact = flag(TRUTH_IN_CONTACT)?;
+    let saturated = flag(SATURATED)?.unwrap_or(false);
     let mut record = blank(
         u(v, TICK, t)?,
-        mode(u(v, MODE, t)?, t)?,
+        named_mode(v, MODE, MODE_NAME, t)?,
         saturated,
         in_contact.unwrap_or(false),
     );
@@ -251,42 +277,74 @@ fn event(v: &Value) -> Result<RecordedEvent, ReadError> {
         t: f(v, "t", t)?,
         event: ModeEvent {
             tick: u(v, "tick", t)?,
-            from: mode(u(v, "from", t)?, t)?,
-            to: mode(u(v, "to", t)?, t)?,
+            from: named_mode(v, "from", "from_name", t)?,
+            to: named_mode(v, "to", "to_name", t)?,
             cause: cause(c).ok_or_else(|| schema_err(t, format!("unknown cause `{c}`")))?,
         },
     })
 }
 
-fn quantiles(v: &Value) -> Quantiles {
-    let g = |k: &str| v.get(k).and_then(Value::as_u64).unwrap_or(0);
-    Quantiles {
-        count: g("count"),
-        p50_ns: g("p50_ns"),
-        p99_ns: g("p99_ns"),
-        max_ns: g("max_ns"),
+/// An optional count: 0 when absent, refused when present as anything but a non-negative
+/// integer (a negative, fractional or quoted count is not read as another number).
+fn count(v: &Value, key: &str, topic: &str) -> Result<u64, ReadError> {
+    match v.get(key) {
+        None => Ok(0),
+        Some(x) => x.as_u64().ok_or_else(|| {
+            schema_err(topic, format!("`{key}` is not a non-negative integer: {x}"))
+        }),
+    }
+}
+
+fn count32(v: &Value, key: &str, topic: &str) -> Result<u32, ReadError> {
+    u32::try_from(count(v, key, topic)?)
+        .map_err(|_| schema_err(topic, format!("`{key}` is out of range: {}", v[key])))
+}
+
+fn quantiles(v: &Value, key: &str) -> Result<Quantiles, ReadError> {
+    let t = DIAGNOSTICS_TOPIC;
+    let q = match v.get(key) {
+        None => return Ok(Quantiles::default()),
+        Some(q) if q.is_object() => q,
+        Some(x) => return Err(schema_err(t, format!("`{key}` is not an object: {x}"))),
+    };
+    Ok(Quantiles {
+        count: count(q, "count", t)?,
+        p50_ns: count(q, "p50_ns", t)?,
+        p99_ns: count(q, "p99_ns", t)?,
+        max_ns: count(q, "max_ns", t)?,
+    })
+}
+
+/// An optional string: `None` when absent or null, refused when anything else.
+fn text(v: &Value, key: &str, topic: &str) -> Result<Option<String>, ReadError> {
+    match v.get(key) {
+        None | Some(Value::Null) => Ok(None),
+        Some(Value::String(s)) => Ok(Some(s.clone())),
+        Some(x) => Err(schema_err(topic, format!("`{key}` is not a string: {x}"))),
     }
 }
 
 fn diagnostics(v: &Value) -> Result<RecordedDiagnostics, ReadError> {
     let t = DIAGNOSTICS_TOPIC;
-    let g = |k: &str| v.get(k).and_then(Value::as_u64).unwrap_or(0);
-    let s = |k: &str| v.get(k).and_then(Value::as_str).map(str::to_owned);
     Ok(RecordedDiagnostics {
         tick: u(v, "tick", t)?,
         t: f(v, "t", t)?,
-        kind: s("kind").ok_or_else(|| schema_err(t, "missing `kind`"))?,
+        kind: text(v, "kind", t)?.ok_or_else(|| schema_err(t, "missing `kind`"))?,
         timing: Timing {
-            ticks: g("ticks"),
-            deadline_misses: g("deadline_misses"),
-            consecutive_misses: g("consecutive_misses") as u32,
-            max_consecutive_misses: g("max_consecutive_misses") as u32,
-            period_jitter: quantiles(&v["period_jitter"]),
-            compute: quantiles(&v["compute"]),
+            ticks: count(v, "ticks", t)?,
+            deadline_misses: count(v, "deadline_misses", t)?,
+            consecutive_misses: count32(v, "consecutive_misses", t)?,
+            max_consecutive_misses: count32(v, "max_consecutive_misses", t)?,
+            period_jitter: quantiles(v, "period_jitter")?,
+            compute: quantiles(v, "compute")?,
         },
-        dropped: g("dropped_records"),
-        end_reason: s("end_reason"),
-        end_detail: s("end_detail"),
+        // Required: a run that says nothing of its losses is not read as having none.
+        dropped: v
+            .get("dropped_records")
+            .ok_or_else(|| schema_err(t, "missing integer `dropped_records`"))
+            .and_then(|_| count(v, "dropped_records", t))?,
+        end_reason: text(v, "end_reason", t)?,
+        end_detail: text(v, "end_detail", t)?,
     })
 }
 
@@ -335,23 +393,43 @@ pub fn read_run(path: impl AsRef<Path>) -> Result<RecordedRun, ReadError> {
     read_bytes(&bytes)
 }
 
+/// One message as the scan found it.
+struct Message {
+    channel: u16,
+    topic: String,
+    log_time: u64,
+    data: Vec<u8>,
+}
+
 /// What the linear scan of a file found, up to its end or its first damage.
 struct Scan {
     header: bool,
     footer: bool,
     damage: Option<String>,
     channels: BTreeMap<u16, String>,
-    messages: Vec<(String, Vec<u8>)>,
+    messages: Vec<Message>,
     config_json: Option<String>,
     metadata: BTreeMap<String, String>,
+    /// Metadata records of the data section.
+    metadata_records: u32,
+    schemas: BTreeMap<u16, String>,
+    statistics: Option<mcap::records::Statistics>,
+}
+
+impl Scan {
+    /// Note damage (the first one found is the one reported).
+    fn damage(&mut self, what: impl FnOnce() -> String) {
+        self.damage.get_or_insert_with(what);
+    }
 }
 
 /// The largest record (or decompressed chunk) read, bytes. The recorder's chunks are under
 /// 1 MiB; a larger length is a damaged one, refused before anything is allocated for it.
 pub const MAX_RECORD: usize = 256 << 20;
 
-/// Walks every record with all CRC checks on, stopping at the first problem.
-fn scan(bytes: &[u8]) -> Scan {
+/// Walks every record with all CRC checks on, stopping at the first problem. A chunk whose
+/// compression MCAP does not define cannot be read at all: an error, not damage.
+fn scan(bytes: &[u8]) -> Result<Scan, ReadError> {
     let options = LinearReaderOptions::default()
         .with_prevalidate_chunk_crcs(true)
         .with_validate_data_section_crc(true)
@@ -367,6 +445,9 @@ fn scan(bytes: &[u8]) -> Scan {
         messages: Vec::new(),
         config_json: None,
         metadata: BTreeMap::new(),
+        metadata_records: 0,
+        schemas: BTreeMap::new(),
+        statistics: None,
     };
     let mut fed = 0usize;
     let at = |fed: usize| format!("at or before byte {fed} of {}", bytes.len());
@@ -381,35 +462,86 @@ fn scan(bytes: &[u8]) -> Scan {
             }
             Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
             Err(mcap::McapError::UnexpectedEof) => {
-                out.damage.get_or_insert_with(|| {
-                    format!("the file ends inside a record ({} bytes)", bytes.len())
-                });
+                out.damage(|| format!("the file ends inside a record ({} bytes)", bytes.len()));
                 break;
             }
+            Err(mcap::McapError::UnsupportedCompression(name)) => {
+                return Err(ReadError::Mcap(format!(
+                    "a chunk is compressed with `{name}`, which MCAP does not define (it \
+                     defines zstd and lz4, both read) ({})",
+                    at(fed)
+                )));
+            }
             Err(e) => {
-                out.damage
-                    .get_or_insert_with(|| format!("{e} ({})", at(fed)));
+                out.damage(|| format!("{e} ({})", at(fed)));
                 break;
             }
         };
         let record = match mcap::parse_record(opcode, data) {
             Ok(r) => r,
             Err(e) => {
-                out.damage.get_or_insert_with(|| {
-                    format!("bad record, opcode 0x{opcode:02x}: {e} ({})", at(fed))
-                });
+                out.damage(|| format!("bad record, opcode 0x{opcode:02x}: {e} ({})", at(fed)));
                 break;
             }
         };
         match record {
             Record::Header(_) => out.header = true,
+            Record::Schema { header, .. } => {
+                if let Some(old) = out.schemas.insert(header.id, header.name.clone()) {
+                    if old != header.name {
+                        out.damage(|| {
+                            format!(
+                                "schema {} is declared as `{old}` and as `{}` ({})",
+                                header.id,
+                                header.name,
+                                at(fed)
+                            )
+                        });
+                    }
+                }
+            }
             Record::Channel(c) => {
-                out.channels.insert(c.id, c.topic);
+                let id = c.id;
+                match out.channels.get(&id) {
+                    Some(topic) if *topic != c.topic => {
+                        let old = topic.clone();
+                        out.damage(|| {
+                            format!(
+                                "channel {id} is declared on `{old}` and on `{}` ({})",
+                                c.topic,
+                                at(fed)
+                            )
+                        });
+                    }
+                    Some(_) => {}
+                    None => {
+                        let other = out
+                            .channels
+                            .iter()
+                            .find(|(_, t)| **t == c.topic && OURS.contains(&t.as_str()))
+                            .map(|(other, _)| *other);
+                        if let Some(other) = other {
+                            out.damage(|| {
+                                format!(
+                                    "a second channel on `{}` (channels {other} and {id}) ({})",
+                                    c.topic,
+                                    at(fed)
+                                )
+                            });
+                        }
+                        out.channels.insert(id, c.topic);
+                    }
+                }
             }
             Record::Message { header, data } => match out.channels.get(&header.channel_id) {
-                Some(topic) => out.messages.push((topic.clone(), data.into_owned())),
+                Some(topic) => out.messages.push(Message {
+                    channel: header.channel_id,
+                    topic: topic.clone(),
+                    log_time: header.log_time,
+                    data: data.into_owned(),
+                }),
                 None => {
-                    out.damage.get_or_insert_with(|| {
+                    out.damage(|| {
                         format!(
                             "a message on undeclared channel {} ({})",
                             header.channel_id,
@@ -419,17 +551,29 @@ fn scan(bytes: &[u8]) -> Scan {
                     break;
                 }
             },
-            Record::Metadata(mut m) if m.name == CONFIG_METADATA || m.name == RUN_METADATA => {
+            Record::Metadata(mut m) => {
+                out.metadata_records += 1;
+                if m.name != CONFIG_METADATA && m.name != RUN_METADATA {
+                    continue;
+                }
                 // Files written before the metadata CRC have none to check.
                 if let Some(saved) = m.metadata.remove(METADATA_CRC) {
                     if saved != metadata_crc(&m.metadata) {
                         // Not part of the trace: the messages are still read, but the file is
                         // not whole, and a damaged configuration is not used.
-                        out.damage.get_or_insert_with(|| {
-                            format!("metadata `{}` fails its CRC ({})", m.name, at(fed))
-                        });
+                        out.damage(|| format!("metadata `{}` fails its CRC ({})", m.name, at(fed)));
                         continue;
                     }
+                }
+                let repeated = if m.name == CONFIG_METADATA {
+                    out.config_json.is_some()
+                } else {
+                    !out.metadata.is_empty()
+                };
+                if repeated {
+                    // The first one stays the one used; a file holds each once.
+                    out.damage(|| format!("metadata `{}` is repeated ({})", m.name, at(fed)));
+                    continue;
                 }
                 if m.name == CONFIG_METADATA {
                     out.config_json = m.metadata.get("json").cloned();
@@ -437,12 +581,16 @@ fn scan(bytes: &[u8]) -> Scan {
                     out.metadata = m.metadata;
                 }
             }
+            Record::Statistics(s) => {
+                if out.statistics.is_some() {
+                    out.damage(|| format!("a second statistics record ({})", at(fed)));
+                }
+                out.statistics = Some(s);
+            }
             Record::Footer(_) => out.footer = true,
             Record::Unknown { opcode, .. } => {
                 // This crate writes none: a damaged opcode (it would otherwise be skipped).
-                out.damage.get_or_insert_with(|| {
-                    format!("unknown record opcode 0x{opcode:02x} ({})", at(fed))
-                });
+                out.damage(|| format!("unknown record opcode 0x{opcode:02x} ({})", at(fed)));
                 break;
             }
             _ => {}
@@ -451,8 +599,11 @@ fn scan(bytes: &[u8]) -> Scan {
     if out.damage.is_none() && !out.footer {
         out.damage = Some("the file ends before its footer".into());
     }
-    out
+    Ok(out)
 }
+
+/// The topics this crate writes.
+const OURS: [&str; 3] = [STATE_TOPIC, EVENTS_TOPIC, DIAGNOSTICS_TOPIC];
 
 /// Read a recording from memory (see the module docs for what is checked).
 pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
@@ -462,7 +613,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
             bytes.len()
         )));
     }
-    let scan = scan(bytes);
+    let mut scan = scan(bytes)?;
     if !scan.header {
         return Err(ReadError::Mcap(format!(
             "no header record: {}",
@@ -475,26 +626,37 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
             None => "no contact_rs.config metadata".into(),
         }));
     }
+    checks::statistics(&mut scan);
     let mut run = RecordedRun {
         ticks: Vec::new(),
         has_truth: false,
         events: Vec::new(),
         diagnostics: Vec::new(),
-        config_json: scan.config_json,
-        metadata: scan.metadata,
-        complete: scan.damage.is_none(),
+        config_json: scan.config_json.take(),
+        metadata: std::mem::take(&mut scan.metadata),
+        complete: false,
         dropped_records: 0,
-        damage: scan.damage,
+        damage: scan.damage.take(),
     };
-    let mut has_truth = true;
-    for (topic, data) in &scan.messages {
+    // The first channel of each of this crate's topics is the one read (a second is damage).
+    let mut first = BTreeMap::new();
+    for (id, topic) in &scan.channels {
+        first.entry(topic.as_str()).or_insert(*id);
+    }
+    let mut truth = Vec::new();
+    for m in &scan.messages {
+        if first.get(m.topic.as_str()) != Some(&m.channel) {
+            continue;
+        }
         // Other topics are someone else's: not ours to parse.
-        let parse =
-            || serde_json::from_slice::<Value>(data).map_err(|e| schema_err(topic, e.to_string()));
-        match topic.as_str() {
+        let topic = m.topic.as_str();
+        let parse = || {
+            serde_json::from_slice::<Value>(&m.data).map_err(|e| schema_err(topic, e.to_string()))
+        };
+        match topic {
             STATE_TOPIC => {
-                let (r, truth) = state(&parse()?)?;
-                has_truth &= truth;
+                let (r, has) = state(&parse()?)?;
+                truth.push(has);
                 run.ticks.push(r);
             }
             EVENTS_TOPIC => run.events.push(event(&parse()?)?),
@@ -502,10 +664,10 @@ pub fn read_bytes(bytes: &[u8]) -> Result<RecordedRun, ReadError> {
             _ => {}
         }
     }
-    run.has_truth = has_truth && !run.ticks.is_empty();
-    // A run that dropped records is not a complete recording of it.
     run.dropped_records = run.diagnostics.iter().map(|d| d.dropped).max().unwrap_or(0);
-    run.complete &= run.dropped_records == 0;
+    checks::run(&mut run, &truth);
+    // A run that dropped records is not a complete recording of it.
+    run.complete = run.damage.is_none() && run.dropped_records == 0;
     // Merge events back into the records of their ticks (ticks are in order, so search).
     for e in &run.events {
         if let Ok(i) = run.ticks.binary_search_by_key(&e.event.tick, |r| r.tick) {
