@@ -197,7 +197,7 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         Some(mut rig) => runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?,
         None => {
             let mut rig = SimRig::new(&cfg)?;
-            runner.run(&mut rig, &mut controller, Some(recorder), |_| {})?
+            runner.run_simulated(&mut rig, &mut controller, Some(recorder), |_| {})?
         }
     };
     // A recording that did not all reach the file is the program's failure, whatever the run.

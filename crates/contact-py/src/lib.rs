@@ -11,8 +11,10 @@ mod external;
 mod fields;
 mod filters;
 mod interrupt;
+mod metrics;
 mod plant;
 mod record;
+mod result;
 mod run;
 mod scenario;
 mod sensors;
@@ -32,7 +34,7 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::PyTruth>()?;
     m.add_class::<plant::PyPlant>()?;
     m.add_class::<sensors::PySensors>()?;
-    m.add_class::<run::PyRun>()?;
+    m.add_class::<result::PyRun>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
@@ -44,6 +46,6 @@ fn _contact_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(record::read_run, m)?)?;
     m.add_function(wrap_pyfunction!(external::external_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("VERDICTS", run::VERDICTS.to_vec())?;
+    m.add("VERDICTS", metrics::VERDICTS.to_vec())?;
     Ok(())
 }

@@ -11,7 +11,7 @@ use clap::Parser;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{self, Surface};
 use contact_io::cli::{FeedbackArg, PolicyArg, SurfaceArg};
-use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults, Pacing};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, Pacing, SessionEnd};
 use contact_io::realtime::{self, Realtime, RealtimeConfig};
 use std::io::Write;
 use std::process::ExitCode;
@@ -136,10 +136,11 @@ fn run(args: &Args) -> Result<(), String> {
     // whatever directory the second terminal is in.
     eprintln!(
         "contact-emulator: {} {} rig, {pacing}, {status}; waiting {} ms for a host. Run:\n  \
-         cargo run -p contact-io --release --example record_run -- {} {} {}_{}.mcap --serial {}",
+         {} {} {} {}_{}.mcap --serial {}",
         surface.name(),
         feedback.name(),
         args.idle_ms,
+        record_run_command(),
         surface.name(),
         feedback.name(),
         surface.name(),
@@ -152,14 +153,27 @@ fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// How to start `record_run`: the program built beside this one (`target/<profile>/examples`),
+/// which runs at once, or else the cargo command that builds it.
+fn record_run_command() -> String {
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.join("examples").join("record_run")))
+        .filter(|path| path.exists())
+        .map_or_else(
+            || "cargo run -p contact-io --release --example record_run --".to_string(),
+            |path| path.display().to_string(),
+        )
+}
+
 /// Why the session ended, in words.
-fn end_text(end: EndReason) -> String {
+fn end_text(end: SessionEnd) -> String {
     match end {
-        EndReason::Stopped => "the host sent STOP".into(),
-        EndReason::HostHungUp => "the host closed the line".into(),
-        EndReason::Idle => "no word from the host within --idle-ms".into(),
-        EndReason::HungUp => "the device hung up (--hang-up)".into(),
-        EndReason::Io(kind) => format!("I/O error on the line ({kind})"),
+        SessionEnd::Stopped => "the host sent STOP".into(),
+        SessionEnd::ControllerHungUp => "the host closed the line".into(),
+        SessionEnd::Silent => "no word from the host within --idle-ms".into(),
+        SessionEnd::InjectedHangUp => "the device hung up (--hang-up)".into(),
+        SessionEnd::Io(kind) => format!("I/O error on the line ({kind})"),
     }
 }
 

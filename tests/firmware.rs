@@ -22,8 +22,8 @@ const STACK_LIMIT: u64 = 8 * 1024;
 const INSN_LIMIT: u64 = 200;
 
 fn repo() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    root.canonicalize().unwrap_or(root)
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    root.canonicalize().unwrap_or_else(|_| root.to_path_buf())
 }
 
 /// Every program of `firmware/src/bin` and the cargo profile it is built with: `bench`
@@ -610,13 +610,13 @@ fn target_instruction_mix_gives_cycle_estimate() {
 
 // ---- hardware in the loop: the firmware's controller against the host's device emulator ----
 
-use contact_core::controller::{Controller, Kinematics, Measurement};
+use contact_core::controller::{Controller, Measurement};
 use contact_core::plant::Plant;
 use contact_core::sim::{TickRecord, Truth};
-use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, EndReason, Faults};
+use contact_io::emulator::{Emulator, EmulatorConfig, EmulatorReport, Faults, SessionEnd};
 use contact_io::recorder::{run_metadata, RecorderOptions, StateMsg};
 use contact_io::serial::Port;
-use contact_io::wire::{CommandFrame, Decoder, DeviceMsg, HostMsg, SensorFrame};
+use contact_io::wire::{CommandFrame, ControllerMsg, Decoder, RigMsg, SensorFrame};
 use std::io::{self, Read, Write};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
@@ -628,8 +628,8 @@ const HIL_TICKS: usize = 500;
 /// the firmware answers, decoded with the same codec.
 struct Tap<P> {
     inner: P,
-    from_device: Decoder<DeviceMsg>,
-    from_host: Decoder<HostMsg>,
+    from_device: Decoder<RigMsg>,
+    from_host: Decoder<ControllerMsg>,
     sensors: Vec<SensorFrame>,
     commands: Vec<CommandFrame>,
 }
@@ -650,7 +650,7 @@ impl<P: Read> Read for Tap<P> {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
         let n = self.inner.read(buf)?;
         for &b in &buf[..n] {
-            if let Some(Ok(HostMsg::Command(c))) = self.from_host.feed(b) {
+            if let Some(Ok(ControllerMsg::Command(c))) = self.from_host.feed(b) {
                 self.commands.push(c);
             }
         }
@@ -662,7 +662,7 @@ impl<P: Write> Write for Tap<P> {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let n = self.inner.write(buf)?;
         for &b in &buf[..n] {
-            if let Some(Ok(DeviceMsg::Sensor(s))) = self.from_device.feed(b) {
+            if let Some(Ok(RigMsg::Sensor(s))) = self.from_device.feed(b) {
                 self.sensors.push(s);
             }
         }
@@ -808,10 +808,7 @@ fn commands_missing(ticks: u64, missed: &[u64]) -> Vec<f64> {
     let rig = rig_f64();
     let cfg = steel_f32();
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
     let (mut command, mut out) = (0.0f64, Vec::new());
     for k in 0..ticks {
@@ -838,10 +835,7 @@ fn in_process(ticks: usize) -> Vec<(Measurement<f64>, f64, TickRecord<f64>)> {
     let rig = rig_f64();
     let cfg = steel_f32();
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
-    let kinematics = Kinematics {
-        link_length: f64::from(cfg.plant.link.length),
-        tachometer_gain: f64::from(cfg.plant.sensors.tachometer.gain),
-    };
+    let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
     let mut out = Vec::new();
     for k in 0..ticks {
@@ -898,10 +892,10 @@ fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn hil_run_equals_in_process_simulation() {
     let (tap, report, counters) = hil_session(EmulatorConfig::lockstep());
-    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert_eq!(report.end, SessionEnd::Stopped, "{report:?}");
     assert!(report.stop_received);
     assert_eq!(num(&counters, "ticks"), HIL_TICKS as u64, "{counters:?}");
-    assert_eq!(counters["end"], "complete", "{counters:?}");
+    assert_eq!(counters["end"], "completed", "{counters:?}");
     for k in [
         "framing",
         "checksum",
@@ -1077,8 +1071,8 @@ fn hil_bad_frames_are_counted_by_kind_and_never_acted_on() {
             .elapsing_lost_periods();
         let (tap, report, counters) = hil_session(config);
         let name = format!("{faults:?}");
-        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
-        assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
+        assert_eq!(report.end, SessionEnd::Stopped, "{name}: {report:?}");
+        assert_eq!(counters["end"], "completed", "{name}: {counters:?}");
         assert_eq!(
             num(&counters, "ticks"),
             HIL_TICKS as u64,
@@ -1176,10 +1170,10 @@ fn lost_periods_at_the_limit(firmware: &Path, set: Option<u64>) -> u64 {
             .elapsing_lost_periods();
         let (tap, report, counters) = hil_session_of(firmware, config);
         let name = format!("{}: {faults:?}", firmware.display());
-        assert_eq!(report.end, EndReason::Stopped, "{name}: {report:?}");
+        assert_eq!(report.end, SessionEnd::Stopped, "{name}: {report:?}");
         assert_eq!(num(&counters, "checksum"), checksum, "{name}: {counters:?}");
         if !ends {
-            assert_eq!(counters["end"], "complete", "{name}: {counters:?}");
+            assert_eq!(counters["end"], "completed", "{name}: {counters:?}");
             assert_eq!(
                 num(&counters, "lost_max"),
                 limit - 1,
@@ -1222,7 +1216,7 @@ fn hil_quiet_line_ends_in_zero_torque_on_the_firmware_clock() {
         ..Faults::default()
     };
     let (tap, report, counters) = hil_session(EmulatorConfig::lockstep().with_faults(faults));
-    assert_eq!(report.end, EndReason::Stopped, "{report:?}");
+    assert_eq!(report.end, SessionEnd::Stopped, "{report:?}");
     assert_eq!(
         report.ticks, AT,
         "the plant advanced past the dropped frame"
