@@ -194,7 +194,11 @@ fn named_mode(v: &Value, key: &str, name_key: &str, topic: &str) -> Result<Mode,
         Some(Value::String(n)) if n == m.name() => Ok(m),
         Some(x) => Err(schema_err(
             topic,
-            format!("`{name_key}` {x} contradicts `{key}` {} ({})", m.code(), m.name()),
+            format!(
+                "`{name_key}` {x} contradicts `{key}` {} ({})",
+                m.code(),
+                m.name()
+            ),
         )),
     }
 }
