@@ -339,6 +339,8 @@ fn diagnostics(v: &Value) -> Result<RecordedDiagnostics, ReadError> {
             deadline_misses: count(v, "deadline_misses", t)?,
             consecutive_misses: count32(v, "consecutive_misses", t)?,
             max_consecutive_misses: count32(v, "max_consecutive_misses", t)?,
+            lost_periods: count(v, "lost_periods", t)?,
+            late_commands: count(v, "late_commands", t)?,
             period_jitter: quantiles(v, "period_jitter")?,
             compute: quantiles(v, "compute")?,
         },
