@@ -12,7 +12,7 @@ use contact_io::hal::{ErrorType, Rig};
 use contact_io::recorder::run_metadata;
 use contact_io::runner::{LoopPacing, RunEnd, Runner, RunnerConfig};
 use contact_io::serial::SerialRig;
-use contact_io::{config_json, controller_for, read_run, Recorder, RecorderOptions};
+use contact_io::{config_json, controller_for, read_run, RecorderOptions};
 use std::time::Duration;
 
 /// The ticks whose command the host holds back for [`DAWDLE`].
@@ -69,13 +69,10 @@ fn late_commands_are_counted_on_both_sides_and_recorded() {
     let dir = std::env::temp_dir().join(format!("contact-serial-timing-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("late.mcap");
-    let recorder = Recorder::create(
-        &path,
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[]),
-        RecorderOptions::default(),
-    )
-    .unwrap();
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(cfg.dt, &[]))
+        .create(&path)
+        .unwrap();
     let emulator = Emulator::new(&cfg, EmulatorConfig::free_running())
         .unwrap()
         .spawn_pty()

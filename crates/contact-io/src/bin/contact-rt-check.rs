@@ -13,8 +13,7 @@ use contact_io::realtime::{self, Realtime, RealtimeConfig, RealtimeStatus, Refus
 use contact_io::recorder::run_metadata;
 use contact_io::runner::stats::Histogram;
 use contact_io::{
-    config_json, controller_for, LoopPacing, Recorder, RecorderOptions, Runner, RunnerConfig,
-    SimRig,
+    config_json, controller_for, LoopPacing, RecorderOptions, Runner, RunnerConfig, SimRig,
 };
 use rustix::thread::{clock_nanosleep_absolute, ClockId};
 use rustix::time::{clock_gettime, Timespec};
@@ -188,16 +187,14 @@ fn the_loop(
     let dir = std::env::temp_dir().join(format!("contact-rt-check-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let path = dir.join("check.mcap");
-    let recorder = Recorder::create(
-        &path,
-        &config_json(&cfg),
-        &run_metadata(cfg.dt, &[("scenario", "steel/accel_velocity".into())]),
-        RecorderOptions {
-            writer_cpu,
-            ..RecorderOptions::default()
-        },
-    )
-    .map_err(|e| e.to_string());
+    let recorder = RecorderOptions::new(config_json(&cfg))
+        .run_metadata(run_metadata(
+            cfg.dt,
+            &[("scenario", "steel/accel_velocity".into())],
+        ))
+        .writer_cpu(writer_cpu)
+        .create(&path)
+        .map_err(|e| e.to_string());
     let result = recorder.and_then(|recorder| {
         let runner = Runner::new(rc).map_err(|e| e.to_string())?;
         let mut rig = SimRig::new(&cfg).map_err(|e| e.to_string())?;
