@@ -1,5 +1,6 @@
 //! The timing tables of `docs/realtime.md`, `docs/wire-protocol.md` and `docs/benchmarks.md`
-//! are written by their scripts (`scripts/realtime_load.sh`, `scripts/recorder_bench.sh`);
+//! are written by their scripts (`scripts/realtime_load.sh`, `scripts/trace_control_cpu.sh`,
+//! `scripts/recorder_bench.sh`);
 //! their figures depend on the machine, so no test can regenerate them. What is checked is that
 //! the tables are the scripts' output for today's code: every row the load script writes is
 //! there with all its columns (the rounds beside cyclictest, the runs, the pseudo-terminal's
@@ -102,6 +103,26 @@ fn the_cyclictest_table_has_every_round_and_the_total() {
         b.contains("times cyclictest's late wake-ups") && b.contains("times cyclictest's"),
         "the ratios against the goals: {b}"
     );
+}
+
+#[test]
+fn the_trace_table_splits_the_late_wake_ups() {
+    let doc = read("docs/realtime.md");
+    let b = block(&doc, "realtime-trace", "docs/realtime.md");
+    assert!(b.contains("`bash scripts/trace_control_cpu.sh"), "{b}");
+    assert!(b.contains("load average"), "the load is recorded: {b}");
+    let table = rows(b);
+    for what in [
+        "pacing sleeps traced",
+        "later than the 250 us spin",
+        "... mostly the timer interrupt arriving late",
+        "... mostly the wait for the CPU after the interrupt",
+    ] {
+        assert!(
+            table.iter().any(|r| r[0] == what),
+            "no row {what:?} in docs/realtime.md: run scripts/trace_control_cpu.sh"
+        );
+    }
 }
 
 #[test]

@@ -71,7 +71,17 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--feedback", "position"], "--feedback"),
     ],
     "scripts/embedded.sh": [(["bogus"], "bogus"), (["hil", "extra"], "hil extra")],
-    "scripts/realtime_load.sh": [(["-1"], "seconds"), (["soon"], "seconds"), (["0"], "seconds")],
+    "scripts/realtime_load.sh": [
+        (["-1"], "seconds"),
+        (["soon"], "seconds"),
+        (["0"], "seconds"),
+        (["12", "0"], "rounds"),
+    ],
+    "scripts/trace_control_cpu.sh": [
+        (["-1"], "seconds"),
+        (["0"], "seconds"),
+        (["1", "2"], "seconds"),
+    ],
 }
 
 #: Programs that take no arguments (and why they are not in the table).
