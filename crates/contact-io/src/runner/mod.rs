@@ -212,8 +212,8 @@ impl Runner {
     /// the metrics take contact from the controller's mode. A simulated backend runs through
     /// [`Runner::run_simulated`] instead.
     ///
-    /// Fails before the first tick (with the recording finished, empty) if the watchdog
-    /// thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
+    /// Fails before the first tick (with the recording abandoned: its path untouched) if the
+    /// watchdog thread cannot start or [`crate::realtime::Realtime::Enforce`] is refused.
     pub fn run<R: Rig>(
         &self,
         rig: &mut R,
@@ -256,7 +256,7 @@ impl Runner {
             Ok(s) => s,
             Err(e) => {
                 if let Some(r) = recorder {
-                    r.finish();
+                    r.abandon();
                 }
                 return Err(e);
             }
