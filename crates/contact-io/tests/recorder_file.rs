@@ -79,6 +79,7 @@ fn every_compression_reads_back_bit_for_bit() {
         }
         sizes.push((name, bytes));
     }
+    eprintln!("recording sizes, bytes (16 KiB chunks): {sizes:?}");
     // Compression compresses: a regression to uncompressed chunks shows here.
     assert!(
         sizes[1].1 < sizes[0].1 / 2 && sizes[2].1 < sizes[0].1 / 2,

@@ -68,7 +68,11 @@ pub(super) fn open<W: Write + Seek>(
 fn fail(shared: &Shared, e: RecordError) {
     let mut slot = shared.error.lock().unwrap_or_else(|e| e.into_inner());
     if slot.is_none() {
-        *slot = Some(e.to_string());
+        // The cause alone: the summary's account says that the recording failed, and where.
+        *slot = Some(match e {
+            RecordError::Write(text) => text,
+            other => other.to_string(),
+        });
     }
     shared.failed.store(true, Ordering::Release);
 }
