@@ -7,6 +7,7 @@ import math
 import pathlib
 import subprocess
 import sys
+from types import ModuleType
 
 import contact_rs as cr
 import mujoco
@@ -227,3 +228,39 @@ def test_an_impedance_outside_mujocos_range_is_refused(bad: object) -> None:
     with pytest.raises(cr.ConfigError) as e:
         crm.model(PAPER, impedance=bad)  # type: ignore[arg-type]
     assert e.value.field == "impedance"
+
+
+# --- scripts/mujoco_check.py, the generator of docs/mujoco.md ------------------------------
+
+
+@pytest.fixture(scope="module")
+def check() -> ModuleType:
+    from conftest import _script
+
+    return _script("mujoco_check")
+
+
+def test_the_check_catches_a_moved_number(check: ModuleType) -> None:
+    doc = "text\n<!-- BEGIN GENERATED map: cmd -->\n| 1e+03 | yes |\n<!-- END GENERATED map -->\n"
+    assert check.replace(doc, "map", "| 1e+03 | yes |", check.DOC) == doc
+    moved = check.replace(doc, "map", "| 1e+03 | no |", check.DOC)
+    assert moved != doc and "| 1e+03 | no |\n<!-- END GENERATED map -->" in moved
+    with pytest.raises(SystemExit, match="no generated block 'summary'"):
+        check.replace(doc, "summary", "x", check.DOC)
+
+
+def test_the_checks_blocks_are_in_the_documents(check: ModuleType) -> None:
+    for name in ("summary", "contact", "impacts", "paper", "pulse", "variants", "robust", "map"):
+        assert f"<!-- BEGIN GENERATED {name}:" in check.DOC.read_text(), name
+    assert "<!-- BEGIN GENERATED mujoco:" in check.REPRODUCTION.read_text()
+
+
+def test_the_map_has_the_stability_maps_sub_steps(check: ModuleType) -> None:
+    # contact_rs::stability_map::substeps_for: 20, doubled until w_n h <= 0.1.
+    s = cr.Scenario.paper("steel", "accel_velocity")
+    wn = [math.sqrt(k / TIP_MASS) for k in check.MAP_K]
+    subs = [check.substeps_for(s, k) for k in check.MAP_K]
+    assert subs[0] == 20 and all(w * s.dt / n <= 0.1 for w, n in zip(wn, subs))
+    assert all(n == 20 or w * s.dt / (n / 2) > 0.1 for w, n in zip(wn, subs))
+    assert len(check.MAP_K) * len(check.MAP_ZETA) >= 45
+    assert check.MAP_K[0] == 1e3 and check.MAP_K[-1] == pytest.approx(1e7, rel=1e-12)
