@@ -26,7 +26,8 @@ struct Options {
     /// The feedback configuration, or `all` for the three of Figs. 4, 5 and 7.
     #[arg(long, default_value = "all", value_parser = PossibleValuesParser::new(["all", "integral", "velocity", "accel_velocity"]))]
     feedback: String,
-    /// Simulated seconds per run (its whole trace is kept: at most a 4 GiB trace).
+    /// Simulated seconds per run (its whole trace is kept, within the same memory budget as
+    /// the Python package's).
     #[arg(long, default_value = "1.0", value_parser = run_seconds)]
     duration: f64,
     /// Directory for the MCAP recordings (created if missing).
