@@ -19,6 +19,7 @@ import math
 import os
 import re
 import sys
+from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -505,6 +506,21 @@ def replace(text: str, name: str, body: str, path: Path) -> str:
     return pat.sub(lambda m: m.group(1) + body.rstrip("\n") + "\n" + m.group(3), text, count=1)
 
 
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
+
+    def parse(v: str) -> int:
+        try:
+            n = int(v)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
+        return n
+
+    return parse
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -514,7 +530,7 @@ def main() -> None:
     mode.add_argument("--check", action="store_true", help="fail if a table is stale")
     ap.add_argument(
         "--processes",
-        type=int,
+        type=at_least(1),
         default=min(4, os.cpu_count() or 1),
         help="runs in parallel on a process pool (1: in this process; the tables are the same)",
     )

@@ -49,6 +49,12 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["evaluate", "--processes", "-1"], "--processes"),
         (["search", "--seed", "-1"], "--seed"),
     ],
+    "scripts/mujoco_check.py": [
+        ([], "--write"),
+        (["--write", "--check"], "--check"),
+        (["--check", "--processes", "0"], "--processes"),
+        (["--check", "--processes", "-1"], "--processes"),
+    ],
     "scripts/make_figures.py": [
         ([], "data"),
         (["no/such/dir", "figs"], "data"),
