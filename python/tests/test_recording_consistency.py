@@ -349,3 +349,29 @@ def test_a_recording_rewritten_with_any_compression_reads_whole(
     for name in ("t", "force", "command", "position"):
         assert getattr(back, name).tobytes() == getattr(run, name).tobytes(), name
     assert np.array_equal(back.mode, run.mode)
+
+
+def test_a_compression_mcap_does_not_define_is_an_error_not_an_empty_read(
+    original: tuple[pathlib.Path, cr.Run], tmp_path: pathlib.Path
+) -> None:
+    """Every chunk of an LZ4 rewrite relabelled `lz5` (same length, so the file stays whole)."""
+    source, _ = original
+    lz4 = tmp_path / "lz4.mcap"
+    Recording(source).write(lz4, mcap_writer.CompressionType.LZ4, 1 << 14)
+    data = bytearray(lz4.read_bytes())
+    o, chunks = 8, 0
+    while o < len(data) - 8:
+        op, length = data[o], struct.unpack_from("<Q", data, o + 1)[0]
+        if op == 0x06:
+            # Chunk: start and end times, uncompressed size, CRC, then the compression string.
+            at = o + 9 + 8 + 8 + 8 + 4
+            assert struct.unpack_from("<I", data, at)[0] == 3 and data[at + 4 : at + 7] == b"lz4"
+            data[at + 4 : at + 7] = b"lz5"
+            chunks += 1
+        o += 9 + length
+    assert chunks > 1
+    path = tmp_path / "lz5.mcap"
+    path.write_bytes(bytes(data))
+    got = read_in_child(path)
+    assert got.get("error") == "RecordingError", got
+    assert "`lz5`, which MCAP does not define" in got["message"], got
