@@ -287,12 +287,14 @@ def main() -> int:
         client.stop.set()
         if client.sock is not None:
             client.sock.close()
-        sweep_out = sweep.communicate(timeout=600)[0] if sweep.poll() is None else ""
-        if sweep.poll() is None:
-            sweep.kill()
+        try:
+            sweep_out = sweep.communicate(timeout=600)[0]
+        finally:
+            if sweep.poll() is None:
+                sweep.kill()
     load_end = Path("/proc/loadavg").read_text().split()[:3]
     complete, ticks, differ = replays(path)
-    summary = re.search(r"recorded .* \((\d+) messages, (\d+) dropped\)", out)
+    summary = re.search(r"recorded .* \((\d+) messages, .*?(\d+) dropped\)", out)
     misses = re.search(r"deadline misses (\d+) \(longest run (\d+)\)", out)
     jitter = re.search(r"period jitter p50/p99/max ([\d.]+)/([\d.]+)/([\d.]+) us", out)
     dropped = int(summary.group(2)) if summary else None

@@ -8,6 +8,7 @@ own process group under a time limit (see hostile_child.py)."""
 from __future__ import annotations
 
 import json
+import pathlib
 
 import pytest
 from hostile_child import run
@@ -260,3 +261,35 @@ def test_a_traced_sweep_result_state_with_another_scenarios_runs_is_refused() ->
     assert not o.hung and o.code == 0, o.explain()
     r = json.loads(o.out.strip().splitlines()[-1])
     assert r["config"] and r["field"] == "traces", r
+
+
+@pytest.mark.parametrize("edit,field", [("cfg['plant']['substeps'] = 20000", "substeps")])
+def test_a_recorded_value_a_scenario_refuses_is_refused_at_read(
+    edit: str, field: str, tmp_path: pathlib.Path
+) -> None:
+    # Without the check the file reads, and its Scenario pickles but does not unpickle.
+    pytest.importorskip("mcap")
+    code = f"""
+        import json, pathlib, pickle, sys
+        sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+        import contact_rs as cr
+        from test_recording_consistency import Recording, signed
+        path, bad = pathlib.Path({str(tmp_path)!r}) / "run.mcap", pathlib.Path({str(tmp_path)!r}) / "bad.mcap"
+        cr.simulate(cr.Scenario.paper("steel", "accel_velocity", duration=0.05), record=path)
+        r = Recording(path)
+        for k, (name, entries) in enumerate(r.metadata):
+            if name == "contact_rs.config":
+                cfg = json.loads(entries["json"])
+                {edit}
+                r.metadata[k] = (name, signed({{**entries, "json": json.dumps(cfg)}}))
+        r.write(bad)
+        try:
+            pickle.loads(pickle.dumps(cr.read_run(bad).scenario))
+            print(json.dumps({{"class": None}}))
+        except Exception as e:
+            print(json.dumps({{"class": type(e).__name__, "field": getattr(e, "field", None)}}))
+    """
+    o = run(code)
+    assert not o.hung and o.code == 0, o.explain()
+    r = json.loads(o.out.strip().splitlines()[-1])
+    assert r == {"class": "RecordingError", "field": field}, r

@@ -1,14 +1,15 @@
 //! MCAP recording and read-back through contact-io's recorder and reader.
 
 use crate::errors::{self, Exc};
-use crate::fields::{Config, Model};
+use crate::fields::{preset, Config, Model, FIELDS};
 use crate::interrupt::interruptible;
 use crate::metrics::metrics_dict;
 use crate::result::PyRun;
-use crate::scenario::PyScenario;
+use crate::scenario::{same_value, set_value, PyScenario};
 use crate::trace::Trace;
-use contact_core::controller::{Mode, ModeEvent};
+use contact_core::controller::{Feedback, Mode, ModeEvent};
 use contact_core::metrics::{Metrics, MetricsConfig, Report, Sample};
+use contact_core::scenario::Surface;
 use contact_core::sim::SimConfig;
 use contact_io::recorder::{self, RecorderOptions};
 use contact_io::{IoError, RunSummary, Runner, RunnerConfig, SimRig};
@@ -225,5 +226,33 @@ fn replay_scenario(
     if let Some(text) = metadata.get(CONTACT_MODELS) {
         restore_unselected_model(text, &mut config);
     }
+    settable(py, &config).map_err(|(field, e)| {
+        let why = format!("the recorded configuration holds a value a Scenario refuses: {e}");
+        recording_error_at(py, path, &why, field)
+    })?;
     Ok(PyScenario { config })
+}
+
+/// Checks that every field of `c` can be set as unpickling sets it (`Scenario.from_dict` of
+/// `to_dict`: each value through its field's setter, in table order, from the preset), so a
+/// recorded value a `Scenario` refuses (`substeps` above its bound, a name it does not know)
+/// is refused when the file is read, naming the field, not when the `Scenario` is unpickled.
+fn settable(py: Python<'_>, c: &Config) -> Result<(), (&'static str, String)> {
+    let mut fresh = preset(Surface::Steel, Feedback::AccelVelocity, false);
+    for f in FIELDS {
+        let v = (f.get)(c);
+        if let Err(e) = set_value(py, &mut fresh, f, v) {
+            return Err((f.name, e.value(py).to_string()));
+        }
+    }
+    match FIELDS
+        .iter()
+        .find(|f| !same_value(&(f.get)(c), &(f.get)(&fresh)))
+    {
+        Some(f) => Err((
+            f.name,
+            format!("{} does not read back as it was recorded", f.name),
+        )),
+        None => Ok(()),
+    }
 }
