@@ -35,7 +35,8 @@ trap cleanup EXIT
 mkdir "$inst"
 printf '%x\n' $((1 << cpu)) >"$inst/tracing_cpumask"
 echo 16384 >"$inst/buffer_size_kb"
-for e in sched/sched_switch sched/sched_wakeup timer/hrtimer_start timer/hrtimer_expire_entry; do
+for e in sched/sched_switch sched/sched_wakeup timer/hrtimer_start timer/hrtimer_expire_entry \
+  irq/irq_handler_entry; do
   echo 1 >"$inst/events/$e/enable"
 done
 for _ in 1 2; do taskset -c 0 bash -c 'while :; do :; done' & hogs+=("$!"); done
@@ -54,7 +55,7 @@ import collections, datetime, pathlib, re, sys
 tmp, pid, secs, cpu, load, kernel = (pathlib.Path(sys.argv[1]), *sys.argv[2:])
 SPIN_US = 250
 rx = re.compile(r"^\s*(.+?)-(\d+)\s+\[(\d+)\]\s+(\S+)\s+([\d.]+): (\w+): (.*)$")
-pending, sleeps, events = None, [], []
+pending, sleeps, events, starts, irqs = None, [], [], 0, collections.Counter()
 for line in (tmp / "trace").read_text().split("\n"):
     m = rx.match(line)
     if not m:
@@ -62,7 +63,10 @@ for line in (tmp / "trace").read_text().split("\n"):
     comm, tid, _, _, ts, ev, rest = m.groups()
     ts = float(ts)
     events.append(ts)
+    if ev == "irq_handler_entry":
+        irqs[re.search(r"name=(\S+)", rest).group(1)] += 1
     if ev == "hrtimer_start" and tid == pid and "function=hrtimer_wakeup" in rest:
+        starts += 1
         pending = dict(ptr=re.search(r"hrtimer=(\w+)", rest).group(1),
                        exp=int(re.search(r" expires=(\d+)", rest).group(1)), start=ts)
     elif ev == "hrtimer_expire_entry" and pending and pending["ptr"] in rest:
@@ -96,6 +100,9 @@ def ms(xs):
 phase = collections.Counter(f"{(s['start'] % 0.1) * 1e3:.0f}" for s in timer)
 rows = [
     f"| pacing sleeps traced | {len(sleeps)} (the loop's deadline misses: {miss.group(1)}) |",
+    f"| pacing sleeps without their timer expiring on CPU {cpu} (a migrated timer would be one) "
+    f"| {starts - len(sleeps)} |",
+    f"| device interrupts handled on CPU {cpu} | {sum(irqs.values())} ({names(irqs)}) |",
     f"| later than the {SPIN_US} us spin | {len(late)} |",
     f"| ... mostly the timer interrupt arriving late | {len(timer)} (the task running when it "
     f"fired: {names(collections.Counter(s['under'] for s in timer))}) |",
@@ -108,7 +115,7 @@ rows = [
 block = "\n".join([
     f"Measured {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC with "
     f"`bash scripts/trace_control_cpu.sh {secs}`: ftrace (`sched_switch`, `sched_wakeup`, "
-    f"`hrtimer_start`, `hrtimer_expire_entry`) on CPU {cpu} while `record_run --realtime --cpu "
+    f"`hrtimer_start`, `hrtimer_expire_entry`, `irq_handler_entry`) on CPU {cpu} while `record_run --realtime --cpu "
     f"{cpu} --writer-cpu 0` ran {secs} s beside two CPU-bound processes on CPU 0, Linux {kernel}, "
     f"load average {load} at the end (the machine shared with other users' builds).",
     "",

@@ -457,7 +457,7 @@ fn advice(
     let c = cpu.map_or("N".into(), |c| c.to_string());
     if !isolated.split(',').any(|s| s == c) {
         return format!(
-            "isolcpus={c} nohz_full={c} on the kernel command line: keep other tasks and the tick off CPU {c}"
+            "isolcpus={c} nohz_full={c} irqaffinity=0 on the kernel command line (and the unbound workqueues' mask, /sys/devices/virtual/workqueue/cpumask, without CPU {c}): keep other tasks, interrupts, kernel workers and the tick off CPU {c}"
         );
     }
     "dedicated hardware: with a preemptible kernel and an isolated CPU the remaining tail is the platform's (a hypervisor, SMIs)".into()
