@@ -8,7 +8,6 @@
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::SimConfig;
-use contact_io::reader::read_run;
 use contact_io::realtime::{Realtime, RealtimeConfig, Refusal};
 use contact_io::recorder::run_metadata;
 use contact_io::runner::StartError;
@@ -112,10 +111,15 @@ fn refused_real_time_is_a_typed_error_under_enforce_and_reported_under_best_effo
             "{text}"
         );
         assert_eq!(ticks, 0, "no tick before the refusal");
-        let rec = read_run(&path).unwrap();
+        // The recording of a run that never started is abandoned: nothing was at the path,
+        // nothing is.
+        assert!(!path.exists(), "a refused start left a file");
         assert!(
-            rec.complete && rec.ticks.is_empty(),
-            "an empty, finished file"
+            std::fs::read_dir(path.parent().unwrap())
+                .unwrap()
+                .next()
+                .is_none(),
+            "nor a temporary one"
         );
 
         let path = tmp("best_effort");
