@@ -1452,7 +1452,11 @@ def section_limits(points: list[MapPoint]) -> str:
 
 
 def section_headline(
-    maps: dict[str, MapResult], figs: dict[str, FiguresOfMerit], ref: FiguresOfMerit, n: int, mc: dict[str, int]
+    maps: dict[str, MapResult],
+    figs: dict[str, FiguresOfMerit],
+    ref: FiguresOfMerit,
+    n: int,
+    mc: dict[str, int],
 ) -> str:
     r, e24, e15 = (int(maps[k].score[0]) for k in ("robust", "eq. (24)", "eq. (15)"))
     failed = figs["robust"].failed(ref)
