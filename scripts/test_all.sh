@@ -37,8 +37,21 @@ step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
 step "contact-core and contact-wire for thumbv7em-none-eabihf (no_std, no alloc)"
+# Without features (the controller alone), with the firmware's `sim`, and with everything.
 cargo build -p contact-core --release --target thumbv7em-none-eabihf
+cargo build -p contact-core --release --target thumbv7em-none-eabihf --features sim
+cargo build -p contact-core --release --target thumbv7em-none-eabihf --features analysis
 cargo build -p contact-wire --release --target thumbv7em-none-eabihf
+
+step "the library crates' feature combinations (each user's part builds alone, clippy -D warnings)"
+# The libraries only: their tests enable every feature (a dev-dependency on themselves).
+for features in "" plant sim; do
+    cargo clippy -q -p contact-core --release --no-default-features --features "$features" -- -D warnings
+done
+cargo clippy -q -p contact-io --release --no-default-features -- -D warnings
+cargo clippy -q -p contact-io --release --no-default-features --features serial -- -D warnings
+cargo clippy -q -p contact-io --release --no-default-features --features cli -- -D warnings
+cargo clippy -q -p contact-io --release -- -D warnings
 
 step "cargo test (unit, property, golden, integration, benches in test mode)"
 # The command-line tests run the examples' own binaries, which `cargo test --all-targets` builds

@@ -8,12 +8,20 @@
 //!
 //! - [`filter`]: Tustin (bilinear) design of the continuous laws G_f, G_a, G_v, G_p, and the
 //!   discrete filters that run them (coefficients and state kept apart).
-//! - [`plant`]: the single link of eq. (1) against the environment of eq. (2), with sensors and
-//!   actuator.
 //! - [`controller`]: the unified scheme with switches K1-K3 and the mode machine.
-//! - [`sim`]: controller and plant stepped together, deterministic and allocation-free.
-//! - [`metrics`]: streaming figures of merit of a contact transition.
-//! - [`analysis`]: frequency responses and bandwidths of the discrete loops, Routh bounds.
+//! - [`plant`] (feature `plant`): the single link of eq. (1) against the environment of
+//!   eq. (2), with sensors and actuator.
+//! - [`sim`] (feature `sim`): controller and plant stepped together, deterministic and
+//!   allocation-free.
+//! - [`metrics`] (feature `sim`): streaming figures of merit of a contact transition.
+//! - [`analysis`] (feature `analysis`): frequency responses and bandwidths of the discrete
+//!   loops, Routh bounds.
+//!
+//! Cargo features choose the parts, by who uses them. Without any, the crate is what a
+//! controller on a microcontroller needs: [`filter`], [`controller`] (the law and the mode
+//! machine) and [`Error`]. `plant` adds the plant model and its sensor noise (`rng`); `sim`
+//! adds the closed loop, the metrics and the paper's scenarios (it implies `plant`); `analysis`
+//! adds the loop analysis (it implies `sim`); `std` implements `std::error::Error`.
 //!
 //! Everything is generic over the sample type (`f32` or `f64`). Design and validation happen at
 //! construction and return [`Error`]; the tick path never allocates, panics or returns NaN.
@@ -21,14 +29,20 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "analysis")]
 pub mod analysis;
 pub mod controller;
 pub mod error;
 pub mod filter;
+#[cfg(feature = "sim")]
 pub mod metrics;
+#[cfg(feature = "plant")]
 pub mod plant;
+#[cfg(feature = "plant")]
 pub mod rng;
+#[cfg(feature = "sim")]
 pub mod scenario;
+#[cfg(feature = "sim")]
 pub mod sim;
 
 pub use error::Error;

@@ -53,6 +53,7 @@ impl fmt::Display for ErrorKind {
     }
 }
 
+#[cfg(feature = "serial")]
 impl From<contact_wire::ErrorClass> for ErrorKind {
     fn from(class: contact_wire::ErrorClass) -> Self {
         match class {
@@ -70,6 +71,7 @@ pub trait Error: fmt::Debug + fmt::Display {
     fn kind(&self) -> ErrorKind;
 }
 
+#[cfg(feature = "serial")]
 impl Error for contact_wire::WireError {
     fn kind(&self) -> ErrorKind {
         self.class().into()

@@ -18,17 +18,24 @@
 //!   off the control thread through a wait-free ring; [`reader`] reads it back.
 //! - `live` (feature `live`): the recorded channels streamed to Foxglove over WebSocket, fed
 //!   from the writer thread.
-//! - [`fault`]: fault injection for tests.
-//! - [`cli`]: the command-line values of contact-io's programs.
+//! - `serial` (feature `serial`): the serial backend, a rig device over the wire protocol
+//!   (`wire`, the contact-wire codec); `emulator` is such a device on a pseudo-terminal.
+//! - `fault` (feature `fault`): fault injection for tests.
+//! - `cli` (feature `cli`): the command-line values of contact-io's programs.
 //!
-//! [`run_simulation`] ties them together for examples and the Python bindings.
+//! [`run_simulation`] ties them together for examples and the Python bindings. Without
+//! features the library is the host simulation, the runner and the recorder; the default
+//! features `serial` and `cli` add what the programs (`contact-emulator`, `record_run`) need.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod config;
 pub mod diagnostics;
+#[cfg(feature = "serial")]
 pub mod emulator;
+#[cfg(feature = "fault")]
 pub mod fault;
 pub mod hal;
 #[cfg(feature = "live")]
@@ -37,8 +44,10 @@ pub mod reader;
 pub mod realtime;
 pub mod recorder;
 pub mod runner;
+#[cfg(feature = "serial")]
 pub mod serial;
 pub mod sim;
+#[cfg(feature = "serial")]
 pub use contact_wire as wire;
 
 pub use config::config_json;
@@ -53,7 +62,9 @@ use contact_core::metrics::Report;
 use contact_core::sim::{SimConfig, TickRecord};
 use std::fmt;
 use std::path::Path;
+#[cfg(feature = "cli")]
 use std::sync::atomic::{AtomicBool, Ordering};
+#[cfg(feature = "cli")]
 use std::sync::Arc;
 
 /// An error of a contact-io operation.
@@ -67,6 +78,7 @@ pub enum IoError {
     /// A recording could not be read.
     Read(reader::ReadError),
     /// The Ctrl-C handler could not be installed.
+    #[cfg(feature = "cli")]
     Signal(String),
     /// The run could not start (real-time policy refused, watchdog thread).
     Start(runner::StartError),
@@ -78,6 +90,7 @@ impl fmt::Display for IoError {
             IoError::Config(e) => write!(f, "invalid configuration: {e}"),
             IoError::Record(e) => e.fmt(f),
             IoError::Read(e) => e.fmt(f),
+            #[cfg(feature = "cli")]
             IoError::Signal(e) => write!(f, "cannot install the Ctrl-C handler: {e}"),
             IoError::Start(e) => e.fmt(f),
         }
@@ -90,6 +103,7 @@ impl std::error::Error for IoError {
             IoError::Config(e) => Some(e),
             IoError::Record(e) => Some(e),
             IoError::Read(e) => Some(e),
+            #[cfg(feature = "cli")]
             IoError::Signal(_) => None,
             IoError::Start(e) => Some(e),
         }
@@ -182,6 +196,7 @@ pub fn run_simulation_with(
 
 /// A stop flag set by Ctrl-C (SIGINT/SIGTERM), for [`Runner::with_stop`]. Installs the
 /// process-wide handler, so call it once.
+#[cfg(feature = "cli")]
 pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>, IoError> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = Arc::clone(&stop);
