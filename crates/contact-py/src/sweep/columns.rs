@@ -2,7 +2,7 @@
 //! `traces=True`, one `Run` per row.
 
 use super::grid::Grid;
-use super::runs::Out;
+use super::runs::Outcome;
 use crate::fields::{Field, Kind, Value};
 use crate::metrics::{metrics_dict, Metric, METRICS, VERDICTS};
 use crate::result::PyRun;
@@ -80,7 +80,7 @@ pub(super) fn collect<'py>(
     py: Python<'py>,
     grid: &'py Grid,
     rows: Range<usize>,
-    outs: &[Out],
+    outcomes: &[Outcome],
 ) -> PyResult<Bound<'py, PyDict>> {
     let columns = axis_columns(py, grid, rows)?;
     // Column by column straight from the runs' results (no second copy of every row).
@@ -89,14 +89,14 @@ pub(super) fn collect<'py>(
         // By name, not from a run: an empty sweep has none, and its columns keep their dtypes.
         match *name {
             "bounces" | "samples" => {
-                let v: Vec<u64> = outs
+                let v: Vec<u64> = outcomes
                     .iter()
                     .map(|o| if let Metric::U(x) = o.metric(j) { x } else { 0 })
                     .collect();
                 columns.set_item(name, v.into_pyarray(py))?;
             }
             "verdict" => {
-                let codes = outs
+                let codes = outcomes
                     .iter()
                     .map(|o| match o.metric(j) {
                         Metric::V(v) => crate::metrics::verdict_code(v),
@@ -110,7 +110,7 @@ pub(super) fn collect<'py>(
                 columns.set_item("verdict_code", codes)?;
             }
             _ => {
-                let v: Vec<f64> = outs
+                let v: Vec<f64> = outcomes
                     .iter()
                     .map(|o| match o.metric(j) {
                         Metric::F(x) => x.unwrap_or(f64::NAN),
@@ -129,11 +129,11 @@ pub(super) fn trace_list<'py>(
     py: Python<'py>,
     grid: &Grid,
     rows: Range<usize>,
-    outs: Vec<Out>,
+    outcomes: Vec<Outcome>,
 ) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
-    for (i, o) in rows.zip(outs) {
-        if let Out::Traced(b) = o {
+    for (i, o) in rows.zip(outcomes) {
+        if let Outcome::Traced(b) = o {
             let (trace, report) = *b;
             let m = metrics_dict(py, &report)?;
             let config = grid.row(i).expect("rows are checked before they run");

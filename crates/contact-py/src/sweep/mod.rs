@@ -58,7 +58,7 @@ pub fn sweep(
     let progress = progress.filter(|p| !p.is_none());
     let pool = pool::pool(threads, rows.len())?;
     runs::check_rows(py, &grid, rows.clone(), pool.as_ref(), traces)?;
-    let outs = runs::run_rows(
+    let outcomes = runs::run_rows(
         py,
         &grid,
         rows.clone(),
@@ -66,9 +66,9 @@ pub fn sweep(
         pool.as_ref(),
         progress.as_ref(),
     )?;
-    let columns = columns::collect(py, &grid, rows.clone(), &outs)?.unbind();
+    let columns = columns::collect(py, &grid, rows.clone(), &outcomes)?.unbind();
     let traces = if traces {
-        Some(columns::trace_list(py, &grid, rows.clone(), outs)?.unbind())
+        Some(columns::trace_list(py, &grid, rows.clone(), outcomes)?.unbind())
     } else {
         None
     };

@@ -141,24 +141,28 @@ impl Designs {
     }
 }
 
-/// What one run keeps.
-pub(super) enum Out {
+/// What the run of one grid point keeps: its figures of merit, or its trace and report.
+pub(super) enum Outcome {
     Metrics(Box<[Metric; 19]>),
     Traced(Box<(Trace, Report<f64>)>),
 }
 
-impl Out {
+impl Outcome {
     /// Metric `j` (in [`METRICS`] order).
     pub(super) fn metric(&self, j: usize) -> Metric {
         match self {
-            Out::Metrics(m) => m[j],
-            Out::Traced(b) => metrics(&b.1)[j],
+            Outcome::Metrics(m) => m[j],
+            Outcome::Traced(b) => metrics(&b.1)[j],
         }
     }
 }
 
 /// One run, checking `cancel` every [`CANCEL_EVERY_TICKS`] periods; `None` if cancelled.
-pub(super) fn run_one(sim: &SimConfig<f64>, traced: bool, cancel: &AtomicBool) -> Option<Out> {
+pub(super) fn run_point(
+    sim: &SimConfig<f64>,
+    traced: bool,
+    cancel: &AtomicBool,
+) -> Option<Outcome> {
     let mut s = Simulation::new(sim).expect("validated configuration");
     let mut trace = traced.then(|| Trace::with_capacity(s.ticks() as usize));
     loop {
@@ -166,8 +170,8 @@ pub(super) fn run_one(sim: &SimConfig<f64>, traced: bool, cancel: &AtomicBool) -
             let Some(r) = s.step() else {
                 let report = s.report();
                 return Some(match trace {
-                    Some(t) => Out::Traced(Box::new((t, report))),
-                    None => Out::Metrics(Box::new(metrics(&report))),
+                    Some(t) => Outcome::Traced(Box::new((t, report))),
+                    None => Outcome::Metrics(Box::new(metrics(&report))),
                 });
             };
             if let Some(t) = trace.as_mut() {
@@ -189,11 +193,11 @@ pub(super) fn run_rows(
     traced: bool,
     pool: Option<&rayon::ThreadPool>,
     progress: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Vec<Out>> {
+) -> PyResult<Vec<Outcome>> {
     let total = rows.len();
     let cancel = AtomicBool::new(false);
     let done = AtomicUsize::new(0);
-    let outs: Vec<Option<Out>> = drive(
+    let outcomes: Vec<Option<Outcome>> = drive(
         py,
         pool,
         &cancel,
@@ -205,7 +209,7 @@ pub(super) fn run_rows(
                         return None;
                     }
                     let sim = grid.sim(i).expect("rows are checked before they run");
-                    let out = run_one(&sim, traced, &cancel)?;
+                    let out = run_point(&sim, traced, &cancel)?;
                     done.fetch_add(1, Ordering::Relaxed);
                     Some(out)
                 })
@@ -215,7 +219,8 @@ pub(super) fn run_rows(
     if let Some(cb) = progress {
         cb.call1((total, total))?;
     }
-    outs.into_iter()
+    outcomes
+        .into_iter()
         .map(|o| o.ok_or_else(|| pyo3::exceptions::PyRuntimeError::new_err("run cancelled")))
         .collect()
 }
