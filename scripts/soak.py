@@ -218,10 +218,32 @@ def replays(path: Path) -> tuple[bool, int, str]:
     return bool(rec.info["complete"]), n, ", ".join(differ)
 
 
+def minutes(text: str) -> float:
+    """A positive, finite number of minutes (at most a day)."""
+    try:
+        m = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0 < m <= 24 * 60:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1440] minutes, got {text}")
+    return m
+
+
+def port(text: str) -> int:
+    """A TCP port number."""
+    try:
+        p = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 1 <= p <= 65535:
+        raise argparse.ArgumentTypeError(f"must be in 1..65535, got {text}")
+    return p
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--minutes", type=float, default=30.0)
-    ap.add_argument("--port", type=int, default=8799)
+    ap.add_argument("--minutes", type=minutes, default=30.0)
+    ap.add_argument("--port", type=port, default=8799)
     ap.add_argument("--no-doc", action="store_true", help="print the figures only")
     args = ap.parse_args()
     seconds = args.minutes * 60.0

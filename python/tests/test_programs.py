@@ -65,6 +65,17 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--chunks", "x"], "--chunks"),
         (["--overhead-chunks", "-1"], "--overhead-chunks"),
     ],
+    "benches/python/check_grid.py": [
+        (["--repeats", "0"], "--repeats"),
+        (["--repeats", "x"], "--repeats"),
+    ],
+    "scripts/soak.py": [
+        (["--minutes", "0"], "--minutes"),
+        (["--minutes", "nan"], "--minutes"),
+        (["--minutes", "-1"], "--minutes"),
+        (["--port", "0"], "--port"),
+        (["--port", "x"], "--port"),
+    ],
     "benches/python/controller_step.py": [
         (["--repeats", "0"], "--repeats"),
         (["--repeats", "x"], "--repeats"),
