@@ -70,6 +70,8 @@ COMPLEX = ["np.complex128(2.0)", "np.complex64(2.0)", "np.array(2.0 + 0j)", "np.
         ("cr.check_grid(S, {{'dt': [{v}]}})", "dt"),
         ("cr.sweep(S, {{'k_e': [{v}]}}, executor=cf.ThreadPoolExecutor(1))", "k_e"),
         ("cr.tustin([{v}], [1.0, 0.0], 1e-3)", "num"),
+        ("cr.tustin([48.0], [1.0, 0.0], {v})", "dt"),
+        ("cr.tustin([48.0], [1.0, 0.0], 1e-3, prewarp_hz={v})", "prewarp_hz"),
     ],
 )
 def test_a_complex_value_is_refused_as_a_python_complex_is(

@@ -113,9 +113,26 @@ pub fn tustin<'py>(
     py: Python<'py>,
     num: &Bound<'py, PyAny>,
     den: &Bound<'py, PyAny>,
-    dt: f64,
-    prewarp_hz: Option<f64>,
+    dt: &Bound<'py, PyAny>,
+    prewarp_hz: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Coefficients<'py>> {
+    // Real numbers as a Scenario's fields take them: a complex one (numpy's too) is refused.
+    let real = |obj: &Bound<'py, PyAny>, name: &str| -> PyResult<f64> {
+        crate::scenario::number(obj)?.ok_or_else(|| {
+            errors::raise(
+                py,
+                Exc::FieldType,
+                format!("{name} must be a real number, got {}", errors::shown(obj)),
+                Some(name),
+                Some(obj.clone().unbind()),
+            )
+        })
+    };
+    let dt = real(dt, "dt")?;
+    let prewarp_hz = match prewarp_hz.filter(|p| !p.is_none()) {
+        Some(p) => Some(real(p, "prewarp_hz")?),
+        None => None,
+    };
     let n = float_vector(num, "num")?;
     let d = float_vector(den, "den")?;
     let value_of = |e: &Error| -> Option<Py<PyAny>> {

@@ -112,7 +112,7 @@ fn is_complex(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
 /// A real number (`float`, `int`, `numpy.float64`, anything with `__float__` or
 /// `__index__`), refusing `bool`, `str` and complex numbers (`Ok(None)`); an exception that
 /// must pass through ([`bounded::passes_through`]) propagates as it is.
-fn number(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+pub fn number(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
     // Floats (numpy's too) and ints first: no module lookups per value of a long axis.
     let plain = obj.is_instance_of::<PyFloat>() || (obj.is_instance_of::<PyInt>() && !is_bool(obj));
     if !plain && (is_bool(obj) || obj.is_instance_of::<PyString>() || is_complex(obj)?) {

@@ -8,7 +8,7 @@ mod convert;
 mod error;
 mod validate;
 
-pub use convert::{from_py, to_py};
+pub use convert::{from_py, number, to_py};
 pub use error::{config_error, field_named, set_value, unknown_name};
 pub use validate::{validate, validate_run};
 
