@@ -1,7 +1,8 @@
-//! Generated blocks in the Markdown documents, so that the numbers a document quotes come from
-//! the code and a change that moves them cannot leave the document stale.
+//! Generated blocks in the repository's documents and stubs, so that what a document quotes
+//! comes from the code and a change that moves it cannot leave the document stale.
 //!
-//! A block is delimited by two HTML comments, invisible when the Markdown is rendered:
+//! A block is delimited by two marker lines, each inside the host format's comment (an HTML
+//! comment in Markdown, invisible when rendered; `#` in Python):
 //!
 //! ```text
 //! <!-- BEGIN GENERATED runs: cargo run --release --example reproduce -- --write-docs -->
@@ -30,15 +31,15 @@ impl fmt::Display for BlockError {
 
 impl std::error::Error for BlockError {}
 
-/// The byte range of the body of block `name` in `doc` (between the end of the opening comment's
-/// line and the start of the closing comment).
+/// The byte range of the body of block `name` in `doc` (between the end of the opening marker's
+/// line and the start of the closing marker's line).
 fn span(doc: &str, name: &str) -> Result<(usize, usize), BlockError> {
     let err = |problem| BlockError {
         name: name.to_string(),
         problem,
     };
-    let open = format!("<!-- BEGIN GENERATED {name}:");
-    let close = format!("<!-- END GENERATED {name} -->");
+    let open = format!("BEGIN GENERATED {name}:");
+    let close = format!("END GENERATED {name}");
     let start = doc.find(&open).ok_or_else(|| err("no opening comment"))?;
     if doc[start + open.len()..].contains(&open) {
         return Err(err("opened twice"));
@@ -47,11 +48,21 @@ fn span(doc: &str, name: &str) -> Result<(usize, usize), BlockError> {
         .find('\n')
         .map(|i| start + i + 1)
         .ok_or_else(|| err("opening comment without a line end"))?;
-    let end = doc[body..]
-        .find(&close)
-        .map(|i| body + i)
-        .ok_or_else(|| err("no closing comment"))?;
-    Ok((body, end))
+    // The closing marker, not one of a block whose name `name` begins.
+    let mut from = body;
+    let end = loop {
+        let i = doc[from..]
+            .find(&close)
+            .map(|i| from + i)
+            .ok_or_else(|| err("no closing comment"))?;
+        let next = doc[i + close.len()..].chars().next();
+        if !next.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '-') {
+            break i;
+        }
+        from = i + close.len();
+    };
+    let line = doc[..end].rfind('\n').map_or(0, |i| i + 1);
+    Ok((body, line.max(body)))
 }
 
 /// The committed body of block `name`.
@@ -137,5 +148,15 @@ mod tests {
         );
         let twice = format!("{DOC}{DOC}");
         assert_eq!(body(&twice, "a").unwrap_err().problem, "opened twice");
+    }
+
+    #[test]
+    fn python_comments_mark_blocks_too_and_names_are_whole() {
+        let py = "x = 1\n    # BEGIN GENERATED a: cmd\n    old\n    # END GENERATED a\n";
+        assert_eq!(body(py, "a").unwrap(), "    old\n");
+        let d = replace(py, "a", "    new").unwrap();
+        assert!(d.ends_with("    new\n    # END GENERATED a\n"), "{d}");
+        let longer = "# BEGIN GENERATED a: c\nx\n# END GENERATED ab\ny\n# END GENERATED a\n";
+        assert_eq!(body(longer, "a").unwrap(), "x\n# END GENERATED ab\ny\n");
     }
 }

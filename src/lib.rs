@@ -8,5 +8,6 @@ pub use contact_io as io;
 pub mod architecture;
 pub mod claims;
 pub mod docblock;
+pub mod field_docs;
 pub mod reproduction;
 pub mod stability_map;

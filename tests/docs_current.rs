@@ -45,6 +45,23 @@ fn the_architecture_index_is_current() {
 }
 
 #[test]
+fn the_field_tables_are_current() {
+    let command = "CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current";
+    assert_current_in(
+        include_str!("../docs/python.md"),
+        "docs/python.md",
+        &[("scenario-fields", contact_rs::field_docs::table())],
+        command,
+    );
+    assert_current_in(
+        include_str!("../python/contact_rs/_contact_rs.pyi"),
+        "python/contact_rs/_contact_rs.pyi",
+        &[("scenario-fields", contact_rs::field_docs::stubs())],
+        command,
+    );
+}
+
+#[test]
 fn the_calibration_tables_are_current() {
     let fit = contact_rs::calibration::fit();
     assert_current_in(

@@ -130,111 +130,118 @@ class Scenario:
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
 
-    # Run.
+    # BEGIN GENERATED scenario-fields: CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current
     dt: float
-    """Control period, s (paper: 1e-3)."""
+    """Control period (paper: 1e-3). Unit: s. Range: > 0."""
     duration: float
-    """Length of the run, s."""
+    """Length of the run. Unit: s. Range: > 0."""
     f_d: float
-    """Desired force f_d, N (paper: 2.9)."""
+    """Desired force f_d (paper: 2.9). Unit: N. Range: > 0, at most sensor_range_force."""
     pulse_start: float | None
-    """Start of the f_d pulse (Figs. 9-10), s; None: no pulse."""
+    """Start of the f_d pulse (Figs. 9-10); None: no pulse. Unit: s. Range: >= 0."""
     pulse_duration: float | None
-    """Length of the f_d pulse, s; None: no pulse."""
+    """Length of the f_d pulse; None: no pulse. Unit: s. Range: >= 0."""
     pulse_amplitude: float | None
-    """Height of the f_d pulse, N; None: no pulse."""
+    """Height of the f_d pulse; None: no pulse. Unit: N. Range: finite, |f_d + amplitude| <= sensor_range_force."""
     disturbance_start: float | None
-    """Start of the torque disturbance pulse tau_n of eq. (1), s; None: none."""
+    """Start of the torque disturbance pulse tau_n of eq. (1); None: none. Unit: s. Range: >= 0."""
     disturbance_duration: float | None
-    """Length of the torque disturbance pulse, s; None: none."""
+    """Length of the torque disturbance pulse; None: none. Unit: s. Range: >= 0."""
     disturbance_amplitude: float | None
-    """Height of the torque disturbance pulse, N m; None: none."""
-    # Controller.
+    """Height of the torque disturbance pulse; None: none. Unit: N m. Range: finite."""
     feedback: str
-    """'integral' (Fig. 4), 'velocity' (Fig. 5) or 'accel_velocity' (Fig. 7)."""
+    """Feedbacks connected in contact: 'integral' (Fig. 4), 'velocity' (Fig. 5), 'accel_velocity' (Fig. 7)."""
     topology: str
     """How G_a and G_v combine: 'cascade' (eq. (9)) or 'parallel'."""
     g_f: _TF
-    """Force law G_f (num, den), descending powers of s (eq. (24): 48/s)."""
+    """Force law G_f (num, den), descending powers of s (eq. (24): 48/s). Range: proper, at most the law length of coefficients, finite."""
     g_a: _TF
-    """Acceleration law G_a (eq. (24): 3.96e6/((s+30)(s+219)))."""
+    """Acceleration law G_a (eq. (24): 3.96e6/((s+30)(s+219))). Range: proper, at most the law length of coefficients, finite."""
     g_v: _TF
-    """Velocity law G_v (eq. (24): 4100/(s+75))."""
+    """Velocity law G_v (eq. (24): 4100/(s+75)). Range: proper, at most the law length of coefficients, finite."""
     g_p: _TF
-    """Free-motion position law G_p (not in the paper: 500)."""
+    """Free-motion position law G_p (not in the paper: 500). Range: proper, at most the law length of coefficients, finite."""
     epsilon: float
-    """Contact threshold: contact when f_f >= epsilon, N (paper: 10 % of f_d)."""
+    """Contact threshold: contact when f_f >= epsilon (paper: 10 % of f_d). Unit: N. Range: > 0."""
     loss_threshold: float
-    """Contact lost when f_f < loss_threshold (<= epsilon), N."""
+    """Contact lost when f_f < loss_threshold ... Unit: N. Range: > 0, <= epsilon."""
     loss_dwell: float
-    """... for at least this long, s."""
+    """... for at least this long. Unit: s. Range: >= 0."""
     settle_band: float
-    """Settled when |f_d - f_f| <= settle_band * f_d (fraction, < 1) ..."""
+    """Settled when |f_d - f_f| <= settle_band * f_d (a fraction) ... Range: > 0, < 1."""
     settle_dwell: float
-    """... for at least this long, s."""
+    """... for at least this long. Unit: s. Range: >= 0."""
     approach_speed: float
-    """Free-motion reference speed of the tip, m/s (paper: 0.195)."""
+    """Free-motion reference speed of the tip (paper: 0.195). Unit: m/s. Range: >= 0."""
     command_min: float
-    """Lower command limit (anti-windup on G_f); -inf: none."""
+    """Lower command limit (anti-windup on G_f); -inf: none. Range: not NaN, < command_max, not +inf."""
     command_max: float
-    """Upper command limit; inf: none."""
+    """Upper command limit; inf: none. Range: not NaN, > command_min, not -inf."""
     post_contact_gain: float
-    """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch)."""
+    """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch). Range: > 0."""
+    sensor_range_position: float
+    """Largest valid |position| reading; beyond it the controller faults. Unit: rad. Range: > 0."""
+    sensor_range_velocity: float
+    """Largest valid |velocity| reading. Unit: tachometer units. Range: > 0."""
+    sensor_range_acceleration: float
+    """Largest valid |acceleration| reading. Unit: accelerometer units. Range: > 0."""
+    sensor_range_force: float
+    """Largest valid |force| reading (and |f_d|). Unit: sensed units. Range: > 0."""
     prewarp_hz: float | None
-    """Tustin prewarp frequency of every law, Hz; None: plain bilinear."""
-    # Plant.
+    """Tustin prewarp frequency of every law; None: plain bilinear. Unit: Hz. Range: > 0, below the Nyquist frequency 1/(2 dt), or None."""
     inertia: float
-    """Link inertia J about the joint, kg m^2 (eq. (1))."""
+    """Link inertia J about the joint (eq. (1)). Unit: kg m^2. Range: > 0."""
     link_length: float
-    """Link length l, joint to tip, m."""
+    """Link length l, joint to tip. Unit: m. Range: > 0."""
     friction: float
-    """Viscous joint friction, N m s/rad."""
+    """Viscous joint friction. Unit: N m s/rad. Range: >= 0."""
     environment: str
-    """'sponge', 'cardboard', 'steel' (sets k_e, b_e), or 'custom' once edited."""
+    """Surface: 'sponge', 'cardboard', 'steel' (sets a Kelvin-Voigt k_e, b_e), or 'custom' when edited (setting 'custom' changes nothing)."""
     contact_model: str
-    """'kelvin_voigt' (eq. (2): k_e, b_e) or 'hunt_crossley' (hc_k, hc_lambda, hc_n)."""
+    """Contact law: 'kelvin_voigt' (eq. (2): k_e, b_e) or 'hunt_crossley' (hc_k, hc_lambda, hc_n)."""
     k_e: float
-    """Kelvin-Voigt stiffness k_e, N/m (eq. (2))."""
+    """Kelvin-Voigt stiffness k_e (eq. (2)). Unit: N/m. Range: >= 0."""
     b_e: float
-    """Kelvin-Voigt damping B_e, N s/m (eq. (2))."""
+    """Kelvin-Voigt damping B_e (eq. (2)). Unit: N s/m. Range: >= 0."""
     hc_k: float
-    """Hunt-Crossley stiffness k, N/m^n."""
+    """Hunt-Crossley stiffness k. Unit: N/m^n. Range: >= 0."""
     hc_lambda: float
-    """Hunt-Crossley damping lambda, s/m."""
+    """Hunt-Crossley damping lambda. Unit: s/m. Range: >= 0."""
     hc_n: float
-    """Hunt-Crossley exponent n (>= 1)."""
+    """Hunt-Crossley exponent n. Range: >= 1, finite."""
     unilateral: bool
-    """True: the surface pushes but never pulls; False: eq. (2) literally."""
+    """True: the surface pushes but never pulls (f_e >= 0); False: eq. (2) literally."""
     force_gain: float
-    """Force sensor gain k_s (eq. (3))."""
+    """Force sensor gain k_s (eq. (3)). Range: finite, |x| <= contact_core::plant::MAX_SENSOR_SCALE."""
     force_noise: float
-    """Force sensor noise standard deviation."""
+    """Force sensor noise standard deviation. Unit: sensed units. Range: >= 0, at most contact_core::plant::MAX_SENSOR_SCALE."""
     tachometer_gain: float
-    """Tachometer output per rad/s."""
+    """Tachometer output per rad/s. Unit: per rad/s. Range: finite, |x| <= contact_core::plant::MAX_SENSOR_SCALE."""
     tachometer_noise: float
-    """Tachometer noise standard deviation."""
+    """Tachometer noise standard deviation. Unit: sensed units. Range: >= 0, at most contact_core::plant::MAX_SENSOR_SCALE."""
     accelerometer_gain: float
-    """Accelerometer output per rad/s^2 of joint acceleration."""
+    """Accelerometer output per rad/s^2 of joint acceleration. Unit: per rad/s^2. Range: finite, |x| <= contact_core::plant::MAX_SENSOR_SCALE."""
     accelerometer_bandwidth_hz: float
-    """Accelerometer -3 dB bandwidth, Hz (paper: 200)."""
+    """Accelerometer -3 dB bandwidth (paper: 200). Unit: Hz. Range: > 0, below 1/(2 h) for the RK4 sub-step h."""
     accelerometer_resolution: float
-    """Accelerometer quantisation, m/s^2 (paper: 1e-5 g)."""
+    """Accelerometer quantisation of the tip acceleration (paper: 1e-5 g). Unit: m/s^2. Range: 0 or a normal positive number."""
     accelerometer_noise: float
-    """Accelerometer noise standard deviation, m/s^2."""
+    """Accelerometer noise standard deviation. Unit: m/s^2. Range: >= 0, at most contact_core::plant::MAX_SENSOR_SCALE."""
     encoder_counts_per_rev: float
-    """Encoder counts per revolution; 0: ideal."""
+    """Encoder counts per revolution; 0: ideal. Range: >= 0."""
     amplifier_gain: float
-    """Amplifier gain, N m per command unit."""
+    """Amplifier gain. Unit: N m per command unit. Range: finite."""
     torque_limit: float
-    """Torque saturation |tau_a|, N m; inf: none."""
+    """Torque saturation |tau_a|; inf: none. Unit: N m. Range: > 0 (inf: none)."""
     substeps: int
-    """RK4 sub-steps per control period (1 to 10000)."""
+    """RK4 sub-steps per control period. Range: 1 to contact_core::plant::MAX_SUBSTEPS."""
     gap: float
-    """Initial tip distance from the surface, m."""
+    """Initial tip distance from the surface. Unit: m. Range: >= 0."""
     initial_speed: float
-    """Initial tip speed toward the surface, m/s (Rust plant.approach_speed)."""
+    """Initial tip speed toward the surface. Unit: m/s. Range: finite."""
     seed: int
     """Seed of the sensor noise."""
+    # END GENERATED scenario-fields
 
     @classmethod
     def paper(cls, environment: str, feedback: str, **fields: Any) -> Scenario:

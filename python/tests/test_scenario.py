@@ -171,7 +171,7 @@ def test_fields_are_listed_and_documented() -> None:
     assert len(set(names)) == len(names)
     assert set(names) <= set(dir(cr.Scenario.paper("steel", "integral")))
     docs = {n: (rust, ty, doc) for n, rust, ty, doc in cr.Scenario.field_docs()}
-    assert docs["inertia"][0] == "plant.link.inertia" and docs["k_e"][0] == "environment.k_e"
+    assert docs["inertia"][0] == "plant.link.inertia" and docs["k_e"][0] == "plant.environment.model.k_e"
 
 
 def test_paper_keyword_overrides() -> None:
@@ -182,3 +182,15 @@ def test_paper_keyword_overrides() -> None:
 def test_scenarios_are_unhashable_values() -> None:
     with pytest.raises(TypeError):
         hash(cr.Scenario.paper("steel", "integral"))
+
+
+def test_the_sensor_range_is_a_field_and_errors_name_it() -> None:
+    s = cr.Scenario.paper("steel", "integral")
+    assert s.sensor_range_force > s.f_d
+    narrow = s.replace(sensor_range_force=s.f_d / 2)
+    with pytest.raises(cr.OutOfRangeError) as e:
+        narrow.validate()
+    assert e.value.field == "sensor_range_force"
+    with pytest.raises(cr.NotPositiveError) as e:
+        s.replace(sensor_range_velocity=0.0).validate()
+    assert e.value.field == "sensor_range_velocity"

@@ -1,5 +1,5 @@
 //! The per-tick channels of a run ([`Trace`]) as plain Rust vectors, filled while the run goes
-//! and moved into numpy by [`crate::result::PyRun`]; no Python involved.
+//! and moved into numpy by the Python `Run` class; no Python involved.
 
 use contact_core::controller::ModeEvent;
 use contact_core::sim::TickRecord;

@@ -13,7 +13,7 @@ pub struct ConfigError {
     /// Fields this version of contact-io does not know.
     pub unknown: Vec<String>,
     /// Fields present with a value of the wrong kind, and what was expected.
-    pub invalid: Vec<(String, &'static str)>,
+    pub invalid: Vec<(String, String)>,
 }
 
 impl fmt::Display for ConfigError {

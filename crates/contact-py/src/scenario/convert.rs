@@ -146,7 +146,7 @@ pub fn from_py(field: &Field, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         Kind::Float => Value::F(float(obj)?),
         Kind::OptFloat if obj.is_none() => Value::None,
         Kind::OptFloat => Value::F(float(obj)?),
-        Kind::Int => Value::U(integer(field, obj)?),
+        Kind::Int { .. } | Kind::Wide => Value::U(integer(field, obj)?),
         Kind::Bool => {
             if is_bool(obj) {
                 Value::B(obj.is_truthy()?)

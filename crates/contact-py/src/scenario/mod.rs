@@ -193,12 +193,13 @@ impl PyScenario {
         FIELDS.iter().map(|f| f.name).collect()
     }
 
-    /// `{field: (rust_path, python_type, description)}` for every field.
+    /// `(name, rust_path, python_type, description)` for every field: the path in
+    /// `SimConfig<f64>` (also the recorded JSON's), and the description with unit and range.
     #[staticmethod]
-    fn field_docs() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
+    fn field_docs() -> Vec<(&'static str, &'static str, &'static str, String)> {
         FIELDS
             .iter()
-            .map(|f| (f.name, f.rust, f.kind.annotation(), f.doc))
+            .map(|f| (f.name, f.path, f.kind.annotation(), f.describe()))
             .collect()
     }
 
@@ -371,9 +372,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         )?;
         let doc = format!(
             "{} ({}; Rust `{}`)",
-            field.doc,
+            field.describe(),
             field.kind.annotation(),
-            field.rust
+            field.path
         );
         let prop = property.call1((getter, setter, py.None(), doc))?;
         cls.setattr(field.name, prop)?;

@@ -25,7 +25,7 @@ pub(super) fn field_column<'py>(
             .collect::<Vec<f64>>()
             .into_pyarray(py)
             .into_any(),
-        Kind::Int => values
+        Kind::Int { .. } | Kind::Wide => values
             .map(|v| if let Value::U(x) = v { x } else { 0 })
             .collect::<Vec<u64>>()
             .into_pyarray(py)

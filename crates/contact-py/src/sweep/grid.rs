@@ -265,7 +265,7 @@ pub(super) fn axis_values(
     vs: &Bound<'_, PyAny>,
     len: usize,
 ) -> PyResult<Values> {
-    if let (Kind::Int, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
+    if let (Kind::Int { .. } | Kind::Wide, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
         if len > 0 {
             let first = from_py(field, &r.get_item(0)?)?;
             let last = from_py(field, &r.get_item(len - 1)?)?;

@@ -1,5 +1,6 @@
-//! A Python-side scenario ([`Config`]): the nested Rust `SimConfig<f64>` plus the parameters of
-//! the contact model that is not selected, and the paper's presets.
+//! A run's configuration as the field table sees it ([`Config`]): the nested `SimConfig<f64>`
+//! plus the parameters of the contact model that is not selected (so switching
+//! `contact_model` back and forth loses nothing), and the paper's presets.
 
 use contact_core::controller::Feedback;
 use contact_core::plant::ContactModel;
@@ -25,7 +26,7 @@ impl Model {
     }
 }
 
-/// A Python-side scenario: a `SimConfig<f64>` with both contact models' parameters kept.
+/// A run's configuration with both contact models' parameters kept.
 #[derive(Clone, Copy, Debug)]
 pub struct Config {
     /// Everything but the environment model, which [`Config::sim`] fills in.
