@@ -171,7 +171,10 @@ def test_fields_are_listed_and_documented() -> None:
     assert len(set(names)) == len(names)
     assert set(names) <= set(dir(cr.Scenario.paper("steel", "integral")))
     docs = {n: (rust, ty, doc) for n, rust, ty, doc in cr.Scenario.field_docs()}
-    assert docs["inertia"][0] == "plant.link.inertia" and docs["k_e"][0] == "plant.environment.model.k_e"
+    assert (
+        docs["inertia"][0] == "plant.link.inertia"
+        and docs["k_e"][0] == "plant.environment.model.k_e"
+    )
 
 
 def test_paper_keyword_overrides() -> None:
