@@ -365,7 +365,7 @@ fn axis_values(
     vs: &Bound<'_, PyAny>,
     len: usize,
 ) -> PyResult<Values> {
-    if let (Kind::Int, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
+    if let (Kind::Int { .. } | Kind::Wide, Ok(r)) = (&field.kind, vs.cast::<PyRange>()) {
         if len > 0 {
             let first = from_py(field, &r.get_item(0)?)?;
             let last = from_py(field, &r.get_item(len - 1)?)?;
@@ -382,12 +382,13 @@ fn axis_values(
     // At most `len + 1` items are drawn: a `__len__` that lies is refused, not followed.
     let what = format!("grid[{:?}]", field.name);
     let items = bounded::items(vs, len, &what, field.name)?;
-    let cap = |k: Kind| if field.kind == k { len } else { 0 };
+    let int = matches!(field.kind, Kind::Int { .. } | Kind::Wide);
+    let float = field.kind == Kind::Float;
     let (mut ints, mut floats) = (
-        Vec::with_capacity(cap(Kind::Int)),
-        Vec::with_capacity(cap(Kind::Float)),
+        Vec::with_capacity(if int { len } else { 0 }),
+        Vec::with_capacity(if float { len } else { 0 }),
     );
-    let numeric = matches!(field.kind, Kind::Int | Kind::Float);
+    let numeric = int || float;
     let mut values = Vec::with_capacity(if numeric { 0 } else { len });
     for (j, v) in items.iter().enumerate() {
         if j % 65_536 == 65_535 {
@@ -395,13 +396,13 @@ fn axis_values(
         }
         // Integers and floats straight into plain vectors (8 bytes a value, not 56).
         match (field.kind, from_py(field, v)?) {
-            (Kind::Int, Value::U(x)) => ints.push(x),
+            (Kind::Int { .. } | Kind::Wide, Value::U(x)) => ints.push(x),
             (Kind::Float, Value::F(x)) => floats.push(x),
             (_, v) => values.push(v),
         }
     }
     Ok(match field.kind {
-        Kind::Int => Values::Ints(ints),
+        Kind::Int { .. } | Kind::Wide => Values::Ints(ints),
         Kind::Float => Values::Floats(floats),
         _ => Values::List(values),
     })
@@ -422,7 +423,7 @@ fn numeric_array(
     }
     let kind: String = vs.getattr("dtype")?.getattr("kind")?.extract()?;
     let converted = match (field.kind, kind.as_str()) {
-        (Kind::Int, "u" | "i") => {
+        (Kind::Int { .. } | Kind::Wide, "u" | "i") => {
             if kind == "i" && vs.call_method0("min").and_then(|m| m.lt(0)).unwrap_or(true) {
                 return Ok(None);
             }
