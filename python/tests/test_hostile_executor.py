@@ -167,12 +167,15 @@ def test_an_untampered_chunk_is_joined() -> None:
 
 
 SHUTDOWN = """
-    def shut_down_later(pool, after):
-        def shut():
-            time.sleep(after)
-            pool.shutdown(wait=False, cancel_futures=True)
-        threading.Thread(target=shut, daemon=True).start()
-        return pool
+    def shut_down_from_another_thread(pool):
+        # A progress callback: once a chunk is done, another thread shuts the pool down.
+        def progress(done, total):
+            if done > 0 and not getattr(pool, "_hostile_shut", False):
+                pool._hostile_shut = True
+                t = threading.Thread(target=lambda: pool.shutdown(wait=False, cancel_futures=True))
+                t.start()
+                t.join()
+        return progress
 """
 
 
@@ -187,10 +190,11 @@ SHUTDOWN = """
 def test_a_pool_shut_down_with_cancel_futures_ends_the_sweep(pool: str) -> None:
     code = (
         SHUTDOWN
-        + "\n    long = S.replace(duration=0.5)"
-        + f"\n    pool = shut_down_later({pool}, 1.0)"
+        + "\n    long = S.replace(duration=1.0)"
+        + f"\n    pool = {pool}"
         + "\n    r = outcome(lambda: cr.sweep(long, {'seed': range(400)}, executor=pool,"
-        " chunk_size=2))\n    pool.shutdown(wait=True)"
+        " chunk_size=2, progress=shut_down_from_another_thread(pool)))"
+        "\n    pool.shutdown(wait=True)"
     )
     o = run(PRELUDE + code + "\n    print(json.dumps(r))\n", timeout=120)
     assert not o.hung and o.code == 0, o.explain()

@@ -294,4 +294,5 @@ def test_a_recorded_value_a_scenario_refuses_is_refused_at_read(
     o = run(code)
     assert not o.hung and o.code == 0, o.explain()
     r = json.loads(o.out.strip().splitlines()[-1])
-    assert r == {"class": "RecordingError", "field": field}, r
+    # contact-io's reader may refuse it first, naming the recorded path (plant.substeps).
+    assert r["class"] == "RecordingError" and str(r["field"]).split(".")[-1] == field, r
