@@ -158,6 +158,24 @@ pub fn modules(root: &Path) -> String {
     t
 }
 
+/// Abbreviations whose full stop does not end a sentence (`Fig. 4`, `eq. (2)`, `e.g. a`).
+const ABBREVIATIONS: [&str; 7] = ["Fig.", "Figs.", "eq.", "eqs.", "e.g.", "i.e.", "cf."];
+
+/// The length of the first sentence of `text`: up to the first `. ` that does not close an
+/// abbreviation, or all of it.
+fn sentence_end(text: &str) -> usize {
+    let mut from = 0;
+    while let Some(i) = text[from..].find(". ").map(|i| from + i) {
+        let word = text[..=i].rsplit(' ').next().unwrap_or("");
+        let word = word.trim_start_matches(['(', '[', '`']);
+        if !ABBREVIATIONS.contains(&word) {
+            return i + 1;
+        }
+        from = i + 2;
+    }
+    text.len()
+}
+
 /// The first sentence of a file's module doc (`//!` lines up to the first blank one).
 fn summary(text: &str) -> Option<String> {
     let para: Vec<&str> = text
@@ -169,10 +187,7 @@ fn summary(text: &str) -> Option<String> {
         .take_while(|l| !l.is_empty())
         .collect();
     let joined = para.join(" ");
-    let first = match joined.find(". ") {
-        Some(i) => &joined[..=i],
-        None => joined.as_str(),
-    };
+    let first = &joined[..sentence_end(&joined)];
     let first = first.trim_start_matches('#').trim();
     (!first.is_empty()).then(|| first.replace('|', "\\|"))
 }
@@ -198,7 +213,18 @@ pub fn table(root: &Path) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::cited;
+    use super::{cited, summary};
+
+    #[test]
+    fn a_first_sentence_runs_past_fig_and_eq() {
+        let doc = "//! The nine runs of Figs. 4, 5 and 7 and eq. (2), e.g. steel. Not this.\n";
+        assert_eq!(
+            summary(doc).unwrap(),
+            "The nine runs of Figs. 4, 5 and 7 and eq. (2), e.g. steel."
+        );
+        assert_eq!(summary("//! One. Two.\n").unwrap(), "One.");
+        assert_eq!(summary("//! No stop\n").unwrap(), "No stop");
+    }
 
     #[test]
     fn reads_single_ranges_and_lists() {
