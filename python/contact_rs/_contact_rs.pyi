@@ -242,7 +242,6 @@ class Scenario:
     seed: int
     """Seed of the sensor noise."""
     # END GENERATED scenario-fields
-
     @classmethod
     def paper(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields."""
