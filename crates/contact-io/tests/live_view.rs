@@ -9,8 +9,7 @@ use contact_core::sim::SimConfig;
 use contact_io::live::LiveView;
 use contact_io::recorder::run_metadata;
 use contact_io::{
-    config_json, controller_for, LoopPacing, Recorder, RecorderOptions, RunEnd, Runner,
-    RunnerConfig, SimRig,
+    config_json, controller_for, LoopPacing, RecorderOptions, RunEnd, Runner, RunnerConfig, SimRig,
 };
 use serde_json::Value;
 use std::time::{Duration, Instant};
