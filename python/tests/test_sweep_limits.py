@@ -156,9 +156,11 @@ def test_ctrl_c_stops_runs_in_progress() -> None:
 
 
 def test_ctrl_c_stops_a_long_validation() -> None:
+    # A million designs (f_d changes the design; a seed axis would be validated once per
+    # design, in well under the signal's delay): seconds of validation on one thread.
     sigint = SigintAfter(0.3)
     with pytest.raises(KeyboardInterrupt):
-        cr.check_grid(S(), {"seed": range(10**6), "f_d": np.linspace(1.0, 3.0, 9)}, threads=1)
+        cr.check_grid(S(), {"f_d": np.linspace(1.0, 3.0, 10**6)}, threads=1)
     assert sigint.latency() < 1.0
 
 
