@@ -171,6 +171,10 @@ class Scenario:
     """Settled when |f_d - f_f| <= settle_band * f_d (a fraction) ... Range: > 0, < 1."""
     settle_dwell: float
     """... for at least this long. Unit: s. Range: >= 0."""
+    settle_min_time: float
+    """... and no earlier than this long after contact (0: no least time). Unit: s. Range: >= 0."""
+    impact_duration: float
+    """Impact phase from the first sample in contact, with its push of impact_gain (0: none). Unit: s. Range: >= 0."""
     approach_speed: float
     """Free-motion reference speed of the tip (paper: 0.195). Unit: m/s. Range: >= 0."""
     command_min: float
@@ -179,6 +183,12 @@ class Scenario:
     """Upper command limit; inf: none. Range: not NaN, > command_min, not -inf."""
     post_contact_gain: float
     """Factor on G_f in post-contact mode (1: the paper; bumpless at the switch). Range: > 0."""
+    impact_gain: float
+    """Impact-phase push per unit of the largest force sensed since contact above impact_threshold (0: the paper). Unit: command per sensed unit. Range: finite."""
+    impact_threshold: float
+    """Sensed force below which an impact gets no push. Unit: sensed units. Range: finite."""
+    impact_release: float
+    """Time constant of the push's release after the impact phase (0: at once). Unit: s. Range: >= 0."""
     sensor_range_position: float
     """Largest valid |position| reading; beyond it the controller faults. Unit: rad. Range: > 0."""
     sensor_range_velocity: float

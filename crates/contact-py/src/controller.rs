@@ -192,7 +192,8 @@ fn bad_state(py: Python<'_>, what: String) -> PyErr {
 /// The saved fault event: (tick, from code, to code, cause name).
 type FaultState = (u64, u8, u8, String);
 /// The pickled state: mode code, dwell counters, the law delay lines (G_f, G_a, G_v, G_p, three
-/// each), theta_ref, last command, last force-law output, tick, fault.
+/// each), theta_ref, last command, last force-law output, tick, fault, ticks since contact, the
+/// impact phase's peak force and push.
 pub type SavedState = (
     u8,
     u32,
@@ -203,6 +204,9 @@ pub type SavedState = (
     f64,
     u64,
     Option<FaultState>,
+    u32,
+    f64,
+    f64,
 );
 
 pub fn save(s: &ControllerState<f64>) -> SavedState {
@@ -223,11 +227,15 @@ pub fn save(s: &ControllerState<f64>) -> SavedState {
                 e.cause.name().to_string(),
             )
         }),
+        s.contact,
+        s.impact_force,
+        s.push,
     )
 }
 
 pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>> {
-    let (mode, below, inside, laws, theta_ref, last_command, last_u_f, tick, fault) = saved;
+    let (mode, below, inside, laws, theta_ref, last_command, last_u_f, tick, fault, contact, impact_force, push) =
+        saved;
     let mut l = [[0.0; 3]; 4];
     if laws.len() != 12 {
         return Err(bad_state(py, format!("{} law states, need 12", laws.len())));
@@ -249,6 +257,9 @@ pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>>
         mode: mode_of(py, mode)?,
         below,
         inside,
+        contact,
+        impact_force,
+        push,
         laws: l,
         theta_ref,
         last_command,

@@ -93,6 +93,16 @@ pub struct ControllerConfig {
     /// change. A slower post-contact law rejects f_d pulses (Figs. 9-10) without slowing the
     /// transition.
     pub post_contact_gain: f64,
+    /// Command per unit of sensed force pushed in the impact phase (`mode.impact_duration`):
+    /// the push, added to the force law's output, is `impact_gain` times the largest force
+    /// sensed since contact above `impact_threshold`, and fills the command at most up to
+    /// `command_max`. 0: no push (the paper).
+    pub impact_gain: f64,
+    /// Sensed force below which an impact gets no push (sensed units): a soft surface's slow
+    /// rise stays under it and is left to the linear laws.
+    pub impact_threshold: f64,
+    /// Time constant of the push's release after the impact phase, s (0: released at once).
+    pub impact_release: f64,
 }
 
 /// The valid range of each sensor reading, in the sensor's units: a reading `r` is valid when
@@ -156,6 +166,9 @@ impl ControllerConfig {
             prewarp_hz: None,
             sensor_range: SensorRange::WIDE,
             post_contact_gain: 1.0,
+            impact_gain: 0.0,
+            impact_threshold: 0.0,
+            impact_release: 0.0,
         }
     }
 
@@ -194,6 +207,9 @@ impl ControllerConfig {
         }
         self.sensor_range.validate()?;
         check::positive("post_contact_gain", self.post_contact_gain)?;
+        check::finite("impact_gain", self.impact_gain)?;
+        check::finite("impact_threshold", self.impact_threshold)?;
+        check::non_negative("impact_release", self.impact_release)?;
         Ok(())
     }
 }

@@ -56,6 +56,18 @@ pub struct Controller<T> {
     /// The factor on the force error in the current mode: `post_contact_gain` in post-contact,
     /// else 1 (set on each switch, so the common tick multiplies without a test).
     force_scale: T,
+    /// True when an impact phase is configured (else the tick skips it, bit for bit the same).
+    impact_on: bool,
+    /// Command per unit of sensed force above `impact_threshold` in the impact phase.
+    impact_gain: T,
+    /// Sensed force below which an impact gets no push.
+    impact_threshold: T,
+    /// Factor on the push per tick after the impact phase: `exp(-dt / impact_release)`.
+    impact_decay: T,
+    /// The largest force sensed since contact, while the impact phase lasts.
+    impact_force: T,
+    /// The impact push of the last tick in contact.
+    push: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -133,6 +145,19 @@ impl<T: Float + Default> Controller<T> {
             },
             post_contact_gain: to_t("post_contact_gain", config.post_contact_gain)?,
             force_scale: T::one(),
+            impact_on: config.mode.impact_duration > 0.0 && config.impact_gain != 0.0,
+            impact_gain: to_t("impact_gain", config.impact_gain)?,
+            impact_threshold: to_t("impact_threshold", config.impact_threshold)?,
+            impact_decay: to_t(
+                "impact_release",
+                if config.impact_release > 0.0 {
+                    libm::exp(-dt / config.impact_release)
+                } else {
+                    0.0
+                },
+            )?,
+            impact_force: T::zero(),
+            push: T::zero(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -174,6 +199,8 @@ impl<T: Float + Default> Controller<T> {
         self.tick = 0;
         self.fault = None;
         self.force_scale = T::one();
+        self.impact_force = T::zero();
+        self.push = T::zero();
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
@@ -292,10 +319,25 @@ impl<T: Float + Default> Controller<T> {
         } else {
             (T::zero(), T::zero(), T::zero())
         };
-        let u_f = if sw.k1 {
-            self.force_law(&input, u_fb, event.is_some())
+        let (g_f, u_f) = if sw.k1 {
+            if self.impact_on {
+                let push = self.impact_push(m.force);
+                let g_f = self.force_law(&input, u_fb, push, event.is_some());
+                // The push fills the command up to its upper limit, never beyond: the demand
+                // stays within the actuator's range.
+                let room = self.command_max - (g_f + u_fb);
+                let push = if push > room {
+                    room.max(T::zero())
+                } else {
+                    push
+                };
+                (g_f, g_f + push)
+            } else {
+                let g_f = self.force_law(&input, u_fb, T::zero(), event.is_some());
+                (g_f, g_f)
+            }
         } else {
-            T::zero()
+            (T::zero(), T::zero())
         };
         let (u_p, theta_ref) = if sw.k2 {
             self.position_law(&input, u_fb, entered_free, m.position, theta_ref)
@@ -312,7 +354,7 @@ impl<T: Float + Default> Controller<T> {
         }
         let command = self.limit(unsaturated);
         self.last_command = command;
-        self.last_u_f = u_f;
+        self.last_u_f = g_f;
         self.tick += 1;
         Output {
             command,
@@ -368,9 +410,10 @@ impl<T: Float + Default> Controller<T> {
     }
 
     /// G_f (K1): bumpless on a mode switch, and anti-windup: a step that would drive a saturated
-    /// command further into its limit is dropped (the state holds). Returns u_f.
+    /// command (with the impact `push`) further into its limit is dropped (the state holds).
+    /// Returns G_f's output.
     #[inline(always)]
-    fn force_law(&mut self, input: &Inputs<T>, u_fb: T, switched: bool) -> T {
+    fn force_law(&mut self, input: &Inputs<T>, u_fb: T, push: T, switched: bool) -> T {
         // Work on a copy so anti-windup can drop the step without saving the old state.
         let mut next = self.states.f;
         if switched {
@@ -380,7 +423,7 @@ impl<T: Float + Default> Controller<T> {
                 .bumpless(&mut next, input.force_error, self.last_command - u_fb);
         }
         let u_f = self.laws.g_f.process(&mut next, input.force_error);
-        let u = u_f + u_fb;
+        let u = u_f + u_fb + push;
         let deeper = (u > self.command_max && u_f > self.last_u_f)
             || (u < self.command_min && u_f < self.last_u_f);
         if deeper && !switched {
@@ -389,6 +432,42 @@ impl<T: Float + Default> Controller<T> {
             self.states.f = next;
             u_f
         }
+    }
+
+    /// The impact push of this tick in contact, added to G_f's output (K1). In the impact phase
+    /// it is `impact_gain` times the largest force sensed since contact above
+    /// `impact_threshold`; after the phase it decays with the time constant `impact_release`,
+    /// so the force law of eq. (15), which runs throughout, takes the command over smoothly.
+    ///
+    /// Why a held push: in contact the tip obeys eq. (1) with eq. (2), and the impact's energy
+    /// `E_i` of eq. (6) must go before the tip can rest. Pushed with a constant `F` from the
+    /// sample at penetration `x_1`, the undamped tip keeps contact exactly when its energy about
+    /// the equilibrium `F / k_e` is below `F^2 / (2 k_e)`, i.e. `F >= E_i / x_1`; with
+    /// `f_1 = k_e x_1` sensed and `E_i = k_e x_1^2 / (2 sin^2 phi_1)` at the phase `phi_1` of the
+    /// contact mode that the sample falls on, that is `F >= f_1 / (2 sin^2 phi_1)`. A push in
+    /// proportion to the sensed impact force is therefore enough where the sample sees the
+    /// impact near its deepest point (the stiff surfaces, whose impact lasts a sample or two),
+    /// and nothing where the surface is soft and the force stays under the threshold (the
+    /// linear laws damp those impacts themselves), so the same gains serve every surface.
+    #[inline(always)]
+    fn impact_push(&mut self, force: T) -> T {
+        if self.machine.in_impact() {
+            self.impact_force = if self.machine.ticks_in_contact() == 0 || force > self.impact_force
+            {
+                force
+            } else {
+                self.impact_force
+            };
+            let excess = self.impact_force - self.impact_threshold;
+            self.push = if excess > T::zero() {
+                self.impact_gain * excess
+            } else {
+                T::zero()
+            };
+        } else {
+            self.push = self.push * self.impact_decay;
+        }
+        self.push
     }
 
     /// G_p (K2), bumpless on entering free motion: the reference shifts so the position law

@@ -1,6 +1,13 @@
 //! The mode machine of the unified scheme: Free -> Transition (on `f_f >= epsilon`) ->
 //! Post-contact (once tracking has settled), with contact-loss detection (hysteresis + dwell)
 //! back to Free, and a latched Fault.
+//!
+//! The transition opens with an optional impact phase: its first `impact_duration` of ticks,
+//! from the first sample in contact, in which the controller holds a push against the impact
+//! (see [`Controller`](super::Controller)) that it then releases to the force law of eq. (15). The
+//! machine counts the ticks since contact for it, and for the least time from contact before
+//! the switch to post-contact (`settle_min_time`): an impact whose force passes through the
+//! settle band on its way up or down cannot then be taken for settled tracking.
 
 use crate::error::{check, Error};
 use num_traits::Float;
@@ -137,6 +144,13 @@ pub struct ModeConfig {
     pub settle_band: f64,
     /// ... for at least this long, s.
     pub settle_dwell: f64,
+    /// ... and no earlier than this long after contact, s (0: the paper's machine, no least
+    /// time). The impact spike of a stiff surface passes through the settle band within a few
+    /// of its contact half periods; a settled force is one seen after them.
+    pub settle_min_time: f64,
+    /// Length of the impact phase that opens the transition, s from the first sample in
+    /// contact (0: none, the paper's machine). Rounded to ticks as the dwells are.
+    pub impact_duration: f64,
 }
 
 impl ModeConfig {
@@ -150,6 +164,8 @@ impl ModeConfig {
             loss_dwell: 5e-3,
             settle_band: 0.05,
             settle_dwell: 20e-3,
+            settle_min_time: 0.0,
+            impact_duration: 0.0,
         }
     }
 
@@ -170,6 +186,8 @@ impl ModeConfig {
             });
         }
         check::non_negative("settle_dwell", self.settle_dwell)?;
+        check::non_negative("settle_min_time", self.settle_min_time)?;
+        check::non_negative("impact_duration", self.impact_duration)?;
         Ok(())
     }
 }
@@ -183,8 +201,12 @@ pub struct ModeMachine<T> {
     settle_band: T,
     loss_ticks: u32,
     settle_ticks: u32,
+    settle_min_ticks: u32,
+    impact_ticks: u32,
     below: u32,
     inside: u32,
+    /// Ticks in contact since the switch to Transition (0 on the first sample in contact).
+    contact: u32,
 }
 
 fn ticks(seconds: f64, dt: f64) -> u32 {
@@ -210,8 +232,11 @@ impl<T: Float> ModeMachine<T> {
             settle_band: cast(config.settle_band),
             loss_ticks: ticks(config.loss_dwell, dt),
             settle_ticks: ticks(config.settle_dwell, dt),
+            settle_min_ticks: ticks(config.settle_min_time, dt),
+            impact_ticks: ticks(config.impact_duration, dt),
             below: 0,
             inside: 0,
+            contact: 0,
         })
     }
 
@@ -220,16 +245,18 @@ impl<T: Float> ModeMachine<T> {
         self.mode
     }
 
-    /// The dwell counters: ticks below the loss threshold, ticks inside the settle band.
-    pub(crate) fn counters(&self) -> (u32, u32) {
-        (self.below, self.inside)
+    /// The dwell counters: ticks below the loss threshold, ticks inside the settle band, ticks
+    /// since contact.
+    pub(crate) fn counters(&self) -> (u32, u32, u32) {
+        (self.below, self.inside, self.contact)
     }
 
-    /// Sets the mode and the dwell counters (a saved machine restored).
-    pub(crate) fn restore(&mut self, mode: Mode, below: u32, inside: u32) {
+    /// Sets the mode and the counters (a saved machine restored).
+    pub(crate) fn restore(&mut self, mode: Mode, below: u32, inside: u32, contact: u32) {
         self.mode = mode;
         self.below = below;
         self.inside = inside;
+        self.contact = contact;
     }
 
     /// Back to Free, counters cleared (also clears a latched fault).
@@ -237,6 +264,20 @@ impl<T: Float> ModeMachine<T> {
         self.mode = Mode::Free;
         self.below = 0;
         self.inside = 0;
+        self.contact = 0;
+    }
+
+    /// Ticks in contact since the switch to Transition (0 on the first sample in contact; it
+    /// keeps counting in post-contact, saturating).
+    pub fn ticks_in_contact(&self) -> u32 {
+        self.contact
+    }
+
+    /// True in the impact phase (after [`update`](Self::update)): the first `impact_duration`
+    /// of ticks in Transition, from the first sample in contact.
+    #[inline(always)]
+    pub fn in_impact(&self) -> bool {
+        self.mode == Mode::Transition && self.contact < self.impact_ticks
     }
 
     /// Latch the fault mode; returns the previous mode if it changed.
@@ -261,6 +302,7 @@ impl<T: Float> ModeMachine<T> {
                 }
             }
             Mode::Transition | Mode::PostContact => {
+                self.contact = self.contact.saturating_add(1);
                 self.below = if f_f < self.loss_threshold {
                     self.below.saturating_add(1)
                 } else {
@@ -275,7 +317,7 @@ impl<T: Float> ModeMachine<T> {
                     } else {
                         0
                     };
-                    if self.inside > self.settle_ticks {
+                    if self.inside > self.settle_ticks && self.contact >= self.settle_min_ticks {
                         (Mode::PostContact, Cause::Settled)
                     } else {
                         return None;
@@ -288,6 +330,11 @@ impl<T: Float> ModeMachine<T> {
         self.mode = to;
         self.below = 0;
         self.inside = 0;
+        if to != Mode::PostContact {
+            // Contact starts the count (the first sample in contact is tick 0); contact loss
+            // clears it. Post-contact keeps it.
+            self.contact = 0;
+        }
         Some((from, cause))
     }
 }
@@ -322,6 +369,102 @@ mod tests {
         }
         assert_eq!(m.update(2.9, 2.9), Some((Mode::Transition, Cause::Settled)));
         assert_eq!(m.mode(), Mode::PostContact);
+    }
+
+    #[test]
+    fn no_switch_to_post_contact_before_the_least_time_from_contact() {
+        let mut c = ModeConfig::for_force(2.9);
+        c.settle_dwell = 2e-3;
+        c.settle_min_time = 10e-3;
+        let mut m = ModeMachine::<f64>::new(&c, 1e-3).unwrap();
+        // An impact spike rises through the band in three samples, the force then settles.
+        assert_eq!(m.update(1.0, 2.9), Some((Mode::Free, Cause::Contact)));
+        assert_eq!(m.ticks_in_contact(), 0);
+        for (k, f) in [2.85, 2.9, 2.95, 2.9, 2.9].into_iter().enumerate() {
+            assert_eq!(m.update(f, 2.9), None, "tick {}", k + 1);
+        }
+        // In the band ever since the spike, but only from tick 10 may it switch.
+        for k in 6..10 {
+            assert_eq!(m.update(2.9, 2.9), None, "tick {k}");
+        }
+        assert_eq!(m.update(2.9, 2.9), Some((Mode::Transition, Cause::Settled)));
+        assert_eq!(m.ticks_in_contact(), 10);
+        // Without the least time the same samples switch on the third tick in the band.
+        let mut p = ModeMachine::<f64>::new(
+            &ModeConfig {
+                settle_min_time: 0.0,
+                ..c
+            },
+            1e-3,
+        )
+        .unwrap();
+        p.update(1.0, 2.9);
+        assert_eq!(p.update(2.85, 2.9), None);
+        assert_eq!(p.update(2.9, 2.9), None);
+        assert_eq!(
+            p.update(2.95, 2.9),
+            Some((Mode::Transition, Cause::Settled))
+        );
+    }
+
+    #[test]
+    fn the_least_time_does_not_restart_the_dwell() {
+        // A force settled long before the least time switches on the least time itself.
+        let mut c = ModeConfig::for_force(2.9);
+        c.settle_dwell = 2e-3;
+        c.settle_min_time = 5e-3;
+        let mut m = ModeMachine::<f64>::new(&c, 1e-3).unwrap();
+        m.update(2.9, 2.9);
+        for _ in 1..5 {
+            assert_eq!(m.update(2.9, 2.9), None);
+        }
+        assert_eq!(m.update(2.9, 2.9), Some((Mode::Transition, Cause::Settled)));
+        // A force that leaves the band after the least time still needs the whole dwell.
+        let mut m = ModeMachine::<f64>::new(&c, 1e-3).unwrap();
+        m.update(2.9, 2.9);
+        for _ in 1..7 {
+            assert_eq!(m.update(2.0, 2.9), None);
+        }
+        for _ in 0..2 {
+            assert_eq!(m.update(2.9, 2.9), None);
+        }
+        assert_eq!(m.update(2.9, 2.9), Some((Mode::Transition, Cause::Settled)));
+    }
+
+    #[test]
+    fn impact_phase_from_the_first_sample_in_contact() {
+        let mut c = ModeConfig::for_force(2.9);
+        c.impact_duration = 3e-3;
+        let mut m = ModeMachine::<f64>::new(&c, 1e-3).unwrap();
+        assert!(!m.in_impact());
+        m.update(0.1, 2.9);
+        assert!(!m.in_impact(), "free motion");
+        m.update(5.0, 2.9);
+        let mut phases = [false; 6];
+        phases[0] = m.in_impact();
+        for p in phases.iter_mut().skip(1) {
+            m.update(2.9, 2.9);
+            *p = m.in_impact();
+        }
+        assert_eq!(phases, [true, true, true, false, false, false]);
+        // Contact lost and found again: a new impact phase.
+        let mut lost = ModeConfig::for_force(2.9);
+        lost.impact_duration = 3e-3;
+        lost.loss_dwell = 0.0;
+        let mut m = ModeMachine::<f64>::new(&lost, 1e-3).unwrap();
+        m.update(5.0, 2.9);
+        m.update(5.0, 2.9);
+        assert_eq!(
+            m.update(0.0, 2.9),
+            Some((Mode::Transition, Cause::ContactLost))
+        );
+        assert!(!m.in_impact());
+        m.update(5.0, 2.9);
+        assert_eq!((m.in_impact(), m.ticks_in_contact()), (true, 0));
+        // None configured: never an impact phase.
+        let mut m = machine();
+        m.update(5.0, 2.9);
+        assert!(!m.in_impact());
     }
 
     #[test]
@@ -374,6 +517,19 @@ mod tests {
                 param: "settle_band"
             })
         );
+        for (name, set) in [
+            (
+                "settle_min_time",
+                (|c: &mut ModeConfig| c.settle_min_time = -1.0) as fn(&mut ModeConfig),
+            ),
+            ("impact_duration", |c: &mut ModeConfig| {
+                c.impact_duration = f64::INFINITY
+            }),
+        ] {
+            let mut c = ModeConfig::for_force(2.9);
+            set(&mut c);
+            assert_eq!(c.validate().unwrap_err().param(), name);
+        }
         let mut c = ModeConfig::for_force(2.9);
         c.loss_dwell = f64::NAN;
         assert_eq!(

@@ -18,6 +18,12 @@ pub struct ControllerState<T> {
     pub below: u32,
     /// Consecutive ticks with the force error inside the settle band.
     pub inside: u32,
+    /// Ticks in contact since the switch to Transition.
+    pub contact: u32,
+    /// The largest force sensed in the impact phase so far.
+    pub impact_force: T,
+    /// The impact push of the last tick in contact.
+    pub push: T,
     /// The delay lines of G_f, G_a, G_v and G_p, in that order.
     pub laws: [[T; LAW_LEN]; 4],
     /// The free-motion position reference (`None` before the first tick).
@@ -35,12 +41,15 @@ pub struct ControllerState<T> {
 impl<T: Float + Default> Controller<T> {
     /// The state now, to [`restore`](Self::restore) later.
     pub fn state(&self) -> ControllerState<T> {
-        let (below, inside) = self.machine.counters();
+        let (below, inside, contact) = self.machine.counters();
         let s = &self.states;
         ControllerState {
             mode: self.machine.mode(),
             below,
             inside,
+            contact,
+            impact_force: self.impact_force,
+            push: self.push,
             laws: [
                 *s.f.as_array(),
                 *s.a.as_array(),
@@ -59,7 +68,10 @@ impl<T: Float + Default> Controller<T> {
     /// accepted too (it is only numbers); the tick stays panic-free and a state that makes the
     /// command non-finite latches the fault as any divergence does.
     pub fn restore(&mut self, state: &ControllerState<T>) {
-        self.machine.restore(state.mode, state.below, state.inside);
+        self.machine
+            .restore(state.mode, state.below, state.inside, state.contact);
+        self.impact_force = state.impact_force;
+        self.push = state.push;
         let [f, a, v, p] = state.laws;
         self.states.f = LawState::from_array(f);
         self.states.a = LawState::from_array(a);

@@ -556,6 +556,10 @@ fn a_restored_state_continues_bit_for_bit() {
     for fb in Feedback::ALL {
         let mut config = ControllerConfig::paper(fb, F_D);
         config.post_contact_gain = 0.5;
+        // An impact phase too, so its counter and peak force are in the state mid-phase.
+        config.mode.impact_duration = 3e-3;
+        config.impact_gain = 1.5;
+        config.impact_release = 5e-3;
         let mut a = Controller::new(&config, &KIN, DT).unwrap();
         let force = |k: usize| match k {
             0..=20 => 0.0,
@@ -581,5 +585,127 @@ fn a_restored_state_continues_bit_for_bit() {
             saw[oa.mode.code() as usize] = true;
         }
         assert_eq!(saw, [true; 4], "{fb:?}: every mode visited");
+    }
+}
+
+fn impact_config(feedback: Feedback, ticks: f64, gain: f64) -> ControllerConfig {
+    let mut config = ControllerConfig::paper(feedback, F_D);
+    config.mode.impact_duration = ticks * DT;
+    config.impact_gain = gain;
+    config.impact_threshold = 1.0;
+    config.impact_release = 2.0 * DT;
+    config.command_min = -200.0;
+    config.command_max = 200.0;
+    config
+}
+
+#[test]
+fn impact_phase_adds_a_push_on_the_peak_force_then_releases_it() {
+    for fb in Feedback::ALL {
+        let with = impact_config(fb, 3.0, 2.0);
+        let without = ControllerConfig {
+            impact_gain: 0.0,
+            ..with
+        };
+        let mut a = Controller::new(&with, &KIN, DT).unwrap();
+        let mut b = Controller::new(&without, &KIN, DT).unwrap();
+        let free = m(0.0, 0.3, 0.0, 0.0);
+        for _ in 0..20 {
+            a.update(&free, F_D);
+            b.update(&free, F_D);
+        }
+        // The impact: the force rises over two samples and falls on the third, then rests.
+        let forces = [1.5, 4.0, 3.0, 3.0, 3.0, 3.0];
+        let decay = (-0.5f64).exp();
+        let pushes = [
+            1.0,
+            6.0,
+            6.0,
+            6.0 * decay,
+            6.0 * decay * decay,
+            6.0 * decay.powi(3),
+        ];
+        for (k, f) in forces.into_iter().enumerate() {
+            let r = m(0.01, 0.03 * k as f64, 0.0, f);
+            let (oa, ob) = (a.update(&r, F_D), b.update(&r, F_D));
+            assert_eq!(oa.mode, Mode::Transition);
+            assert_eq!(oa.event.is_some(), k == 0, "{fb:?}: the contact event only");
+            let t = oa.terms;
+            let sum = t.u_f + t.u_p + t.u_v + t.u_a;
+            assert!(
+                (sum - t.unsaturated).abs() < 1e-9,
+                "{fb:?}: the terms sum to the command"
+            );
+            // The push rides on the same laws: the difference is the push alone.
+            assert!(
+                (oa.command - ob.command - pushes[k]).abs() < 1e-9,
+                "{fb:?} tick {k}: {} - {} against {}",
+                oa.command,
+                ob.command,
+                pushes[k]
+            );
+        }
+        // A push fills the command up to its upper limit and no further.
+        let mut c = Controller::new(&impact_config(fb, 2.0, 1000.0), &KIN, DT).unwrap();
+        c.update(&free, F_D);
+        let out = c.update(&m(0.0, 0.3, 0.0, 5.0), F_D);
+        let u = out.terms.unsaturated;
+        assert!(u <= 200.0 && u > 200.0 - 1e-9, "{fb:?}: {u}");
+        assert_eq!(out.command, u);
+    }
+}
+
+#[test]
+fn without_an_impact_phase_the_push_changes_nothing() {
+    // The impact gains alone (no impact_duration) leave every tick bit for bit as the paper's.
+    for fb in Feedback::ALL {
+        let off = impact_config(fb, 0.0, 3.0);
+        let plain = ControllerConfig {
+            impact_gain: 0.0,
+            impact_threshold: 0.0,
+            impact_release: 0.0,
+            ..off
+        };
+        let mut a = Controller::new(&plain, &KIN, DT).unwrap();
+        let mut b = Controller::new(&off, &KIN, DT).unwrap();
+        for k in 0..200 {
+            let f = if k < 30 {
+                0.0
+            } else {
+                F_D * (1.0 + 0.3 * ((k as f64) * 0.7).sin())
+            };
+            let r = m(1e-4 * k as f64, 0.2, -1.0, f);
+            let (oa, ob) = (a.update(&r, F_D), b.update(&r, F_D));
+            assert_eq!(
+                oa.command.to_bits(),
+                ob.command.to_bits(),
+                "{fb:?} tick {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn impact_settings_are_validated_by_name() {
+    for (name, set) in [
+        (
+            "impact_gain",
+            (|c: &mut ControllerConfig| c.impact_gain = f64::NAN) as fn(&mut ControllerConfig),
+        ),
+        ("impact_threshold", |c: &mut ControllerConfig| {
+            c.impact_threshold = f64::INFINITY
+        }),
+        ("impact_release", |c: &mut ControllerConfig| {
+            c.impact_release = -1.0
+        }),
+    ] {
+        let mut config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+        set(&mut config);
+        assert_eq!(
+            Controller::<f64>::new(&config, &KIN, DT)
+                .unwrap_err()
+                .param(),
+            name
+        );
     }
 }
