@@ -234,8 +234,20 @@ pub fn save(s: &ControllerState<f64>) -> SavedState {
 }
 
 pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>> {
-    let (mode, below, inside, laws, theta_ref, last_command, last_u_f, tick, fault, contact, impact_force, push) =
-        saved;
+    let (
+        mode,
+        below,
+        inside,
+        laws,
+        theta_ref,
+        last_command,
+        last_u_f,
+        tick,
+        fault,
+        contact,
+        impact_force,
+        push,
+    ) = saved;
     let mut l = [[0.0; 3]; 4];
     if laws.len() != 12 {
         return Err(bad_state(py, format!("{} law states, need 12", laws.len())));
