@@ -189,6 +189,12 @@ class Scenario:
     """Sensed force below which an impact gets no push. Unit: sensed units. Range: finite."""
     impact_release: float
     """Time constant of the push's release after the impact phase (0: at once). Unit: s. Range: >= 0."""
+    gain_window: float
+    """Window after contact of the force-loop gain estimate that G_f is divided by (0: none). Unit: s. Range: >= 0."""
+    loop_gain: float
+    """Nominal force-loop gain k_s k_amp / l of the estimate (0: none). Unit: sensed units per command unit. Range: >= 0."""
+    loop_momentum: float
+    """Nominal tip momentum per tachometer unit k_s m l / k_t of the estimate. Unit: sensed units s per tachometer unit. Range: finite."""
     sensor_range_position: float
     """Largest valid |position| reading; beyond it the controller faults. Unit: rad. Range: > 0."""
     sensor_range_velocity: float

@@ -192,8 +192,7 @@ fn bad_state(py: Python<'_>, what: String) -> PyErr {
 /// The saved fault event: (tick, from code, to code, cause name).
 type FaultState = (u64, u8, u8, String);
 /// The pickled state: mode code, dwell counters, the law delay lines (G_f, G_a, G_v, G_p, three
-/// each), theta_ref, last command, last force-law output, tick, fault, ticks since contact, the
-/// impact phase's peak force and push.
+/// each), theta_ref, last command, last force-law output, tick, fault, and the contact's state.
 pub type SavedState = (
     u8,
     u32,
@@ -204,10 +203,11 @@ pub type SavedState = (
     f64,
     u64,
     Option<FaultState>,
-    u32,
-    f64,
-    f64,
+    ContactState,
 );
+/// The saved state of the contact: ticks since contact, the impact phase's peak force and push,
+/// the loop-gain estimate's sums and factor.
+type ContactState = (u32, f64, f64, f64, f64, f64);
 
 pub fn save(s: &ControllerState<f64>) -> SavedState {
     (
@@ -227,9 +227,14 @@ pub fn save(s: &ControllerState<f64>) -> SavedState {
                 e.cause.name().to_string(),
             )
         }),
-        s.contact,
-        s.impact_force,
-        s.push,
+        (
+            s.contact,
+            s.impact_force,
+            s.push,
+            s.gain[0],
+            s.gain[1],
+            s.gain[2],
+        ),
     )
 }
 
@@ -244,9 +249,7 @@ pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>>
         last_u_f,
         tick,
         fault,
-        contact,
-        impact_force,
-        push,
+        (contact, impact_force, push, sum_f, sum_u, scale),
     ) = saved;
     let mut l = [[0.0; 3]; 4];
     if laws.len() != 12 {
@@ -272,6 +275,7 @@ pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>>
         contact,
         impact_force,
         push,
+        gain: [sum_f, sum_u, scale],
         laws: l,
         theta_ref,
         last_command,

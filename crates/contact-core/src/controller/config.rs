@@ -103,6 +103,16 @@ pub struct ControllerConfig {
     pub impact_threshold: f64,
     /// Time constant of the push's release after the impact phase, s (0: released at once).
     pub impact_release: f64,
+    /// Window after contact over which the force loop's gain is estimated, s; at its end G_f
+    /// is divided by the estimate over `loop_gain` (0, or `loop_gain` 0: no estimate, the
+    /// paper).
+    pub gain_window: f64,
+    /// The nominal force-loop gain `k_s k_amp / l`: sensed force per command unit at rest on
+    /// any surface (0: no estimate).
+    pub loop_gain: f64,
+    /// The nominal tip momentum per tachometer unit, in sensed impulse: `k_s m l / k_t`
+    /// (sensed force x s per tachometer unit), the momentum balance's correction.
+    pub loop_momentum: f64,
 }
 
 /// The valid range of each sensor reading, in the sensor's units: a reading `r` is valid when
@@ -169,6 +179,9 @@ impl ControllerConfig {
             impact_gain: 0.0,
             impact_threshold: 0.0,
             impact_release: 0.0,
+            gain_window: 0.0,
+            loop_gain: 0.0,
+            loop_momentum: 0.0,
         }
     }
 
@@ -210,6 +223,9 @@ impl ControllerConfig {
         check::finite("impact_gain", self.impact_gain)?;
         check::finite("impact_threshold", self.impact_threshold)?;
         check::non_negative("impact_release", self.impact_release)?;
+        check::non_negative("gain_window", self.gain_window)?;
+        check::non_negative("loop_gain", self.loop_gain)?;
+        check::finite("loop_momentum", self.loop_momentum)?;
         Ok(())
     }
 }

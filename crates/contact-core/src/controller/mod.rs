@@ -68,6 +68,18 @@ pub struct Controller<T> {
     impact_force: T,
     /// The impact push of the last tick in contact.
     push: T,
+    /// Ticks of the loop-gain estimate after contact (`gain_window`; 0: none).
+    gain_ticks: u32,
+    /// The nominal force-loop gain `k_s k_amp / l` (`loop_gain`).
+    loop_gain: T,
+    /// The tip's momentum per tachometer unit, in sensed impulse (`loop_momentum`).
+    loop_momentum: T,
+    /// Sums over the window: sensed force, and the command applied over each period.
+    sum_f: T,
+    sum_u: T,
+    /// The force law's factor from the estimate: nominal over estimated loop gain (1 before
+    /// an estimate).
+    gain_scale: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -158,6 +170,16 @@ impl<T: Float + Default> Controller<T> {
             )?,
             impact_force: T::zero(),
             push: T::zero(),
+            gain_ticks: if config.loop_gain > 0.0 {
+                libm::round(config.gain_window / dt).min(u32::MAX as f64) as u32
+            } else {
+                0
+            },
+            loop_gain: to_t("loop_gain", config.loop_gain)?,
+            loop_momentum: to_t("loop_momentum", config.loop_momentum)?,
+            sum_f: T::zero(),
+            sum_u: T::zero(),
+            gain_scale: T::one(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -176,6 +198,12 @@ impl<T: Float + Default> Controller<T> {
     /// The designed discrete laws.
     pub fn laws(&self) -> &DiscreteLaws<T> {
         &self.laws
+    }
+
+    /// G_f's factor from the loop-gain estimate (nominal over estimated gain; 1 before an
+    /// estimate or without one).
+    pub fn loop_gain_factor(&self) -> T {
+        self.gain_scale
     }
 
     /// Ticks run since construction or reset.
@@ -201,6 +229,9 @@ impl<T: Float + Default> Controller<T> {
         self.force_scale = T::one();
         self.impact_force = T::zero();
         self.push = T::zero();
+        self.sum_f = T::zero();
+        self.sum_u = T::zero();
+        self.gain_scale = T::one();
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
@@ -278,9 +309,9 @@ impl<T: Float + Default> Controller<T> {
     fn switched(&mut self, m: &Measurement<T>, f_d: T, from: Mode, cause: Cause) -> Output<T> {
         let mode = self.machine.mode();
         self.force_scale = if mode == Mode::PostContact {
-            self.post_contact_gain
+            self.post_contact_gain * self.gain_scale
         } else {
-            T::one()
+            self.gain_scale
         };
         let event = ModeEvent {
             tick: self.tick,
@@ -307,6 +338,9 @@ impl<T: Float + Default> Controller<T> {
             self.reconnect_feedback();
         }
         let theta_ref = self.advance_reference(sw, entered_free, m.position);
+        // The loop-gain estimate may rescale G_f on this tick, before its error is formed.
+        let estimated = sw.k1 && self.gain_ticks > 0 && self.estimate_gain(m);
+        let switched = event.is_some() || estimated;
         let input = self.errors(sw, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
@@ -322,7 +356,7 @@ impl<T: Float + Default> Controller<T> {
         let (g_f, u_f) = if sw.k1 {
             if self.impact_on {
                 let push = self.impact_push(m.force);
-                let g_f = self.force_law(&input, u_fb, push, event.is_some());
+                let g_f = self.force_law(&input, u_fb, push, switched);
                 // The push fills the command up to its upper limit, never beyond: the demand
                 // stays within the actuator's range.
                 let room = self.command_max - (g_f + u_fb);
@@ -333,7 +367,7 @@ impl<T: Float + Default> Controller<T> {
                 };
                 (g_f, g_f + push)
             } else {
-                let g_f = self.force_law(&input, u_fb, T::zero(), event.is_some());
+                let g_f = self.force_law(&input, u_fb, T::zero(), switched);
                 (g_f, g_f)
             }
         } else {
@@ -468,6 +502,67 @@ impl<T: Float + Default> Controller<T> {
             self.push = self.push * self.impact_decay;
         }
         self.push
+    }
+
+    /// The force-loop gain over the first `gain_window` after contact: accumulates the sensed
+    /// force and the applied command on each tick of the window, and on its last tick sets
+    /// G_f's factor to the nominal over the estimated gain (true when it did: G_f then takes
+    /// the new factor bumplessly).
+    ///
+    /// The estimate is the tip's momentum balance, exact on any surface whatever its
+    /// stiffness: integrating eq. (1) over the window, `∫ f_e dt = ∫ tau_a / l dt +
+    /// m (v_a - v_b)` (tip mass `m`, tip speed `v_a` at contact and `v_b` at the window's end),
+    /// and with eq. (3)'s `f_f = k_s f_e` and `tau_a = k_amp u`,
+    /// `∫ f_f dt - k_s m (v_a - v_b) = (k_s k_amp / l) ∫ u dt`. The factor `k_s k_amp / l`
+    /// sets the speed of the force loop (eq. (20)'s coefficients scale with it), so G_f
+    /// divided by it runs at its nominal speed on every rig. The approach speed is the
+    /// reference the free motion held; the momentum term uses the nominal `k_s m l / k_t`
+    /// (`loop_momentum`). The factor stays within [1/2, 2]; an estimate with no drive or
+    /// impulse leaves it at 1.
+    #[inline(always)]
+    fn estimate_gain(&mut self, m: &Measurement<T>) -> bool {
+        let k = self.machine.ticks_in_contact();
+        if k >= self.gain_ticks {
+            return false;
+        }
+        if k == 0 {
+            self.sum_f = T::zero();
+            self.sum_u = T::zero();
+        }
+        self.sum_f = self.sum_f + m.force;
+        self.sum_u = self.sum_u + self.last_command;
+        if k + 1 < self.gain_ticks {
+            return false;
+        }
+        self.finish_estimate(m.velocity);
+        true
+    }
+
+    /// The last tick of the estimate's window, out of line: once per contact.
+    #[cold]
+    #[inline(never)]
+    fn finish_estimate(&mut self, velocity: T) {
+        let impulse = self.sum_f * self.dt - self.loop_momentum * (self.velocity_ref - velocity);
+        let drive = self.sum_u * self.dt * self.loop_gain;
+        let two = T::one() + T::one();
+        let half = T::one() / two;
+        self.gain_scale = if impulse > T::zero() && drive > T::zero() {
+            let r = drive / impulse;
+            if r > two {
+                two
+            } else if r < half {
+                half
+            } else {
+                r
+            }
+        } else {
+            T::one()
+        };
+        self.force_scale = if self.machine.mode() == Mode::PostContact {
+            self.post_contact_gain * self.gain_scale
+        } else {
+            self.gain_scale
+        };
     }
 
     /// G_p (K2), bumpless on entering free motion: the reference shifts so the position law

@@ -24,6 +24,8 @@ pub struct ControllerState<T> {
     pub impact_force: T,
     /// The impact push of the last tick in contact.
     pub push: T,
+    /// The loop-gain estimate's sums (sensed force, applied command) and its factor on G_f.
+    pub gain: [T; 3],
     /// The delay lines of G_f, G_a, G_v and G_p, in that order.
     pub laws: [[T; LAW_LEN]; 4],
     /// The free-motion position reference (`None` before the first tick).
@@ -50,6 +52,7 @@ impl<T: Float + Default> Controller<T> {
             contact,
             impact_force: self.impact_force,
             push: self.push,
+            gain: [self.sum_f, self.sum_u, self.gain_scale],
             laws: [
                 *s.f.as_array(),
                 *s.a.as_array(),
@@ -72,6 +75,7 @@ impl<T: Float + Default> Controller<T> {
             .restore(state.mode, state.below, state.inside, state.contact);
         self.impact_force = state.impact_force;
         self.push = state.push;
+        [self.sum_f, self.sum_u, self.gain_scale] = state.gain;
         let [f, a, v, p] = state.laws;
         self.states.f = LawState::from_array(f);
         self.states.a = LawState::from_array(a);
@@ -82,11 +86,12 @@ impl<T: Float + Default> Controller<T> {
         self.last_u_f = state.last_u_f;
         self.tick = state.tick;
         self.fault = state.fault;
-        // Set on each switch: the post-contact gain in post-contact, else 1.
+        // Set on each switch: the post-contact gain in post-contact, else 1, times the
+        // loop-gain estimate's factor.
         self.force_scale = if state.mode == Mode::PostContact {
-            self.post_contact_gain
+            self.post_contact_gain * self.gain_scale
         } else {
-            T::one()
+            self.gain_scale
         };
     }
 }

@@ -560,6 +560,9 @@ fn a_restored_state_continues_bit_for_bit() {
         config.mode.impact_duration = 3e-3;
         config.impact_gain = 1.5;
         config.impact_release = 5e-3;
+        config.gain_window = 30e-3;
+        config.loop_gain = 0.3;
+        config.loop_momentum = 0.01;
         let mut a = Controller::new(&config, &KIN, DT).unwrap();
         let force = |k: usize| match k {
             0..=20 => 0.0,
@@ -697,6 +700,86 @@ fn impact_settings_are_validated_by_name() {
         }),
         ("impact_release", |c: &mut ControllerConfig| {
             c.impact_release = -1.0
+        }),
+    ] {
+        let mut config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+        set(&mut config);
+        assert_eq!(
+            Controller::<f64>::new(&config, &KIN, DT)
+                .unwrap_err()
+                .param(),
+            name
+        );
+    }
+}
+
+fn estimating(window_ticks: f64, loop_gain: f64, momentum: f64) -> ControllerConfig {
+    let mut config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    config.gain_window = window_ticks * DT;
+    config.loop_gain = loop_gain;
+    config.loop_momentum = momentum;
+    config
+}
+
+/// Ticks of free motion, then contact with a force that answers the applied command at rest
+/// with the gain `p` (`f_k = p u_(k-1)`) and the tip stopped; the factor after `ticks`.
+fn factor_on_a_rig(config: &ControllerConfig, p: f64, ticks: usize) -> (f64, Vec<f64>) {
+    let mut c = Controller::new(config, &KIN, DT).unwrap();
+    let v_ref = 0.195 / KIN.link_length;
+    let mut u = 0.0;
+    for _ in 0..30 {
+        u = c.update(&m(0.0, v_ref, 0.0, 0.0), F_D).command;
+    }
+    let mut factors = vec![];
+    for _ in 0..ticks {
+        let f = (p * u).max(0.5);
+        u = c.update(&m(0.0, 0.0, 0.0, f), F_D).command;
+        factors.push(c.loop_gain_factor());
+    }
+    (c.loop_gain_factor(), factors)
+}
+
+#[test]
+fn loop_gain_estimate_is_the_momentum_balance_over_the_window() {
+    // No momentum term: the factor is the nominal gain over the force per applied command.
+    for p in [0.6, 1.0, 1.5] {
+        let (factor, factors) = factor_on_a_rig(&estimating(10.0, 1.0, 0.0), p, 30);
+        // The force answers max(p u, 0.5), so the estimate is near 1/p, not exact.
+        assert!((factor * p - 1.0).abs() < 0.25, "p {p}: factor {factor}");
+        // 1 until the window's last tick, then held.
+        assert!(factors[..9].iter().all(|&x| x == 1.0), "{factors:?}");
+        assert!(factors[9..].iter().all(|&x| x == factor), "{factors:?}");
+    }
+    // The momentum term takes the tip's lost approach momentum off the sensed impulse: with
+    // it, a larger momentum per tachometer unit means less impulse from the command, a
+    // smaller estimated gain and a larger factor.
+    let (plain, _) = factor_on_a_rig(&estimating(10.0, 1.0, 0.0), 1.0, 12);
+    let (with, _) = factor_on_a_rig(&estimating(10.0, 1.0, 0.001), 1.0, 12);
+    assert!(with > plain, "{with} {plain}");
+}
+
+#[test]
+fn loop_gain_factor_stays_within_a_factor_of_two() {
+    let (low, _) = factor_on_a_rig(&estimating(5.0, 1.0, 0.0), 10.0, 6);
+    let (high, _) = factor_on_a_rig(&estimating(5.0, 1.0, 0.0), 0.01, 6);
+    assert_eq!((low, high), (0.5, 2.0));
+    // No estimate configured: 1, and every tick as without the fields.
+    let (none, _) = factor_on_a_rig(&estimating(0.0, 1.0, 0.3), 3.0, 20);
+    assert_eq!(none, 1.0);
+}
+
+#[test]
+fn loop_gain_settings_are_validated_by_name() {
+    for (name, set) in [
+        (
+            "gain_window",
+            (|c: &mut ControllerConfig| c.gain_window = -1.0) as fn(&mut ControllerConfig),
+        ),
+        ("loop_gain", |c: &mut ControllerConfig| {
+            c.loop_gain = f64::NAN
+        }),
+        ("loop_momentum", |c: &mut ControllerConfig| {
+            c.loop_momentum = f64::INFINITY
         }),
     ] {
         let mut config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
