@@ -41,5 +41,5 @@ export MPLBACKEND=Agg
 "$py" examples/python/sweep_gains.py --out docs/figures/sweep_gains.png
 "$py" examples/python/stability_map_dask.py --out "$data/dask"
 cp "$data/dask/stability_map_dask.png" docs/figures/stability_map_dask.png
-"$py" scripts/design_search.py figures
+"$py" -m contact_rs.design figures
 "$py" scripts/contact_bound.py figures

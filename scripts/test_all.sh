@@ -82,8 +82,8 @@ bash scripts/embedded.sh
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
-step "docs/robust-law.md tables current (scripts/design_search.py evaluate --check)"
-.venv/bin/python scripts/design_search.py evaluate --check
+step "docs/robust-law.md tables current (python -m contact_rs.design evaluate --check)"
+.venv/bin/python -m contact_rs.design evaluate --check
 
 step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
 .venv/bin/python scripts/contact_bound.py --check

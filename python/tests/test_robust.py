@@ -1,17 +1,26 @@
 """`Scenario.robust`: the robust law of docs/robust-law.md, the same controller on every surface,
 its fields settable as on any scenario, and its headline figures (pinned; the document's tables
-come from scripts/design_search.py, whose evaluation these tests reuse)."""
+come from contact_rs.design, whose evaluation these tests reuse)."""
 
 from __future__ import annotations
 
 import math
 import struct
 from pathlib import Path
-from types import ModuleType
 
 import contact_rs as cr
 import numpy as np
 import pytest
+from contact_rs.design import (
+    candidates,
+    constraints,
+    laws,
+    montecarlo,
+    search,
+    stability_map,
+    sweeps,
+    timing,
+)
 
 SURFACES = ("sponge", "cardboard", "steel")
 CONTROLLER = (
@@ -77,36 +86,38 @@ def test_the_paper_surfaces_settle_without_a_bounce() -> None:
     assert np.all(c["settling_time"] <= 0.150 + 1e-9), c["settling_time"]
 
 
-def test_the_pulse_is_halved_against_velocity_feedback(design: ModuleType) -> None:
-    for env in design.PULSE_SURFACES:
-        robust = cr.simulate(design.with_pulse(cr.Scenario.robust(env)))
-        velocity = cr.simulate(design.with_pulse(cr.Scenario.paper(env, "velocity")))
-        assert design.pulse_deviation(robust) <= 0.5 * design.pulse_deviation(velocity), env
+def test_the_pulse_is_halved_against_velocity_feedback() -> None:
+    for env in constraints.PULSE_SURFACES:
+        robust = cr.simulate(constraints.with_pulse(cr.Scenario.robust(env)))
+        velocity = cr.simulate(constraints.with_pulse(cr.Scenario.paper(env, "velocity")))
+        assert constraints.pulse_deviation(robust) <= 0.5 * constraints.pulse_deviation(velocity), (
+            env
+        )
 
 
-def test_every_constraint_holds_on_the_nominal_rig(design: ModuleType) -> None:
-    ref = design.velocity_reference()
+def test_every_constraint_holds_on_the_nominal_rig() -> None:
+    ref = constraints.velocity_reference()
     s = cr.Scenario.robust("steel")
-    figs = design.evaluate_constraints(s, design.one(s))[0]
+    figs = constraints.evaluate_constraints(s, sweeps.one(s))[0]
     assert figs.failed(ref) == []
     assert figs.violation(ref) == 0.0
 
 
-def test_the_monte_carlo_headline_on_steel(design: ModuleType) -> None:
+def test_the_monte_carlo_headline_on_steel() -> None:
     # The draws of docs/robust-law.md's Monte Carlo table on steel (seed 2002, noise on).
-    draws = design.mc_draws("steel", design.SEED + 2)
+    draws = montecarlo.mc_draws("steel", montecarlo.SEED + 2)
     assert len(draws) == 200
-    figs = [design.draw_figures_of_merit(d) for d in draws]
+    figs = [montecarlo.draw_figures_of_merit(d) for d in draws]
     ok = sum(f.verdict["steel"] == "settled" and f.bounces["steel"] == 0 for f in figs)
     assert ok == MC_STEEL_SETTLED_WITHOUT_BOUNCE
 
 
-def test_the_map_headline_and_stable_linear_loops(design: ModuleType) -> None:
-    confs = design.configurations()
-    points = design.map_points(confs["robust"])
+def test_the_map_headline_and_stable_linear_loops() -> None:
+    confs = laws.configurations()
+    points = stability_map.map_points(confs["robust"])
     assert len(points) == 153
-    robust = design.evaluate_map(confs["robust"], design.one(confs["robust"]), points)
-    eq24 = design.evaluate_map(confs["eq. (24)"], design.one(confs["eq. (24)"]), points)
+    robust = stability_map.evaluate_map(confs["robust"], sweeps.one(confs["robust"]), points)
+    eq24 = stability_map.evaluate_map(confs["eq. (24)"], sweeps.one(confs["eq. (24)"]), points)
     assert int(robust.score[0]) == MAP_SETTLED_WITHOUT_BOUNCE
     assert int(eq24.score[0]) == EQ24_MAP_SETTLED_WITHOUT_BOUNCE
     assert (robust.radius < 1.0).all()
@@ -144,10 +155,8 @@ def test_a_robust_run_replays_from_its_recording(tmp_path: Path) -> None:
     assert cr.simulate(back.scenario).force.tobytes() == recorded.force.tobytes()
 
 
-def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(
-    design: ModuleType,
-) -> None:
-    c = design.ANCHOR
+def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map() -> None:
+    c = candidates.ANCHOR
 
     def scored(
         violation: float,
@@ -157,7 +166,7 @@ def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(
         timely: tuple[int, int, int] = (0, 0, 0),
         timing_slack: float = 0.0,
     ):
-        return design.Scored(c, violation, 0.0, ok, timely, 24, score, stable, timing_slack)
+        return search.Scored(c, violation, 0.0, ok, timely, 24, score, stable, timing_slack)
 
     robust = scored(0.0, (24, 24, 23), 70)
     fragile = scored(0.0, (24, 24, 12), 90, timely=(24, 24, 12))
@@ -170,60 +179,58 @@ def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map(
     timely = scored(0.0, (24, 23, 24), 50, timely=(1, 10, 10))
     ranked = sorted(
         [fragile, infeasible, unstable, robust, better_map, with_margin, timely],
-        key=design.Scored.key,
+        key=search.Scored.key,
         reverse=True,
     )
     assert ranked == [timely, with_margin, better_map, robust, fragile, infeasible, unstable]
     # A bounce-free draw more on the worst surface outranks any timing.
-    assert design.Scored.key(scored(0.0, (24, 24, 24), 40)) > design.Scored.key(timely)
+    assert search.Scored.key(scored(0.0, (24, 24, 24), 40)) > search.Scored.key(timely)
     # The timing counts every surface's draws together: more draws in time on steel outrank one
     # more on the sponge.
     sponge = scored(0.0, (24, 24, 24), 50, timely=(2, 10, 10))
     steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 12))
-    assert design.Scored.key(steel) > design.Scored.key(sponge)
+    assert search.Scored.key(steel) > search.Scored.key(sponge)
 
 
-def test_a_draw_meets_every_limit_only_in_time(design: ModuleType) -> None:
-    ref = design.velocity_reference()
+def test_a_draw_meets_every_limit_only_in_time() -> None:
+    ref = constraints.velocity_reference()
     s = cr.Scenario.robust("steel")
-    f = design.evaluate_constraints(s, design.one(s))[0]
-    assert all(f.meets(e, ref) for e in design.SURFACES)
+    f = constraints.evaluate_constraints(s, sweeps.one(s))[0]
+    assert all(f.meets(e, ref) for e in constraints.SURFACES)
     assert f.timing_slack() == pytest.approx(
         min(
-            [1 - f.settle[e] / design.SETTLE_MAX for e in design.SURFACES]
-            + [1 - f.post[e] / design.POST_MAX for e in design.SURFACES]
+            [1 - f.settle[e] / constraints.SETTLE_MAX for e in constraints.SURFACES]
+            + [1 - f.post[e] / constraints.POST_MAX for e in constraints.SURFACES]
         )
     )
-    f.post["steel"] = design.POST_MAX + 1e-3
+    f.post["steel"] = constraints.POST_MAX + 1e-3
     assert not f.meets("steel", ref) and f.meets("cardboard", ref)
     f.post["steel"], f.pulse["steel"] = 0.05, 10.0
     assert not f.meets("steel", ref)
-    f.pulse["steel"], f.settle["sponge"] = 0.0, design.SETTLE_MAX + 1e-3
+    f.pulse["steel"], f.settle["sponge"] = 0.0, constraints.SETTLE_MAX + 1e-3
     assert f.meets("steel", ref) and not f.meets("sponge", ref)
     assert f.timing_slack() < 0
 
 
-def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors(
-    design: ModuleType,
-) -> None:
-    lo, hi = 1 - design.MC_SPREAD, 1 + design.MC_SPREAD
-    assert design.spread_above(lo * lo) == pytest.approx(1.0)
-    assert design.spread_above(hi * hi) == pytest.approx(0.0, abs=1e-9)
+def test_the_spread_of_the_force_loop_gain_is_the_product_of_two_uniform_factors() -> None:
+    lo, hi = 1 - montecarlo.MC_SPREAD, 1 + montecarlo.MC_SPREAD
+    assert timing.spread_above(lo * lo) == pytest.approx(1.0)
+    assert timing.spread_above(hi * hi) == pytest.approx(0.0, abs=1e-9)
     rng = np.random.default_rng(7)
     p = rng.uniform(lo, hi, 200_000) * rng.uniform(lo, hi, 200_000)
     for q in (0.6, 0.95, 1.0, 1.3):
-        assert design.spread_above(q) == pytest.approx(float((p >= q).mean()), abs=5e-3)
+        assert timing.spread_above(q) == pytest.approx(float((p >= q).mean()), abs=5e-3)
     nominal = cr.Scenario.robust("steel")
     draw = nominal.replace(
         amplifier_gain=nominal.amplifier_gain * 0.8, force_gain=nominal.force_gain * 1.25
     )
-    assert design.loop_factor(draw, nominal) == pytest.approx(1.0)
+    assert timing.loop_factor(draw, nominal) == pytest.approx(1.0)
 
 
-def test_a_bounce_costs_more_the_longer_the_tip_is_off(design: ModuleType) -> None:
-    ref = design.velocity_reference()
+def test_a_bounce_costs_more_the_longer_the_tip_is_off() -> None:
+    ref = constraints.velocity_reference()
     s = cr.Scenario.robust("steel")
-    f = design.evaluate_constraints(s, design.one(s))[0]
+    f = constraints.evaluate_constraints(s, sweeps.one(s))[0]
     f.bounces["steel"], f.time_out["steel"] = 1, 0.002
     short = f.violation(ref)
     f.time_out["steel"] = 0.004

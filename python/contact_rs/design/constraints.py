@@ -1,0 +1,214 @@
+"""The constraints of the design on the rig's surfaces (docs/robust-law.md, "Objective and
+constraints"), each a function of a traced ``sweep`` row: the settling, the switch to
+post-contact, the contact oscillation, the Fig. 10 pulse and the command range.
+
+:class:`FiguresOfMerit` holds one candidate's figures; :func:`evaluate_constraints` fills them
+for every candidate of a grid, and :func:`velocity_reference` gives velocity feedback only
+(Figs. 5 and 9), the reference of the ratio constraints.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import contact_rs as cr
+
+from .sweeps import Grid, run_sweep
+
+SURFACES = ("sponge", "cardboard", "steel")
+PULSE_SURFACES = ("sponge", "steel")
+F_D = 2.9
+
+# Constraints (docs/robust-law.md, "Objective and constraints").
+SETTLE_MAX = 0.150  # s after first contact, within +-5 % of f_d, no bounce
+POST_MAX = 0.100  # s from first contact to the switch to post-contact
+PULSE_RATIO = 0.5  # pulse deviation against velocity feedback only
+OSC_RATIO = 0.5  # contact oscillation rms against velocity feedback only
+COMMAND_LIMIT = 20.0  # the amplifier's command range, +-; the preset clamps to it
+OSC_SPAN, OSC_WINDOW = 0.3, 20  # s after first contact; samples of the moving mean
+PULSE_START, PULSE_LEN, PULSE_AFTER = 1.0, 0.05, 0.1
+BOUNCE_SCALE = 0.005  # s off the surface that a bounce adds 1 to the violation for
+
+
+def osc_rms(run: cr.Run) -> float:
+    """RMS of f_f about its 20 ms moving mean over the first 0.3 s of contact: the contact
+    oscillation (bounces and ringing), not the slow rise to f_d."""
+    fc = run.metrics["first_contact"]
+    if fc is None:
+        return math.inf
+    dt = float(run.t[1] - run.t[0])
+    i0 = int(round(fc / dt))
+    f = run.force[i0 : i0 + int(round(OSC_SPAN / dt))]
+    w = OSC_WINDOW
+    mean = np.convolve(
+        np.pad(f, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid"
+    )
+    return float(np.sqrt(np.mean((f - mean) ** 2)))
+
+
+def grip(run: cr.Run) -> float:
+    """The least force from the first peak after first contact to 100 ms after contact, over
+    f_d: how near the tip comes to leaving the surface (0: it does)."""
+    fc = run.metrics["first_contact"]
+    if fc is None:
+        return 0.0
+    dt = float(run.t[1] - run.t[0])
+    f = run.force[int(round(fc / dt)) : int(round((fc + 0.1) / dt))]
+    rising = np.flatnonzero(np.diff(f) < 0)
+    return float(f[rising[0] :].min() / F_D) if len(rising) else 1.0
+
+
+def post_time(run: cr.Run) -> float:
+    """Time from first contact to the switch to post-contact (inf: none)."""
+    fc = run.metrics["first_contact"]
+    t = [e["t"] for e in run.events if e["to"] == "post_contact"]
+    return t[0] - fc if t and fc is not None else math.inf
+
+
+def pulse_deviation(run: cr.Run) -> float:
+    """The peak `|f_f - f_d|` from the pulse's start to `PULSE_AFTER` after its end."""
+    w = (run.t >= PULSE_START) & (run.t < PULSE_START + PULSE_LEN + PULSE_AFTER)
+    return float(np.abs(run.force[w] - F_D).max())
+
+
+def peak_command(run: cr.Run) -> float:
+    """The largest `|command|` of the run (the four control terms summed)."""
+    return float(np.abs(run.u_f + run.u_p + run.u_v + run.u_a).max())
+
+
+def with_pulse(s: cr.Scenario) -> cr.Scenario:
+    """`s` with the Fig. 10 pulse: +f_d for `PULSE_LEN` at `PULSE_START`."""
+    return s.replace(
+        duration=PULSE_START + 0.5,
+        pulse_start=PULSE_START,
+        pulse_duration=PULSE_LEN,
+        pulse_amplitude=F_D,
+    )
+
+
+@dataclass
+class FiguresOfMerit:
+    """The constrained figures of merit of one candidate."""
+
+    settle: dict[str, float] = field(default_factory=dict)
+    bounces: dict[str, int] = field(default_factory=dict)
+    time_out: dict[str, float] = field(default_factory=dict)  # s out of contact after first contact
+    grip: dict[str, float] = field(default_factory=dict)  # least force after the impact peak / f_d
+    verdict: dict[str, str] = field(default_factory=dict)
+    post: dict[str, float] = field(default_factory=dict)
+    osc: dict[str, float] = field(default_factory=dict)
+    pulse: dict[str, float] = field(default_factory=dict)
+    command: float = 0.0
+
+    def failed(self, ref: FiguresOfMerit) -> list[str]:
+        """The constraints that do not hold, by name."""
+        out = []
+        for e in SURFACES:
+            if self.bounces[e] or self.verdict[e] != "settled" or self.settle[e] > SETTLE_MAX:
+                out.append(f"{e} settle {self.settle[e]:.3f} s, {self.bounces[e]} bounces")
+            if self.post[e] > POST_MAX:
+                out.append(f"{e} post {self.post[e]:.3f} s")
+        for e in ("cardboard", "steel"):
+            if self.osc[e] > OSC_RATIO * ref.osc[e]:
+                out.append(f"{e} oscillation rms {self.osc[e]:.3f} N")
+        for e in PULSE_SURFACES:
+            if self.pulse[e] > PULSE_RATIO * ref.pulse[e]:
+                out.append(f"{e} pulse deviation {self.pulse[e]:.2f} N")
+        if self.command > COMMAND_LIMIT:
+            out.append(f"command {self.command:.1f}")
+        return out
+
+    def take_impact(self, env: str, run: cr.Run) -> None:
+        """Fills in the figures of the impact run `run` on surface `env`."""
+        m = run.metrics
+        st = m["settling_time"]
+        self.settle[env] = st if st is not None else math.inf
+        self.bounces[env] = int(m["bounces"])
+        self.time_out[env] = float(m["time_out_of_contact"])
+        self.grip[env] = grip(run)
+        self.verdict[env] = m["verdict"]
+        self.post[env] = post_time(run)
+        self.osc[env] = osc_rms(run)
+        self.command = max(self.command, peak_command(run))
+
+    def slack(self, ref: FiguresOfMerit) -> float:
+        """The least relative margin to a limit (negative when one is missed; -1 per bounce or
+        unsettled surface; for the bounce, the grip: how close the force comes to zero after the
+        impact peak): the tie-break among the candidates that meet every constraint."""
+        m = [1.0 - self.command / COMMAND_LIMIT]
+        for e in SURFACES:
+            m += [1.0 - self.settle[e] / SETTLE_MAX, 1.0 - self.post[e] / POST_MAX]
+            m.append(-float(self.bounces[e] + (self.verdict[e] != "settled")) or self.grip[e])
+        m += [1.0 - self.osc[e] / (OSC_RATIO * ref.osc[e]) for e in ("cardboard", "steel")]
+        m += [1.0 - self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) for e in PULSE_SURFACES]
+        return max(-1e9, min(m))
+
+    def timing_slack(self) -> float:
+        """The least relative margin of the settle and post times to their limits, over the
+        surfaces (negative when one is missed)."""
+        m = [1.0 - self.settle[e] / SETTLE_MAX for e in SURFACES]
+        m += [1.0 - self.post[e] / POST_MAX for e in SURFACES]
+        return max(-1e9, min(m))
+
+    def meets(self, env: str, ref: FiguresOfMerit) -> bool:
+        """Whether the run on `env` meets every limit one surface is judged on: settled without
+        a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and, where they apply, the
+        oscillation and pulse limits."""
+        ok = self.verdict[env] == "settled" and self.bounces[env] == 0
+        ok = ok and self.settle[env] <= SETTLE_MAX and self.post[env] <= POST_MAX
+        if env in ("cardboard", "steel"):
+            ok = ok and self.osc[env] <= OSC_RATIO * ref.osc[env]
+        if env in PULSE_SURFACES:
+            ok = ok and self.pulse[env] <= PULSE_RATIO * ref.pulse[env]
+        return ok
+
+    def violation(self, ref: FiguresOfMerit) -> float:
+        """Sum of the relative constraint violations (0: every constraint holds)."""
+        v = 0.0
+        for e in SURFACES:
+            v += max(0.0, self.settle[e] / SETTLE_MAX - 1.0)
+            # A bounce costs 1, and more the longer the tip is off the surface, so the search
+            # sees a shorter bounce as progress.
+            v += self.bounces[e] + self.time_out[e] / BOUNCE_SCALE + (self.verdict[e] != "settled")
+            v += max(0.0, self.post[e] / POST_MAX - 1.0)
+        for e in ("cardboard", "steel"):
+            v += max(0.0, self.osc[e] / (OSC_RATIO * ref.osc[e]) - 1.0)
+        for e in PULSE_SURFACES:
+            v += max(0.0, self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) - 1.0)
+        v += max(0.0, self.command / COMMAND_LIMIT - 1.0)
+        return v
+
+
+def evaluate_constraints(base: cr.Scenario, grid: Grid) -> list[FiguresOfMerit]:
+    """The constrained figures of every grid candidate (in sweep row order), with `base` on
+    each paper surface. Traced sweeps are run one value of the first two axes at a time, to
+    bound the memory the traces take."""
+    keys = list(grid)[:2]
+    figs: list[FiguresOfMerit] = []
+    for values in itertools.product(*(grid[k] for k in keys)):
+        part = dict(grid, **{k: [v] for k, v in zip(keys, values)})
+        chunk: list[FiguresOfMerit] = []
+        for env in SURFACES:
+            res = run_sweep(base.replace(environment=env), part, traces=True)
+            if not chunk:
+                chunk = [FiguresOfMerit() for _ in range(len(res))]
+            for f, run in zip(chunk, res.traces or []):
+                f.take_impact(env, run)
+        for env in PULSE_SURFACES:
+            res = run_sweep(with_pulse(base.replace(environment=env)), part, traces=True)
+            for f, run in zip(chunk, res.traces or []):
+                f.pulse[env] = pulse_deviation(run)
+                f.command = max(f.command, peak_command(run))
+        figs += chunk
+    return figs
+
+
+def velocity_reference() -> FiguresOfMerit:
+    """Velocity feedback only (Figs. 5 and 9): the reference of the ratio constraints."""
+    return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[
+        0
+    ]

@@ -1,0 +1,125 @@
+"""The design's generated blocks of docs/robust-law.md: the evaluation's sections and the
+search's log, written between ``<!-- design:NAME:begin -->`` and ``<!-- design:NAME:end -->``
+markers, or checked against the document (the test command's check).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import contact_rs as cr
+
+from .constraints import velocity_reference
+from .laws import configurations
+from .report import (
+    section_bounds,
+    section_compare,
+    section_constraints,
+    section_figures,
+    section_headline,
+    section_limits,
+    section_map,
+    section_margin,
+    section_montecarlo,
+    section_neighbours,
+    section_preset,
+)
+from .search import Scored
+from .stability_map import map_points
+from .timing import section_timing
+
+#: The clone's root when the package runs from a clone (``python/contact_rs/design``), else the
+#: working directory.
+ROOT = next(
+    (p for p in Path(__file__).resolve().parents if (p / "docs" / "robust-law.md").is_file()),
+    Path.cwd(),
+)
+DOC = ROOT / "docs" / "robust-law.md"
+
+
+def markers(text: str) -> dict[str, str]:
+    """The design's generated blocks of `text`, by marker name."""
+    return dict(
+        re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S)
+    )
+
+
+def replace_sections(text: str, sections: dict[str, str]) -> str:
+    """`text` with each named block's body replaced (`SystemExit` when its markers are missing)."""
+    for name, body in sections.items():
+        pat = re.compile(
+            rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S
+        )
+        if not pat.search(text):
+            raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
+        text = pat.sub(lambda m, body=body: m.group(1) + body + m.group(2), text)  # type: ignore[misc]
+    return text
+
+
+def evaluation_sections() -> dict[str, str]:
+    """Every generated block of the evaluation, by marker name (under a minute of runs)."""
+    confs = configurations()
+    points = map_points(confs["robust"])
+    ref = velocity_reference()
+    sections: dict[str, str] = {"preset": section_preset()}
+    sections["map"], maps = section_map(confs, points)
+    sections["constraints"], figs = section_constraints(confs, ref)
+    sections["compare"] = section_compare(maps, points)
+    sections["figures"] = section_figures(confs)
+    sections["montecarlo"], mc, runs = section_montecarlo(ref)
+    sections["timing"] = section_timing(ref, runs, points)
+    sections["headline"] = section_headline(maps, figs, ref, len(points), mc)
+    sections["margin"] = section_margin(ref)
+    sections["bounds"] = section_bounds(points)
+    sections["neighbours"] = section_neighbours(ref, points)
+    sections["limits"] = section_limits(points)
+    return sections
+
+
+def evaluate_document(doc: Path = DOC, write: bool = False, check: bool = False) -> None:
+    """The evaluation's blocks: printed, written into `doc` (`write`), or checked against it
+    (`check`: `SystemExit` naming the stale blocks)."""
+    sections = evaluation_sections()
+    text = doc.read_text()
+    if check:
+        have = markers(text)
+        stale = [k for k, v in sections.items() if have.get(k) != v]
+        if stale:
+            for k in stale:
+                print(f"--- docs/robust-law.md [{k}] is stale; regenerated:\n{sections[k]}\n")
+            raise SystemExit(
+                f"docs/robust-law.md is stale ({', '.join(stale)}): run python -m contact_rs.design evaluate --write"
+            )
+        print("docs/robust-law.md: every table is current")
+    elif write:
+        doc.write_text(replace_sections(text, sections))
+        print("docs/robust-law.md: tables written")
+    else:
+        for k, v in sections.items():
+            print(f"[{k}]\n{v}\n")
+
+
+def search_document(
+    best: Scored, log: list[str], doc: Path = DOC, write: bool = False, check: bool = False
+) -> None:
+    """The search's log into `doc` (`write`), or checked against it and the preset against the
+    law found (`check`)."""
+    c = best.cand
+    body = "```\n" + "\n".join(log) + "\n```"
+    if write or check:
+        text = doc.read_text()
+        if check:
+            if markers(text).get("search") != body:
+                raise SystemExit("docs/robust-law.md: the search section is stale (search --write)")
+            print("docs/robust-law.md: the search section is current")
+            preset = cr.Scenario.robust("steel")
+            found = tuple(c.controller().values())
+            have = tuple(getattr(preset, k) for k in c.controller())
+            if found != have:
+                raise SystemExit(
+                    f"Laws::robust() is not the law the search finds: {have} != {found}"
+                )
+            print("Laws::robust() is the law the search finds")
+        else:
+            doc.write_text(replace_sections(text, {"search": body}))

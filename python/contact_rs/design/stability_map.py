@@ -1,0 +1,113 @@
+"""The stability map: the rig in contact with a grid of Kelvin-Voigt surfaces (stiffness x
+damping ratio, as ``examples/stability_map.rs`` builds it), each point one impact run.
+
+:func:`map_points` lays the grid out for a rig, :func:`at_point` puts a scenario on one point
+(its sub-steps raised for the stiffness), and :func:`evaluate_map` runs every candidate of a
+grid at every point, with the worst spectral radius of its linear force loops there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+import contact_rs as cr
+
+from .sweeps import Grid, run_sweep
+
+
+def substeps_for(w_n: float, dt: float) -> int:
+    """Plant sub-steps per control period for a contact mode of `w_n` rad/s: at least 20, and
+    doubled until one sub-step spans at most 0.1 rad of the mode."""
+    n = 20
+    while w_n * dt / n > 0.1:
+        n *= 2
+    return n
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """One surface of the map: stiffness `k_e` (N/m), damping ratio `zeta` with the rig's tip
+    mass, its damping `b_e` (N s/m), and the plant sub-steps its contact mode needs."""
+
+    k_e: float
+    zeta: float
+    b_e: float
+    substeps: int
+
+
+def map_points(
+    base: cr.Scenario,
+    nk: int = 17,
+    nz: int = 9,
+    k_range: tuple[float, float] = (1e3, 1e7),
+    zeta_range: tuple[float, float] = (0.01, 0.5),
+) -> list[MapPoint]:
+    """The map for the rig of `base`: `nk` stiffnesses log-spaced over `k_range` (N/m) times
+    `nz` damping ratios log-spaced over `zeta_range`, stiffness fastest."""
+    m = base.inertia / base.link_length**2
+    out = []
+    for z in np.geomspace(*zeta_range, nz):
+        for k in np.geomspace(*k_range, nk):
+            w_n = math.sqrt(k / m)
+            out.append(
+                MapPoint(
+                    float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)
+                )
+            )
+    return out
+
+
+def at_point(s: cr.Scenario, p: MapPoint) -> cr.Scenario:
+    """`s` in contact with the map point's environment, sub-steps raised for its stiffness."""
+    m = s.inertia / s.link_length**2
+    return s.replace(k_e=p.k_e, b_e=p.b_e, substeps=substeps_for(math.sqrt(p.k_e / m), s.dt))
+
+
+def post_contact_view(s: cr.Scenario) -> cr.Scenario:
+    """The same scenario with the post-contact factor folded into G_f, for the linear loop."""
+    num, den = s.g_f
+    return s.replace(g_f=(tuple(x * s.post_contact_gain for x in num), den))
+
+
+@dataclass
+class MapResult:
+    """Every candidate (rows) at every map point (columns): settled without a bounce, the
+    bounces, the verdicts' one-letter codes and the worst spectral radius of the transition's
+    and the post-contact's linear force loops."""
+
+    settled_no_bounce: npt.NDArray[np.bool_]
+    bounces: npt.NDArray[Any]
+    verdicts: npt.NDArray[np.str_]
+    radius: npt.NDArray[np.float64]
+
+    @property
+    def score(self) -> npt.NDArray[np.int_]:
+        """Per candidate, the points settled without a bounce."""
+        return self.settled_no_bounce.sum(axis=1)  # type: ignore[no-any-return]
+
+
+def evaluate_map(base: cr.Scenario, grid: Grid, points: list[MapPoint]) -> MapResult:
+    """Every grid candidate at every map point: one `sweep` per point over the candidates."""
+    cols = []
+    for p in points:
+        c = run_sweep(at_point(base, p), grid).columns
+        cols.append(c)
+    n = len(cols[0]["verdict"])
+    ok = np.stack([(c["verdict"] == "settled") & (c["bounces"] == 0) for c in cols], axis=1)
+    bounces = np.stack([c["bounces"] for c in cols], axis=1)
+    verdicts = np.stack([np.array([v[0].upper() for v in c["verdict"]]) for c in cols], axis=1)
+    radius = np.zeros((n, len(points)))
+    # The linear loops need the candidate scenarios: rebuild them from the grid order.
+    res = run_sweep(base.replace(duration=1e-3), grid)
+    for i in range(n):
+        s = res.scenario(i).replace(duration=base.duration)
+        for j, p in enumerate(points):
+            q = at_point(s, p)
+            r = [cr.spectral_radius(q, "force"), cr.spectral_radius(post_contact_view(q), "force")]
+            radius[i, j] = max(x if x is not None else math.inf for x in r)
+    return MapResult(ok, bounces, verdicts, radius)
