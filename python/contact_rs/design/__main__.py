@@ -21,9 +21,9 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from pathlib import Path
 
-from .sweeps import using
 from .document import DOC, ROOT, evaluate_document, search_document
 from .montecarlo import SEED
+from .sweeps import using
 
 
 def at_least(low: int) -> Callable[[str], int]:
@@ -96,10 +96,21 @@ def main(argv: Sequence[str] | None = None) -> None:
         return
     with executor_of(args) as executor, using(executor):
         if args.cmd == "search":
-            from .search import run_search
+            import contact_rs as cr
 
-            best, log = run_search(args.seed, args.quick)
-            search_document(best, log, args.doc, write=args.write, check=args.check)
+            from .api import design
+            from .candidates import INCUMBENT
+
+            d = design(
+                cr.Scenario.robust("steel"),
+                budget="quick" if args.quick else "full",
+                seed=args.seed,
+                incumbent=INCUMBENT,
+                evaluate_law=False,
+                executor=executor,
+                verbose=True,
+            )
+            search_document(d.score, d.log, args.doc, write=args.write, check=args.check)
         else:
             evaluate_document(args.doc, write=args.write, check=args.check)
 

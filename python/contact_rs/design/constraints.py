@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 import contact_rs as cr
 
+from .stability_map import substeps_for
 from .sweeps import Grid, run_sweep
 
 SURFACES = ("sponge", "cardboard", "steel")
@@ -32,6 +35,43 @@ COMMAND_LIMIT = 20.0  # the amplifier's command range, +-; the preset clamps to 
 OSC_SPAN, OSC_WINDOW = 0.3, 20  # s after first contact; samples of the moving mean
 PULSE_START, PULSE_LEN, PULSE_AFTER = 1.0, 0.05, 0.1
 BOUNCE_SCALE = 0.005  # s off the surface that a bounce adds 1 to the violation for
+#: The hard surfaces: the contact oscillation's limit applies there (and the search's corner
+#: rigs are tried there).
+HARD_SURFACES = ("cardboard", "steel")
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What a law is designed for and judged on: the surfaces (each a name and the Scenario
+    fields that put a rig on it, such as ``{"environment": "steel"}`` or ``{"k_e": 2e5,
+    "b_e": 40.0}``), the surfaces where the pulse and the oscillation limits apply, and the
+    limits. :data:`PROJECT` is docs/robust-law.md's."""
+
+    surfaces: Mapping[str, Mapping[str, Any]]
+    pulse_surfaces: tuple[str, ...] = PULSE_SURFACES
+    hard_surfaces: tuple[str, ...] = HARD_SURFACES
+    settle_max: float = SETTLE_MAX
+    post_max: float = POST_MAX
+    pulse_ratio: float = PULSE_RATIO
+    osc_ratio: float = OSC_RATIO
+    command_limit: float = COMMAND_LIMIT
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The surfaces' names, in order."""
+        return tuple(self.surfaces)
+
+    def on(self, s: cr.Scenario, name: str) -> cr.Scenario:
+        """`s` on surface `name` (its sub-steps raised for a stiff surface given by `k_e`)."""
+        fields = dict(self.surfaces[name])
+        if "k_e" in fields and "substeps" not in fields:
+            w_n = math.sqrt(fields["k_e"] / (s.inertia / s.link_length**2))
+            fields["substeps"] = max(s.substeps, substeps_for(w_n, s.dt))
+        return s.replace(**fields)
+
+
+#: docs/robust-law.md's surfaces and limits: the paper's sponge, cardboard and steel.
+PROJECT = Spec({e: {"environment": e} for e in SURFACES})
 
 
 def osc_rms(run: cr.Run) -> float:
@@ -103,22 +143,27 @@ class FiguresOfMerit:
     osc: dict[str, float] = field(default_factory=dict)
     pulse: dict[str, float] = field(default_factory=dict)
     command: float = 0.0
+    spec: Spec = PROJECT  # the surfaces and the limits the figures are judged on
 
     def failed(self, ref: FiguresOfMerit) -> list[str]:
         """The constraints that do not hold, by name."""
         out = []
-        for e in SURFACES:
-            if self.bounces[e] or self.verdict[e] != "settled" or self.settle[e] > SETTLE_MAX:
+        for e in self.spec.names:
+            if (
+                self.bounces[e]
+                or self.verdict[e] != "settled"
+                or self.settle[e] > self.spec.settle_max
+            ):
                 out.append(f"{e} settle {self.settle[e]:.3f} s, {self.bounces[e]} bounces")
-            if self.post[e] > POST_MAX:
+            if self.post[e] > self.spec.post_max:
                 out.append(f"{e} post {self.post[e]:.3f} s")
-        for e in ("cardboard", "steel"):
-            if self.osc[e] > OSC_RATIO * ref.osc[e]:
+        for e in self.spec.hard_surfaces:
+            if self.osc[e] > self.spec.osc_ratio * ref.osc[e]:
                 out.append(f"{e} oscillation rms {self.osc[e]:.3f} N")
-        for e in PULSE_SURFACES:
-            if self.pulse[e] > PULSE_RATIO * ref.pulse[e]:
+        for e in self.spec.pulse_surfaces:
+            if self.pulse[e] > self.spec.pulse_ratio * ref.pulse[e]:
                 out.append(f"{e} pulse deviation {self.pulse[e]:.2f} N")
-        if self.command > COMMAND_LIMIT:
+        if self.command > self.spec.command_limit:
             out.append(f"command {self.command:.1f}")
         return out
 
@@ -139,67 +184,79 @@ class FiguresOfMerit:
         """The least relative margin to a limit (negative when one is missed; -1 per bounce or
         unsettled surface; for the bounce, the grip: how close the force comes to zero after the
         impact peak): the tie-break among the candidates that meet every constraint."""
-        m = [1.0 - self.command / COMMAND_LIMIT]
-        for e in SURFACES:
-            m += [1.0 - self.settle[e] / SETTLE_MAX, 1.0 - self.post[e] / POST_MAX]
+        m = [1.0 - self.command / self.spec.command_limit]
+        for e in self.spec.names:
+            m += [
+                1.0 - self.settle[e] / self.spec.settle_max,
+                1.0 - self.post[e] / self.spec.post_max,
+            ]
             m.append(-float(self.bounces[e] + (self.verdict[e] != "settled")) or self.grip[e])
-        m += [1.0 - self.osc[e] / (OSC_RATIO * ref.osc[e]) for e in ("cardboard", "steel")]
-        m += [1.0 - self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) for e in PULSE_SURFACES]
+        m += [
+            1.0 - self.osc[e] / (self.spec.osc_ratio * ref.osc[e]) for e in self.spec.hard_surfaces
+        ]
+        m += [
+            1.0 - self.pulse[e] / (self.spec.pulse_ratio * ref.pulse[e])
+            for e in self.spec.pulse_surfaces
+        ]
         return max(-1e9, min(m))
 
     def timing_slack(self) -> float:
         """The least relative margin of the settle and post times to their limits, over the
         surfaces (negative when one is missed)."""
-        m = [1.0 - self.settle[e] / SETTLE_MAX for e in SURFACES]
-        m += [1.0 - self.post[e] / POST_MAX for e in SURFACES]
+        m = [1.0 - self.settle[e] / self.spec.settle_max for e in self.spec.names]
+        m += [1.0 - self.post[e] / self.spec.post_max for e in self.spec.names]
         return max(-1e9, min(m))
 
     def meets(self, env: str, ref: FiguresOfMerit) -> bool:
         """Whether the run on `env` meets every limit one surface is judged on: settled without
-        a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and, where they apply, the
+        a bounce within the settle limit, post-contact within the post limit, and, where they apply, the
         oscillation and pulse limits."""
         ok = self.verdict[env] == "settled" and self.bounces[env] == 0
-        ok = ok and self.settle[env] <= SETTLE_MAX and self.post[env] <= POST_MAX
-        if env in ("cardboard", "steel"):
-            ok = ok and self.osc[env] <= OSC_RATIO * ref.osc[env]
-        if env in PULSE_SURFACES:
-            ok = ok and self.pulse[env] <= PULSE_RATIO * ref.pulse[env]
+        ok = (
+            ok and self.settle[env] <= self.spec.settle_max and self.post[env] <= self.spec.post_max
+        )
+        if env in self.spec.hard_surfaces:
+            ok = ok and self.osc[env] <= self.spec.osc_ratio * ref.osc[env]
+        if env in self.spec.pulse_surfaces:
+            ok = ok and self.pulse[env] <= self.spec.pulse_ratio * ref.pulse[env]
         return ok
 
     def violation(self, ref: FiguresOfMerit) -> float:
         """Sum of the relative constraint violations (0: every constraint holds)."""
         v = 0.0
-        for e in SURFACES:
-            v += max(0.0, self.settle[e] / SETTLE_MAX - 1.0)
+        for e in self.spec.names:
+            v += max(0.0, self.settle[e] / self.spec.settle_max - 1.0)
             # A bounce costs 1, and more the longer the tip is off the surface, so the search
             # sees a shorter bounce as progress.
             v += self.bounces[e] + self.time_out[e] / BOUNCE_SCALE + (self.verdict[e] != "settled")
-            v += max(0.0, self.post[e] / POST_MAX - 1.0)
-        for e in ("cardboard", "steel"):
-            v += max(0.0, self.osc[e] / (OSC_RATIO * ref.osc[e]) - 1.0)
-        for e in PULSE_SURFACES:
-            v += max(0.0, self.pulse[e] / (PULSE_RATIO * ref.pulse[e]) - 1.0)
-        v += max(0.0, self.command / COMMAND_LIMIT - 1.0)
+            v += max(0.0, self.post[e] / self.spec.post_max - 1.0)
+        for e in self.spec.hard_surfaces:
+            v += max(0.0, self.osc[e] / (self.spec.osc_ratio * ref.osc[e]) - 1.0)
+        for e in self.spec.pulse_surfaces:
+            v += max(0.0, self.pulse[e] / (self.spec.pulse_ratio * ref.pulse[e]) - 1.0)
+        v += max(0.0, self.command / self.spec.command_limit - 1.0)
         return v
 
 
-def evaluate_constraints(base: cr.Scenario, grid: Grid) -> list[FiguresOfMerit]:
+def evaluate_constraints(
+    base: cr.Scenario, grid: Grid, spec: Spec = PROJECT
+) -> list[FiguresOfMerit]:
     """The constrained figures of every grid candidate (in sweep row order), with `base` on
-    each paper surface. Traced sweeps are run one value of the first two axes at a time, to
+    each surface of `spec`. Traced sweeps are run one value of the first two axes at a time, to
     bound the memory the traces take."""
     keys = list(grid)[:2]
     figs: list[FiguresOfMerit] = []
     for values in itertools.product(*(grid[k] for k in keys)):
         part = dict(grid, **{k: [v] for k, v in zip(keys, values)})
         chunk: list[FiguresOfMerit] = []
-        for env in SURFACES:
-            res = run_sweep(base.replace(environment=env), part, traces=True)
+        for env in spec.names:
+            res = run_sweep(spec.on(base, env), part, traces=True)
             if not chunk:
-                chunk = [FiguresOfMerit() for _ in range(len(res))]
+                chunk = [FiguresOfMerit(spec=spec) for _ in range(len(res))]
             for f, run in zip(chunk, res.traces or []):
                 f.take_impact(env, run)
-        for env in PULSE_SURFACES:
-            res = run_sweep(with_pulse(base.replace(environment=env)), part, traces=True)
+        for env in spec.pulse_surfaces:
+            res = run_sweep(with_pulse(spec.on(base, env)), part, traces=True)
             for f, run in zip(chunk, res.traces or []):
                 f.pulse[env] = pulse_deviation(run)
                 f.command = max(f.command, peak_command(run))
@@ -207,8 +264,25 @@ def evaluate_constraints(base: cr.Scenario, grid: Grid) -> list[FiguresOfMerit]:
     return figs
 
 
-def velocity_reference() -> FiguresOfMerit:
-    """Velocity feedback only (Figs. 5 and 9): the reference of the ratio constraints."""
-    return evaluate_constraints(cr.Scenario.paper("steel", "velocity"), {"feedback": ["velocity"]})[
-        0
-    ]
+#: The controller's fields of a Scenario (what a law sets; the rest is the rig and the task).
+CONTROLLER = (
+    "g_f",
+    "g_a",
+    "g_v",
+    "g_p",
+    "feedback",
+    "topology",
+    "post_contact_gain",
+    "settle_dwell",
+    "settle_band",
+    "command_min",
+    "command_max",
+)
+
+
+def velocity_reference(rig: cr.Scenario | None = None, spec: Spec = PROJECT) -> FiguresOfMerit:
+    """Velocity feedback only (Figs. 5 and 9), the paper's law, on `rig` (default: the paper's
+    rig): the reference of the ratio constraints."""
+    paper = cr.Scenario.paper("steel", "velocity")
+    base = paper if rig is None else rig.replace(**{k: getattr(paper, k) for k in CONTROLLER})
+    return evaluate_constraints(base, {"feedback": ["velocity"]}, spec)[0]

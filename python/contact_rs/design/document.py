@@ -10,6 +10,7 @@ from pathlib import Path
 
 import contact_rs as cr
 
+from .api import evaluate
 from .constraints import velocity_reference
 from .laws import configurations
 from .report import (
@@ -25,6 +26,7 @@ from .report import (
     section_neighbours,
     section_preset,
 )
+from .results import Evaluation, MapSpec
 from .search import Scored
 from .stability_map import map_points
 from .timing import section_timing
@@ -57,6 +59,35 @@ def replace_sections(text: str, sections: dict[str, str]) -> str:
     return text
 
 
+def project_evaluation() -> Evaluation:
+    """The preset judged by the design tool (:func:`contact_rs.design.evaluate`): the paper's
+    surfaces, the project's map and the held-out map against the rig's 1 kHz bound, the Monte
+    Carlo of the evaluation."""
+    return evaluate(
+        cr.Scenario.robust("steel"), map=MapSpec(), held_out=MapSpec.held_out(), progress=False
+    )
+
+
+def section_tool(ev: Evaluation) -> str:
+    """The design tool's evaluation of the preset: its tables, and the held-out map's share of
+    the points the bound allows."""
+    text = ev.to_table()
+    seen, held = ev.maps["map"], ev.maps["held-out"]
+    if held.allowed is None or seen.allowed is None:
+        return text + "\n\nThe bound is not available here (it needs scipy)."
+    k_lo, k_hi = held.points[0].k_e, held.points[-1].k_e
+    z_lo, z_hi = held.points[0].zeta, held.points[-1].zeta
+    text += (
+        f"\n\nThe held-out map has {len(held.points)} points ({k_lo:.2e}-{k_hi:.2e} N/m, zeta "
+        f"{z_lo:.3f}-{z_hi:.3f}), each between four of the project's map and none on it. The "
+        f"bound allows a bounce-free contact at {held.allowed} of them; the preset settles without "
+        f"a bounce at {held.at_allowed} of those ({100 * (held.share or 0.0):.0f} %), against "
+        f"{seen.at_allowed} of {seen.allowed} ({100 * (seen.share or 0.0):.0f} %) on the "
+        f"project's map."
+    )
+    return text
+
+
 def evaluation_sections() -> dict[str, str]:
     """Every generated block of the evaluation, by marker name (under a minute of runs)."""
     confs = configurations()
@@ -74,6 +105,7 @@ def evaluation_sections() -> dict[str, str]:
     sections["bounds"] = section_bounds(points)
     sections["neighbours"] = section_neighbours(ref, points)
     sections["limits"] = section_limits(points)
+    sections["tool"] = section_tool(project_evaluation())
     return sections
 
 

@@ -12,10 +12,10 @@ import numpy as np
 
 import contact_rs as cr
 
-from .sweeps import one
 from .constraints import F_D, PULSE_SURFACES, SURFACES, with_pulse
 from .laws import FEEDBACKS, configurations
 from .stability_map import evaluate_map, map_points
+from .sweeps import one
 
 
 def _pyplot() -> Any:

@@ -10,15 +10,15 @@ import numpy as np
 
 import contact_rs as cr
 
-from .sweeps import one, run_sweep
 from .constraints import (
-    PULSE_SURFACES,
-    SURFACES,
+    PROJECT,
     FiguresOfMerit,
+    Spec,
     peak_command,
     pulse_deviation,
     with_pulse,
 )
+from .sweeps import one, run_sweep
 
 #: The evaluation's seed (the Monte Carlo's draws on the surfaces are `SEED`, `SEED + 1`, ...).
 SEED = 2000
@@ -45,11 +45,13 @@ def mc_draws(
     noise: bool = True,
     base: cr.Scenario | None = None,
     draws: int | None = None,
+    spec: Spec = PROJECT,
 ) -> list[cr.Scenario]:
-    """The Monte Carlo's rigs on `env`: each draw scales the link inertia, the amplifier gain
-    and each sensor gain of `base` (the preset) by an independent factor in [0.7, 1.3]."""
+    """The Monte Carlo's rigs on surface `env` of `spec`: each draw scales the link inertia,
+    the amplifier gain and each sensor gain of `base` (default: the preset) by an independent
+    factor in [0.7, 1.3]."""
     rng = np.random.default_rng(seed)
-    base = (base or cr.Scenario.robust(env)).replace(environment=env)
+    base = spec.on(base or cr.Scenario.robust(env), env)
     base = noisy(base) if noise else base
     out = []
     for i in range(MC_DRAWS if draws is None else draws):
@@ -58,13 +60,15 @@ def mc_draws(
     return out
 
 
-def draw_figures_of_merit(s: cr.Scenario) -> FiguresOfMerit:
-    """The constrained figures of one rig on its own surface: the impact, and on sponge and
-    steel the pulse run."""
-    env = s.environment
-    f = FiguresOfMerit()
+def draw_figures_of_merit(
+    s: cr.Scenario, env: str | None = None, spec: Spec = PROJECT
+) -> FiguresOfMerit:
+    """The constrained figures of one rig on its own surface `env` (default: its
+    `environment`): the impact, and on the pulse surfaces (sponge and steel) the pulse run."""
+    env = s.environment if env is None else env
+    f = FiguresOfMerit(spec=spec)
     f.take_impact(env, (run_sweep(s, one(s), traces=True).traces or [])[0])
-    if env in PULSE_SURFACES:
+    if env in spec.pulse_surfaces:
         p = with_pulse(s)
         run = (run_sweep(p, one(p), traces=True).traces or [])[0]
         f.pulse[env] = pulse_deviation(run)
@@ -73,11 +77,14 @@ def draw_figures_of_merit(s: cr.Scenario) -> FiguresOfMerit:
 
 
 def monte_carlo(
-    s: cr.Scenario, draws: int, seed: int, noise: bool = True
+    s: cr.Scenario, draws: int, seed: int, noise: bool = True, spec: Spec = PROJECT
 ) -> dict[str, list[FiguresOfMerit]]:
-    """The controller of `s` over `draws` rigs per surface (seeds `seed`, `seed + 1`, ... per
-    surface)."""
+    """The controller of `s` over `draws` rigs per surface of `spec` (seeds `seed`,
+    `seed + 1`, ... per surface)."""
     return {
-        env: [draw_figures_of_merit(d) for d in mc_draws(env, seed + n, noise, s, draws)]
-        for n, env in enumerate(SURFACES)
+        env: [
+            draw_figures_of_merit(d, env, spec)
+            for d in mc_draws(env, seed + n, noise, s, draws, spec)
+        ]
+        for n, env in enumerate(spec.names)
     }

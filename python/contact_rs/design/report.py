@@ -13,7 +13,6 @@ import numpy as np
 
 import contact_rs as cr
 
-from .sweeps import one, run_sweep
 from .candidates import TF
 from .constraints import (
     COMMAND_LIMIT,
@@ -30,6 +29,7 @@ from .constraints import (
 from .laws import ETA, FEEDBACKS
 from .montecarlo import MC_DRAWS, MC_FIELDS, SEED, draw_figures_of_merit, mc_draws, noisy
 from .stability_map import MapPoint, MapResult, evaluate_map
+from .sweeps import one, run_sweep
 from .tables import fmt_s, map_text, table
 from .timing import MCRuns
 

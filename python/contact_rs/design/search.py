@@ -7,6 +7,7 @@ Carlo of the evaluation. :func:`run_search` returns the best law and the search'
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,7 +16,6 @@ import numpy.typing as npt
 
 import contact_rs as cr
 
-from .sweeps import Grid, one, run_sweep
 from .candidates import (
     ANCHOR,
     INCUMBENT,
@@ -27,9 +27,10 @@ from .candidates import (
     random_axes,
     scaled_grid,
 )
-from .constraints import SURFACES, FiguresOfMerit, evaluate_constraints, velocity_reference
+from .constraints import PROJECT, FiguresOfMerit, Spec, evaluate_constraints, velocity_reference
 from .montecarlo import MC_DRAWS, SEED, monte_carlo
 from .stability_map import MapPoint, at_point, evaluate_map, map_points, post_contact_view
+from .sweeps import Grid, one, run_sweep
 
 # The Monte Carlo of the selection: draws per surface and their seeds (distinct from the
 # evaluation's), the fraction of bounce-free settled draws asked on every surface, and how many
@@ -55,12 +56,41 @@ def search_base() -> cr.Scenario:
     return cr.Scenario.robust("steel")
 
 
+@dataclass(frozen=True)
+class Budget:
+    """How much the search runs: stage 1's product design (G_f, G_a, G_v laws and post-contact
+    factors, each with the switch criteria), its finalists (a quarter of them in the later
+    stages), the draws per surface of their reduced Monte Carlo, the starts refined, the later
+    stages (number, log-normal sigma; stage 2 with `scaled_stage` is the grid of scaled gains),
+    the perturbations per law there, and the finalists checked with `check_draws` draws."""
+
+    stage1: tuple[int, int, int, int] = (8, 24, 8, 3)
+    finalists: int = 40
+    draws: int = MC_SELECT_DRAWS
+    starts: int = STARTS
+    stages: tuple[tuple[int, float], ...] = ((2, 0.0), (3, 0.2), (4, 0.1), (5, 0.05))
+    scaled_stage: bool = True
+    around: int = 5
+    checked: int = CHECKED
+    check_draws: int = MC_DRAWS
+
+
+#: The project's search (docs/robust-law.md): minutes.
+FULL = Budget()
+#: A smaller search (`search --quick`), for a smoke test.
+QUICK = Budget((3, 6, 3, 2), 6, 6, 2, ((2, 0.35), (3, 0.2)), False, 3, 2, 10)
+#: The least search that runs every stage once: seconds on a small map.
+TINY = Budget((2, 2, 1, 1), 4, 2, 1, ((3, 0.2),), False, 2, 1, 4)
+
 LOG: list[str] = []
+#: Whether `say` prints (the command line) or only keeps the log (the API).
+ECHO = [True]
 
 
 def say(line: str) -> None:
-    """Prints `line` and keeps it for the search's log."""
-    print(line, flush=True)
+    """Prints `line` (unless `ECHO` is off) and keeps it for the search's log."""
+    if ECHO[0]:
+        print(line, flush=True)
     LOG.append(line)
 
 
@@ -79,6 +109,8 @@ class Scored:
     score: int
     stable: bool
     timing_slack: float = 0.0
+    points: int = 153  # the map's points
+    surfaces: tuple[str, ...] = PROJECT.names
 
     def key(self) -> tuple[Any, ...]:
         """Stable loops, then the least nominal violation (0: every constraint), then the Monte
@@ -100,12 +132,12 @@ class Scored:
 
     def line(self) -> str:
         """The finalist's figures on one line (the search's log)."""
-        ok = ", ".join(f"{e} {n}/{self.draws}" for e, n in zip(SURFACES, self.mc_ok))
+        ok = ", ".join(f"{e} {n}/{self.draws}" for e, n in zip(self.surfaces, self.mc_ok))
         timely = ", ".join(f"{n}" for n in self.mc_timely)
         return (
             f"violation {self.violation:.3f}, timing slack {self.timing_slack:.2f}, Monte Carlo "
             f"settled without a bounce: {ok}; meeting every limit: {timely}; "
-            f"map {self.score:3d}/153, linear loops stable: {self.stable}"
+            f"map {self.score:3d}/{self.points}, linear loops stable: {self.stable}"
         )
 
 
@@ -117,17 +149,18 @@ def score_candidate(
     draws: int,
     seed: int,
     fig: FiguresOfMerit | None = None,
+    spec: Spec = PROJECT,
 ) -> Scored:
     """`c` scored as a finalist: its nominal figures (`fig` when given), a Monte Carlo of
     `draws` noisy rigs per surface from `seed`, and the map."""
     s = base.replace(**c.controller())
-    f = fig if fig is not None else evaluate_constraints(s, one(s))[0]
-    mc = monte_carlo(s, draws, seed, noise=True)
+    f = fig if fig is not None else evaluate_constraints(s, one(s), spec)[0]
+    mc = monte_carlo(s, draws, seed, noise=True, spec=spec)
     mres = evaluate_map(base, {k: [v] for k, v in c.controller().items()}, points)
     ok = tuple(
-        sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in SURFACES
+        sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in spec.names
     )
-    timely = tuple(sum(g.meets(e, ref) for g in mc[e]) for e in SURFACES)
+    timely = tuple(sum(g.meets(e, ref) for g in mc[e]) for e in spec.names)
     return Scored(
         c,
         f.violation(ref),
@@ -138,26 +171,27 @@ def score_candidate(
         int(mres.score[0]),
         bool((mres.radius < 1.0).all()),
         f.timing_slack(),
+        len(points),
+        spec.names,
     )
 
 
 #: Corner rigs of the Monte Carlo's spread, where a bounce comes first (a heavy link, a weak
-#: amplifier, weak motion sensors), and the surfaces they are tried on.
+#: amplifier, weak motion sensors); they are tried on the hard surfaces of the spec.
 CORNERS = (
     {"inertia": 1.3, "amplifier_gain": 0.7},
     {"inertia": 1.3, "amplifier_gain": 0.7, "tachometer_gain": 0.7, "accelerometer_gain": 0.7},
     {"inertia": 1.2, "amplifier_gain": 0.8, "force_gain": 1.3},
 )
-CORNER_SURFACES = ("cardboard", "steel")
 
 
-def corner_score(base: cr.Scenario, grid: Grid) -> npt.NDArray[np.int_]:
+def corner_score(base: cr.Scenario, grid: Grid, spec: Spec = PROJECT) -> npt.NDArray[np.int_]:
     """Per grid row, how many corner rigs (x surfaces) settle without a bounce: a cheap proxy,
     one untraced `sweep` per rig and surface over the whole product, for the Monte Carlo."""
     total = 0
-    for env in CORNER_SURFACES:
+    for env in spec.hard_surfaces:
         for rig in CORNERS:
-            s = base.replace(environment=env, **{k: getattr(base, k) * x for k, x in rig.items()})
+            s = spec.on(base.replace(**{k: getattr(base, k) * x for k, x in rig.items()}), env)
             c = run_sweep(s, grid).columns
             total = total + ((c["verdict"] == "settled") & (c["bounces"] == 0)).astype(int)
     return np.asarray(total)
@@ -169,7 +203,7 @@ STABLE: dict[tuple[Any, ...], bool] = {}
 def linear_loops_stable(base: cr.Scenario, c: Candidate, points: list[MapPoint]) -> bool:
     """The discrete force loop stable at every map point, with the transition's G_f and with
     the post-contact one (the switch criterion does not enter the linear loop)."""
-    law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain)
+    law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, repr(base), tuple(points))
     if law not in STABLE:
         s = base.replace(**c.controller())
         radius = 0.0
@@ -192,16 +226,17 @@ def run_stage(
     points: list[MapPoint],
     finalists: int,
     draws: int,
+    spec: Spec = PROJECT,
 ) -> list[Scored]:
     """Every candidate of the product on the nominal constraints; the `finalists` least
     violating (most slack among the feasible) through the reduced Monte Carlo and the map."""
     cands = candidates_of(axes)
     grid = grid_of(axes)
-    figs = evaluate_constraints(base, grid)
+    figs = evaluate_constraints(base, grid, spec)
     viol = np.array([f.violation(ref) for f in figs])
     slack = np.array([f.slack(ref) for f in figs])
     timing = np.array([min(round(f.timing_slack(), 6), TIMING_MARGIN) for f in figs])
-    corner = corner_score(base, grid)
+    corner = corner_score(base, grid, spec)
     # The finalists: least violation, then the most corner rigs settled without a bounce, then
     # the nominal timing margin up to `TIMING_MARGIN`, then most slack, among the candidates
     # whose linear loops are stable at every map point, at most `PER_LAW` switch criteria per
@@ -218,7 +253,8 @@ def run_stage(
         if len(order) == finalists:
             break
     scored = [
-        score_candidate(cands[i], base, ref, points, draws, MC_SELECT_SEED, figs[i]) for i in order
+        score_candidate(cands[i], base, ref, points, draws, MC_SELECT_SEED, figs[i], spec)
+        for i in order
     ]
     feasible = int((viol == 0.0).sum())
     say(
@@ -244,65 +280,114 @@ def pick(scored: list[Scored]) -> Scored:
     return max(scored, key=Scored.key)
 
 
-def run_search(seed: int = SEED, quick: bool = False) -> tuple[Scored, list[str]]:
-    """The seeded search (a few minutes; `quick`: a smaller one, for a smoke test): the best
-    law found, scored, and the search's log (the lines it printed)."""
+def run_search(
+    seed: int = SEED,
+    quick: bool = False,
+    *,
+    budget: Budget | None = None,
+    rig: cr.Scenario | None = None,
+    spec: Spec = PROJECT,
+    points: list[MapPoint] | None = None,
+    anchors: tuple[Candidate, ...] = (ANCHOR,),
+    incumbent: Candidate | None = INCUMBENT,
+    echo: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[Scored, list[str]]:
+    """The seeded search (a few minutes; `quick`: a smaller one, for a smoke test, or any
+    `budget`): the best law found, scored, and the search's log (the lines it printed; `echo`:
+    print them). The defaults are the project's: the preset's rig on steel, the paper's
+    surfaces, the map of `map_points`, the earlier nominal optimum as the first start and the
+    earlier preset beside the check's finalists; `progress` is called with each stage's name."""
+    b = budget if budget is not None else (QUICK if quick else FULL)
     LOG.clear()
+    ECHO[0] = echo
+    try:
+        return _search(seed, b, rig, spec, points, anchors, incumbent, progress)
+    finally:
+        ECHO[0] = True
+
+
+def _search(
+    seed: int,
+    b: Budget,
+    rig: cr.Scenario | None,
+    spec: Spec,
+    points: list[MapPoint] | None,
+    anchors: tuple[Candidate, ...],
+    incumbent: Candidate | None,
+    progress: Callable[[str], None] | None,
+) -> tuple[Scored, list[str]]:
+    def stage(name: str) -> None:
+        if progress is not None:
+            progress(name)
+
     rng = np.random.default_rng(seed)
-    base = search_base()
-    ref = velocity_reference()
-    points = map_points(base)
-    n = (3, 6, 3, 2) if quick else (8, 24, 8, 3)
-    finalists = 6 if quick else 40
-    draws = 6 if quick else MC_SELECT_DRAWS
+    base = search_base() if rig is None else rig
+    ref = velocity_reference(None if rig is None else rig, spec)
+    points = map_points(base) if points is None else points
+    stage("stage 1")
     every = run_stage(
-        "stage 1 (random product design)", random_axes(rng, *n), base, ref, points, finalists, draws
+        "stage 1 (random product design)",
+        random_axes(rng, *b.stage1),
+        base,
+        ref,
+        points,
+        b.finalists,
+        b.draws,
+        spec,
     )
     # Refine the best few distinct law triples of stage 1 separately (a multi-start: one
     # basin's bounce is a step the perturbations may not cross), and the nominal optimum of the
     # earlier, nominal-only search, so the search never ends below it.
-    anchor = score_candidate(ANCHOR, base, ref, points, draws, MC_SELECT_SEED)
-    say(f"anchor (the earlier nominal optimum): {anchor.line()}")
-    every.append(anchor)
-    starts, laws = [anchor], {(ANCHOR.g_f(), ANCHOR.g_a(), ANCHOR.g_v())}
+    starts: list[Scored] = []
+    laws: set[tuple[Any, ...]] = set()
+    for a in anchors:
+        anchor = score_candidate(a, base, ref, points, b.draws, MC_SELECT_SEED, spec=spec)
+        say(f"anchor (the earlier nominal optimum): {anchor.line()}")
+        every.append(anchor)
+        starts.append(anchor)
+        laws.add((a.g_f(), a.g_a(), a.g_v()))
     for s in sorted(every, key=Scored.key, reverse=True):
         triple = (s.cand.g_f(), s.cand.g_a(), s.cand.g_v())
         if triple not in laws:
             laws.add(triple)
             starts.append(s)
-        if len(starts) == (2 if quick else STARTS):
+        if len(starts) == b.starts:
             break
-    stages = ((2, 0.35), (3, 0.2)) if quick else ((2, 0.0), (3, 0.2), (4, 0.1), (5, 0.05))
     for k, best in enumerate(starts, 1):
-        for stage, sigma in stages:
-            if stage == 2 and not quick:
+        for n_stage, sigma in b.stages:
+            if n_stage == 2 and b.scaled_stage:
                 axes = scaled_grid(best.cand)
                 name = f"start {k}, stage 2 (a grid of scaled gains and corners)"
             else:
-                axes = around(rng, best.cand, 3 if quick else 5, sigma)
-                name = f"start {k}, stage {stage} (around the best, sigma {sigma})"
-            scored = run_stage(name, axes, base, ref, points, finalists // 4, draws)
+                axes = around(rng, best.cand, b.around, sigma)
+                name = f"start {k}, stage {n_stage} (around the best, sigma {sigma})"
+            stage(f"start {k}, stage {n_stage}")
+            scored = run_stage(name, axes, base, ref, points, b.finalists // 4, b.draws, spec)
             every += scored
             best = pick(scored + [best])
     # The check: the best few (distinct) finalists with the full Monte Carlo of the evaluation,
     # seeds as there, and the earlier preset beside them.
-    top, seen = [], {INCUMBENT}
+    stage("check")
+    top: list[Scored] = []
+    seen = set() if incumbent is None else {incumbent}
     for s in sorted(every, key=Scored.key, reverse=True):
         if s.cand not in seen:
             seen.add(s.cand)
             top.append(s)
-        if len(top) == (2 if quick else CHECKED):
+        if len(top) == b.checked:
             break
-    draws_full = 10 if quick else MC_DRAWS
-    checked = [score_candidate(s.cand, base, ref, points, draws_full, SEED) for s in top]
+    draws_full = b.check_draws
+    checked = [score_candidate(s.cand, base, ref, points, draws_full, SEED, spec=spec) for s in top]
     say(
         f"check: the best {len(top)} finalists with {draws_full} draws per surface (the evaluation's seeds):"
     )
     for s in checked:
         say(f"  {s.line()}")
-    incumbent = score_candidate(INCUMBENT, base, ref, points, draws_full, SEED)
-    say(f"  the earlier preset (bounce-free, then the map): {incumbent.line()}")
-    checked.append(incumbent)
+    if incumbent is not None:
+        inc = score_candidate(incumbent, base, ref, points, draws_full, SEED, spec=spec)
+        say(f"  the earlier preset (bounce-free, then the map): {inc.line()}")
+        checked.append(inc)
     best = pick(checked)
     say(f"best (seed {seed}): {best.line()}")
     say(f"  {best.cand}")

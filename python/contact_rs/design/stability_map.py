@@ -77,13 +77,16 @@ def post_contact_view(s: cr.Scenario) -> cr.Scenario:
 @dataclass
 class MapResult:
     """Every candidate (rows) at every map point (columns): settled without a bounce, the
-    bounces, the verdicts' one-letter codes and the worst spectral radius of the transition's
-    and the post-contact's linear force loops."""
+    bounces the samples see, the verdicts' one-letter codes, the worst spectral radius of the
+    transition's and the post-contact's linear force loops, and, where the sweep reports it,
+    the plant's own count of contacts lost (`truth_bounces`, between samples too). With the
+    truth, "without a bounce" means neither count saw one."""
 
     settled_no_bounce: npt.NDArray[np.bool_]
     bounces: npt.NDArray[Any]
     verdicts: npt.NDArray[np.str_]
     radius: npt.NDArray[np.float64]
+    truth_bounces: npt.NDArray[Any] | None = None
 
     @property
     def score(self) -> npt.NDArray[np.int_]:
@@ -100,6 +103,10 @@ def evaluate_map(base: cr.Scenario, grid: Grid, points: list[MapPoint]) -> MapRe
     n = len(cols[0]["verdict"])
     ok = np.stack([(c["verdict"] == "settled") & (c["bounces"] == 0) for c in cols], axis=1)
     bounces = np.stack([c["bounces"] for c in cols], axis=1)
+    truth = None
+    if all("truth_bounces" in c for c in cols):
+        truth = np.stack([np.asarray(c["truth_bounces"]) for c in cols], axis=1)
+        ok = ok & (truth == 0)
     verdicts = np.stack([np.array([v[0].upper() for v in c["verdict"]]) for c in cols], axis=1)
     radius = np.zeros((n, len(points)))
     # The linear loops need the candidate scenarios: rebuild them from the grid order.
@@ -110,4 +117,4 @@ def evaluate_map(base: cr.Scenario, grid: Grid, points: list[MapPoint]) -> MapRe
             q = at_point(s, p)
             r = [cr.spectral_radius(q, "force"), cr.spectral_radius(post_contact_view(q), "force")]
             radius[i, j] = max(x if x is not None else math.inf for x in r)
-    return MapResult(ok, bounces, verdicts, radius)
+    return MapResult(ok, bounces, verdicts, radius, truth)

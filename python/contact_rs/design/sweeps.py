@@ -8,6 +8,7 @@ the thread count, and :func:`using` sends the untraced sweeps to a
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Iterator
 from concurrent.futures import Executor
 from typing import Any
@@ -20,12 +21,49 @@ SWEEP_KW: dict[str, Any] = {}
 Grid = dict[str, list[Any]]
 
 
+#: The progress bar the sweeps advance (one step per sweep), inside :func:`track`.
+BAR: list[Any] = []
+
+
 def run_sweep(scenario: cr.Scenario, grid: Grid, **kw: Any) -> cr.SweepResult:
     """`contact_rs.sweep`, locally or on the executor of :func:`using`. Traced sweeps stay
     local: their `Run` objects do not cross processes."""
     if kw.get("traces"):
-        return cr.sweep(scenario, grid, **kw)
-    return cr.sweep(scenario, grid, **SWEEP_KW, **kw)
+        res = cr.sweep(scenario, grid, **kw)
+    else:
+        res = cr.sweep(scenario, grid, **SWEEP_KW, **kw)
+    for bar in BAR:
+        bar.update(1)
+    return res
+
+
+def bar_enabled(progress: bool) -> bool:
+    """Whether a progress bar shows: asked for, on a terminal's stderr, and tqdm installed."""
+    if not progress or not sys.stderr.isatty():
+        return False
+    try:
+        import tqdm  # type: ignore[import-untyped, unused-ignore]  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@contextlib.contextmanager
+def track(desc: str, total: int | None, progress: bool) -> Iterator[None]:
+    """Within the block, a tqdm bar on stderr (`desc`, `total` sweeps) that every sweep
+    advances; nothing when `progress` is off, stderr is not a terminal or tqdm is missing."""
+    if not bar_enabled(progress):
+        yield
+        return
+    from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
+
+    bar = tqdm(total=total, desc=desc, unit="sweep", file=sys.stderr, leave=False)
+    BAR.append(bar)
+    try:
+        yield
+    finally:
+        BAR.remove(bar)
+        bar.close()
 
 
 @contextlib.contextmanager

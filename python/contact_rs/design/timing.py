@@ -9,11 +9,11 @@ import numpy as np
 
 import contact_rs as cr
 
-from .sweeps import one
 from .candidates import INCUMBENT, TIMELIER, Candidate
 from .constraints import F_D, POST_MAX, SETTLE_MAX, SURFACES, FiguresOfMerit, evaluate_constraints
 from .montecarlo import MC_DRAWS, MC_SPREAD, SEED, draw_figures_of_merit, mc_draws
 from .stability_map import MapPoint, evaluate_map
+from .sweeps import one
 from .tables import fmt_s, table
 
 MCRuns = dict[str, tuple[list[cr.Scenario], list[FiguresOfMerit]]]
