@@ -22,7 +22,7 @@ SMALL = crd.MapSpec(3, 2)  # 6 points: 1e3, 1e5, 1e7 N/m x zeta 0.01, 0.5
 
 
 def run(argv: list[str], tmp_path: pathlib.Path) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON") or k == "PYTHONPATH"}
     env["MPLBACKEND"] = "Agg"
     return subprocess.run(
         argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120, check=False

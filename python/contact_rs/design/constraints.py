@@ -64,8 +64,9 @@ class Spec:
     def on(self, s: cr.Scenario, name: str) -> cr.Scenario:
         """`s` on surface `name` (its sub-steps raised for a stiff surface given by `k_e`)."""
         fields = dict(self.surfaces[name])
-        if "k_e" in fields and "substeps" not in fields:
-            w_n = math.sqrt(fields["k_e"] / (s.inertia / s.link_length**2))
+        k = fields.get("k_e")
+        if isinstance(k, int | float) and k > 0 and "substeps" not in fields:
+            w_n = math.sqrt(k / (s.inertia / s.link_length**2))
             fields["substeps"] = max(s.substeps, substeps_for(w_n, s.dt))
         return s.replace(**fields)
 
