@@ -42,4 +42,4 @@ export MPLBACKEND=Agg
 "$py" examples/python/stability_map_dask.py --out "$data/dask"
 cp "$data/dask/stability_map_dask.png" docs/figures/stability_map_dask.png
 "$py" scripts/design_search.py figures
-"$py" scripts/contact_bound.py figures
+"$py" -m contact_rs.bound figures

@@ -85,8 +85,8 @@ bash scripts/test_python.sh
 step "docs/robust-law.md tables current (scripts/design_search.py evaluate --check)"
 .venv/bin/python scripts/design_search.py evaluate --check
 
-step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
-.venv/bin/python scripts/contact_bound.py --check
+step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
+.venv/bin/python -m contact_rs.bound --check
 
 step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
 .venv/bin/python scripts/mujoco_check.py --check

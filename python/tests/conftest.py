@@ -42,8 +42,3 @@ def design() -> ModuleType:
     """scripts/design_search.py."""
     return _script("design_search")
 
-
-@pytest.fixture(scope="session")
-def cb() -> ModuleType:
-    """scripts/contact_bound.py."""
-    return _script("contact_bound")

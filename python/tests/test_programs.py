@@ -42,7 +42,6 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--seeds", "0"], "--seeds"),
         (["--chunk-size", "-1"], "--chunk-size"),
     ],
-    "scripts/contact_bound.py": [(["tables"], "cmd")],
     "scripts/design_search.py": [
         (["bogus"], "cmd"),
         (["search", "--processes", "0"], "--processes"),

@@ -1,0 +1,422 @@
+"""The bound's report: every class over the stability map, the phase scans and the laws' map
+results, rendered as the generated block of docs/robust-law.md ("What no controller can do")
+and as its figure, and the command line of ``python -m contact_rs.bound``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import Scenario, sweep
+from .classes import Spec, Tier, impact_phase, s0_of, tier, tiers
+from .model import Contact, MapPoint, Rig, at_point, contacts, map_points
+from .programs import (
+    Problem,
+    horizon_cells_continuous,
+    horizon_cells_sampled,
+    horizon_constant,
+)
+from .progress import bar
+
+USAGE = """The controller-independent bound of the stability map (docs/robust-law.md, "What no
+controller can do"): at each map point, linear programs decide whether any command of a class
+(any signal, a 1 kHz hold) within the actuator's limit keeps the tip on
+the surface after the impact.
+
+    python -m contact_rs.bound            # print the tables
+    python -m contact_rs.bound --write    # the generated block into docs/robust-law.md
+    python -m contact_rs.bound --check    # fail if that block is stale (the test command)
+    python -m contact_rs.bound figures    # docs/figures/design_oracle.png
+"""
+MARK = "oracle"
+TARGET = 0.9
+PHASES = 10  # s0 scanned over [0, 1) sample periods
+A1 = "(a) any command, limit x1"
+B1 = "(b) 1 kHz, the runs' phase"
+FIGURE = Path("docs") / "figures" / "design_oracle.png"
+DOC = Path("docs") / "robust-law.md"
+
+#: The laws of the report, by name (the environment is replaced per map point).
+ETA = ("eq. (24)", "eq. (15)", "robust")
+
+
+def configurations() -> dict[str, Scenario]:
+    """The three laws compared, on steel (the environment is replaced per point)."""
+    eq24 = Scenario.paper("steel", "accel_velocity")
+    eq15 = Scenario.paper_analytic("steel", "accel_velocity")
+    return {"eq. (24)": eq24, "eq. (15)": eq15, "robust": Scenario.robust("steel")}
+
+
+@dataclass
+class Bound:
+    """Everything the report shows: the classes over the map, the phase scans and the laws'
+    map results."""
+
+    points: list[MapPoint]
+    t_impact: float
+    first_contact: float
+    tiers: dict[str, Tier]
+    constant: int  # points where a constant command is a witness
+    phases: dict[float, list[tuple[float, Tier]]]  # dt -> [(s0, the class at that phase)]
+    laws: dict[str, np.ndarray]  # settled without a bounce, per point
+    no_bounce: dict[str, np.ndarray]  # no bounce seen, any verdict
+
+
+def law_scores(
+    points: list[MapPoint], progress: bool | None = False
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Each law's map result at every point (settled without a bounce; no bounce seen, any
+    verdict), as the design's map runs them: one ``contact_rs.sweep`` per stiffness over its
+    damping values."""
+    ok, clean = {}, {}
+    ks = sorted({p.k_e for p in points})
+    laws = configurations()
+    for name, s in bar(laws.items(), len(laws), "the laws' maps", progress):
+        a = np.zeros(len(points), bool)
+        c = np.zeros(len(points), bool)
+        for k in ks:
+            idx = [j for j, p in enumerate(points) if p.k_e == k]
+            col = sweep(at_point(s, points[idx[0]]), {"b_e": [points[j].b_e for j in idx]}).columns
+            for n, j in enumerate(idx):
+                a[j] = col["verdict"][n] == "settled" and col["bounces"][n] == 0
+                c[j] = col["bounces"][n] == 0
+        ok[name], clean[name] = a, c
+    return ok, clean
+
+
+def compute(progress: bool | None = None) -> Bound:
+    """Every class over the map of ``Scenario.robust("steel")``, the phase scans and the laws'
+    map results. ``progress``: bars on stderr (default: when stderr is a terminal)."""
+    base = Scenario.robust("steel")
+    points = map_points(base)
+    t_imp, first = impact_phase(base)
+    cs = {lim: contacts(points, Rig.of(base, lim)) for lim in (1.0, 2.0, 4.0)}
+    # Where a constant command keeps the tip on the surface, every class can.
+    const = tiers(
+        [Spec("a constant command", horizon_constant, cs[1.0])], proofs=False, progress=progress
+    )[0]
+    a1 = tier(A1, horizon_cells_continuous, cs[1.0], (const,), progress=progress)
+    a2 = tier(
+        "(a) any command, limit x2", horizon_cells_continuous, cs[2.0], (a1,), progress=progress
+    )
+    a4 = tier(
+        "(a) any command, limit x4", horizon_cells_continuous, cs[4.0], (a2,), progress=progress
+    )
+
+    def sampled(dt: float, s0: float) -> Callable[[Contact], Problem]:
+        return lambda c: horizon_cells_sampled(c, dt, s0)
+
+    s0 = {dt: s0_of(t_imp, dt) for dt in (1e-3, 5e-4, 2.5e-4)}
+    # The runs' sample grids nest (1 kHz within 2 kHz within 4 kHz, the same impact), so a
+    # witness at a slower rate is one at the faster.
+    b1 = tier(B1, sampled(1e-3, s0[1e-3]), cs[1.0], (const,), (a1,), progress=progress)
+    c2 = tier(
+        "(c) 2 kHz, the runs' phase",
+        sampled(5e-4, s0[5e-4]),
+        cs[1.0],
+        (b1,),
+        (a1,),
+        progress=progress,
+    )
+    c4 = tier(
+        "(c) 4 kHz, the runs' phase",
+        sampled(2.5e-4, s0[2.5e-4]),
+        cs[1.0],
+        (c2,),
+        (a1,),
+        progress=progress,
+    )
+    b1x2 = tier(
+        "(c) 1 kHz, limit x2, the runs' phase",
+        sampled(1e-3, s0[1e-3]),
+        cs[2.0],
+        (b1,),
+        (a2,),
+        progress=progress,
+    )
+    b1x4 = tier(
+        "(c) 1 kHz, limit x4, the runs' phase",
+        sampled(1e-3, s0[1e-3]),
+        cs[4.0],
+        (b1x2,),
+        (a4,),
+        progress=progress,
+    )
+    found = {t.name: t for t in (a1, b1, c2, c4, a2, a4, b1x2, b1x4)}
+    # The phase scans. A slower grid nests in a faster one whose phase is its own modulo the
+    # faster period, so the faster scan inherits those witnesses.
+    scans: dict[float, list[tuple[float, Tier]]] = {}
+    slower: list[tuple[float, Tier]] = []
+    for dt in (1e-3, 5e-4, 2.5e-4):
+        phases = [j * dt / PHASES for j in range(PHASES)]
+        specs = []
+        for x in phases:
+            inherit = tuple(t for y, t in slower if abs((y - x + dt / 2) % dt - dt / 2) < 1e-12)
+            specs.append(Spec(f"s0 = {x}", sampled(dt, x), cs[1.0], (const, *inherit), (a1,)))
+        scans[dt] = list(zip(phases, tiers(specs, progress=progress)))
+        slower = scans[dt]
+    laws, clean = law_scores(points, progress)
+    return Bound(points, t_imp, first, found, int(const.feasible.sum()), scans, laws, clean)
+
+
+# ---------------------------------------------------------------------------------------------
+# The report.
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    """A markdown table."""
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(out + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def grid_text(b: Bound) -> str:
+    """One cell per map point: the most demanding class in which a bounce-free contact is
+    possible, and the robust law's map result there."""
+    ks = sorted({p.k_e for p in b.points})
+    zs = sorted({p.zeta for p in b.points})
+    a = b.tiers[A1]
+    t1 = b.tiers[B1]
+    lines = ["   zeta " + " ".join(f"{k:7.1e}" for k in ks)]
+    for z in zs:
+        row = []
+        for k in ks:
+            j = next(n for n, p in enumerate(b.points) if p.k_e == k and p.zeta == z)
+            va, vb = a.verdicts[j].feasible, t1.verdicts[j].feasible
+            if vb:
+                mark = "b"
+            elif va:
+                mark = "a" if vb is False else "a?"
+            else:
+                mark = "-" if va is False else "?"
+            mark += ":" + ("S" if b.laws["robust"][j] else "x")
+            row.append(mark.rjust(7))
+        lines.append(f"  {z:.3f} " + " ".join(row))
+    return "\n".join(lines)
+
+
+def render(b: Bound) -> str:
+    """The generated block of docs/robust-law.md: the classes' table with the laws' map
+    results, the phase scans, the closed form, the target and the map by class."""
+    n = len(b.points)
+    rows = []
+    for name, t in b.tiers.items():
+        f = t.feasible
+        cells = [name, f"{int(f.sum())} ({100 * f.sum() / n:.0f} %)"]
+        for law in ETA:
+            s = b.laws[law]
+            cells.append(f"{int((s & f).sum())} / {int((s & t.infeasible).sum())}")
+        cells.append(f"{t.count(None)}")
+        rows.append(cells)
+    header = ["class of command", "bounce-free contact possible: the most any law can score"]
+    header += [f"{law}: settled without a bounce, at possible / impossible points" for law in ETA]
+    header += ["undecided"]
+    text = table(header, rows)
+    ph = []
+    for dt, scan in b.phases.items():
+        counts = [(int(t.feasible.sum()), x) for x, t in scan]
+        best, worst = max(counts), min(counts)
+        every = np.logical_and.reduce([t.feasible for _, t in scan])
+        some = np.logical_or.reduce([t.feasible for _, t in scan])
+        ph.append(
+            [
+                f"{1e-3 / dt:g} kHz",
+                f"{s0_of(b.t_impact, dt) * 1e3:.3f} ms",
+                f"{best[0]} (s0 = {best[1] * 1e3:.3f} ms)",
+                f"{worst[0]} (s0 = {worst[1] * 1e3:.3f} ms)",
+                f"{int(some.sum())} / {int(every.sum())}",
+                f"{sum(t.count(None) for _, t in scan)}",
+            ]
+        )
+    text += (
+        f"\n\nA constant command keeps the tip on the surface at {b.constant} points (so does every "
+        f"class there). The map runs touch the surface at t = {b.t_impact * 1e3:.3f} ms, their first sample in "
+        f"contact is at {b.first_contact * 1e3:.3f} ms. The phase s0 (impact to the next sample) in "
+        f"{PHASES} steps over each sample period, limit x1:\n\n"
+    )
+    text += table(
+        [
+            "sampling",
+            "s0 of the runs",
+            "best phase: possible at",
+            "worst phase",
+            "possible at some / every phase",
+            "undecided, all phases",
+        ],
+        ph,
+    )
+    a = b.tiers[A1]
+    imp = a.infeasible
+    robust_missed = imp & b.no_bounce["robust"]
+    half = [
+        math.pi / Contact(p.k_e, p.b_e, Rig.of(Scenario.robust("steel"))).wd
+        for p, m in zip(b.points, robust_missed)
+        if m
+    ]
+    rig = Rig.of(Scenario.robust("steel"))
+    k_star = 8 * rig.f_hi**2 / (rig.m * rig.v0**2)
+    text += (
+        f"\n\nThe actuator's range at the tip is {rig.f_lo:+.2f} to {rig.f_hi:+.2f} N, the tip mass "
+        f"{rig.m * 1e3:.1f} g, the impact {rig.v0} m/s. On an undamped surface some command keeps the tip "
+        f"on it only when v0 <= 2 sqrt(2) F / sqrt(k_e m), that is up to k_e = 8 F^2 / (m v0^2) = "
+        f"{k_star:.2e} N/m; the surface's damping moves that edge up (the grid below)."
+    )
+    clear = [name for name, t in b.tiers.items() if t.feasible.sum() >= TARGET * n]
+    most = int(a.feasible.sum() + (~a.feasible & ~a.infeasible).sum())
+    text += (
+        f"\n\nThe target is {TARGET * n:.0f} of {n} points ({TARGET * 100:.0f} %). With its undecided points "
+        f'counted as possible, the class "{A1}" allows at most {most} ({100 * most / n:.0f} %). The classes that '
+        f"reach the target: {', '.join(clear) if clear else 'none'}."
+    )
+    text += (
+        f" No command within the "
+        f"actuator's limit avoids a bounce at {int(imp.sum())} points; the robust law's map nonetheless "
+        f"records no bounce at {int(robust_missed.sum())} of them "
+        f"({int((imp & b.laws['robust']).sum())} settled), eq. (24)'s at {int((imp & b.no_bounce['eq. (24)']).sum())}, "
+        f"eq. (15)'s at {int((imp & b.no_bounce['eq. (15)']).sum())}."
+    )
+    if half:
+        text += (
+            f" There the contact's half period is {min(half) * 1e3:.2f}-{max(half) * 1e3:.2f} ms: "
+            "the tip leaves and returns between two 1 kHz samples."
+        )
+    text += (
+        "\n\nThe map by class (`b`: bounce-free contact possible at 1 kHz, the runs' phase; `a`: "
+        "only for a command that may change at any instant; `-`: for no command within the limit; "
+        "`?`: undecided), and the robust law's map result (`S`: settled without a bounce, `x`: not):"
+        "\n\n```\n" + grid_text(b) + "\n```"
+    )
+    return text
+
+
+def markers(text: str) -> str | None:
+    """The body of the bound's generated block in ``text`` (None without its markers)."""
+    m = re.search(rf"<!-- design:{MARK}:begin -->\n(.*?)\n<!-- design:{MARK}:end -->", text, re.S)
+    return m.group(1) if m else None
+
+
+def write(text: str, body: str) -> str:
+    """``text`` with the bound's generated block replaced by ``body``."""
+    pat = re.compile(rf"(<!-- design:{MARK}:begin -->\n).*?(\n<!-- design:{MARK}:end -->)", re.S)
+    if not pat.search(text):
+        raise ValueError(f"docs/robust-law.md has no markers for {MARK!r}")
+    return pat.sub(lambda m: m.group(1) + body + m.group(2), text)
+
+
+def figures(b: Bound, path: Path) -> None:
+    """The map in four of the classes, with the robust law's map result, as a PNG at
+    ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Rectangle
+
+    ks = sorted({p.k_e for p in b.points})
+    zs = sorted({p.zeta for p in b.points})
+    names = [
+        A1,
+        B1,
+        "(c) 4 kHz, the runs' phase",
+        "(c) 1 kHz, limit x4, the runs' phase",
+    ]
+    cmap = ListedColormap(["#d7191c", "#bbbbbb", "#2c7bb6"])
+    # Two by two, so that at the width a document shows it the labels and the S marks stay legible.
+    fig, grid = plt.subplots(2, 2, figsize=(11, 8), sharex=True, sharey=True)
+    axes = list(grid.ravel())
+    for ax, name in zip(axes, names):
+        t = b.tiers[name]
+        img = np.zeros((len(zs), len(ks)))
+        for j, p in enumerate(b.points):
+            v = t.verdicts[j].feasible
+            img[zs.index(p.zeta), ks.index(p.k_e)] = 2 if v else 0 if v is False else 1
+            if b.laws["robust"][j]:
+                ax.text(
+                    ks.index(p.k_e), zs.index(p.zeta), "S", ha="center", va="center", fontsize=8
+                )
+        ax.imshow(img, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, aspect="auto")
+        ax.set_xticks(range(0, len(ks), 4), [f"{ks[i]:.0e}" for i in range(0, len(ks), 4)])
+        ax.set_yticks(range(0, len(zs), 2), [f"{zs[i]:.3f}" for i in range(0, len(zs), 2)])
+        ax.set_title(f"{name}: {int(t.feasible.sum())}/{len(b.points)}", fontsize=10)
+    for ax in grid[1]:
+        ax.set_xlabel("k_e, N/m")
+    for ax in grid[:, 0]:
+        ax.set_ylabel("zeta")
+    handles = [Rectangle((0, 0), 1, 1, color=cmap(i)) for i in (2, 0, 1)]
+    fig.legend(
+        handles,
+        ["bounce-free contact possible", "impossible (certified)", "undecided"],
+        loc="lower center",
+        ncol=3,
+    )
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def repository() -> Path:
+    """The clone's root: the working directory when it holds docs/robust-law.md, else the clone
+    this package is installed from in development mode."""
+    here = Path.cwd()
+    if (here / DOC).is_file():
+        return here
+    up = Path(__file__).resolve().parents[3]
+    return up if (up / DOC).is_file() else here
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m contact_rs.bound [--write | --check | figures]``."""
+    ap = argparse.ArgumentParser(
+        prog="python -m contact_rs.bound",
+        description=USAGE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("cmd", nargs="?", choices=["figures"], help="the figure instead of the tables")
+    ap.add_argument(
+        "--write", action="store_true", help="the generated block into docs/robust-law.md"
+    )
+    ap.add_argument(
+        "--check", action="store_true", help="fail if docs/robust-law.md's block is stale"
+    )
+    ap.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="progress bars on stderr (default: when stderr is a terminal; needs tqdm)",
+    )
+    args = ap.parse_args(argv)
+    if args.write and args.check:
+        ap.error("--check: give one of --write and --check")
+    if args.cmd == "figures" and (args.write or args.check):
+        ap.error("figures: --write and --check apply to the tables")
+    root = repository()
+    doc = root / DOC
+    if (args.write or args.check) and not doc.is_file():
+        ap.error(f"--write/--check: no {DOC} here (run from the clone's root)")
+    t0 = time.monotonic()
+    b = compute(args.progress)
+    if args.cmd == "figures":
+        figures(b, root / FIGURE)
+        print(FIGURE)
+        return
+    body = render(b)
+    if args.check:
+        if markers(doc.read_text()) != body:
+            print(f"--- docs/robust-law.md [{MARK}] is stale; regenerated:\n{body}\n")
+            sys.exit("docs/robust-law.md is stale: run python -m contact_rs.bound --write")
+        print(f"docs/robust-law.md: the bound is current ({time.monotonic() - t0:.0f} s)")
+    elif args.write:
+        doc.write_text(write(doc.read_text(), body))
+        print("docs/robust-law.md: the bound written")
+    else:
+        print(body)
