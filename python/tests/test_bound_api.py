@@ -5,6 +5,7 @@ line refuses bad values and detects a stale document block."""
 from __future__ import annotations
 
 import math
+import os
 import pathlib
 import subprocess
 import sys
@@ -108,6 +109,14 @@ def test_check_compares_the_whole_block() -> None:
         report.write("no markers", "x")
 
 
+def module_env() -> dict[str, str]:
+    """The environment of a child ``python -m contact_rs.bound``: this package first on its
+    path, whatever the child's working directory."""
+    here = str(pathlib.Path(bound.__file__).resolve().parents[2])
+    path = os.environ.get("PYTHONPATH")
+    return {**os.environ, "PYTHONPATH": here + (os.pathsep + path if path else "")}
+
+
 @pytest.mark.parametrize(
     "args, named",
     [(["tables"], "cmd"), (["--write", "--check"], "--check"), (["figures", "--check"], "figures")],
@@ -121,6 +130,7 @@ def test_the_command_line_refuses_bad_values(
         text=True,
         timeout=120,
         cwd=str(tmp_path),
+        env=module_env(),
     )
     assert proc.returncode == 2, proc.stderr
     assert named in proc.stderr and "Traceback" not in proc.stderr
@@ -132,6 +142,7 @@ def test_the_command_line_help() -> None:
         capture_output=True,
         text=True,
         timeout=120,
+        env=module_env(),
     )
     assert proc.returncode == 0 and "python -m contact_rs.bound" in proc.stdout
 

@@ -34,13 +34,16 @@ class Verdict:
     certificate) or None (undecided); ``margin`` the least violation (infeasible) or the
     witness's margin (feasible), in impact amplitudes; ``command`` the witness (N per cell);
     ``certificate`` the Farkas weights over the constraint times; ``problem`` the problem it
-    was decided on (tier (a) refines its cells when undecided)."""
+    was decided on (tier (a) refines its cells when undecided) and ``found_in`` the name of its
+    class (:func:`tiers` passes a smaller class's witnesses and a larger class's certificates
+    on)."""
 
     feasible: bool | None  # None: undecided
     margin: float  # least violation (infeasible) or witness margin (feasible), impact amplitudes
     command: np.ndarray | None = None  # the witness, N per cell
     certificate: np.ndarray | None = field(default=None, repr=False)
     problem: Problem | None = field(default=None, repr=False, compare=False)
+    found_in: str = ""  # the class it was decided in (a smaller one's witness, a larger's proof)
 
 
 def _proved(p: Problem, viol: float, y: np.ndarray) -> Verdict:
@@ -151,16 +154,19 @@ def tiers(specs: list[Spec], proofs: bool = True, progress: bool | None = False)
     for k, s in enumerate(specs):
         out: list[Verdict | None] = [None] * len(s.contacts)
         for i in range(len(s.contacts)):
+            # The inherited verdict keeps its witness or certificate (and the class it was
+            # found in, ``found_in``).
             if any(t.feasible[i] for t in s.feasible_in):
-                out[i] = Verdict(True, math.nan)
+                out[i] = next(t.verdicts[i] for t in s.feasible_in if t.feasible[i])
             elif any(t.infeasible[i] for t in s.infeasible_in):
-                out[i] = Verdict(False, math.nan)
+                out[i] = next(t.verdicts[i] for t in s.infeasible_in if t.infeasible[i])
             else:
                 todo.append((k, i))
         outs.append(out)
     desc = specs[0].name if len(specs) == 1 else f"{len(specs)} classes"
     got = decide([specs[k].problem(specs[k].contacts[i]) for k, i in todo], proofs, progress, desc)
     for (k, i), v in zip(todo, got):
+        v.found_in = specs[k].name
         outs[k][i] = v
     return [Tier(s.name, [v for v in out if v is not None]) for s, out in zip(specs, outs)]
 

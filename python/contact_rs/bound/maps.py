@@ -20,14 +20,14 @@ import numpy as np
 
 from .. import Scenario
 from .certificates import certificate_gap
-from .classes import Verdict, approach, decide, s0_of
+from .classes import Spec, Verdict, approach, s0_of, tier, tiers
 from .errors import argument_error
 from .model import Contact, MapPoint, Rig, map_points
 from .programs import (
-    Problem,
     horizon_cells_causal,
     horizon_cells_continuous,
     horizon_cells_sampled,
+    horizon_constant,
 )
 
 CommandClass = Literal["any", "sampled", "causal"]
@@ -40,22 +40,28 @@ Status = Literal["possible", "impossible", "undecided"]
 class Certificate:
     """A Farkas certificate: nonnegative ``weights`` on the constraints ``x(t_i) >= 0`` at
     ``times`` (s after the impact) whose combination no command of the class meets; ``gap``
-    (impact amplitudes, positive) is by how much, as numpy checks it apart from the solver."""
+    (impact amplitudes, positive) is by how much, as numpy checks it apart from the solver.
+    ``found_in``: the class it was proved in (``"any"``, ``"sampled"`` or ``"causal"``; a
+    larger class's certificate holds in every class it contains)."""
 
     times: np.ndarray
     weights: np.ndarray
     gap: float
+    found_in: str
 
 
 @dataclass(frozen=True)
 class Witness:
     """A command that keeps the tip on the surface in the unilateral model: ``force`` (N at
     the tip, into the surface) on each cell between consecutive ``edges`` (s after the impact),
-    the last held for ever; ``margin`` the linear program's margin in impact amplitudes."""
+    the last held for ever; ``margin`` the linear program's margin in impact amplitudes;
+    ``found_in`` the class it was found in (``"constant"``: one command over the whole
+    horizon, a witness in every class; ``"any"``, ``"sampled"``, ``"causal"``)."""
 
     edges: np.ndarray
     force: np.ndarray
     margin: float
+    found_in: str
 
 
 @dataclass(frozen=True)
@@ -213,34 +219,51 @@ def classify(
     cs = [Contact(k, b, r) for k, b in surfaces]
     for c in cs:
         c.wd  # noqa: B018  (refuses an overdamped contact, naming b_e)
-    problems: list[Problem] = []
-    for c in cs:
-        if command_class == "any":
-            problems.append(horizon_cells_continuous(c))
-        elif held is None:
-            assert phase is not None
-            problems.append(horizon_cells_sampled(c, dt, phase))
-        else:
-            assert phase is not None
-            problems.append(horizon_cells_causal(c, dt, phase, held))
-    verdicts = decide(problems, True, progress, f"bound ({command_class})")
+    # The classes nest as in the document's table: a constant command's witnesses hold in
+    # every class, (a)'s certificates in the sampled ones, (b)'s in the causal one.
+    const = tiers([Spec("constant", horizon_constant, cs)], False, progress)[0]
+    found = tier("any", horizon_cells_continuous, cs, (const,), progress=progress)
+    if command_class != "any":
+        assert phase is not None
+        s = phase
+        found = tier(
+            "sampled",
+            lambda c: horizon_cells_sampled(c, dt, s),
+            cs,
+            (const,),
+            (found,),
+            progress=progress,
+        )
+    if command_class == "causal":
+        assert held is not None
+        f = held
+        found = tier(
+            "causal",
+            lambda c: horizon_cells_causal(c, dt, s, f),
+            cs,
+            (),
+            (found,),
+            progress=progress,
+        )
     return BoundMap(
         command_class,
         float(limit),
         None if command_class == "any" else dt,
         phase,
         held,
-        tuple(_point(k, b, v) for (k, b), v in zip(surfaces, verdicts)),
+        tuple(_point(k, b, v) for (k, b), v in zip(surfaces, found.verdicts)),
     )
 
 
 def _point(k: float, b: float, v: Verdict) -> PointBound:
     p = v.problem
     if v.feasible is True and v.command is not None and p is not None:
-        w = Witness(p.edges.copy(), np.asarray(v.command, float).copy(), float(v.margin))
+        w = Witness(
+            p.edges.copy(), np.asarray(v.command, float).copy(), float(v.margin), v.found_in
+        )
         return PointBound(k, b, "possible", None, w)
     if v.feasible is False and v.certificate is not None and p is not None:
         y = v.certificate
-        c = Certificate(p.times.copy(), y.copy(), float(certificate_gap(p, y)))
+        c = Certificate(p.times.copy(), y.copy(), float(certificate_gap(p, y)), v.found_in)
         return PointBound(k, b, "impossible", c, None)
     return PointBound(k, b, "undecided", None, None)
