@@ -25,6 +25,7 @@ def test_all_is_explicit_and_complete() -> None:
         "plot",
         "mujoco",
         "exceptions",
+        "bound",
         "Any",
         "Callable",
         "Mapping",
