@@ -26,6 +26,7 @@ def test_all_is_explicit_and_complete() -> None:
         "mujoco",
         "exceptions",
         "bound",
+        "design",
         "Any",
         "Callable",
         "Mapping",
