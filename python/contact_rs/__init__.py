@@ -22,6 +22,7 @@ The public names:
   :class:`Controller`).
 - :func:`tustin`, :func:`frequency_response`, :func:`loop_bandwidth_hz`: design and analysis.
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
+- :mod:`contact_rs.design`: the design tool (a law for your rig, its map, its Monte Carlo).
 - :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
 """
 

@@ -5,6 +5,7 @@ the errors that name the argument, and that importing it needs none of its extra
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import pathlib
@@ -291,3 +292,44 @@ def test_errors_name_the_argument(call: object, argument: str, kind: type[Except
     assert isinstance(e.value, ValueError)
     assert getattr(e.value, "field", None) == argument
     assert str(e.value).startswith(f"{argument}: "), str(e.value)
+
+
+class _Terminal(io.StringIO):
+    """A stderr that says it is a terminal."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bars_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("tqdm")
+    err = _Terminal()
+    monkeypatch.setattr(sys, "stderr", err)
+    crd.evaluate(
+        cr.Scenario.robust("steel"), ["steel"], map=crd.MapSpec(2, 1), draws=1, bound=False
+    )
+    text = err.getvalue()
+    assert "map (2 points)" in text and "Monte Carlo (1 draws per surface)" in text, text
+    err.truncate(0)
+    crd.evaluate(
+        cr.Scenario.robust("steel"),
+        ["steel"],
+        map=crd.MapSpec(2, 1),
+        draws=1,
+        bound=False,
+        progress=False,
+    )
+    assert err.getvalue() == ""
+
+
+def test_every_public_name_has_a_docstring() -> None:
+    import inspect
+
+    for name in crd.__all__:
+        obj = getattr(crd, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            assert inspect.getdoc(obj), name
+        if inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if not attr.startswith("_") and (callable(member) or isinstance(member, property)):
+                    assert inspect.getdoc(member), f"{name}.{attr}"
