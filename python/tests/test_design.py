@@ -333,3 +333,22 @@ def test_every_public_name_has_a_docstring() -> None:
             for attr, member in vars(obj).items():
                 if not attr.startswith("_") and (callable(member) or isinstance(member, property)):
                     assert inspect.getdoc(member), f"{name}.{attr}"
+
+
+def test_the_map_reports_the_truth_beside_the_samples() -> None:
+    points = stability_map.map_points(cr.Scenario.robust("steel"), 3, 1)
+    sampled = np.array([[0, 0, 2]])
+    truth = np.array([[0, 1, 3]])
+    settled = np.array([[True, True, True]]) & (sampled == 0) & (truth == 0)
+    verdicts = np.array([["S", "S", "D"]])
+    result = stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)), truth)
+    m = crd.MapReport("map", points, result)
+    assert m.score == 1
+    assert m.header()[3:5] == ["bounced (samples)", "bounced between samples only (truth)"]
+    assert m.cells()[2:6] == ["1 (33 %)", "1", "1", "0"]
+    assert m.grid().splitlines()[1].split()[1:] == ["S", "t", "b"]
+    assert [r["truth_bounces"] for r in m.to_rows()] == [0, 1, 3]
+    plain = crd.MapReport(
+        "map", points, stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)))
+    )
+    assert "bounced" in plain.header() and len(plain.cells()) == len(plain.header())

@@ -39,31 +39,37 @@ def section_map(
 ) -> tuple[str, dict[str, MapResult]]:
     """The map block: each law's counts over the map, and the robust law's map; with the maps."""
     results = {name: evaluate_map(s, one(s), points) for name, s in confs.items()}
+    truth = all(m.truth_bounces is not None for m in results.values())
     rows = []
     for name, m in results.items():
         bounced = m.bounces[0] > 0
-        rows.append(
-            [
-                name,
-                f"**{int(m.score[0])}** ({100 * m.score[0] / len(points):.0f} %)",
-                f"{int((~bounced & (m.verdicts[0] != 'S')).sum())}",
-                f"{int(bounced.sum())}",
-                f"{int((m.radius[0] >= 1.0).sum())}",
-            ]
+        between = np.zeros_like(bounced)
+        if m.truth_bounces is not None:
+            between = (m.truth_bounces[0] > 0) & ~bounced
+        cells = [
+            name,
+            f"**{int(m.score[0])}** ({100 * m.score[0] / len(points):.0f} %)",
+            f"{int((~bounced & ~between & (m.verdicts[0] != 'S')).sum())}",
+            f"{int(bounced.sum())}",
+        ]
+        if truth:
+            cells.append(f"{int(between.sum())}")
+        cells.append(f"{int((m.radius[0] >= 1.0).sum())}")
+        rows.append(cells)
+    header = ["law", "settled without a bounce", "not settled, no bounce", "bounced"]
+    if truth:
+        header[3] = "bounced (samples)"
+        header.append("bounced between samples only (truth)")
+    text = table([*header, "linear loop unstable"], rows)
+    if truth:
+        text += (
+            "\n\nA bounce counts when the 1 kHz samples see the tip leave the surface, and also "
+            "when the plant's own contact state (its truth, between the samples) does."
         )
-    text = table(
-        [
-            "law",
-            "settled without a bounce",
-            "not settled, no bounce",
-            "bounced",
-            "linear loop unstable",
-        ],
-        rows,
-    )
+    legend = "; `t`: bounced between samples only" if truth else ""
     text += (
         "\n\nThe robust law over the map (`S`/`O`/`D`: settled, sustained oscillation, diverging, "
-        "without a bounce; `b`: bounced; `*`: a linear loop unstable):\n\n```\n"
+        f"without a bounce; `b`: bounced{legend}; `*`: a linear loop unstable):\n\n```\n"
     )
     text += map_text(results["robust"], points) + "\n```"
     return text, results

@@ -206,6 +206,9 @@ class MapReport:
                     "b_e": p.b_e,
                     "verdict": str(self.result.verdicts[0, j]),
                     "bounces": int(self.result.bounces[0, j]),
+                    "truth_bounces": None
+                    if self.result.truth_bounces is None
+                    else int(self.result.truth_bounces[0, j]),
                     "settled_no_bounce": bool(self.settled[j]),
                     "radius": float(self.result.radius[0, j]),
                     "bound": bound,
@@ -215,7 +218,19 @@ class MapReport:
 
     def to_table(self) -> str:
         """The map's counts as a Markdown table (one row)."""
-        return table(MAP_HEADER, [self.cells()])
+        return table(self.header(), [self.cells()])
+
+    def header(self) -> list[str]:
+        """The columns of :meth:`cells` (:data:`MAP_HEADER`, and the truth's count when the
+        sweep reports the plant's own contact state)."""
+        if self.result.truth_bounces is None:
+            return list(MAP_HEADER)
+        return [
+            *MAP_HEADER[:3],
+            "bounced (samples)",
+            "bounced between samples only (truth)",
+            *MAP_HEADER[4:],
+        ]
 
     def cells(self) -> list[str]:
         """The map's counts, the cells of one row of :data:`MAP_HEADER`."""
@@ -226,8 +241,10 @@ class MapReport:
             f"{n}",
             f"{self.score} ({_pct(self.score, n)})",
             f"{int(bounced.sum())}",
-            f"{int((self.result.radius[0] >= 1.0).sum())}",
         ]
+        if self.result.truth_bounces is not None:
+            cells.append(f"{int(((self.result.truth_bounces[0] > 0) & ~bounced).sum())}")
+        cells.append(f"{int((self.result.radius[0] >= 1.0).sum())}")
         if self.possible is None:
             cells += ["-", "-"]
         else:
@@ -355,7 +372,8 @@ class Evaluation:
 
     def maps_table(self) -> str:
         """Every map's counts, one row each, as a Markdown table."""
-        return table(MAP_HEADER, [m.cells() for m in self.maps.values()])
+        maps = list(self.maps.values())
+        return table(maps[0].header(), [m.cells() for m in maps])
 
     def __repr__(self) -> str:
         lines = [f"Evaluation of a law on {', '.join(self.spec.names)}:", f"  {self.nominal!r}"]

@@ -34,6 +34,8 @@ def map_text(m: MapResult, points: list[MapPoint], i: int = 0) -> str:
             # A run with bounces is an impact oscillator: its count and even its verdict move
             # with the last bit of b_e, so the map shows only that it bounced.
             cell = "b" if m.bounces[i, j] > 0 else m.verdicts[i, j]
+            if cell != "b" and m.truth_bounces is not None and m.truth_bounces[i, j] > 0:
+                cell = "t"
             row.append(f"{cell}{star}".rjust(7))
         lines.append(f"  {z:.3f} " + " ".join(row))
     return "\n".join(lines)
