@@ -193,3 +193,26 @@ def test_progress_bars_only_on_a_terminal_or_when_asked(monkeypatch: pytest.Monk
     made.clear()
     monkeypatch.setitem(sys.modules, "tqdm", None)
     assert list(progress.bar(range(2), 2, "x", progress=True)) == [0, 1] and not made
+
+
+def test_check_fails_on_a_stale_block_and_passes_on_a_current_one(
+    tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--check`` exits non-zero, printing the regenerated block, when one character of the
+    document's block differs from what the programs give; ``--write`` makes it current."""
+    (tmp_path / "docs").mkdir()
+    doc = tmp_path / "docs" / "robust-law.md"
+    doc.write_text("a\n<!-- design:oracle:begin -->\nold\n<!-- design:oracle:end -->\nb\n")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(report, "compute", lambda progress=None: None)
+    monkeypatch.setattr(report, "render", lambda b: "the bound, today")
+    with pytest.raises(SystemExit) as e:
+        report.main(["--check"])
+    assert "stale" in str(e.value) and "the bound, today" in capsys.readouterr().out
+    report.main(["--write"])
+    assert report.markers(doc.read_text()) == "the bound, today"
+    report.main(["--check"])
+    assert "current" in capsys.readouterr().out
+    doc.write_text(doc.read_text().replace("today", "today "))
+    with pytest.raises(SystemExit):
+        report.main(["--check"])

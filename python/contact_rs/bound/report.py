@@ -17,10 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import Scenario, sweep
-from .classes import Spec, Tier, impact_phase, s0_of, tier, tiers
+from .classes import Approach, Spec, Tier, approach, s0_of, tier, tiers
 from .model import Contact, MapPoint, Rig, at_point, contacts, map_points
 from .programs import (
     Problem,
+    horizon_cells_causal,
     horizon_cells_continuous,
     horizon_cells_sampled,
     horizon_constant,
@@ -29,7 +30,7 @@ from .progress import bar
 
 USAGE = """The controller-independent bound of the stability map (docs/robust-law.md, "What no
 controller can do"): at each map point, linear programs decide whether any command of a class
-(any signal, a 1 kHz hold) within the actuator's limit keeps the tip on
+(any signal, a 1 kHz hold, a causal 1 kHz law) within the actuator's limit keeps the tip on
 the surface after the impact.
 
     python -m contact_rs.bound            # print the tables
@@ -42,6 +43,8 @@ TARGET = 0.9
 PHASES = 10  # s0 scanned over [0, 1) sample periods
 A1 = "(a) any command, limit x1"
 B1 = "(b) 1 kHz, the runs' phase"
+BC = "(b') causal at 1 kHz, the runs' phase"
+CAUSAL_TARGET = 0.95  # the share of the causal class's points a law is asked to reach
 FIGURE = Path("docs") / "figures" / "design_oracle.png"
 DOC = Path("docs") / "robust-law.md"
 
@@ -69,28 +72,53 @@ class Bound:
     phases: dict[float, list[tuple[float, Tier]]]  # dt -> [(s0, the class at that phase)]
     laws: dict[str, np.ndarray]  # settled without a bounce, per point
     no_bounce: dict[str, np.ndarray]  # no bounce seen, any verdict
+    approach: Approach  # the map runs' approach: the causal class's held command
+    truth: dict[str, np.ndarray] | None = None  # settled, no contact lost (the plant's truth)
+    truth_clean: dict[str, np.ndarray] | None = None  # no contact lost, any verdict
 
 
-def law_scores(
-    points: list[MapPoint], progress: bool | None = False
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Each law's map result at every point (settled without a bounce; no bounce seen, any
-    verdict), as the design's map runs them: one ``contact_rs.sweep`` per stiffness over its
-    damping values."""
+@dataclass
+class Scores:
+    """The laws' map results, per law and point: settled without a bounce the samples see
+    (``ok``), no bounce seen whatever the verdict (``clean``), and the same on the plant's own
+    contact state between samples (``truth_ok``, ``truth_clean``; None when the sweep's rows
+    have no ``truth_bounces``)."""
+
+    ok: dict[str, np.ndarray]
+    clean: dict[str, np.ndarray]
+    truth_ok: dict[str, np.ndarray] | None
+    truth_clean: dict[str, np.ndarray] | None
+
+
+def law_scores(points: list[MapPoint], progress: bool | None = False) -> Scores:
+    """Each law's map result at every point, as the design's map runs them: one
+    ``contact_rs.sweep`` per stiffness over its damping values (see :class:`Scores`)."""
     ok, clean = {}, {}
+    t_ok: dict[str, np.ndarray] = {}
+    t_clean: dict[str, np.ndarray] = {}
+    truth = True
     ks = sorted({p.k_e for p in points})
     laws = configurations()
     for name, s in bar(laws.items(), len(laws), "the laws' maps", progress):
         a = np.zeros(len(points), bool)
         c = np.zeros(len(points), bool)
+        ta = np.zeros(len(points), bool)
+        tc = np.zeros(len(points), bool)
         for k in ks:
             idx = [j for j, p in enumerate(points) if p.k_e == k]
             col = sweep(at_point(s, points[idx[0]]), {"b_e": [points[j].b_e for j in idx]}).columns
+            tb = col.get("truth_bounces")
+            truth = truth and tb is not None
             for n, j in enumerate(idx):
-                a[j] = col["verdict"][n] == "settled" and col["bounces"][n] == 0
+                settled = col["verdict"][n] == "settled"
+                a[j] = settled and col["bounces"][n] == 0
                 c[j] = col["bounces"][n] == 0
+                if tb is not None:
+                    ta[j] = settled and tb[n] == 0
+                    tc[j] = tb[n] == 0
         ok[name], clean[name] = a, c
-    return ok, clean
+        t_ok[name], t_clean[name] = ta, tc
+    return Scores(ok, clean, t_ok if truth else None, t_clean if truth else None)
 
 
 def compute(progress: bool | None = None) -> Bound:
@@ -98,7 +126,8 @@ def compute(progress: bool | None = None) -> Bound:
     map results. ``progress``: bars on stderr (default: when stderr is a terminal)."""
     base = Scenario.robust("steel")
     points = map_points(base)
-    t_imp, first = impact_phase(base)
+    app = approach(base)
+    t_imp, first = app.t_impact, app.first_contact
     cs = {lim: contacts(points, Rig.of(base, lim)) for lim in (1.0, 2.0, 4.0)}
     # Where a constant command keeps the tip on the surface, every class can.
     const = tiers(
@@ -151,7 +180,18 @@ def compute(progress: bool | None = None) -> Bound:
         (a4,),
         progress=progress,
     )
-    found = {t.name: t for t in (a1, b1, c2, c4, a2, a4, b1x2, b1x4)}
+    # The causal class: (b) with the approach's command held to the first sample in contact.
+    r1 = Rig.of(base)
+    held = min(max(app.force, r1.f_lo), r1.f_hi)
+    bc = tier(
+        BC,
+        lambda c: horizon_cells_causal(c, 1e-3, s0[1e-3], held),
+        cs[1.0],
+        (),
+        (b1,),
+        progress=progress,
+    )
+    found = {t.name: t for t in (a1, b1, bc, c2, c4, a2, a4, b1x2, b1x4)}
     # The phase scans. A slower grid nests in a faster one whose phase is its own modulo the
     # faster period, so the faster scan inherits those witnesses.
     scans: dict[float, list[tuple[float, Tier]]] = {}
@@ -164,8 +204,20 @@ def compute(progress: bool | None = None) -> Bound:
             specs.append(Spec(f"s0 = {x}", sampled(dt, x), cs[1.0], (const, *inherit), (a1,)))
         scans[dt] = list(zip(phases, tiers(specs, progress=progress)))
         slower = scans[dt]
-    laws, clean = law_scores(points, progress)
-    return Bound(points, t_imp, first, found, int(const.feasible.sum()), scans, laws, clean)
+    sc = law_scores(points, progress)
+    return Bound(
+        points,
+        t_imp,
+        first,
+        found,
+        int(const.feasible.sum()),
+        scans,
+        sc.ok,
+        sc.clean,
+        app,
+        sc.truth_ok,
+        sc.truth_clean,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -185,14 +237,17 @@ def grid_text(b: Bound) -> str:
     zs = sorted({p.zeta for p in b.points})
     a = b.tiers[A1]
     t1 = b.tiers[B1]
+    tc = b.tiers[BC]
     lines = ["   zeta " + " ".join(f"{k:7.1e}" for k in ks)]
     for z in zs:
         row = []
         for k in ks:
             j = next(n for n, p in enumerate(b.points) if p.k_e == k and p.zeta == z)
             va, vb = a.verdicts[j].feasible, t1.verdicts[j].feasible
-            if vb:
-                mark = "b"
+            if tc.verdicts[j].feasible:
+                mark = "c"
+            elif vb:
+                mark = "b" if tc.verdicts[j].feasible is False else "b?"
             elif va:
                 mark = "a" if vb is False else "a?"
             else:
@@ -201,6 +256,67 @@ def grid_text(b: Bound) -> str:
             row.append(mark.rjust(7))
         lines.append(f"  {z:.3f} " + " ".join(row))
     return "\n".join(lines)
+
+
+def causal_text(b: Bound) -> str:
+    """The causal class: its held command, how many points it allows beside (a) and (b), and
+    the laws' share of them."""
+    n = len(b.points)
+    a, t1, tc = b.tiers[A1], b.tiers[B1], b.tiers[BC]
+    app = b.approach
+    fc, f1, fa = int(tc.feasible.sum()), int(t1.feasible.sum()), int(a.feasible.sum())
+    need = math.ceil(CAUSAL_TARGET * fc)
+    shares = ", ".join(
+        f"{law} at {int((b.laws[law] & tc.feasible).sum())} ({100 * (b.laws[law] & tc.feasible).sum() / max(fc, 1):.0f} %)"
+        for law in ETA
+    )
+    lost = t1.feasible & tc.infeasible
+    return (
+        f"\n\nThe causal class (b'): the command at a sample depends only on the measurements up to it. "
+        f"contact_rs reads the sensors at t_k and holds the command computed from them over [t_k, t_k + dt), "
+        f"and before the first sample in contact every surface gives the same measurements, so the command "
+        f"held over the impact, from t = {app.t_impact * 1e3:.3f} to {app.first_contact * 1e3:.3f} ms, is the "
+        f"approach's: {app.command:.3g} units ({app.force:+.3g} N at the tip), the map runs' command at their "
+        f"last sample out of contact. From the first sample in contact on the class lets the command depend on "
+        f"the surface itself, so it bounds every causal law from above, whatever range of surfaces the law "
+        f"was designed for. It allows {fc} points ({100 * fc / n:.0f} %), against {f1} for (b) and {fa} for "
+        f"(a); it is certified impossible at {int(lost.sum())} points where (b) is possible (a command "
+        f"braking over the impact, before any sample could see it), undecided at {tc.count(None)}. "
+        f"{CAUSAL_TARGET * 100:.0f} % of it is {need} points; settled without a bounce at its points: "
+        f"{shares}."
+    )
+
+
+def truth_text(b: Bound, truth: dict[str, np.ndarray], clean: dict[str, np.ndarray]) -> str:
+    """The laws at the possible and impossible points of (a), (b) and (b') on both counts: the
+    bounces the 1 kHz samples see, and the contacts the plant itself loses between them."""
+    rows = []
+    for name in (A1, B1, BC):
+        t = b.tiers[name]
+        cells = [name]
+        for law in ETA:
+            s, u = b.laws[law], truth[law]
+            cells.append(
+                f"{int((s & t.feasible).sum())} / {int((s & t.infeasible).sum())}; "
+                f"{int((u & t.feasible).sum())} / {int((u & t.infeasible).sum())}"
+            )
+        rows.append(cells)
+    header = ["class of command"] + [
+        f"{law}: settled, at possible / impossible points; samples; truth" for law in ETA
+    ]
+    imp = b.tiers[A1].infeasible
+    seen = ", ".join(
+        f"{law} {int((imp & b.no_bounce[law]).sum())} / {int((imp & clean[law]).sum())}"
+        for law in ETA
+    )
+    return (
+        "\n\nThe laws' map scored on both counts: a bounce the 1 kHz samples see (`samples`: settled "
+        "and no sample out of contact), and a contact the plant itself loses, between samples included "
+        "(`truth`: settled and the tip never off the surface):\n\n"
+        + table(header, rows)
+        + "\n\nAt the points where no command avoids a bounce, the runs without a bounce on the samples "
+        f"/ on the truth: {seen}."
+    )
 
 
 def render(b: Bound) -> str:
@@ -253,6 +369,9 @@ def render(b: Bound) -> str:
         ],
         ph,
     )
+    text += causal_text(b)
+    if b.truth is not None and b.truth_clean is not None:
+        text += truth_text(b, b.truth, b.truth_clean)
     a = b.tiers[A1]
     imp = a.infeasible
     robust_missed = imp & b.no_bounce["robust"]
@@ -289,7 +408,8 @@ def render(b: Bound) -> str:
             "the tip leaves and returns between two 1 kHz samples."
         )
     text += (
-        "\n\nThe map by class (`b`: bounce-free contact possible at 1 kHz, the runs' phase; `a`: "
+        "\n\nThe map by class (`c`: bounce-free contact possible for a causal 1 kHz law; `b`: only "
+        "for a 1 kHz command that may differ from the approach's before the first sample in contact; `a`: "
         "only for a command that may change at any instant; `-`: for no command within the limit; "
         "`?`: undecided), and the robust law's map result (`S`: settled without a bounce, `x`: not):"
         "\n\n```\n" + grid_text(b) + "\n```"
@@ -326,7 +446,7 @@ def figures(b: Bound, path: Path) -> None:
     names = [
         A1,
         B1,
-        "(c) 4 kHz, the runs' phase",
+        BC,
         "(c) 1 kHz, limit x4, the runs' phase",
     ]
     cmap = ListedColormap(["#d7191c", "#bbbbbb", "#2c7bb6"])
