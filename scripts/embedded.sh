@@ -44,15 +44,19 @@ cargo build -q -p contact-core -p contact-wire --release --target thumbv7em-none
 
 step "firmware (release, panic-never: a reachable panic fails the link)"
 # bench (instruction counts) and hil (the deployable controller) for speed; steel (the
-# self-contained run) for size: all three must fit 64 KiB of flash.
+# self-contained run) for size: all three must fit 64 KiB of flash. hil is built without the
+# firmware's `sim` feature (controller and codec only); bench and steel need it (the plant runs
+# on the target).
 # hil as a user builds it with their own lost-period limit, kept as hil-lost3 (the tests check
 # that it reports and keeps that limit); then the default build.
 release="firmware/target/thumbv7em-none-eabihf/release"
 (cd firmware && CONTACT_LOST_PERIODS=3 cargo build -q --release --features panic-never --bin hil)
 cp "$release/hil" "$release/hil-lost3"
-(cd firmware && cargo build -q --release --features panic-never --bin bench --bin hil)
-(cd firmware && cargo build -q --profile release-size --features panic-never --bin steel)
+(cd firmware && cargo build -q --release --features panic-never --bin hil)
+(cd firmware && cargo build -q --release --features panic-never,sim --bin bench)
+(cd firmware && cargo build -q --profile release-size --features panic-never,sim --bin steel)
 (cd firmware && cargo clippy -q --release --features panic-never -- -D warnings)
+(cd firmware && cargo clippy -q --release --features panic-never,sim -- -D warnings)
 (cd firmware && cargo fmt --check)
 elf_hil="$root/firmware/target/thumbv7em-none-eabihf/release/hil"
 summary="$root/firmware/target/embedded-summary"

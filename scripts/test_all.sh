@@ -37,14 +37,17 @@ step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
 step "contact-core and contact-wire for thumbv7em-none-eabihf (no_std, no alloc)"
-# Without features (the controller alone), with the firmware's `sim`, and with everything.
+# Without features (the controller alone, as `hil` links it), with `sim` (the firmware's `steel`
+# and `bench`), and with everything.
 cargo build -p contact-core --release --target thumbv7em-none-eabihf
 cargo build -p contact-core --release --target thumbv7em-none-eabihf --features sim
 cargo build -p contact-core --release --target thumbv7em-none-eabihf --features analysis
 cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "the library crates' feature combinations (each user's part builds alone, clippy -D warnings)"
-# The libraries only: their tests enable every feature (a dev-dependency on themselves).
+# The libraries only: their tests enable every feature (a dev-dependency on themselves), so a
+# featureless `cargo test` would still build them with every feature; the featureless
+# controller is run by the firmware's `hil` on QEMU instead (scripts/embedded.sh, below).
 for features in "" plant sim; do
     cargo clippy -q -p contact-core --release --no-default-features --features "$features" -- -D warnings
 done

@@ -1,7 +1,7 @@
-//! The calibration fit of `docs/calibration.md`: the numbers in `contact_core::scenario` that the
-//! paper does not give, fitted to the figures it does give. `cargo run --release --example
-//! calibrate` runs it and compares with the committed presets; `tests/calibration.rs` checks
-//! that the presets are its output.
+//! The calibration fit of `docs/calibration.md`: the numbers in `contact_core::calibration`
+//! that the paper does not give, fitted to the figures it does give. `cargo run --release
+//! --example calibrate` runs it and compares with the committed presets;
+//! `tests/calibration.rs` checks that the presets are its output.
 //!
 //! Fitted here: the velocity-loop gain (Fig. 6: 12.5 Hz), the acceleration-loop gain (Figs. 6,
 //! 8: seven times that) and each surface's natural frequency (Fig. 4: 14.9, 73, 100 Hz under the

@@ -158,13 +158,13 @@ fn count_crate(lib: &Path) -> Counts {
 const USERS: &[(&str, &str, &[&str])] = &[
     (
         "contact-core",
-        "controller on a microcontroller (no features; contact-wire)",
+        "controller on a microcontroller (no features; contact-wire, the firmware's `hil`)",
         &[""],
     ),
     ("contact-core", "`plant`", &["", "plant"]),
     (
         "contact-core",
-        "`sim` (contact-io, the firmware's programs)",
+        "`sim` (contact-io, the firmware's `steel` and `bench`)",
         &["", "plant", "sim"],
     ),
     (

@@ -26,13 +26,15 @@ fn repo() -> PathBuf {
     root.canonicalize().unwrap_or_else(|_| root.to_path_buf())
 }
 
-/// Every program of `firmware/src/bin` and the cargo profile it is built with: `bench`
-/// (the instruction counts) and `hil` (the deployable controller) for speed, `steel` (the
-/// self-contained run) for size. Each must fit the flash and stack budgets.
-const PROGRAMS: [(&str, &str); 3] = [
-    ("bench", "release"),
-    ("hil", "release"),
-    ("steel", "release-size"),
+/// Every program of `firmware/src/bin`, the cargo profile it is built with and the firmware
+/// features it requires: `bench` (the instruction counts) and `hil` (the deployable
+/// controller) for speed, `steel` (the self-contained run) for size; `bench` and `steel` run
+/// the plant on the target (`sim`), `hil` links only the controller and the codec. Each must
+/// fit the flash and stack budgets.
+const PROGRAMS: [(&str, &str, &[&str]); 3] = [
+    ("bench", "release", &["sim"]),
+    ("hil", "release", &[]),
+    ("steel", "release-size", &["sim"]),
 ];
 
 fn elf(bin: &str) -> PathBuf {
@@ -136,6 +138,37 @@ fn every_firmware_program_has_a_budget_check() {
     found.sort();
     let listed: Vec<String> = PROGRAMS.iter().map(|p| p.0.to_string()).collect();
     assert_eq!(found, listed);
+    let manifest = std::fs::read_to_string(repo().join("firmware/Cargo.toml")).unwrap();
+    for (bin, _, features) in PROGRAMS {
+        assert_eq!(
+            required_features(&manifest, bin),
+            features,
+            "{bin}: firmware/Cargo.toml's required-features"
+        );
+    }
+}
+
+/// The `required-features` of the `[[bin]]` named `bin` in a manifest (none when the program
+/// has no `[[bin]]` section or no such line).
+fn required_features(manifest: &str, bin: &str) -> Vec<String> {
+    let name = format!("name = \"{bin}\"");
+    manifest
+        .split("[[bin]]")
+        .skip(1)
+        .map(|s| s.split("\n[").next().unwrap_or(""))
+        .find(|s| s.lines().any(|l| l.trim() == name))
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.trim().strip_prefix("required-features = "))
+        })
+        .map(|list| {
+            list.trim_matches(['[', ']'])
+                .split(',')
+                .map(|f| f.trim().trim_matches('"').to_string())
+                .filter(|f| !f.is_empty())
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 #[test]
@@ -316,7 +349,7 @@ fn target_run_equals_host_and_fits() {
 
     // Every program within budget (hil's stack is checked in its sessions).
     let mut rows = Vec::new();
-    for (bin, profile) in PROGRAMS {
+    for (bin, profile, features) in PROGRAMS {
         let (flash, ram, core) = footprint(&elf(bin));
         assert!(
             flash <= FLASH_LIMIT,
@@ -333,7 +366,7 @@ fn target_run_equals_host_and_fits() {
                 "{bin} stack {stack} B > {STACK_LIMIT} B"
             );
         }
-        rows.push((bin, profile, flash, ram, core, stack));
+        rows.push((bin, profile, features, flash, ram, core, stack));
     }
     let (flash, ram, _) = footprint(&elf("hil"));
     let summary = format!(
@@ -349,8 +382,9 @@ fn target_run_equals_host_and_fits() {
     .unwrap();
 }
 
-/// Per program: name, cargo profile, flash, RAM, contact-core's share, stack high-water mark.
-type FootprintRow<'a> = (&'a str, &'a str, u64, u64, u64, Option<u64>);
+/// Per program: name, cargo profile, firmware features, flash, RAM, contact-core's share, stack
+/// high-water mark.
+type FootprintRow<'a> = (&'a str, &'a str, &'a [&'a str], u64, u64, u64, Option<u64>);
 
 fn docs_table(c: &Costs, rows: &[FootprintRow]) -> String {
     let mut t = String::new();
@@ -366,18 +400,23 @@ fn docs_table(c: &Costs, rows: &[FootprintRow]) -> String {
     t.push_str(
         "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss; \
          budget 64 KiB flash, 8 KiB stack):\n\n\
-         | program | profile | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
-         |---|---|---:|---:|---:|---:|\n",
+         | program | profile | firmware features | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
+         |---|---|---|---:|---:|---:|---:|\n",
     );
-    for (bin, profile, flash, ram, core, stack) in rows {
+    for (bin, profile, features, flash, ram, core, stack) in rows {
         let what = match *bin {
             "bench" => "`bench` (instruction counts: controller + plant, nine runs)",
             "hil" => "`hil` (controller + codec; the deployable part)",
             _ => "`steel` (self-contained run: controller + plant + metrics)",
         };
         let stack = stack.map_or("checked per session".to_string(), |s| s.to_string());
+        let features = std::iter::once("panic-never")
+            .chain(features.iter().copied())
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
         t.push_str(&format!(
-            "| {what} | `{profile}` | {flash} | {ram} | {core} | {stack} |\n"
+            "| {what} | `{profile}` | {features} | {flash} | {ram} | {core} | {stack} |\n"
         ));
     }
     t

@@ -9,6 +9,8 @@
 //! - [`filter`]: Tustin (bilinear) design of the continuous laws G_f, G_a, G_v, G_p, and the
 //!   discrete filters that run them (coefficients and state kept apart).
 //! - [`controller`]: the unified scheme with switches K1-K3 and the mode machine.
+//! - [`calibration`]: the paper's rig in numbers (sampling period, gains, surfaces), and the
+//!   [`Kinematics`](controller::Kinematics) a controller of that rig is built with.
 //! - [`plant`] (feature `plant`): the single link of eq. (1) against the environment of
 //!   eq. (2), with sensors and actuator.
 //! - [`sim`] (feature `sim`): controller and plant stepped together, deterministic and
@@ -19,9 +21,10 @@
 //!
 //! Cargo features choose the parts, by who uses them. Without any, the crate is what a
 //! controller on a microcontroller needs: [`filter`], [`controller`] (the law and the mode
-//! machine) and [`Error`]. `plant` adds the plant model and its sensor noise (`rng`); `sim`
-//! adds the closed loop, the metrics and the paper's scenarios (it implies `plant`); `analysis`
-//! adds the loop analysis (it implies `sim`); `std` implements `std::error::Error`.
+//! machine), [`Error`] and the calibrated rig's numbers ([`calibration`]). `plant` adds the
+//! plant model and its sensor noise (`rng`); `sim` adds the closed loop, the metrics and the
+//! paper's scenarios (it implies `plant`); `analysis` adds the loop analysis (it implies `sim`);
+//! `std` implements `std::error::Error`.
 //!
 //! Everything is generic over the sample type (`f32` or `f64`). Design and validation happen at
 //! construction and return [`Error`]; the tick path never allocates, panics or returns NaN.
@@ -31,6 +34,7 @@
 
 #[cfg(feature = "analysis")]
 pub mod analysis;
+pub mod calibration;
 pub mod controller;
 pub mod error;
 pub mod filter;

@@ -20,8 +20,8 @@
 #![no_std]
 #![no_main]
 
-use contact_core::controller::{Controller, Feedback, Measurement};
-use contact_core::scenario::{self, Surface};
+use contact_core::calibration::{self, DT, F_D};
+use contact_core::controller::{Controller, ControllerConfig, Feedback, Measurement};
 use contact_firmware::config::{LOST_PERIODS, SILENT_PERIODS};
 use contact_firmware::console::Console;
 use contact_firmware::hash::Fnv1a;
@@ -150,17 +150,19 @@ fn main() -> ! {
     };
     let mut uart = Uart0::new();
 
-    let cfg = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
-    let kinematics = cfg.plant.kinematics();
-    let Ok(mut controller) = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt) else {
+    // The paper's controller for the calibrated rig (the steel run of the host's
+    // `scenario::paper` without its plant, which is the device's).
+    let config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    let kinematics = calibration::kinematics::<f32>();
+    let Ok(mut controller) = Controller::<f32>::new(&config, &kinematics, DT) else {
         out.str("hil error=controller_config\n");
         exit(false)
     };
-    let f_d = cfg.force.f_d;
+    let f_d = F_D as f32;
     // SysTick interrupts once per control period (host time: QEMU runs without -icount here).
     let mut syst = p.SYST;
     syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(((cfg.dt * f64::from(SYSTICK_HZ)) as u32).clamp(2, 0x00FF_FFFF) - 1);
+    syst.set_reload(((DT * f64::from(SYSTICK_HZ)) as u32).clamp(2, 0x00FF_FFFF) - 1);
     syst.clear_current();
     syst.enable_interrupt();
     syst.enable_counter();
