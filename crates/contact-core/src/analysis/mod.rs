@@ -114,7 +114,9 @@ fn parts(cfg: &SimConfig<f64>, loop_: Loop) -> Result<(DiscretePlant, DiscreteLa
 }
 
 /// The discrete closed loop `loop_` of a configuration (its plant, laws, feedback, topology
-/// and `dt`); build once and evaluate many frequencies.
+/// and `dt`); build once and evaluate many frequencies. Implements eqs. (16)-(17) and
+/// (20)-(21) with [`Loop::Force`]: the path `f_d -> f_f`, G_fc, as the controller runs it
+/// (discrete, with the configured laws and the sensors' dynamics).
 ///
 /// # Errors
 /// The configuration's validation errors, the plant's and laws' construction errors, and
@@ -154,9 +156,9 @@ pub fn bandwidth_hz(cfg: &SimConfig<f64>, loop_: Loop) -> Result<Option<f64>, Er
 }
 
 /// The response of the sensed force `f_f` to the torque disturbance `tau_n` of eq. (1), in
-/// contact, at `f_hz`: the disturbance path `G_rc` of eq. (16) (eq. (18) with the velocity and
-/// acceleration feedback, eq. (22) with the integral law alone), for the discrete loop of
-/// [`Loop::Force`] with the configuration's laws.
+/// contact, at `f_hz`. Implements eqs. (16), (18), (20) and (22) for the discrete loop of
+/// [`Loop::Force`] with the configuration's laws: the disturbance path `G_rc` (eq. (18) with
+/// the velocity and acceleration feedback, eq. (22) with the integral law alone).
 ///
 /// `tau_n` is held over each period like the command and enters eq. (1) against the actuator
 /// torque (`J theta'' = tau_a - l f_e - tau_n`), i.e. as a command of `-tau_n / k_amp`, so

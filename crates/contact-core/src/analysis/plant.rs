@@ -48,6 +48,8 @@ pub struct DiscretePlant {
 
 impl DiscretePlant {
     /// The ZOH model of `plant` at period `dt` (s), in contact with its environment or free.
+    /// Implements eqs. (1)-(2) as the analysis needs them: linear (no unilateral clamp), with
+    /// the amplifier and the sensors, sampled under the zero-order hold.
     ///
     /// # Errors
     /// `"dt"` not positive; the link, sensor or actuator fields as [`crate::plant::Plant::new`]
@@ -142,7 +144,9 @@ impl DiscretePlant {
     }
 
     /// `C (z I - A_d)^-1 B_d` at `z = e^{j 2 pi f dt}`: command to sampled `signal`. Infinite at
-    /// a pole on the unit circle (the free link's velocity at `f = 0`).
+    /// a pole on the unit circle (the free link's velocity at `f = 0`). Implements eq. (3) with
+    /// [`Signal::Force`] in contact: the open-loop force response, times the amplifier gain and
+    /// sampled.
     pub fn response(&self, signal: Signal, f_hz: f64) -> Complex<f64> {
         let z = unit(f_hz, self.dt);
         let a = self.ad.map(|x| Complex::new(x, 0.0));

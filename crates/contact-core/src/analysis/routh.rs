@@ -170,7 +170,8 @@ fn feedback_terms(cfg: &SimConfig<f64>, u: &Units) -> Result<(f64, f64), Error> 
 
 /// The characteristic polynomial `[a3, a2, a1, a0]` (descending) of the continuous
 /// post-contact force loop with the analytic laws of eq. (15) and `G_f = k_f / s`, in this
-/// crate's units, without the accelerometer band (as eq. (17)):
+/// crate's units, without the accelerometer band (as eq. (17)). Implements eqs. (17)-(18) and
+/// (21)-(22) in their common denominator:
 ///
 /// `J s^3 + (B + D2) s^2 + (K + D1 + kappa k_f B) s + kappa k_f K`, where `K = l^2 k_e`,
 /// `B = l^2 B_e + c`, `kappa = k_amp k_s / l`, and (`k_t`, `k_acc` the tachometer and
@@ -200,9 +201,10 @@ pub fn characteristic_polynomial(
 }
 
 /// The Routh bound on `k_f` (`G_f = k_f / s`, this crate's units) of the continuous
-/// post-contact loop with the analytic laws (see [`characteristic_polynomial`]): eq. (23) for
-/// [`Feedback::Integral`], eq. (19) for [`Feedback::AccelVelocity`] in cascade, and the same
-/// Routh condition `a2 a1 > a3 a0` for velocity feedback and the parallel topology:
+/// post-contact loop with the analytic laws (see [`characteristic_polynomial`]). Implements
+/// eqs. (19) and (23): eq. (23) for [`Feedback::Integral`], eq. (19) for
+/// [`Feedback::AccelVelocity`] in cascade, and the same Routh condition `a2 a1 > a3 a0` for
+/// velocity feedback and the parallel topology:
 ///
 /// `0 < kappa k_f < (B + D2)(K + D1) / (J K - B (B + D2))` when `J K > B (B + D2)`,
 ///

@@ -90,6 +90,8 @@ pub(crate) struct Inputs<T> {
 
 /// Evaluate the feedback chain (K3) and return `(u_v, u_a, sum)`. In `Velocity` the velocity
 /// law goes directly to the command (tau_ad of Fig. 3); otherwise per the topology.
+/// Implements eq. (9)'s feedback in [`Topology::Cascade`]: `G_a (G_v (omega_ref - theta') -
+/// theta'')`, which is `-k_a ∫ (theta'' + k_v theta') dt` with eq. (15)'s laws in contact.
 #[inline]
 pub(crate) fn feedback_terms<T: Float>(
     laws: &DiscreteLaws<T>,

@@ -31,7 +31,7 @@ pub struct Laws {
 pub const DEFAULT_K_P: f64 = 500.0;
 
 impl Laws {
-    /// The experimental filters of eq. (24): G_f = 48/s, G_a = 3.96e6/((s+30)(s+219)),
+    /// The experimental filters. Implements eq. (24): G_f = 48/s, G_a = 3.96e6/((s+30)(s+219)),
     /// G_v = 4100/(s+75); G_p = [`DEFAULT_K_P`] (not given in the paper).
     pub fn paper() -> Self {
         let tf =
@@ -49,7 +49,7 @@ impl Laws {
         }
     }
 
-    /// The analytic form of eq. (15): G_f = k_f/s, G_p = k_p, G_v = k_v, G_a = k_a/s.
+    /// The analytic form. Implements eq. (15): G_f = k_f/s, G_p = k_p, G_v = k_v, G_a = k_a/s.
     pub fn analytic(k_f: f64, k_p: f64, k_v: f64, k_a: f64) -> Result<Self, Error> {
         check::finite("k_f", k_f)?;
         check::non_negative("k_p", k_p)?;

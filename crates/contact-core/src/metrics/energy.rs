@@ -32,9 +32,10 @@ pub struct EnergyBalance<T> {
 }
 
 impl<T: Float> EnergyBalance<T> {
-    /// The balance of `terms`, eq. (5). Each term is first saturated at the metrics' force limit
-    /// (`sqrt(T::MAX) / 4`), so the sum and the ratio are always finite; any non-finite term is
-    /// treated as zero.
+    /// The balance of `terms`. Implements eq. (5), `E_i + E_a = E_c + E_r`, as its closure
+    /// error (with the work it leaves out). Each term is first saturated at the metrics' force
+    /// limit (`sqrt(T::MAX) / 4`), so the sum and the ratio are always finite; any non-finite
+    /// term is treated as zero.
     pub fn of(terms: EnergyTerms<T>) -> Self {
         let c = |x: T| if x.is_finite() { clamp(x) } else { T::zero() };
         let terms = EnergyTerms {

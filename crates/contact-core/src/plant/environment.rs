@@ -111,8 +111,8 @@ impl<T: Float> Environment<T> {
     }
 
     /// The reaction force `f_e` (N) at penetration `x` (m, positive into the surface) and rate
-    /// `ẋ` (m/s): zero when `x < 0`, eq. (2) (or Hunt-Crossley) otherwise, clamped at `>= 0`
-    /// when unilateral.
+    /// `ẋ` (m/s). Implements eq. (2) for a Kelvin-Voigt surface (Hunt-Crossley otherwise): zero
+    /// when `x < 0`, clamped at `>= 0` when unilateral.
     pub fn force(&self, x: T, xdot: T) -> T {
         if x < T::zero() {
             T::zero()

@@ -34,8 +34,8 @@ pub(crate) trait ForceLaw<T: Float>: Copy {
     fn rate(&self, theta: T, omega: T, alpha: T, f: T) -> T;
 }
 
-/// Kelvin-Voigt, eq. (2), with its constants folded: `f = k_e l θ + b_e l θ'`, clamped at
-/// `>= 0` when `UNILATERAL`.
+/// Kelvin-Voigt in joint coordinates. Implements eq. (2) with its constants folded:
+/// `f = k_e l θ + b_e l θ'`, clamped at `>= 0` when `UNILATERAL`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Linear<T, const UNILATERAL: bool> {
     pub kl: T,
@@ -264,9 +264,9 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
 }
 
 impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
-    /// The derivative at `s` on the given side of the boundary: eq. (1) with `τ_e = l f_e` and
-    /// viscous joint friction, `J θ'' = τ_a - l f_e - τ_n - c θ'`, and the 2nd-order Butterworth
-    /// low-pass of the tip acceleration `l θ''`.
+    /// The derivative at `s` on the given side of the boundary. Implements eq. (1) with
+    /// `τ_e = l f_e` and viscous joint friction, `J θ'' = τ_a - l f_e - τ_n - c θ'`, and the
+    /// 2nd-order Butterworth low-pass of the tip acceleration `l θ''`.
     #[inline(always)]
     pub fn eval(&self, s: &X<T>, contact: bool) -> Eval<T> {
         self.eval4(&[s[THETA], s[OMEGA], s[ACC], s[ACC_RATE]], contact)
@@ -291,6 +291,8 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
 
     /// One classical RK4 step of length `h` on one side of the boundary, from `s` where the
     /// derivative is `k1`; the work integrals get the RK4 quadrature of their integrands.
+    /// Implements eq. (6)'s integrals `E_a = ∫ τ_a θ' dt` and `E_c = ∫ l f_e θ' dt` (and the
+    /// friction and disturbance work eq. (5) leaves out).
     #[inline(always)]
     pub fn rk4(&self, s: &X<T>, k1: &Eval<T>, h: T, contact: bool) -> X<T> {
         let two = T::one() + T::one();

@@ -494,13 +494,14 @@ impl<T: Float> Plant<T> {
         self.x[integrate::ACC]
     }
 
-    /// Kinetic energy `E_r = J θ'^2 / 2`, eq. (6), J.
+    /// Kinetic energy now, J. Implements eq. (6)'s `E_r = J θ'^2 / 2`.
     pub fn kinetic_energy(&self) -> T {
         let w = self.x[integrate::OMEGA];
         self.config.link.inertia * w * w / c(2.0)
     }
 
-    /// Initial kinetic energy `E_i = J θ0'^2 / 2`, eq. (6), J.
+    /// Initial kinetic energy at the approach speed, J. Implements eq. (6)'s
+    /// `E_i = J θ0'^2 / 2`.
     pub fn initial_kinetic_energy(&self) -> T {
         let w = self.config.approach_speed / self.config.link.length;
         self.config.link.inertia * w * w / c(2.0)
