@@ -35,15 +35,3 @@ def _script(name: str) -> ModuleType:
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
-
-
-@pytest.fixture(scope="session")
-def design() -> ModuleType:
-    """scripts/design_search.py."""
-    return _script("design_search")
-
-
-@pytest.fixture(scope="session")
-def cb() -> ModuleType:
-    """scripts/contact_bound.py."""
-    return _script("contact_bound")

@@ -25,6 +25,8 @@ def test_all_is_explicit_and_complete() -> None:
         "plot",
         "mujoco",
         "exceptions",
+        "bound",
+        "design",
         "Any",
         "Callable",
         "Mapping",
