@@ -35,9 +35,3 @@ def _script(name: str) -> ModuleType:
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
-
-
-@pytest.fixture(scope="session")
-def cb() -> ModuleType:
-    """scripts/contact_bound.py."""
-    return _script("contact_bound")

@@ -5,6 +5,7 @@ the errors that name the argument, and that importing it needs none of its extra
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import pathlib
@@ -291,3 +292,63 @@ def test_errors_name_the_argument(call: object, argument: str, kind: type[Except
     assert isinstance(e.value, ValueError)
     assert getattr(e.value, "field", None) == argument
     assert str(e.value).startswith(f"{argument}: "), str(e.value)
+
+
+class _Terminal(io.StringIO):
+    """A stderr that says it is a terminal."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bars_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("tqdm")
+    err = _Terminal()
+    monkeypatch.setattr(sys, "stderr", err)
+    crd.evaluate(
+        cr.Scenario.robust("steel"), ["steel"], map=crd.MapSpec(2, 1), draws=1, bound=False
+    )
+    text = err.getvalue()
+    assert "map (2 points)" in text and "Monte Carlo (1 draws per surface)" in text, text
+    err.truncate(0)
+    crd.evaluate(
+        cr.Scenario.robust("steel"),
+        ["steel"],
+        map=crd.MapSpec(2, 1),
+        draws=1,
+        bound=False,
+        progress=False,
+    )
+    assert err.getvalue() == ""
+
+
+def test_every_public_name_has_a_docstring() -> None:
+    import inspect
+
+    for name in crd.__all__:
+        obj = getattr(crd, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            assert inspect.getdoc(obj), name
+        if inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if not attr.startswith("_") and (callable(member) or isinstance(member, property)):
+                    assert inspect.getdoc(member), f"{name}.{attr}"
+
+
+def test_the_map_reports_the_truth_beside_the_samples() -> None:
+    points = stability_map.map_points(cr.Scenario.robust("steel"), 3, 1)
+    sampled = np.array([[0, 0, 2]])
+    truth = np.array([[0, 1, 3]])
+    settled = np.array([[True, True, True]]) & (sampled == 0) & (truth == 0)
+    verdicts = np.array([["S", "S", "D"]])
+    result = stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)), truth)
+    m = crd.MapReport("map", points, result)
+    assert m.score == 1
+    assert m.header()[3:5] == ["bounced (samples)", "bounced between samples only (truth)"]
+    assert m.cells()[2:6] == ["1 (33 %)", "1", "1", "0"]
+    assert m.grid().splitlines()[1].split()[1:] == ["S", "t", "b"]
+    assert [r["truth_bounces"] for r in m.to_rows()] == [0, 1, 3]
+    plain = crd.MapReport(
+        "map", points, stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)))
+    )
+    assert "bounced" in plain.header() and len(plain.cells()) == len(plain.header())
