@@ -352,3 +352,15 @@ def test_the_map_reports_the_truth_beside_the_samples() -> None:
         "map", points, stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)))
     )
     assert "bounced" in plain.header() and len(plain.cells()) == len(plain.header())
+
+
+def test_the_figures_follow_the_rig_s_desired_force() -> None:
+    s = constraints.with_pulse(cr.Scenario.robust("steel", f_d=2.0))
+    assert s.pulse_amplitude == 2.0 and s.f_d == 2.0
+    run = cr.simulate(s)
+    dev = constraints.pulse_deviation(run)
+    w = (run.t >= constraints.PULSE_START) & (
+        run.t < constraints.PULSE_START + constraints.PULSE_LEN + constraints.PULSE_AFTER
+    )
+    assert dev == float(np.abs(run.force[w] - 2.0).max())
+    assert 0.0 < constraints.grip(run) <= 1.5

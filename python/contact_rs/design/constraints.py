@@ -91,6 +91,11 @@ def osc_rms(run: cr.Run) -> float:
     return float(np.sqrt(np.mean((f - mean) ** 2)))
 
 
+def f_d_of(run: cr.Run) -> float:
+    """The run's desired force (its scenario's `f_d`; `F_D` for a run without one)."""
+    return run.scenario.f_d if run.scenario is not None else F_D
+
+
 def grip(run: cr.Run) -> float:
     """The least force from the first peak after first contact to 100 ms after contact, over
     f_d: how near the tip comes to leaving the surface (0: it does)."""
@@ -100,7 +105,7 @@ def grip(run: cr.Run) -> float:
     dt = float(run.t[1] - run.t[0])
     f = run.force[int(round(fc / dt)) : int(round((fc + 0.1) / dt))]
     rising = np.flatnonzero(np.diff(f) < 0)
-    return float(f[rising[0] :].min() / F_D) if len(rising) else 1.0
+    return float(f[rising[0] :].min() / f_d_of(run)) if len(rising) else 1.0
 
 
 def post_time(run: cr.Run) -> float:
@@ -113,7 +118,7 @@ def post_time(run: cr.Run) -> float:
 def pulse_deviation(run: cr.Run) -> float:
     """The peak `|f_f - f_d|` from the pulse's start to `PULSE_AFTER` after its end."""
     w = (run.t >= PULSE_START) & (run.t < PULSE_START + PULSE_LEN + PULSE_AFTER)
-    return float(np.abs(run.force[w] - F_D).max())
+    return float(np.abs(run.force[w] - f_d_of(run)).max())
 
 
 def peak_command(run: cr.Run) -> float:
@@ -122,12 +127,12 @@ def peak_command(run: cr.Run) -> float:
 
 
 def with_pulse(s: cr.Scenario) -> cr.Scenario:
-    """`s` with the Fig. 10 pulse: +f_d for `PULSE_LEN` at `PULSE_START`."""
+    """`s` with the Fig. 10 pulse: +f_d (the scenario's) for `PULSE_LEN` at `PULSE_START`."""
     return s.replace(
         duration=PULSE_START + 0.5,
         pulse_start=PULSE_START,
         pulse_duration=PULSE_LEN,
-        pulse_amplitude=F_D,
+        pulse_amplitude=s.f_d,
     )
 
 
