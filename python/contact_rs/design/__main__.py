@@ -110,6 +110,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 executor=executor,
                 verbose=True,
             )
+            assert d.score is not None
             search_document(d.score, d.log, args.doc, write=args.write, check=args.check)
         else:
             evaluate_document(args.doc, write=args.write, check=args.check)

@@ -17,6 +17,7 @@ import contact_rs as cr
 
 from .candidates import Candidate
 from .constraints import CONTROLLER, FiguresOfMerit, Spec
+from .search import Scored
 from .stability_map import MapPoint, MapResult, map_points
 from .tables import fmt_s, map_text, table
 
@@ -392,7 +393,7 @@ class Design:
     candidate: Candidate
     log: list[str]
     evaluation: Evaluation | None = None
-    score: Any = field(default=None, repr=False)  # the search's figures of the law
+    score: Scored | None = field(default=None, repr=False)  # the search's figures of the law
 
     @property
     def fields(self) -> dict[str, Any]:
