@@ -364,3 +364,16 @@ def test_the_figures_follow_the_rig_s_desired_force() -> None:
     )
     assert dev == float(np.abs(run.force[w] - 2.0).max())
     assert 0.0 < constraints.grip(run) <= 1.5
+
+
+def test_an_executor_gives_the_same_evaluation() -> None:
+    from concurrent.futures import ProcessPoolExecutor
+
+    law = cr.Scenario.robust("steel")
+    kw = {"map": crd.MapSpec(3, 1), "draws": 1, "bound": False, "progress": False}
+    here = crd.evaluate(law, ["steel"], **kw)  # type: ignore[arg-type]
+    with ProcessPoolExecutor(2) as pool:
+        there = crd.evaluate(law, ["steel"], executor=pool, **kw)  # type: ignore[arg-type]
+    assert there.map.to_rows() == here.map.to_rows()
+    assert there.nominal.to_rows() == here.nominal.to_rows()
+    assert sweeps.SWEEP_KW == {}
