@@ -277,6 +277,11 @@ def test_a_heavier_link_is_designed_end_to_end() -> None:
             "executor",
             cr.FieldTypeError,
         ),
+        (
+            lambda: crd.evaluate(cr.Scenario.robust("steel"), bound="oracle"),
+            "bound",
+            cr.UnknownNameError,
+        ),
         (lambda: crd.design(3.0), "rig", cr.FieldTypeError),
         (
             lambda: crd.design(cr.Scenario.robust("steel"), budget="huge"),

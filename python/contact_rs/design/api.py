@@ -41,6 +41,8 @@ from .sweeps import bar_enabled, one, track, using
 
 #: The budgets of :func:`design` by name.
 BUDGETS = {"full": FULL, "quick": QUICK, "tiny": TINY}
+#: The bound's classes of command (``bound=``; True is ``"sampled"``).
+BOUND_CLASSES = ("any", "sampled", "causal")
 #: Surfaces at least this stiff (N/m) carry the contact oscillation's limit, by default.
 HARD_STIFFNESS = 1e3
 
@@ -243,6 +245,8 @@ def evaluate(
     executor = _executor(executor)
     if not isinstance(bound, bool | str):
         raise _bad(FieldTypeError, "bound", bound, "True, False or a class of command")
+    if isinstance(bound, str) and bound not in BOUND_CLASSES:
+        raise _bad(UnknownNameError, "bound", bound, f"one of {', '.join(BOUND_CLASSES)}")
     with using(executor):
         with track("constraints", 2 * (len(spec.names) + len(spec.pulse_surfaces)), progress):
             ref = velocity_reference(law, spec)
@@ -311,6 +315,10 @@ def design(
     if incumbent is not None and not isinstance(incumbent, Candidate):
         raise _bad(FieldTypeError, "incumbent", incumbent, "a Candidate or None")
     executor = _executor(executor)
+    if not isinstance(bound, bool | str) or (isinstance(bound, str) and bound not in BOUND_CLASSES):
+        raise _bad(
+            UnknownNameError, "bound", bound, f"True, False or one of {', '.join(BOUND_CLASSES)}"
+        )
     stages = 1 + b.starts * len(b.stages) + 1
     with using(executor):
         bar = _StageBar(stages, progress)
