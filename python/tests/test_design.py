@@ -111,7 +111,13 @@ def test_importing_the_tool_needs_none_of_its_extras(tmp_path: pathlib.Path) -> 
 
 @pytest.fixture(scope="module")
 def small() -> crd.Evaluation:
-    return crd.evaluate(cr.Scenario.robust("steel"), map=SMALL, draws=3, progress=False)
+    return crd.evaluate(
+        cr.Scenario.robust("steel"),
+        map=SMALL,
+        draws=3,
+        bound=("sampled", "causal"),
+        progress=False,
+    )
 
 
 def test_evaluate_is_the_design_s_own_figures(small: crd.Evaluation) -> None:
@@ -156,6 +162,12 @@ def test_the_bound_is_counted_where_it_is_known(small: crd.Evaluation) -> None:
     assert m.at_allowed == int((m.settled & m.possible).sum())
     assert m.share is not None and 0.0 <= m.share <= 1.0
     assert f"the bound allows {m.allowed}" in repr(m)
+    # The causal class is inside the sampled one: it allows no more points.
+    assert m.bound_class == "sampled" and set(m.other_bounds) == {"causal"}
+    causal, _ = m.other_bounds["causal"]
+    assert not (causal & ~m.possible).any()
+    assert m.header()[-2:] == ["bound allows (causal)", "settled without a bounce there"]
+    assert m.cells()[-2].isdigit() and len(m.cells()) == len(m.header())
 
 
 def test_the_held_out_map_lies_between_the_project_s_points() -> None:
@@ -282,6 +294,12 @@ def test_a_heavier_link_is_designed_end_to_end() -> None:
             "bound",
             cr.UnknownNameError,
         ),
+        (
+            lambda: crd.evaluate(cr.Scenario.robust("steel"), bound=["sampled", "x"]),
+            "bound",
+            cr.UnknownNameError,
+        ),
+        (lambda: crd.design(cr.Scenario.robust("steel"), bound=3), "bound", cr.UnknownNameError),
         (lambda: crd.design(3.0), "rig", cr.FieldTypeError),
         (
             lambda: crd.design(cr.Scenario.robust("steel"), budget="huge"),

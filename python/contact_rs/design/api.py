@@ -194,18 +194,42 @@ def _map_report(
     name: str,
     law: cr.Scenario,
     points: list[MapPoint],
-    bound: bool | str,
+    classes: tuple[str, ...],
     progress: bool,
 ) -> MapReport:
     with track(f"{name} ({len(points)} points)", len(points) + 1, progress):
         result = evaluate_map(law, one(law), points)
-    possible = impossible = None
-    if bound:
-        kind = bound if isinstance(bound, str) else "sampled"
+    found = {}
+    for kind in classes:
         got = _bound.sampled_bound(law, points, kind, progress and bar_enabled(progress))
         if got is not None:
-            possible, impossible = got
-    return MapReport(name, points, result, possible, impossible)
+            found[kind] = got
+    if not found:
+        return MapReport(name, points, result)
+    first, *rest = found
+    possible, impossible = found[first]
+    return MapReport(name, points, result, possible, impossible, first, {k: found[k] for k in rest})
+
+
+def _bound_classes(bound: Any) -> tuple[str, ...]:
+    """The bound's classes of command a `bound` argument asks for (the first scores)."""
+    if bound is True:
+        return ("sampled",)
+    if bound is False:
+        return ()
+    classes = (bound,) if isinstance(bound, str) else bound
+    if (
+        not isinstance(classes, Sequence)
+        or not classes
+        or any(c not in BOUND_CLASSES for c in classes)
+    ):
+        raise _bad(
+            UnknownNameError,
+            "bound",
+            bound,
+            f"True, False, or one or more of {', '.join(BOUND_CLASSES)}",
+        )
+    return tuple(classes)
 
 
 def evaluate(
@@ -217,7 +241,7 @@ def evaluate(
     draws: int = MC_DRAWS,
     seed: int = SEED,
     noise: bool = True,
-    bound: bool | str = True,
+    bound: bool | str | Sequence[str] = True,
     executor: Executor | None = None,
     progress: bool = True,
 ) -> Evaluation:
@@ -225,8 +249,8 @@ def evaluate(
     :func:`spec_of`; default the paper's three): its nominal constraints against velocity
     feedback only on the same rig, its map (`map`: a :class:`~.results.MapSpec` or points;
     default the project's 153) and, if asked, a `held_out` map, each against the rig's 1 kHz
-    bound (`bound`: the bound's class of command, ``"sampled"`` for True, ``"causal"``, ``"any"``;
-    False: none; needs scipy), and its Monte Carlo of `draws` rigs per surface from `seed`
+    bound (`bound`: the bound's class of command, ``"sampled"`` for True, ``"causal"``, ``"any"``,
+    or several, the first scoring; False: none; needs scipy), and its Monte Carlo of `draws` rigs per surface from `seed`
     (`noise`: sensor noise on; `draws=0` skips it). The untraced sweeps run on `executor` when
     given; `progress` shows tqdm bars on stderr (only on a terminal). Errors are
     ``ValueError`` subclasses naming the argument."""
@@ -243,18 +267,15 @@ def evaluate(
         raise _bad(NotPositiveError, "draws", draws, f"a count of at least 0, got {draws!r}")
     seed = _seed(seed)
     executor = _executor(executor)
-    if not isinstance(bound, bool | str):
-        raise _bad(FieldTypeError, "bound", bound, "True, False or a class of command")
-    if isinstance(bound, str) and bound not in BOUND_CLASSES:
-        raise _bad(UnknownNameError, "bound", bound, f"one of {', '.join(BOUND_CLASSES)}")
+    classes = _bound_classes(bound)
     with using(executor):
         with track("constraints", 2 * (len(spec.names) + len(spec.pulse_surfaces)), progress):
             ref = velocity_reference(law, spec)
             figs = evaluate_constraints(law, one(law), spec)[0]
         nominal = NominalReport(figs, ref)
-        maps = {"map": _map_report("map", law, points, bound, progress)}
+        maps = {"map": _map_report("map", law, points, classes, progress)}
         if held is not None:
-            maps["held-out"] = _map_report("held-out", law, held, bound, progress)
+            maps["held-out"] = _map_report("held-out", law, held, classes, progress)
         mc = None
         if draws:
             total = draws * (len(spec.names) + len(spec.pulse_surfaces))
@@ -276,7 +297,7 @@ def design(
     anchors: Sequence[Candidate] = (ANCHOR,),
     incumbent: Candidate | None = None,
     evaluate_law: bool = True,
-    bound: bool | str = True,
+    bound: bool | str | Sequence[str] = True,
     executor: Executor | None = None,
     progress: bool = True,
     verbose: bool = False,
@@ -315,10 +336,7 @@ def design(
     if incumbent is not None and not isinstance(incumbent, Candidate):
         raise _bad(FieldTypeError, "incumbent", incumbent, "a Candidate or None")
     executor = _executor(executor)
-    if not isinstance(bound, bool | str) or (isinstance(bound, str) and bound not in BOUND_CLASSES):
-        raise _bad(
-            UnknownNameError, "bound", bound, f"True, False or one of {', '.join(BOUND_CLASSES)}"
-        )
+    _bound_classes(bound)
     stages = 1 + b.starts * len(b.stages) + 1
     with using(executor):
         bar = _StageBar(stages, progress)

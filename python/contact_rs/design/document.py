@@ -64,7 +64,11 @@ def project_evaluation() -> Evaluation:
     surfaces, the project's map and the held-out map against the rig's 1 kHz bound, the Monte
     Carlo of the evaluation."""
     return evaluate(
-        cr.Scenario.robust("steel"), map=MapSpec(), held_out=MapSpec.held_out(), progress=False
+        cr.Scenario.robust("steel"),
+        map=MapSpec(),
+        held_out=MapSpec.held_out(),
+        bound=("sampled", "causal"),
+        progress=False,
     )
 
 
@@ -79,12 +83,20 @@ def section_tool(ev: Evaluation) -> str:
     z_lo, z_hi = held.points[0].zeta, held.points[-1].zeta
     text += (
         f"\n\nThe held-out map has {len(held.points)} points ({k_lo:.2e}-{k_hi:.2e} N/m, zeta "
-        f"{z_lo:.3f}-{z_hi:.3f}), each between four of the project's map and none on it. The "
+        f"{z_lo:.3f}-{z_hi:.3f}), each amid four points of the project's map and none on it. The "
         f"bound allows a bounce-free contact at {held.allowed} of them; the preset settles without "
         f"a bounce at {held.at_allowed} of those ({100 * (held.share or 0.0):.0f} %), against "
         f"{seen.at_allowed} of {seen.allowed} ({100 * (seen.share or 0.0):.0f} %) on the "
         f"project's map."
     )
+    if "causal" in held.other_bounds and "causal" in seen.other_bounds:
+        hc, sc = held.other_bounds["causal"][0], seen.other_bounds["causal"][0]
+        text += (
+            f" Against the causal bound (the approach's command held until the first sample in "
+            f"contact) it settles without a bounce at {int((held.settled & hc).sum())} of "
+            f"{int(hc.sum())} held-out points ({100 * (held.settled & hc).sum() / max(1, hc.sum()):.0f} %) "
+            f"and at {int((seen.settled & sc).sum())} of {int(sc.sum())} on the project's map."
+        )
     return text
 
 

@@ -145,14 +145,20 @@ MAP_HEADER = [
 class MapReport:
     """The law over one stability map, against the rig's bound where it is known: per point,
     the run's verdict and bounces and the worst spectral radius of its linear force loops;
-    `possible` / `impossible`: where the bound proves that some 1 kHz command within the
-    actuator's range keeps the tip on the surface / that none does (None: no bound)."""
+    `possible` / `impossible`: where the bound (its class of command `bound_class`, by default
+    ``"sampled"``: a 1 kHz command within the actuator's range) proves that some command keeps
+    the tip on the surface / that none does (None: no bound); `other_bounds`: the same for more
+    classes (such as ``"causal"``), by class."""
 
     name: str
     points: list[MapPoint]
     result: MapResult
     possible: npt.NDArray[np.bool_] | None = None
     impossible: npt.NDArray[np.bool_] | None = None
+    bound_class: str | None = None
+    other_bounds: dict[str, tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]] = field(
+        default_factory=dict
+    )
 
     @property
     def settled(self) -> npt.NDArray[np.bool_]:
@@ -224,14 +230,19 @@ class MapReport:
     def header(self) -> list[str]:
         """The columns of :meth:`cells` (:data:`MAP_HEADER`, and the truth's count when the
         sweep reports the plant's own contact state)."""
-        if self.result.truth_bounces is None:
-            return list(MAP_HEADER)
-        return [
-            *MAP_HEADER[:3],
-            "bounced (samples)",
-            "bounced between samples only (truth)",
-            *MAP_HEADER[4:],
-        ]
+        head = list(MAP_HEADER)
+        if self.result.truth_bounces is not None:
+            head = [
+                *head[:3],
+                "bounced (samples)",
+                "bounced between samples only (truth)",
+                *head[4:],
+            ]
+        if self.bound_class not in (None, "sampled"):
+            head[-2] = f"bound allows ({self.bound_class})"
+        for cls in self.other_bounds:
+            head += [f"bound allows ({cls})", "settled without a bounce there"]
+        return head
 
     def cells(self) -> list[str]:
         """The map's counts, the cells of one row of :data:`MAP_HEADER`."""
@@ -250,6 +261,9 @@ class MapReport:
             cells += ["-", "-"]
         else:
             allowed, at = int(self.allowed or 0), int(self.at_allowed or 0)
+            cells += [f"{allowed}", f"{at} ({_pct(at, allowed)})"]
+        for possible, _ in self.other_bounds.values():
+            allowed, at = int(possible.sum()), int((self.settled & possible).sum())
             cells += [f"{allowed}", f"{at} ({_pct(at, allowed)})"]
         return cells
 
