@@ -216,3 +216,32 @@ def test_check_fails_on_a_stale_block_and_passes_on_a_current_one(
     doc.write_text(doc.read_text().replace("today", "today "))
     with pytest.raises(SystemExit):
         report.main(["--check"])
+
+
+def test_law_scores_count_the_samples_and_the_truth(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A law settles without a bounce on the samples' count where its run settles and no sample
+    sees the tip out of contact, and on the truth's where the plant never leaves the surface;
+    without a ``truth_bounces`` column there is no truth count."""
+    points = bound.map_points(cr.Scenario.robust("steel"), nk=2, nz=3)
+    rows = {
+        "verdict": np.array(["settled", "settled", "bounced"]),
+        "bounces": np.array([0, 0, 2]),
+        "truth_bounces": np.array([0, 1, 3], np.uint64),
+    }
+
+    class Result:
+        def __init__(self, columns: dict[str, np.ndarray]) -> None:
+            self.columns = columns
+
+    monkeypatch.setattr(report, "sweep", lambda s, grid: Result(rows))
+    sc = report.law_scores(points)
+    assert set(sc.ok) == set(report.ETA)
+    # Points by stiffness: the rows of one sweep are one stiffness's damping values.
+    first = [j for j, p in enumerate(points) if p.k_e == points[0].k_e]
+    assert sc.ok["robust"][first].tolist() == [True, True, False]
+    assert sc.truth_ok is not None and sc.truth_clean is not None
+    assert sc.truth_ok["robust"][first].tolist() == [True, False, False]
+    assert sc.truth_clean["robust"][first].tolist() == [True, False, False]
+    del rows["truth_bounces"]
+    sc = report.law_scores(points)
+    assert sc.truth_ok is None and sc.truth_clean is None
