@@ -19,7 +19,6 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +28,7 @@ import contact_rs as cr
 import mujoco
 import numpy as np
 from contact_rs import mujoco as crm
+from contact_rs.cli import at_least
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "mujoco.md"
@@ -504,21 +504,6 @@ def replace(text: str, name: str, body: str, path: Path) -> str:
     if not pat.search(text):
         raise SystemExit(f"{path.relative_to(ROOT)} has no generated block {name!r}")
     return pat.sub(lambda m: m.group(1) + body.rstrip("\n") + "\n" + m.group(3), text, count=1)
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
 
 
 def main() -> None:

@@ -24,10 +24,10 @@ import pathlib
 import pickle
 import subprocess
 import time
-from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
+from contact_rs.cli import at_least
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BEGIN, END = "<!-- controller_step:begin -->", "<!-- controller_step:end -->"
@@ -190,21 +190,6 @@ def report(first: dict, second: dict, rust: dict, load: list[str], repeats: int)
         "per controller (goal: within 1.5).",
     ]
     return "\n".join(lines)
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
 
 
 def main() -> None:

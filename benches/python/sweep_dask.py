@@ -16,10 +16,10 @@ import argparse
 import os
 import pathlib
 import time
-from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
+from contact_rs.cli import at_least, list_of
 
 BEGIN, END = "<!-- sweep_dask:begin -->", "<!-- sweep_dask:end -->"
 
@@ -28,34 +28,6 @@ def timed(fn: Any) -> tuple[float, Any]:
     start = time.perf_counter()
     out = fn()
     return time.perf_counter() - start, out
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
-
-
-def positive_list(v: str) -> list[int]:
-    """An argparse type: comma-separated integers, each at least 1."""
-    try:
-        out = [int(x) for x in v.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{v!r} is not a comma-separated list of integers"
-        ) from None
-    if not out or min(out) < 1:
-        raise argparse.ArgumentTypeError(f"{v}: every value must be at least 1")
-    return out
 
 
 def load() -> str:
@@ -67,12 +39,12 @@ def main() -> None:
     ap.add_argument("--runs", type=at_least(1), default=2000)
     ap.add_argument(
         "--chunks",
-        type=positive_list,
+        type=list_of(at_least(1)),
         default="16,64,250,1000",
         help="chunk sizes, comma-separated",
     )
     ap.add_argument(
-        "--workers", type=positive_list, default="1,2", help="worker counts, comma-separated"
+        "--workers", type=list_of(at_least(1)), default="1,2", help="worker counts, comma-separated"
     )
     ap.add_argument("--overhead-chunks", type=at_least(1), default=200)
     ap.add_argument("--write", type=pathlib.Path, help="a document to update between its markers")

@@ -26,38 +26,12 @@ import concurrent.futures as cf
 import math
 import pathlib
 import time
-from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
+from contact_rs.cli import at_least, positive_seconds
 
 FEEDBACKS = ["integral", "velocity", "accel_velocity"]
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
-
-
-def positive_seconds(v: str) -> float:
-    """An argparse type: a positive, finite number of seconds."""
-    try:
-        s = float(v)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{v!r} is not a number") from None
-    if not (math.isfinite(s) and s > 0):
-        raise argparse.ArgumentTypeError(f"{v} is not a positive, finite number of seconds")
-    return s
 
 
 def substeps_for(w_n: float, dt: float) -> int:

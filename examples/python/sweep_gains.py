@@ -8,42 +8,15 @@ settle with their verdict.
 from __future__ import annotations
 
 import argparse
-import math
 import pathlib
 import time
-from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
+from contact_rs.cli import at_least, positive_seconds
 
 ENVIRONMENTS = ["sponge", "cardboard", "steel"]
 MARK = {"no_contact": "0", "sustained_oscillation": "~", "diverging": "x", "fault": "F"}
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
-
-
-def positive_seconds(v: str) -> float:
-    """An argparse type: a positive, finite number of seconds."""
-    try:
-        s = float(v)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{v!r} is not a number") from None
-    if not (math.isfinite(s) and s > 0):
-        raise argparse.ArgumentTypeError(f"{v} is not a positive, finite number of seconds")
-    return s
 
 
 def scaled(

@@ -15,21 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
+from contact_rs.cli import at_least
 
 
 class RayExecutor(cf.Executor):

@@ -24,6 +24,7 @@ The public names:
 - :mod:`contact_rs.plot` (needs matplotlib): the paper's figure layouts and Bode plots.
 - :mod:`contact_rs.design`: the design tool (a law for your rig, its map, its Monte Carlo).
 - :mod:`contact_rs.exceptions`: the :class:`ContactError` hierarchy (also top-level names).
+- :mod:`contact_rs.cli`: the argparse argument types of the example programs.
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ def test_all_is_explicit_and_complete() -> None:
         "exceptions",
         "bound",
         "design",
+        "cli",
         "Any",
         "Callable",
         "Mapping",
