@@ -1,6 +1,7 @@
 """One hostile case in a child interpreter of its own process group, under a time limit: a
 case that hangs (or leaves a forked grandchild hanging) is killed with its whole group and
-reported as a hang, a case that crashes is reported with its signal, never the test run."""
+reported as a hang, a case that crashes is reported with its signal, never the test run.
+:func:`run_argv` does the same for any command (the tests of the programs and snippets)."""
 
 from __future__ import annotations
 
@@ -28,15 +29,31 @@ class Outcome:
 
 
 def run(code: str, *args: str, timeout: float = 60.0, env: dict[str, str] | None = None) -> Outcome:
-    """Runs ``code`` (dedented) as ``python -c`` with ``args``; on the time limit the child's
-    process group is killed (SIGKILL: a hang may ignore SIGINT)."""
+    """Runs ``code`` (dedented) as ``python -c`` with ``args``, with ``env`` added to this
+    process's environment; see :func:`run_argv`."""
+    argv = [sys.executable, "-c", textwrap.dedent(code), *args]
+    return run_argv(argv, timeout=timeout, env={**os.environ, **(env or {})})
+
+
+def run_argv(
+    argv: list[str],
+    *,
+    timeout: float,
+    cwd: str | os.PathLike[str] | None = None,
+    env: dict[str, str] | None = None,
+) -> Outcome:
+    """Runs ``argv`` in a process group of its own (stdin closed), in ``cwd`` with exactly
+    ``env`` (this process's environment when None). Once it ends, or on the time limit, the
+    whole group is killed (SIGKILL: a hang may ignore SIGINT), so nothing it forked outlives it."""
     p = subprocess.Popen(
-        [sys.executable, "-c", textwrap.dedent(code), *args],
+        argv,
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-        env={**os.environ, **(env or {})},
+        env=env,
     )
     try:
         out, err = p.communicate(timeout=timeout)

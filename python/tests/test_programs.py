@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 
 import pytest
+from hostile_child import run_argv
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SECONDS = 120
@@ -128,23 +128,10 @@ def run(argv: list[str], cwd: pathlib.Path) -> subprocess.CompletedProcess[str]:
     home = cwd / "home"
     home.mkdir(exist_ok=True)
     env |= {"MPLBACKEND": "Agg", "HOME": str(home), "MPLCONFIGDIR": str(home / "mpl")}
-    with subprocess.Popen(
-        argv,
-        cwd=cwd,
-        env=env,
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    ) as p:
-        try:
-            out, err = p.communicate(timeout=SECONDS)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            out, err = p.communicate()
-            pytest.fail(f"{argv} ran past {SECONDS} s (a hang?)\n{out}\n{err}")
-        return subprocess.CompletedProcess(argv, p.returncode, out, err)
+    o = run_argv(argv, timeout=SECONDS, cwd=cwd, env=env)
+    if o.hung:
+        pytest.fail(f"{argv} ran past {SECONDS} s (a hang?)\n{o.out}\n{o.err}")
+    return subprocess.CompletedProcess(argv, o.code, o.out, o.err)
 
 
 def test_the_table_lists_every_program() -> None:

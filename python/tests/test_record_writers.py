@@ -6,16 +6,12 @@ runs in a child process of its own process group, killed whole past its time lim
 from __future__ import annotations
 
 import json
-import os
 import pathlib
-import signal
-import subprocess
-import sys
-import textwrap
 from typing import Any
 
 import contact_rs as cr
 import pytest
+from hostile_child import run as run_code
 
 LIMIT_S = 120.0
 
@@ -23,21 +19,11 @@ LIMIT_S = 120.0
 def in_child(code: str, *args: str) -> dict[str, Any]:
     """Run `code` in a child process (own process group, killed whole past the limit); its
     last line of output is JSON."""
-    p = subprocess.Popen(
-        [sys.executable, "-c", textwrap.dedent(code), *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        out, err = p.communicate(timeout=LIMIT_S)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        p.communicate()
+    o = run_code(code, *args, timeout=LIMIT_S)
+    if o.hung:
         pytest.fail(f"the child outlived {LIMIT_S} s; its process group was killed")
-    assert p.returncode == 0, err
-    result: dict[str, Any] = json.loads(out.strip().splitlines()[-1])
+    assert o.code == 0, o.err
+    result: dict[str, Any] = json.loads(o.out.strip().splitlines()[-1])
     return result
 
 

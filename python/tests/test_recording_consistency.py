@@ -12,13 +12,9 @@ time limit."""
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import random
-import signal
 import struct
-import subprocess
-import sys
 import textwrap
 import zlib
 from collections.abc import Callable
@@ -27,6 +23,7 @@ from typing import Any
 import contact_rs as cr
 import numpy as np
 import pytest
+from hostile_child import run as run_code
 
 mcap_reader = pytest.importorskip("mcap.reader")
 mcap_writer = pytest.importorskip("mcap.writer")
@@ -54,21 +51,11 @@ READ = textwrap.dedent(
 
 def read_in_child(path: pathlib.Path) -> dict[str, Any]:
     """`read_run(path)` in a child process (own process group, killed whole past the limit)."""
-    p = subprocess.Popen(
-        [sys.executable, "-c", READ, str(path)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        out, err = p.communicate(timeout=LIMIT_S)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        p.communicate()
+    o = run_code(READ, str(path), timeout=LIMIT_S)
+    if o.hung:
         pytest.fail(f"read_run({path.name}) outlived {LIMIT_S} s; its process group was killed")
-    assert p.returncode == 0, err
-    result: dict[str, Any] = json.loads(out.strip().splitlines()[-1])
+    assert o.code == 0, o.err
+    result: dict[str, Any] = json.loads(o.out.strip().splitlines()[-1])
     return result
 
 

@@ -12,11 +12,11 @@ from __future__ import annotations
 import os
 import pathlib
 import re
-import signal
 import subprocess
 import sys
 
 import pytest
+from hostile_child import run_argv
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -49,22 +49,10 @@ def run_child(
 ) -> subprocess.CompletedProcess[str]:
     """`args` in a process group of its own; past the time limit the whole group is killed
     (a snippet's worker processes too) and the test fails."""
-    with subprocess.Popen(
-        args,
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    ) as p:
-        try:
-            out, err = p.communicate(timeout=SECONDS)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            out, err = p.communicate()
-            pytest.fail(f"{args} ran past {SECONDS} s\n{out}\n{err}")
-        return subprocess.CompletedProcess(args, p.returncode, out, err)
+    o = run_argv(args, timeout=SECONDS, cwd=cwd, env=env)
+    if o.hung:
+        pytest.fail(f"{args} ran past {SECONDS} s\n{o.out}\n{o.err}")
+    return subprocess.CompletedProcess(args, o.code, o.out, o.err)
 
 
 def child_env(tmp: pathlib.Path) -> dict[str, str]:
