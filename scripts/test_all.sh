@@ -46,8 +46,10 @@ cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "the library crates' feature combinations (each user's part builds alone, clippy -D warnings)"
 # The libraries only: their tests enable every feature (a dev-dependency on themselves), so a
-# featureless `cargo test` would still build them with every feature; the featureless
-# controller is run by the firmware's `hil` on QEMU instead (scripts/embedded.sh, below).
+# featureless `cargo test` of either would still build it with every feature. The featureless
+# builds run elsewhere: contact-core's in the firmware's `hil` on QEMU, checked bit for bit
+# against the host (scripts/embedded.sh, below); contact-io's in contact-py, whose unit tests
+# and the Python suite use it without features (`cargo tree -p contact-py -e features`).
 for features in "" plant sim; do
     cargo clippy -q -p contact-core --release --no-default-features --features "$features" -- -D warnings
 done
