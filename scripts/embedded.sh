@@ -77,23 +77,13 @@ field() { # field FILE KEY: the value, or nothing
 if [ -f "$summary.table" ] && [ -f "$summary.mix" ]; then
     step "docs/embedded.md figures"
     { cat "$summary.table"; echo; cat "$summary.mix"; } >"$summary.figures"
-    python3 - "$summary.figures" docs/embedded.md "${EMBEDDED_UPDATE_DOCS:-0}" <<'PY' || status=1
-import sys
-table, doc, update = open(sys.argv[1]).read(), sys.argv[2], sys.argv[3] == "1"
-text = open(doc).read()
-begin, end = "<!-- embedded:figures:begin -->\n", "<!-- embedded:figures:end -->"
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-new = head + begin + table + end + tail
-if new == text:
-    print("docs/embedded.md: figures up to date")
-elif update:
-    open(doc, "w").write(new)
-    print("docs/embedded.md: figures rewritten")
-else:
-    print("docs/embedded.md: figures are stale; rerun with EMBEDDED_UPDATE_DOCS=1", file=sys.stderr)
-    sys.exit(1)
-PY
+    if [ "${EMBEDDED_UPDATE_DOCS:-0}" = 1 ]; then
+        python3 scripts/docblocks.py write docs/embedded.md figures <"$summary.figures" || status=1
+    elif python3 scripts/docblocks.py check docs/embedded.md figures <"$summary.figures"; then
+        echo "docs/embedded.md: figures up to date"
+    else
+        status=1
+    fi
 else
     echo "embedded: no figures measured" >&2
     status=1

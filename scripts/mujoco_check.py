@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import re
 import sys
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -28,13 +27,13 @@ from typing import Any
 import contact_rs as cr
 import mujoco
 import numpy as np
+from contact_rs import _docblocks
 from contact_rs import mujoco as crm
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "mujoco.md"
 REPRODUCTION = ROOT / "docs" / "reproduction.md"
 FIGURE = ROOT / "docs" / "figures" / "mujoco_contact_force.png"
-COMMAND = ".venv/bin/python scripts/mujoco_check.py --write"
 
 SURFACES = ("sponge", "cardboard", "steel")
 FEEDBACKS = ("integral", "velocity", "accel_velocity")
@@ -171,14 +170,8 @@ def word(ok: bool) -> str:
 
 def key_rows() -> dict[str, tuple[str, str]]:
     """The key table of docs/reproduction.md: {Fig.: (claim, the built-in plant's verdict)}."""
-    text = REPRODUCTION.read_text()
-    body = re.search(
-        r"<!-- BEGIN GENERATED key:.*?-->\n(.*?)<!-- END GENERATED key -->", text, re.S
-    )
-    if body is None:
-        raise SystemExit("docs/reproduction.md has no key table")
     rows = {}
-    for line in body.group(1).splitlines()[2:]:
+    for line in _docblocks.body(REPRODUCTION, "key").splitlines()[2:]:
         fig, claim, _, verdict = [c.strip() for c in line.strip("|").split("|")]
         rows[fig] = (claim, verdict.strip("*"))
     return rows
@@ -497,15 +490,6 @@ def figure(paper: dict[tuple[str, str], Pair]) -> None:
     plt.close(fig)
 
 
-def replace(text: str, name: str, body: str, path: Path) -> str:
-    pat = re.compile(
-        rf"(<!-- BEGIN GENERATED {name}:[^\n]*-->\n)(.*?)(<!-- END GENERATED {name} -->)", re.S
-    )
-    if not pat.search(text):
-        raise SystemExit(f"{path.relative_to(ROOT)} has no generated block {name!r}")
-    return pat.sub(lambda m: m.group(1) + body.rstrip("\n") + "\n" + m.group(3), text, count=1)
-
-
 def at_least(low: int) -> Callable[[str], int]:
     """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
 
@@ -605,21 +589,16 @@ def check(write: bool) -> None:
         "disagreements": disagreements_block(points),
     }
     docs = {DOC: blocks, REPRODUCTION: {"mujoco": claims}}
-    stale = []
+    found = []
     for path, bl in docs.items():
-        text = path.read_text()
-        new = text
-        for name, body in bl.items():
-            new = replace(new, name, body, path)
-        if new != text:
-            stale.append(str(path.relative_to(ROOT)))
-            if write:
-                path.write_text(new)
+        texts = {name: body.rstrip("\n") for name, body in bl.items()}
+        done = _docblocks.write_or_check(path, texts, write)
+        found += [f"{path.relative_to(ROOT)}: {name}" for name in done] if write else done
     if write:
         figure(paper)
-        print(f"written: {', '.join(stale) or 'nothing changed'}; {FIGURE.relative_to(ROOT)}")
-    elif stale:
-        raise SystemExit(f"stale: {', '.join(stale)}: run `{COMMAND}`")
+        print(f"written: {', '.join(found) or 'nothing changed'}; {FIGURE.relative_to(ROOT)}")
+    elif found:
+        raise SystemExit("\n".join(found))
     else:
         print("docs/mujoco.md and the MuJoCo column of docs/reproduction.md are current")
 

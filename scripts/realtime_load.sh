@@ -324,15 +324,12 @@ pty_block = "\n".join([
     "|---|" + "---|" * len(hist),
     *hist_rows,
 ])
+sys.path.insert(0, "scripts")
+import docblocks
 for path, blocks in (("docs/realtime.md", (("realtime-anchor", anchor), ("realtime-load", table))),
                      ("docs/wire-protocol.md", (("pty-delay", pty_block),))):
-    doc = pathlib.Path(path)
-    text = doc.read_text()
     for name, body in blocks:
-        begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
-        i, k = text.index(begin) + len(begin), text.index(end)
-        text = text[:i] + "\n" + body + "\n" + text[k:]
-    doc.write_text(text)
+        docblocks.replace(path, name, body + "\n")
 print(anchor)
 print()
 print(table)

@@ -69,11 +69,9 @@ block = "\n".join([
     "",
     *rows,
 ])
-begin, end = "<!-- recorder-bench:begin -->", "<!-- recorder-bench:end -->"
+sys.path.insert(0, "scripts")
+import docblocks
 for doc in ["docs/realtime.md", "docs/benchmarks.md"]:
-    p = pathlib.Path(doc)
-    text = p.read_text()
-    i, k = text.index(begin) + len(begin), text.index(end)
-    p.write_text(text[:i] + "\n" + block + "\n" + text[k:])
+    docblocks.replace(doc, "recorder-bench", block + "\n")
 print(block)
 PY

@@ -4,7 +4,7 @@ CPU 0), recorded, with a live Foxglove WebSocket client subscribed to every chan
 sweep running beside it (one thread, pinned to CPU 0, run after run). It checks that no record
 was dropped, that the file reads back complete with every tick and replays bit for bit
 (`simulate` of its scenario over the same ticks), and that the loop's resident memory is flat
-between minute 1 and the end; the figures go into docs/realtime.md between the soak markers.
+between minute 1 and the end; the figures go into docs/realtime.md, its generated block `soak`.
 Not a test: it runs for half an hour, and its timing figures are this machine's.
 
 Usage: python scripts/soak.py [--minutes 30] [--port 8799] [--no-doc]
@@ -32,7 +32,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "realtime.md"
-BEGIN, END = "<!-- soak:begin -->", "<!-- soak:end -->"
+#: The command that writes the soak block of docs/realtime.md (named in its marker).
+COMMAND = ".venv/bin/python scripts/soak.py"
 #: Resident memory may move by this much between minute 1 and the end (allocator noise).
 RSS_TOLERANCE = 1 << 20
 #: Seconds between two samples of the loop's resident memory.
@@ -364,11 +365,13 @@ def main() -> int:
     block = "\n".join(lines)
     print(block)
     if not args.no_doc:
+        from contact_rs import _docblocks
+
         text = DOC.read_text()
-        if BEGIN not in text:
-            text = text.rstrip("\n") + "\n\n" + SECTION + BEGIN + "\n" + END + "\n"
-        i, k = text.index(BEGIN) + len(BEGIN), text.index(END)
-        DOC.write_text(text[:i] + "\n" + block + "\n" + text[k:])
+        if "soak" not in {b.name for b in _docblocks.parse(text, DOC)}:
+            markers = _docblocks.begin_marker("soak", COMMAND), _docblocks.end_marker("soak")
+            DOC.write_text(text.rstrip("\n") + "\n\n" + SECTION + "\n".join(markers) + "\n")
+        _docblocks.replace(DOC, "soak", block + "\n")
     path.unlink(missing_ok=True)
     return 0 if all(checks.values()) else 1
 

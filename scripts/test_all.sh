@@ -88,7 +88,9 @@ step "docs/robust-law.md tables current (scripts/design_search.py evaluate --che
 step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
 .venv/bin/python scripts/contact_bound.py --check
 
-step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
-.venv/bin/python scripts/mujoco_check.py --check
+step "every generated block of the documents current (scripts/docblocks.py check-all)"
+# The markers of every document, the measured blocks' form, and each generator's check; the Rust
+# tests (docs_current, crate_parts, transport_delay) and scripts/embedded.sh ran above.
+.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh"
 
 step "all tests passed"

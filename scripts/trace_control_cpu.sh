@@ -123,10 +123,8 @@ block = "\n".join([
     "|---|---|",
     *rows,
 ])
-doc = pathlib.Path("docs/realtime.md")
-text = doc.read_text()
-begin, end = "<!-- realtime-trace:begin -->", "<!-- realtime-trace:end -->"
-i, k = text.index(begin) + len(begin), text.index(end)
-doc.write_text(text[:i] + "\n" + block + "\n" + text[k:])
+sys.path.insert(0, "scripts")
+import docblocks
+docblocks.replace("docs/realtime.md", "realtime-trace", block + "\n")
 print(block)
 PY

@@ -1,116 +1,89 @@
-//! Generated blocks in the repository's documents and stubs, so that what a document quotes
-//! comes from the code and a change that moves it cannot leave the document stale.
-//!
-//! A block is delimited by two marker lines, each inside the host format's comment (an HTML
-//! comment in Markdown, invisible when rendered; `#` in Python):
+//! Generated blocks in the repository's documents and stubs, written and checked through the
+//! repository's one block tool (`scripts/docblocks.py`), so that the Rust programs and the
+//! scripts share one marker grammar and one implementation of it. The tool is standard-library
+//! Python, run with `$CONTACT_PYTHON` or else `python3`; a block reads
 //!
 //! ```text
-//! <!-- BEGIN GENERATED runs: cargo run --release --example reproduce -- --write-docs -->
+//! <!-- generated runs by `cargo run --release --example reproduce -- --write-docs docs/reproduction.md`: begin -->
 //! | ... the table ... |
-//! <!-- END GENERATED runs -->
+//! <!-- generated runs: end -->
 //! ```
 //!
-//! The program named in the opening comment rewrites the body ([`replace`]); a test compares the
-//! committed body with what the code produces now ([`body`]).
-use std::fmt;
+//! The command named in the opening marker rewrites the body ([`write_blocks`]); a test
+//! compares the committed body with what the code produces now ([`stale`]).
+use std::io::{self, Write};
+use std::path::Path;
+use std::process::{Command, Stdio};
 
-/// A block that is missing, unterminated or present twice.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct BlockError {
-    /// The block's name.
-    pub name: String,
-    /// What is wrong with it.
-    pub problem: &'static str,
+/// Runs `scripts/docblocks.py ARGS` with `input` on its standard input; the exit status and what
+/// it printed (standard output, then standard error).
+fn tool(args: &[&std::ffi::OsStr], input: &str) -> io::Result<(bool, String, String)> {
+    let python = std::env::var_os("CONTACT_PYTHON").unwrap_or_else(|| "python3".into());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/docblocks.py");
+    let mut child = Command::new(&python)
+        .arg(&script)
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| {
+            io::Error::new(
+                e.kind(),
+                format!("{} {}: {e}", python.to_string_lossy(), script.display()),
+            )
+        })?;
+    child
+        .stdin
+        .take()
+        .expect("stdin is piped")
+        .write_all(input.as_bytes())?;
+    let out = child.wait_with_output()?;
+    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
+    Ok((out.status.success(), text(out.stdout), text(out.stderr)))
 }
 
-impl fmt::Display for BlockError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "generated block `{}`: {}", self.name, self.problem)
+fn invalid(message: String) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidData, message.trim().to_string())
+}
+
+/// The committed body of block `name` of the file `path`.
+pub fn body(path: &Path, name: &str) -> io::Result<String> {
+    match tool(&["show".as_ref(), path.as_os_str(), name.as_ref()], "")? {
+        (true, out, _) => Ok(out),
+        (false, _, err) => Err(invalid(err)),
     }
 }
 
-impl std::error::Error for BlockError {}
-
-/// The byte range of the body of block `name` in `doc` (between the end of the opening marker's
-/// line and the start of the closing marker's line).
-fn span(doc: &str, name: &str) -> Result<(usize, usize), BlockError> {
-    let err = |problem| BlockError {
-        name: name.to_string(),
-        problem,
-    };
-    let open = format!("BEGIN GENERATED {name}:");
-    let close = format!("END GENERATED {name}");
-    let start = doc.find(&open).ok_or_else(|| err("no opening comment"))?;
-    if doc[start + open.len()..].contains(&open) {
-        return Err(err("opened twice"));
-    }
-    let body = doc[start..]
-        .find('\n')
-        .map(|i| start + i + 1)
-        .ok_or_else(|| err("opening comment without a line end"))?;
-    // The closing marker, not one of a block whose name `name` begins.
-    let mut from = body;
-    let end = loop {
-        let i = doc[from..]
-            .find(&close)
-            .map(|i| from + i)
-            .ok_or_else(|| err("no closing comment"))?;
-        let next = doc[i + close.len()..].chars().next();
-        if !next.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '-') {
-            break i;
-        }
-        from = i + close.len();
-    };
-    let line = doc[..end].rfind('\n').map_or(0, |i| i + 1);
-    Ok((body, line.max(body)))
-}
-
-/// The committed body of block `name`.
-pub fn body<'a>(doc: &'a str, name: &str) -> Result<&'a str, BlockError> {
-    span(doc, name).map(|(a, b)| &doc[a..b])
-}
-
-/// `doc` with the body of block `name` replaced by `content` (a trailing newline is added when
-/// missing).
-pub fn replace(doc: &str, name: &str, content: &str) -> Result<String, BlockError> {
-    let (a, b) = span(doc, name)?;
-    let mut out = String::with_capacity(doc.len() + content.len());
-    out.push_str(&doc[..a]);
-    out.push_str(content);
-    if !content.ends_with('\n') {
-        out.push('\n');
-    }
-    out.push_str(&doc[b..]);
-    Ok(out)
-}
-
-/// The names of the blocks in `doc` whose bodies differ from `blocks` (name, expected body).
-pub fn stale(doc: &str, blocks: &[(&str, String)]) -> Result<Vec<String>, BlockError> {
+/// The blocks of `path` whose bodies differ from `blocks` (name, expected body), each as the
+/// tool's message: the file, the line, the block and the command that rewrites it.
+pub fn stale(path: &Path, blocks: &[(&str, String)]) -> io::Result<Vec<String>> {
     let mut out = Vec::new();
     for (name, content) in blocks {
-        let want = if content.ends_with('\n') {
-            content.clone()
-        } else {
-            format!("{content}\n")
-        };
-        if body(doc, name)? != want {
-            out.push((*name).to_string());
+        match tool(
+            &["check".as_ref(), path.as_os_str(), name.as_ref()],
+            content,
+        )? {
+            (true, _, _) => {}
+            (false, _, err) if err.contains("is stale") => out.push(err.trim().to_string()),
+            (false, _, err) => return Err(invalid(err)),
         }
     }
     Ok(out)
 }
 
-/// Rewrites every block of `path` (read, replaced, written back); returns how many changed.
-pub fn write_blocks(path: &std::path::Path, blocks: &[(&str, String)]) -> std::io::Result<usize> {
-    let mut doc = std::fs::read_to_string(path)?;
-    let changed = stale(&doc, blocks)
-        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?
-        .len();
+/// Rewrites every block of `path` with `blocks` (name, body); returns how many changed.
+pub fn write_blocks(path: &Path, blocks: &[(&str, String)]) -> io::Result<usize> {
+    let mut changed = 0;
     for (name, content) in blocks {
-        doc = replace(&doc, name, content)
-            .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+        match tool(
+            &["write".as_ref(), path.as_os_str(), name.as_ref()],
+            content,
+        )? {
+            (true, out, _) => changed += usize::from(out.trim_end().ends_with(" rewritten")),
+            (false, _, err) => return Err(invalid(err)),
+        }
     }
-    std::fs::write(path, doc)?;
     Ok(changed)
 }
 
@@ -118,45 +91,37 @@ pub fn write_blocks(path: &std::path::Path, blocks: &[(&str, String)]) -> std::i
 mod tests {
     use super::*;
 
-    const DOC: &str = "# t\n<!-- BEGIN GENERATED a: cmd -->\nold\n<!-- END GENERATED a -->\nrest\n";
+    const DOC: &str =
+        "# t\n<!-- generated a by `make a`: begin -->\nold\n<!-- generated a: end -->\nrest\n";
 
-    #[test]
-    fn replaces_the_body_only() {
-        let d = replace(DOC, "a", "new").unwrap();
-        assert_eq!(
-            d,
-            "# t\n<!-- BEGIN GENERATED a: cmd -->\nnew\n<!-- END GENERATED a -->\nrest\n"
-        );
-        assert_eq!(body(&d, "a").unwrap(), "new\n");
-        assert_eq!(
-            stale(&d, &[("a", "new".into())]).unwrap(),
-            Vec::<String>::new()
-        );
-        assert_eq!(
-            stale(DOC, &[("a", "new".into())]).unwrap(),
-            vec!["a".to_string()]
-        );
+    /// A copy of `DOC` in a file of its own under the temporary directory.
+    fn doc(tag: &str) -> std::path::PathBuf {
+        let path = std::env::temp_dir().join(format!("docblock-{}-{tag}.md", std::process::id()));
+        std::fs::write(&path, DOC).unwrap();
+        path
     }
 
     #[test]
-    fn missing_or_broken_blocks_are_errors() {
-        assert_eq!(body(DOC, "b").unwrap_err().problem, "no opening comment");
-        let open_only = "<!-- BEGIN GENERATED a: x -->\nbody\n";
-        assert_eq!(
-            body(open_only, "a").unwrap_err().problem,
-            "no closing comment"
-        );
-        let twice = format!("{DOC}{DOC}");
-        assert_eq!(body(&twice, "a").unwrap_err().problem, "opened twice");
+    fn writes_and_checks_through_the_tool() {
+        let path = doc("write");
+        let stale_now = stale(&path, &[("a", "new".into())]).unwrap();
+        assert_eq!(stale_now.len(), 1);
+        assert!(stale_now[0].contains("run `make a`"), "{stale_now:?}");
+        assert_eq!(write_blocks(&path, &[("a", "new".into())]).unwrap(), 1);
+        assert_eq!(write_blocks(&path, &[("a", "new".into())]).unwrap(), 0);
+        assert_eq!(body(&path, "a").unwrap(), "new\n");
+        assert!(stale(&path, &[("a", "new\n".into())]).unwrap().is_empty());
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(text, DOC.replace("\nold\n", "\nnew\n"));
     }
 
     #[test]
-    fn python_comments_mark_blocks_too_and_names_are_whole() {
-        let py = "x = 1\n    # BEGIN GENERATED a: cmd\n    old\n    # END GENERATED a\n";
-        assert_eq!(body(py, "a").unwrap(), "    old\n");
-        let d = replace(py, "a", "    new").unwrap();
-        assert!(d.ends_with("    new\n    # END GENERATED a\n"), "{d}");
-        let longer = "# BEGIN GENERATED a: c\nx\n# END GENERATED ab\ny\n# END GENERATED a\n";
-        assert_eq!(body(longer, "a").unwrap(), "x\n# END GENERATED ab\ny\n");
+    fn a_missing_block_is_an_error_naming_the_file() {
+        let path = doc("missing");
+        let e = stale(&path, &[("b", "x".into())]).unwrap_err();
+        std::fs::remove_file(&path).unwrap();
+        assert!(e.to_string().contains("no generated block `b`"), "{e}");
+        assert!(e.to_string().contains(".md"), "{e}");
     }
 }

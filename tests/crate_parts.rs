@@ -224,13 +224,8 @@ fn the_public_item_counts_are_current() {
         docblock::write_blocks(&path, &blocks).expect("the document is writable");
         return;
     }
-    let doc = std::fs::read_to_string(&path).expect("docs/architecture.md is readable");
-    let stale = docblock::stale(&doc, &blocks).expect("the block is in the document");
-    assert!(
-        stale.is_empty(),
-        "docs/architecture.md is stale in {stale:?}: run \
-         `CONTACT_WRITE_DOCS=1 cargo test --release --test crate_parts`"
-    );
+    let stale = docblock::stale(&path, &blocks).expect("the block is in the document");
+    assert!(stale.is_empty(), "{}", stale.join("\n"));
 }
 
 #[test]

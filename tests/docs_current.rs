@@ -6,58 +6,53 @@
 use contact_rs::docblock;
 use contact_rs::reproduction::{self, Figures};
 use contact_rs::stability_map::Map;
+use std::path::{Path, PathBuf};
 
-const DOC: &str = include_str!("../docs/reproduction.md");
-const CALIBRATION: &str = include_str!("../docs/calibration.md");
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
 
-/// With `CONTACT_WRITE_DOCS=1` the check rewrites the document instead of failing.
-fn assert_current_in(doc: &str, path: &str, blocks: &[(&str, String)], command: &str) {
+/// Fails naming each stale block and the command that rewrites it; with `CONTACT_WRITE_DOCS=1`
+/// rewrites the document instead.
+fn assert_current_in(path: &str, blocks: &[(&str, String)]) {
+    let file = repo(path);
     if std::env::var_os("CONTACT_WRITE_DOCS").is_some() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
         docblock::write_blocks(&file, blocks).expect("the document is writable");
         return;
     }
-    let stale = docblock::stale(doc, blocks).expect("every block is in the document");
+    let stale = docblock::stale(&file, blocks).expect("every block is in the document");
     assert!(
         stale.is_empty(),
-        "{path} is stale in {stale:?}: run `{command}` (or bash scripts/make_figures.sh)"
+        "{path} is stale:\n{}\n(or bash scripts/make_figures.sh)",
+        stale.join("\n")
     );
 }
 
-fn assert_current(blocks: &[(&str, String)], command: &str) {
-    assert_current_in(DOC, "docs/reproduction.md", blocks, command);
+fn assert_current(blocks: &[(&str, String)]) {
+    assert_current_in("docs/reproduction.md", blocks);
 }
-
-const ARCHITECTURE: &str = include_str!("../docs/architecture.md");
 
 #[test]
 fn the_architecture_index_is_current() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     assert_current_in(
-        ARCHITECTURE,
         "docs/architecture.md",
         &[
             ("equations", contact_rs::architecture::table(root)),
             ("modules", contact_rs::architecture::modules(root)),
         ],
-        "CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current",
     );
 }
 
 #[test]
 fn the_field_tables_are_current() {
-    let command = "CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current";
     assert_current_in(
-        include_str!("../docs/python.md"),
         "docs/python.md",
         &[("scenario-fields", contact_rs::field_docs::table())],
-        command,
     );
     assert_current_in(
-        include_str!("../python/contact_rs/_contact_rs.pyi"),
         "python/contact_rs/_contact_rs.pyi",
         &[("scenario-fields", contact_rs::field_docs::stubs())],
-        command,
     );
 }
 
@@ -65,35 +60,28 @@ fn the_field_tables_are_current() {
 fn the_calibration_tables_are_current() {
     let fit = contact_rs::calibration::fit();
     assert_current_in(
-        CALIBRATION,
         "docs/calibration.md",
         &contact_rs::calibration::blocks(&fit),
-        "cargo run --release --example calibrate -- --write-docs docs/calibration.md",
     );
 }
 
 #[test]
 fn the_reproduction_tables_are_current() {
     let fig = Figures::run();
-    assert_current(
-        &reproduction::blocks(&fig),
-        "cargo run --release --example reproduce -- --write-docs docs/reproduction.md",
-    );
+    assert_current(&reproduction::blocks(&fig));
 }
 
 #[test]
 fn the_stability_map_tables_are_current() {
     let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
     let map = Map::compute(17, 9, workers).expect("the map's grid is valid");
-    assert_current(
-        &map.blocks(),
-        "cargo run --release --example stability_map -- --write-docs docs/reproduction.md",
-    );
+    assert_current(&map.blocks());
 }
 
 #[test]
 fn a_moved_number_is_caught() {
-    // The check itself can fail: change one digit of a generated table.
+    // The check itself can fail: change one digit of a generated table in a copy of the
+    // document, and the check names the block and the command that rewrites it.
     let fig = Figures::run();
     let blocks = reproduction::blocks(&fig);
     let (name, body) = &blocks[1];
@@ -102,9 +90,15 @@ fn a_moved_number_is_caught() {
         &moved, body,
         "the runs table has a zero-bounce row to alter"
     );
-    let doc = docblock::replace(DOC, name, &moved).expect("the block exists");
-    assert_eq!(
-        docblock::stale(&doc, &blocks).unwrap(),
-        vec![name.to_string()]
+    let copy = std::env::temp_dir().join(format!("docs_current-{}.md", std::process::id()));
+    std::fs::copy(repo("docs/reproduction.md"), &copy).expect("a copy of the document");
+    docblock::write_blocks(&copy, &[(*name, moved)]).expect("the block exists");
+    let stale = docblock::stale(&copy, &blocks).unwrap();
+    std::fs::remove_file(&copy).unwrap();
+    assert_eq!(stale.len(), 1, "{stale:?}");
+    assert!(
+        stale[0].contains(&format!("block `{name}` is stale"))
+            && stale[0].contains("run `cargo run --release --example reproduce"),
+        "{stale:?}"
     );
 }

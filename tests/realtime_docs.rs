@@ -14,17 +14,13 @@ fn read(path: &str) -> String {
         .unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// The text between `<!-- name:begin -->` and `<!-- name:end -->`.
-fn block<'a>(text: &'a str, name: &str, path: &str) -> &'a str {
-    let begin = format!("<!-- {name}:begin -->");
-    let end = format!("<!-- {name}:end -->");
-    let i = text
-        .find(&begin)
-        .unwrap_or_else(|| panic!("{path}: no {begin}"));
-    let k = text
-        .find(&end)
-        .unwrap_or_else(|| panic!("{path}: no {end}"));
-    text[i + begin.len()..k].trim()
+/// The text of generated block `name` of `path` (read by the repository's block tool).
+fn block(path: &str, name: &str) -> String {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    contact_rs::docblock::body(&file, name)
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+        .trim()
+        .to_string()
 }
 
 /// The table rows of a block (lines starting with `|`, header and rule included).
@@ -38,14 +34,13 @@ fn rows(block: &str) -> Vec<Vec<&str>> {
 
 #[test]
 fn the_load_table_has_every_run_the_script_makes() {
-    let doc = read("docs/realtime.md");
     let script = read("scripts/realtime_load.sh");
-    let b = block(&doc, "realtime-load", "docs/realtime.md");
+    let b = block("docs/realtime.md", "realtime-load");
     assert!(
         b.contains("`bash scripts/realtime_load.sh"),
         "the table names its command: {b}"
     );
-    let table = rows(b);
+    let table = rows(&b);
     let header = &table[0];
     for label in [
         "host clock, best effort, no load",
@@ -76,14 +71,13 @@ fn the_load_table_has_every_run_the_script_makes() {
 
 #[test]
 fn the_cyclictest_table_has_every_round_and_the_total() {
-    let doc = read("docs/realtime.md");
-    let b = block(&doc, "realtime-anchor", "docs/realtime.md");
+    let b = block("docs/realtime.md", "realtime-anchor");
     assert!(
         b.contains("`bash scripts/realtime_load.sh") && b.contains("cyclictest -m -p80 -i1000"),
         "the table names its commands: {b}"
     );
     assert!(b.contains("load average"), "the load is recorded: {b}");
-    let table = rows(b);
+    let table = rows(&b);
     let header = &table[0];
     let rounds: Vec<&Vec<&str>> = table.iter().skip(2).collect();
     assert!(
@@ -107,11 +101,10 @@ fn the_cyclictest_table_has_every_round_and_the_total() {
 
 #[test]
 fn the_trace_table_splits_the_late_wake_ups() {
-    let doc = read("docs/realtime.md");
-    let b = block(&doc, "realtime-trace", "docs/realtime.md");
+    let b = block("docs/realtime.md", "realtime-trace");
     assert!(b.contains("`bash scripts/trace_control_cpu.sh"), "{b}");
     assert!(b.contains("load average"), "the load is recorded: {b}");
-    let table = rows(b);
+    let table = rows(&b);
     for what in [
         "pacing sleeps traced",
         "later than the 250 us spin",
@@ -127,10 +120,9 @@ fn the_trace_table_splits_the_late_wake_ups() {
 
 #[test]
 fn the_pty_delay_table_has_both_loads() {
-    let doc = read("docs/wire-protocol.md");
-    let b = block(&doc, "pty-delay", "docs/wire-protocol.md");
+    let b = block("docs/wire-protocol.md", "pty-delay");
     assert!(b.contains("`bash scripts/realtime_load.sh"), "{b}");
-    let table = rows(b);
+    let table = rows(&b);
     for load in ["no load", "two CPU-bound processes"] {
         let row = table
             .iter()
@@ -143,13 +135,11 @@ fn the_pty_delay_table_has_both_loads() {
 
 #[test]
 fn the_recorder_table_names_the_benches_of_today() {
-    let rt = read("docs/realtime.md");
-    let bm = read("docs/benchmarks.md");
-    let a = block(&rt, "recorder-bench", "docs/realtime.md");
-    let b = block(&bm, "recorder-bench", "docs/benchmarks.md");
+    let a = block("docs/realtime.md", "recorder-bench");
+    let b = block("docs/benchmarks.md", "recorder-bench");
     assert_eq!(a, b, "the two documents show one run");
     assert!(a.contains("`bash scripts/recorder_bench.sh`"), "{a}");
-    let named: Vec<String> = rows(a)
+    let named: Vec<String> = rows(&a)
         .iter()
         .skip(2)
         .map(|r| r[0].trim_matches('`').to_string())

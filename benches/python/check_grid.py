@@ -20,8 +20,8 @@ from typing import Any
 
 import contact_rs as cr
 import numpy as np
+from contact_rs import _docblocks
 
-BEGIN, END = "<!-- check_grid:begin -->", "<!-- check_grid:end -->"
 SEEDS = 10_000_000
 DESIGNS = 100_000
 
@@ -84,9 +84,7 @@ def main() -> None:
     )
     print(block)
     if args.write:
-        text = args.write.read_text()
-        i, k = text.index(BEGIN) + len(BEGIN), text.index(END)
-        args.write.write_text(text[:i] + "\n" + block + "\n" + text[k:])
+        _docblocks.replace(args.write, "check_grid", block + "\n")
 
 
 if __name__ == "__main__":

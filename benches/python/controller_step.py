@@ -28,9 +28,9 @@ from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
+from contact_rs import _docblocks
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-BEGIN, END = "<!-- controller_step:begin -->", "<!-- controller_step:end -->"
 WINDOW = 256
 FEEDBACKS = ("integral", "velocity", "accel_velocity")
 
@@ -222,9 +222,7 @@ def main() -> None:
     text = report(first, second, rust, load, args.repeats)
     print(text)
     if args.write:
-        doc = args.write.read_text()
-        start, end = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        args.write.write_text(doc[:start] + "\n" + text + "\n" + doc[end:])
+        _docblocks.replace(args.write, "controller_step", text + "\n")
         print(f"wrote {args.write}")
 
 

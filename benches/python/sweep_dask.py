@@ -3,7 +3,7 @@ chunk, beside the local sweep on the same grid (one run of this script, side by 
 machine's load moves every figure alike).
 
     python benches/python/sweep_dask.py                         # prints a Markdown table
-    python benches/python/sweep_dask.py --write docs/benchmarks.md   # and puts it between the markers
+    python benches/python/sweep_dask.py --write docs/benchmarks.md   # and into its generated block
 
 The grid: the steel, accel_velocity paper run (1 s, sensor noise on) over ``--runs`` seeds. The
 overhead per chunk is timed on runs of a single control period (no work to speak of), in
@@ -20,8 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
-
-BEGIN, END = "<!-- sweep_dask:begin -->", "<!-- sweep_dask:end -->"
+from contact_rs import _docblocks
 
 
 def timed(fn: Any) -> tuple[float, Any]:
@@ -136,14 +135,7 @@ def main() -> None:
     table = "\n".join(lines)
     print(table)
     if args.write:
-        doc = args.write.read_text()
-        if BEGIN in doc and END in doc:
-            head, rest = doc.split(BEGIN, 1)
-            _, tail = rest.split(END, 1)
-            doc = f"{head}{BEGIN}\n{table}\n{END}{tail}"
-        else:
-            doc = doc.rstrip("\n") + f"\n\n## Sweeps on a Dask cluster\n\n{BEGIN}\n{table}\n{END}\n"
-        args.write.write_text(doc)
+        _docblocks.replace(args.write, "sweep_dask", table + "\n")
         print(f"wrote {args.write}")
 
 

@@ -130,7 +130,7 @@ class Scenario:
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
 
-    # BEGIN GENERATED scenario-fields: CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current
+    # generated scenario-fields by `CONTACT_WRITE_DOCS=1 cargo test --release --test docs_current`: begin
     dt: float
     """Control period (paper: 1e-3). Unit: s. Range: > 0."""
     duration: float
@@ -241,7 +241,7 @@ class Scenario:
     """Initial tip speed toward the surface. Unit: m/s. Range: finite."""
     seed: int
     """Seed of the sensor noise."""
-    # END GENERATED scenario-fields
+    # generated scenario-fields: end
     @classmethod
     def paper(cls, environment: str, feedback: str, **fields: Any) -> Scenario:
         """One of the nine runs of Figs. 4, 5 and 7; keyword arguments override fields."""

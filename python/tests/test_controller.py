@@ -11,6 +11,7 @@ import re
 import contact_rs as cr
 import numpy as np
 import pytest
+from contact_rs import _docblocks
 
 SURFACES = ("sponge", "cardboard", "steel")
 FEEDBACKS = ("integral", "velocity", "accel_velocity")
@@ -325,8 +326,8 @@ def test_controllers_read_any_real_arrays_and_name_bad_ones() -> None:
 def test_the_benchmark_section_says_what_its_table_says() -> None:
     """docs/benchmarks.md's generated stepping-API block: its summary line and its reading (the
     batched cost per controller below the criterion tick) follow from its own table."""
-    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "benchmarks.md").read_text()
-    block = doc.split("<!-- controller_step:begin -->")[1].split("<!-- controller_step:end -->")[0]
+    doc = pathlib.Path(__file__).resolve().parents[2] / "docs" / "benchmarks.md"
+    block = _docblocks.body(doc, "controller_step")
     rows = [
         [c.strip() for c in line.strip("|").split("|")]
         for line in block.splitlines()

@@ -47,7 +47,10 @@ def test_stability_map_dask_writes_parquet_and_a_figure(tmp_path: pathlib.Path) 
 
 def test_the_dask_benchmark_fills_its_table(tmp_path: pathlib.Path) -> None:
     doc = tmp_path / "bench.md"
-    doc.write_text("# B\n\n<!-- sweep_dask:begin -->\nold\n<!-- sweep_dask:end -->\n\nafter\n")
+    doc.write_text(
+        "# B\n\n<!-- generated sweep_dask by `x`: begin -->\nold\n"
+        "<!-- generated sweep_dask: end -->\n\nafter\n"
+    )
     run(
         str(ROOT / "benches/python/sweep_dask.py"),
         "--runs",
@@ -86,11 +89,11 @@ def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib
     assert spec is not None and spec.loader is not None
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
-    doc = (ROOT / "docs" / "reproduction.md").read_text()
-    block = re.search(r"<!-- BEGIN GENERATED map:.*?```\n(.*?)```", doc, flags=re.S)
-    assert block is not None
+    from contact_rs import _docblocks
+
+    block = _docblocks.body(ROOT / "docs" / "reproduction.md", "map").split("```")[1]
     tables = {}
-    for part in block.group(1).strip().split("\n\n"):
+    for part in block.strip().split("\n\n"):
         name, _header, *rows = part.splitlines()
         tables[name] = [
             [re.match(r"([A-Z-])(\d+)", cell).groups() for cell in row.split()[1:]] for row in rows

@@ -13,6 +13,7 @@ import contact_rs as cr
 import mujoco
 import numpy as np
 import pytest
+from contact_rs import _docblocks
 from contact_rs import mujoco as crm
 
 PAPER = cr.Scenario.paper("steel", "integral")
@@ -240,19 +241,11 @@ def check() -> ModuleType:
     return _script("mujoco_check")
 
 
-def test_the_check_catches_a_moved_number(check: ModuleType) -> None:
-    doc = "text\n<!-- BEGIN GENERATED map: cmd -->\n| 1e+03 | yes |\n<!-- END GENERATED map -->\n"
-    assert check.replace(doc, "map", "| 1e+03 | yes |", check.DOC) == doc
-    moved = check.replace(doc, "map", "| 1e+03 | no |", check.DOC)
-    assert moved != doc and "| 1e+03 | no |\n<!-- END GENERATED map -->" in moved
-    with pytest.raises(SystemExit, match="no generated block 'summary'"):
-        check.replace(doc, "summary", "x", check.DOC)
-
-
-def test_the_checks_blocks_are_in_the_documents(check: ModuleType) -> None:
+def test_the_checks_blocks_are_in_the_documents_and_name_it(check: ModuleType) -> None:
+    command = ".venv/bin/python scripts/mujoco_check.py --write"
     for name in ("summary", "contact", "impacts", "paper", "pulse", "variants", "robust", "map"):
-        assert f"<!-- BEGIN GENERATED {name}:" in check.DOC.read_text(), name
-    assert "<!-- BEGIN GENERATED mujoco:" in check.REPRODUCTION.read_text()
+        assert _docblocks.block(check.DOC, name).command == command, name
+    assert _docblocks.block(check.REPRODUCTION, "mujoco").command == command
 
 
 def test_the_map_has_the_stability_maps_sub_steps(check: ModuleType) -> None:

@@ -43,6 +43,12 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--chunk-size", "-1"], "--chunk-size"),
     ],
     "scripts/contact_bound.py": [(["tables"], "cmd")],
+    "scripts/docblocks.py": [
+        ([], "cmd"),
+        (["bogus"], "cmd"),
+        (["check-all", "--root"], "--root"),
+        (["show", "no/such.md", "x"], "no/such.md"),
+    ],
     "scripts/design_search.py": [
         (["bogus"], "cmd"),
         (["search", "--processes", "0"], "--processes"),

@@ -1,7 +1,7 @@
 //! One period of transport delay (what a free-running device applies when every command misses
 //! its window: `contact_io::emulator::TransportDelay`) on the paper's runs and on the robust
-//! law, against the same runs without it. The table in `docs/wire-protocol.md` (between the
-//! transport-delay markers) is this test's output: the test fails when it is stale, and
+//! law, against the same runs without it. The table in `docs/wire-protocol.md` (its generated
+//! block `transport-delay`) is this test's output: the test fails when it is stale, and
 //! `CONTACT_WRITE_DOCS=1 cargo test --release -p contact-io --test transport_delay` rewrites it.
 
 use contact_core::controller::Feedback;
@@ -13,8 +13,6 @@ use contact_io::{controller_for, Runner, RunnerConfig, SimRig};
 use std::path::Path;
 
 const DOC: &str = "docs/wire-protocol.md";
-const BEGIN: &str = "<!-- transport-delay:begin -->";
-const END: &str = "<!-- transport-delay:end -->";
 
 /// A law's scenario on a surface.
 type Scenario = fn(Surface) -> SimConfig<f64>;
@@ -79,23 +77,40 @@ fn table() -> String {
     .join("\n")
 }
 
+/// Writes (`write`) or checks the block `transport-delay` of `path` through the repository's
+/// block tool; a stale block's message names the command that rewrites it.
+fn block_tool(path: &Path, write: bool, text: &str) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let python = std::env::var_os("CONTACT_PYTHON").unwrap_or_else(|| "python3".into());
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut child = Command::new(python)
+        .arg(root.join("scripts/docblocks.py"))
+        .arg(if write { "write" } else { "check" })
+        .arg(path)
+        .arg("transport-delay")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 runs scripts/docblocks.py");
+    let mut stdin = child.stdin.take().unwrap();
+    stdin.write_all(text.as_bytes()).unwrap();
+    drop(stdin);
+    child.wait_with_output().unwrap()
+}
+
 #[test]
 fn the_transport_delay_table_is_current() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")
         .join(DOC);
-    let doc = std::fs::read_to_string(&path).unwrap();
-    let i = doc.find(BEGIN).expect("the begin marker") + BEGIN.len();
-    let k = doc.find(END).expect("the end marker");
-    let want = format!("\n{}\n", table());
-    if std::env::var_os("CONTACT_WRITE_DOCS").is_some() {
-        std::fs::write(&path, format!("{}{want}{}", &doc[..i], &doc[k..])).unwrap();
-        return;
-    }
-    assert_eq!(
-        &doc[i..k],
-        want,
-        "{DOC} is stale: CONTACT_WRITE_DOCS=1 cargo test --release -p contact-io --test transport_delay"
+    let write = std::env::var_os("CONTACT_WRITE_DOCS").is_some();
+    let out = block_tool(&path, write, &format!("{}\n", table()));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
 }
 
