@@ -42,7 +42,6 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--seeds", "0"], "--seeds"),
         (["--chunk-size", "-1"], "--chunk-size"),
     ],
-    "scripts/contact_bound.py": [(["tables"], "cmd")],
     "scripts/docblocks.py": [
         ([], "cmd"),
         (["bogus"], "cmd"),
