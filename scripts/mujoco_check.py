@@ -18,7 +18,6 @@ import argparse
 import math
 import os
 import sys
-from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +28,7 @@ import mujoco
 import numpy as np
 from contact_rs import _docblocks
 from contact_rs import mujoco as crm
+from contact_rs.cli import at_least
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "mujoco.md"
@@ -488,21 +488,6 @@ def figure(paper: dict[tuple[str, str], Pair]) -> None:
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
     plt.close(fig)
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
 
 
 def main() -> None:
