@@ -42,6 +42,12 @@ PROGRAMS: dict[str, list[tuple[list[str], str]]] = {
         (["--seeds", "0"], "--seeds"),
         (["--chunk-size", "-1"], "--chunk-size"),
     ],
+    "scripts/docblocks.py": [
+        ([], "cmd"),
+        (["bogus"], "cmd"),
+        (["check-all", "--root"], "--root"),
+        (["show", "no/such.md", "x"], "no/such.md"),
+    ],
     "scripts/design_search.py": [
         (["bogus"], "cmd"),
         (["search", "--processes", "0"], "--processes"),
