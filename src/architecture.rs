@@ -40,8 +40,8 @@ pub const EQUATIONS: [(&str, Status); 24] = [
     (
         "proportional force law with velocity feedback",
         Status::Not(
-            "no item of its own: the controller of Fig. 2 with a static G_f and G_v and velocity \
-             feedback alone, which no preset uses",
+            "a case of the controller of Fig. 2 (static G_f and G_v, velocity feedback alone) \
+             that no preset uses",
         ),
     ),
     ("energy balance E_i + E_a = E_c + E_r", Status::Implemented),
@@ -68,8 +68,8 @@ pub const EQUATIONS: [(&str, Status); 24] = [
     (
         "x-hat, the integral of the squared joint velocity",
         Status::Not(
-            "not integrated on its own: the plant's friction work is c times it (eq. (6)'s \
-             integrals)",
+            "x-hat itself is not integrated; the plant's friction work, beside eq. (6)'s \
+             integrals, is c times it",
         ),
     ),
     (
@@ -79,8 +79,8 @@ pub const EQUATIONS: [(&str, Status); 24] = [
     (
         "acceleration bandwidth above velocity bandwidth",
         Status::Not(
-            "a design condition, not a computation: the calibration puts the acceleration loop \
-             at seven times the velocity loop's bandwidth",
+            "a design condition: the calibration puts the acceleration loop at seven times the \
+             velocity loop's bandwidth",
         ),
     ),
     (
