@@ -93,7 +93,9 @@ step "docs/robust-law.md tables current (python -m contact_rs.design evaluate --
 step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
 .venv/bin/python -m contact_rs.bound --check
 
-step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
-.venv/bin/python scripts/mujoco_check.py --check
+step "every generated block of the documents current (scripts/docblocks.py check-all)"
+# The markers of every document, the measured blocks' form, and each generator's check; the Rust
+# tests (docs_current, crate_parts, transport_delay) and scripts/embedded.sh ran above.
+.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh"
 
 step "all tests passed"
