@@ -85,6 +85,15 @@ GENERATORS: tuple[Generator, ...] = (
         ".venv/bin/python scripts/mujoco_check.py --write",
         ".venv/bin/python scripts/mujoco_check.py --check",
     ),
+    Generator(
+        ".venv/bin/python -m contact_rs.design evaluate --write",
+        ".venv/bin/python -m contact_rs.design evaluate --check",
+    ),
+    # The seeded search: minutes of runs; the test command does not re-run it.
+    Generator(
+        ".venv/bin/python -m contact_rs.design search --write",
+        ".venv/bin/python -m contact_rs.design search --check",
+    ),
     # QEMU's instruction counts are deterministic; the script fails while the figures are stale.
     Generator("EMBEDDED_UPDATE_DOCS=1 bash scripts/embedded.sh", "bash scripts/embedded.sh"),
     # Measured on the machine that ran them: their blocks record the command and the load.

@@ -95,7 +95,9 @@ step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
 
 step "every generated block of the documents current (scripts/docblocks.py check-all)"
 # The markers of every document, the measured blocks' form, and each generator's check; the Rust
-# tests (docs_current, crate_parts, transport_delay) and scripts/embedded.sh ran above.
-.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh"
+# tests (docs_current, crate_parts, transport_delay), scripts/embedded.sh and the design's evaluate
+# --check ran above; the design's seeded search (minutes) is checked by its own search --check.
+.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh" \
+    --skip ".venv/bin/python -m contact_rs.design"
 
 step "all tests passed"

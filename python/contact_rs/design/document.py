@@ -5,10 +5,10 @@ markers, or checked against the document (the test command's check).
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import contact_rs as cr
+from contact_rs import _docblocks
 
 from .api import evaluate
 from .constraints import velocity_reference
@@ -40,22 +40,29 @@ ROOT = next(
 DOC = ROOT / "docs" / "robust-law.md"
 
 
+#: The commands that write the design's blocks (their markers name them).
+EVALUATE_COMMAND = ".venv/bin/python -m contact_rs.design evaluate --write"
+SEARCH_COMMAND = ".venv/bin/python -m contact_rs.design search --write"
+
+
 def markers(text: str) -> dict[str, str]:
-    """The design's generated blocks of `text`, by marker name."""
-    return dict(
-        re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S)
-    )
+    """The generated blocks of `text` written by the design's commands, by name (each body
+    without its final line end)."""
+    mine = (EVALUATE_COMMAND, SEARCH_COMMAND)
+    return {
+        b.name: b.body.removesuffix("\n")
+        for b in _docblocks.parse(text, "robust-law.md")
+        if b.command in mine
+    }
 
 
 def replace_sections(text: str, sections: dict[str, str]) -> str:
     """`text` with each named block's body replaced (`SystemExit` when its markers are missing)."""
     for name, body in sections.items():
-        pat = re.compile(
-            rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S
-        )
-        if not pat.search(text):
-            raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
-        text = pat.sub(lambda m, body=body: m.group(1) + body + m.group(2), text)  # type: ignore[misc]
+        try:
+            text = _docblocks.render(text, name, body, "robust-law.md")
+        except _docblocks.BlockError as e:
+            raise SystemExit(f"docs/robust-law.md has no markers for {name!r} ({e})") from None
     return text
 
 
