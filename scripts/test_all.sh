@@ -46,8 +46,10 @@ cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "the library crates' feature combinations (each user's part builds alone, clippy -D warnings)"
 # The libraries only: their tests enable every feature (a dev-dependency on themselves), so a
-# featureless `cargo test` would still build them with every feature; the featureless
-# controller is run by the firmware's `hil` on QEMU instead (scripts/embedded.sh, below).
+# featureless `cargo test` of either would still build it with every feature. The featureless
+# builds run elsewhere: contact-core's in the firmware's `hil` on QEMU, checked bit for bit
+# against the host (scripts/embedded.sh, below); contact-io's in contact-py, whose unit tests
+# and the Python suite use it without features (`cargo tree -p contact-py -e features`).
 for features in "" plant sim; do
     cargo clippy -q -p contact-core --release --no-default-features --features "$features" -- -D warnings
 done
@@ -91,7 +93,11 @@ step "docs/robust-law.md tables current (python -m contact_rs.design evaluate --
 step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
 .venv/bin/python -m contact_rs.bound --check
 
-step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
-.venv/bin/python scripts/mujoco_check.py --check
+step "every generated block of the documents current (scripts/docblocks.py check-all)"
+# The markers of every document, the measured blocks' form, and each generator's check; the Rust
+# tests (docs_current, crate_parts, transport_delay), scripts/embedded.sh and the design's evaluate
+# --check ran above; the design's seeded search (minutes) is checked by its own search --check.
+.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh" \
+    --skip ".venv/bin/python -m contact_rs.design"
 
 step "all tests passed"

@@ -3,7 +3,7 @@ chunk, beside the local sweep on the same grid (one run of this script, side by 
 machine's load moves every figure alike).
 
     python benches/python/sweep_dask.py                         # prints a Markdown table
-    python benches/python/sweep_dask.py --write docs/benchmarks.md   # and puts it between the markers
+    python benches/python/sweep_dask.py --write docs/benchmarks.md   # and into its generated block
 
 The grid: the steel, accel_velocity paper run (1 s, sensor noise on) over ``--runs`` seeds. The
 overhead per chunk is timed on runs of a single control period (no work to speak of), in
@@ -16,46 +16,17 @@ import argparse
 import os
 import pathlib
 import time
-from collections.abc import Callable
 from typing import Any
 
 import contact_rs as cr
-
-BEGIN, END = "<!-- sweep_dask:begin -->", "<!-- sweep_dask:end -->"
+from contact_rs import _docblocks
+from contact_rs.cli import at_least, list_of
 
 
 def timed(fn: Any) -> tuple[float, Any]:
     start = time.perf_counter()
     out = fn()
     return time.perf_counter() - start, out
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
-
-
-def positive_list(v: str) -> list[int]:
-    """An argparse type: comma-separated integers, each at least 1."""
-    try:
-        out = [int(x) for x in v.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{v!r} is not a comma-separated list of integers"
-        ) from None
-    if not out or min(out) < 1:
-        raise argparse.ArgumentTypeError(f"{v}: every value must be at least 1")
-    return out
 
 
 def load() -> str:
@@ -67,12 +38,12 @@ def main() -> None:
     ap.add_argument("--runs", type=at_least(1), default=2000)
     ap.add_argument(
         "--chunks",
-        type=positive_list,
+        type=list_of(at_least(1)),
         default="16,64,250,1000",
         help="chunk sizes, comma-separated",
     )
     ap.add_argument(
-        "--workers", type=positive_list, default="1,2", help="worker counts, comma-separated"
+        "--workers", type=list_of(at_least(1)), default="1,2", help="worker counts, comma-separated"
     )
     ap.add_argument("--overhead-chunks", type=at_least(1), default=200)
     ap.add_argument("--write", type=pathlib.Path, help="a document to update between its markers")
@@ -136,14 +107,7 @@ def main() -> None:
     table = "\n".join(lines)
     print(table)
     if args.write:
-        doc = args.write.read_text()
-        if BEGIN in doc and END in doc:
-            head, rest = doc.split(BEGIN, 1)
-            _, tail = rest.split(END, 1)
-            doc = f"{head}{BEGIN}\n{table}\n{END}{tail}"
-        else:
-            doc = doc.rstrip("\n") + f"\n\n## Sweeps on a Dask cluster\n\n{BEGIN}\n{table}\n{END}\n"
-        args.write.write_text(doc)
+        _docblocks.replace(args.write, "sweep_dask", table + "\n")
         print(f"wrote {args.write}")
 
 
