@@ -334,7 +334,8 @@ fn target_run_equals_host_and_fits() {
         "SysTick step {} instructions",
         c.per_step
     );
-    assert_eq!(c.rows.len(), 9);
+    // The paper's nine configurations and the robust preset on each surface.
+    assert_eq!(c.rows.len(), 12);
     let worst = c
         .rows
         .iter()
@@ -405,7 +406,7 @@ fn docs_table(c: &Costs, rows: &[FootprintRow]) -> String {
     );
     for (bin, profile, features, flash, ram, core, stack) in rows {
         let what = match *bin {
-            "bench" => "`bench` (instruction counts: controller + plant, nine runs)",
+            "bench" => "`bench` (instruction counts: controller + plant, twelve runs)",
             "hil" => "`hil` (controller + codec; the deployable part)",
             _ => "`steel` (self-contained run: controller + plant + metrics)",
         };
@@ -497,7 +498,7 @@ fn cycles(text: &str) -> (u32, u32, &'static str) {
     }
 }
 
-/// The dynamic instruction mix of `Controller::update` (every call of the bench: nine
+/// The dynamic instruction mix of `Controller::update` (every call of the bench: twelve
 /// configurations plus the self-contained run), from QEMU's per-instruction trace restricted
 /// to the controller's functions; cross-checked against the SysTick count.
 #[test]

@@ -11,7 +11,7 @@ use contact_core::sim::{SimConfig, Simulation};
 
 /// Bounce-free settled points of the 153-point stability map under the robust law
 /// (docs/robust-law.md, "The stability map"; eq. (24): 51).
-const MAP_SETTLED_WITHOUT_BOUNCE: usize = 76;
+const MAP_SETTLED_WITHOUT_BOUNCE: usize = 115;
 
 /// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
 fn substeps_for(w_n: f64, dt: f64) -> u32 {

@@ -33,11 +33,16 @@ CONTROLLER = (
     "post_contact_gain",
     "settle_dwell",
     "settle_band",
+    "settle_min_time",
+    "impact_duration",
+    "impact_gain",
+    "impact_threshold",
+    "impact_release",
     "command_min",
     "command_max",
 )
 # Headline figures of docs/robust-law.md.
-MAP_SETTLED_WITHOUT_BOUNCE = 76
+MAP_SETTLED_WITHOUT_BOUNCE = 115
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
 MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
 

@@ -71,8 +71,21 @@ fn main() -> ! {
 
     for surface in [Surface::Sponge, Surface::Cardboard, Surface::Steel] {
         for feedback in Feedback::ALL {
-            cost(&mut out, &counter, surface, feedback);
+            cost(
+                &mut out,
+                &counter,
+                surface,
+                feedback.name(),
+                config(surface, feedback),
+            );
         }
+    }
+    // The robust preset (its impact phase and least time to post-contact included) on each
+    // surface, as a fourth configuration.
+    for surface in [Surface::Sponge, Surface::Cardboard, Surface::Steel] {
+        let mut c = scenario::robust::<f32>(surface);
+        c.duration = DURATION;
+        cost(&mut out, &counter, surface, "robust", c);
     }
     out.str("stack")
         .kv("high_water", stack::high_water() as u64)
@@ -104,8 +117,7 @@ fn plant_period(p: &mut Plant<f32>, command: f32) -> Measurement<f32> {
 /// The loop of `Simulation::step` (no disturbance, no metrics), with SysTick around
 /// the controller update and around the plant period.
 #[inline(never)]
-fn cost(out: &mut Console, counter: &Counter, surface: Surface, feedback: Feedback) {
-    let cfg = config(surface, feedback);
+fn cost(out: &mut Console, counter: &Counter, surface: Surface, label: &str, cfg: SimConfig<f32>) {
     let kinematics = cfg.plant.kinematics();
     let (Ok(mut plant), Ok(mut controller)) = (
         Plant::new(&cfg.plant, cfg.dt as f32),
@@ -135,7 +147,7 @@ fn cost(out: &mut Console, counter: &Counter, surface: Surface, feedback: Feedba
     out.str("cost surface=")
         .str(surface.name())
         .str(" feedback=")
-        .str(feedback.name())
+        .str(label)
         .kv("free_n", free[0])
         .kv("free_steps", free[1])
         .kv("contact_n", contact[0])

@@ -419,6 +419,11 @@ def section_preset() -> str:
             "post_contact_gain",
             "settle_dwell",
             "settle_band",
+            "settle_min_time",
+            "impact_duration",
+            "impact_gain",
+            "impact_threshold",
+            "impact_release",
             "command_min",
             "command_max",
         )

@@ -25,6 +25,22 @@ pub const ROBUST_POST_CONTACT_GAIN: f64 = 0.138_869_406_127_556_58;
 pub const ROBUST_SETTLE_DWELL: f64 = 0.002;
 /// Settle band of the switch to post-contact, a fraction of f_d (the paper's machine: 5 %).
 pub const ROBUST_SETTLE_BAND: f64 = 0.05;
+/// Least time from contact before the switch to post-contact, s: past the impact spike, which
+/// on the paper's cardboard passes through the settle band 4-6 ms after contact (a contact half
+/// period), and far before the 100 ms the switch must come within.
+pub const ROBUST_SETTLE_MIN_TIME: f64 = 0.01;
+/// Length of the impact phase from the first sample in contact, s: three samples, the impact's
+/// duration where it lasts one to three (contact modes of 260-620 Hz).
+pub const ROBUST_IMPACT_DURATION: f64 = 0.003;
+/// Impact push per sensed newton above [`ROBUST_IMPACT_THRESHOLD`], command units (the push
+/// fills the command up to its limit, so a stiff impact gets the whole range).
+pub const ROBUST_IMPACT_GAIN: f64 = 10.0;
+/// Sensed force below which an impact gets no push, N: above the peak impact force of the
+/// paper's surfaces (steel: about 3.1 N at 0.195 m/s), whose impacts the linear laws damp.
+pub const ROBUST_IMPACT_THRESHOLD: f64 = 3.0;
+/// Time constant of the push's release after the impact phase, s: slow against the stiff
+/// contact modes it holds (the release is quasi-static there), fast against the 1 s run.
+pub const ROBUST_IMPACT_RELEASE: f64 = 0.07;
 /// The amplifier's command range, +- command units: 2.15x the command that holds the paper's
 /// f_d = 2.9 N on the calibrated rig.
 pub const ROBUST_COMMAND_LIMIT: f64 = 20.0;
@@ -48,20 +64,27 @@ impl Laws {
 
 impl ControllerConfig {
     /// The robust controller for a desired force `f_d`: [`Laws::robust`] with acceleration and
-    /// velocity feedback in parallel, G_f scaled by [`ROBUST_POST_CONTACT_GAIN`] in
-    /// post-contact, the switch to it after [`ROBUST_SETTLE_DWELL`] in a
-    /// [`ROBUST_SETTLE_BAND`] band, and the command clamped to +-[`ROBUST_COMMAND_LIMIT`]; the
-    /// rest as [`ControllerConfig::paper`].
+    /// velocity feedback in parallel, an impact phase of [`ROBUST_IMPACT_DURATION`] pushing
+    /// [`ROBUST_IMPACT_GAIN`] per sensed newton above [`ROBUST_IMPACT_THRESHOLD`] (released over
+    /// [`ROBUST_IMPACT_RELEASE`]), G_f scaled by [`ROBUST_POST_CONTACT_GAIN`] in post-contact,
+    /// the switch to it after [`ROBUST_SETTLE_DWELL`] in a [`ROBUST_SETTLE_BAND`] band and no
+    /// earlier than [`ROBUST_SETTLE_MIN_TIME`] after contact, and the command clamped to
+    /// +-[`ROBUST_COMMAND_LIMIT`]; the rest as [`ControllerConfig::paper`].
     pub fn robust(f_d: f64) -> Self {
         let mut c = Self {
             laws: Laws::robust(),
             post_contact_gain: ROBUST_POST_CONTACT_GAIN,
             command_min: -ROBUST_COMMAND_LIMIT,
             command_max: ROBUST_COMMAND_LIMIT,
+            impact_gain: ROBUST_IMPACT_GAIN,
+            impact_threshold: ROBUST_IMPACT_THRESHOLD,
+            impact_release: ROBUST_IMPACT_RELEASE,
             ..Self::paper(Feedback::AccelVelocity, f_d)
         };
         c.mode.settle_dwell = ROBUST_SETTLE_DWELL;
         c.mode.settle_band = ROBUST_SETTLE_BAND;
+        c.mode.settle_min_time = ROBUST_SETTLE_MIN_TIME;
+        c.mode.impact_duration = ROBUST_IMPACT_DURATION;
         c
     }
 
@@ -93,6 +116,10 @@ mod tests {
         assert_eq!(r.mode.loss_dwell, p.mode.loss_dwell);
         assert_eq!(r.mode.settle_band, ROBUST_SETTLE_BAND);
         assert_eq!(r.mode.settle_dwell, ROBUST_SETTLE_DWELL);
+        assert_eq!(r.mode.settle_min_time, ROBUST_SETTLE_MIN_TIME);
+        assert_eq!(r.mode.impact_duration, ROBUST_IMPACT_DURATION);
+        assert_eq!(p.mode.impact_duration, 0.0);
+        assert_eq!(p.impact_gain, 0.0);
         assert_eq!(r.laws.g_p, p.laws.g_p);
         assert_eq!(p.post_contact_gain, 1.0);
     }
