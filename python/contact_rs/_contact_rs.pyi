@@ -345,6 +345,16 @@ class Run:
     def events(self) -> list[dict[str, Any]]:
         """Mode switches: dicts with tick, t, from, to, cause."""
     @property
+    def bounces(self) -> int | None:
+        """Contact losses after first contact as the 1 kHz samples see them
+        (`metrics["bounces"]`)."""
+    @property
+    def truth_bounces(self) -> int | None:
+        """Contact losses counted on the plant's own contact state between samples (every
+        crossing out of the surface, located inside the integrator's sub-steps;
+        `metrics["truth_bounces"]`): at least `bounces`, and more where the tip leaves and
+        returns between two samples. None for a run read back from a recording."""
+    @property
     def scenario(self) -> Scenario | None:
         """The scenario that produced the run; for `read_run`, rebuilt from the recorded
         configuration (`simulate` of it replays the recording bit for bit)."""

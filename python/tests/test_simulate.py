@@ -14,6 +14,8 @@ METRICS = [
     "first_contact",
     "bounces",
     "time_out_of_contact",
+    "truth_bounces",
+    "truth_time_out_of_contact",
     "oscillation_hz",
     "damping_ratio",
     "settling_time",
@@ -116,7 +118,7 @@ def test_record_writes_mcap_and_read_run_gives_the_same_run(
         np.testing.assert_array_equal(getattr(back, name), getattr(run, name), err_msg=name)
     assert back.events == run.events
     for k, v in run.metrics.items():
-        if k.startswith("energy_"):
+        if k.startswith(("energy_", "truth_")):
             assert back.metrics[k] is None  # not recorded
         else:
             assert back.metrics[k] == v, k

@@ -3,7 +3,7 @@
 
 use crate::controller::{Controller, ControllerConfig, Measurement, Output};
 use crate::error::{check, Error};
-use crate::metrics::{EnergyTerms, Metrics, MetricsConfig, Report, Sample};
+use crate::metrics::{ContactTruth, EnergyTerms, Metrics, MetricsConfig, Report, Sample};
 use crate::plant::{Plant, PlantConfig, PlantState};
 use num_traits::Float;
 
@@ -175,6 +175,16 @@ pub fn energy_terms<T: Float>(plant: &Plant<T>) -> EnergyTerms<T> {
     }
 }
 
+/// The plant's own contact counts so far (crossings out of the surface and the time off it
+/// after the first contact, located between samples), for [`Report::with_truth`].
+pub fn contact_truth<T: Float>(plant: &Plant<T>) -> ContactTruth<T> {
+    let s = plant.state();
+    ContactTruth {
+        bounces: s.contact_exits,
+        time_out_of_contact: s.time_off_surface,
+    }
+}
+
 /// One tick of a run: what was read, what was commanded, what happened.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TickRecord<T> {
@@ -313,10 +323,12 @@ impl<T: Float + Default> Simulation<T> {
         energy_terms(&self.plant)
     }
 
-    /// The metrics of the run so far; after a controller fault its verdict is
-    /// [`Verdict::Fault`](crate::metrics::Verdict::Fault) ([`Report::with_fault`]).
+    /// The metrics of the run so far, with the plant's own contact counts
+    /// ([`Report::with_truth`]: up to the end of the last period run); after a controller
+    /// fault its verdict is [`Verdict::Fault`](crate::metrics::Verdict::Fault)
+    /// ([`Report::with_fault`]).
     pub fn report(&self) -> Report<T> {
-        let report = self.metrics.report();
+        let report = self.metrics.report().with_truth(contact_truth(&self.plant));
         match self.controller.fault() {
             Some(e) => {
                 let at = T::from(e.tick as f64 * self.config.dt).unwrap_or_else(T::zero);

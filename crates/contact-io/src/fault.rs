@@ -5,7 +5,7 @@
 use crate::hal::{Error, ErrorKind, ErrorType, Rig};
 use crate::sim::Simulated;
 use contact_core::controller::Measurement;
-use contact_core::metrics::EnergyTerms;
+use contact_core::metrics::{ContactTruth, EnergyTerms};
 use contact_core::sim::Truth;
 use core::fmt;
 use std::time::Duration;
@@ -166,5 +166,8 @@ impl<R: Simulated> Simulated for FaultRig<R> {
     }
     fn energy(&self) -> Option<EnergyTerms<f64>> {
         self.inner.energy()
+    }
+    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
+        self.inner.contact_truth()
     }
 }

@@ -10,7 +10,7 @@
 
 use crate::hal::{ErrorType, Rig};
 use contact_core::controller::Measurement;
-use contact_core::metrics::EnergyTerms;
+use contact_core::metrics::{ContactTruth, EnergyTerms};
 use contact_core::plant::Plant;
 use contact_core::sim::{Pulse, SimConfig, Truth};
 use core::convert::Infallible;
@@ -27,6 +27,13 @@ pub trait Simulated {
     fn energy(&self) -> Option<EnergyTerms<f64>> {
         None
     }
+    /// The plant's own contact counts so far (crossings out of the surface located between
+    /// samples, time off it after the first contact), for the report beside the sampled
+    /// counts ([`contact_core::metrics::Report::with_truth`]), when the backend integrates
+    /// the contact itself (a replayed loop only has its samples).
+    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
+        None
+    }
 }
 
 impl<T: Simulated + ?Sized> Simulated for &mut T {
@@ -38,6 +45,9 @@ impl<T: Simulated + ?Sized> Simulated for &mut T {
     }
     fn energy(&self) -> Option<EnergyTerms<f64>> {
         T::energy(self)
+    }
+    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
+        T::contact_truth(self)
     }
 }
 
@@ -128,5 +138,9 @@ impl Simulated for SimRig {
 
     fn energy(&self) -> Option<EnergyTerms<f64>> {
         Some(contact_core::sim::energy_terms(&self.plant))
+    }
+
+    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
+        Some(contact_core::sim::contact_truth(&self.plant))
     }
 }

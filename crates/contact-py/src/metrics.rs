@@ -38,16 +38,28 @@ pub enum Metric {
     F(Option<f64>),
     /// A count.
     U(u64),
+    /// A count that may be unknown (`None`): the plant's own contact counts, which a record
+    /// of samples alone does not have.
+    N(Option<u64>),
     /// The verdict.
     V(Verdict),
 }
 
+/// How many metrics a report has ([`METRICS`]).
+pub const N_METRICS: usize = 21;
+
 /// Names of the metrics, in column order (energy terms flattened with an `energy_` prefix).
-pub const METRICS: [&str; 19] = [
+/// `bounces` and `time_out_of_contact` are what the 1 kHz samples see; `truth_bounces` and
+/// `truth_time_out_of_contact` are counted on the plant's own contact state between samples
+/// (`contact_core::metrics::Report::truth_bounces`), `None` for a run read back from a
+/// recording.
+pub const METRICS: [&str; N_METRICS] = [
     "peak_force",
     "first_contact",
     "bounces",
     "time_out_of_contact",
+    "truth_bounces",
+    "truth_time_out_of_contact",
     "oscillation_hz",
     "damping_ratio",
     "settling_time",
@@ -66,7 +78,7 @@ pub const METRICS: [&str; 19] = [
 ];
 
 /// The metrics of a report, in [`METRICS`] order.
-pub fn metrics(r: &Report<f64>) -> [Metric; 19] {
+pub fn metrics(r: &Report<f64>) -> [Metric; N_METRICS] {
     let e = r.energy;
     let en =
         |g: fn(&contact_core::metrics::EnergyBalance<f64>) -> f64| Metric::F(e.as_ref().map(g));
@@ -75,6 +87,8 @@ pub fn metrics(r: &Report<f64>) -> [Metric; 19] {
         Metric::F(r.first_contact),
         Metric::U(u64::from(r.bounces)),
         Metric::F(Some(r.time_out_of_contact)),
+        Metric::N(r.truth_bounces.map(u64::from)),
+        Metric::F(r.truth_time_out_of_contact),
         Metric::F(r.oscillation_hz),
         Metric::F(r.damping_ratio),
         Metric::F(r.settling_time),
@@ -100,6 +114,7 @@ pub fn metrics_dict<'py>(py: Python<'py>, r: &Report<f64>) -> PyResult<Bound<'py
         match m {
             Metric::F(x) => d.set_item(name, x)?,
             Metric::U(x) => d.set_item(name, x)?,
+            Metric::N(x) => d.set_item(name, x)?,
             Metric::V(v) => d.set_item(name, verdict_name(v))?,
         }
     }

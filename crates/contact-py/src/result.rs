@@ -142,6 +142,14 @@ impl PyRun {
 }
 
 impl PyRun {
+    /// The count `name` of the metrics (None when unknown or absent).
+    fn count(&self, py: Python<'_>, name: &str) -> PyResult<Option<u64>> {
+        match self.metrics.bind(py).get_item(name)? {
+            Some(v) if !v.is_none() => Ok(Some(v.extract()?)),
+            _ => Ok(None),
+        }
+    }
+
     /// The scenario that produced the run, if known.
     pub fn scenario(&self) -> Option<&Py<PyScenario>> {
         self.scenario.as_ref()
@@ -246,10 +254,12 @@ impl PyRun {
             u_p: f("u_p")?,
             u_v: f("u_v")?,
             u_a: f("u_a")?,
-            metrics: item("metrics")?
-                .cast_into_exact::<PyDict>()
-                .map_err(|_| typed("metrics", "a dict"))?
-                .unbind(),
+            metrics: upgrade_metrics(
+                &item("metrics")?
+                    .cast_into_exact::<PyDict>()
+                    .map_err(|_| typed("metrics", "a dict"))?,
+            )?
+            .unbind(),
             events: item("events")?
                 .cast_into_exact::<PyList>()
                 .map_err(|_| typed("events", "a list"))?
@@ -264,6 +274,22 @@ impl PyRun {
         };
         check_state(py, &run).map_err(|(k, why)| bad(k, why))?;
         Ok(run)
+    }
+
+    /// Contact losses after first contact as the 1 kHz samples see them
+    /// (`metrics["bounces"]`).
+    #[getter]
+    fn bounces(&self, py: Python<'_>) -> PyResult<Option<u64>> {
+        self.count(py, "bounces")
+    }
+
+    /// Contact losses counted on the plant's own contact state between samples (every
+    /// crossing out of the surface, located inside the integrator's sub-steps;
+    /// `metrics["truth_bounces"]`): at least `bounces`, and more where the tip leaves and
+    /// returns between two samples. None for a run read back from a recording.
+    #[getter]
+    fn truth_bounces(&self, py: Python<'_>) -> PyResult<Option<u64>> {
+        self.count(py, "truth_bounces")
     }
 
     fn __len__(&self, py: Python<'_>) -> usize {
@@ -288,6 +314,33 @@ impl PyRun {
             self.events.bind(py).len()
         ))
     }
+}
+
+/// The metrics a version before the plant's own contact counts did not have.
+const ADDED_METRICS: [&str; 2] = ["truth_bounces", "truth_time_out_of_contact"];
+
+/// The metrics of a pickled `Run`, with the plant's own contact counts added as None when
+/// the state was pickled before they existed (its keys are then [`METRICS`] without
+/// [`ADDED_METRICS`], in order); any other dict is returned as it is, for [`check_state`].
+fn upgrade_metrics<'py>(m: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    let py = m.py();
+    let older = METRICS.iter().filter(|k| !ADDED_METRICS.contains(k));
+    let names: Vec<String> = m
+        .keys()
+        .iter()
+        .map(|k| k.extract::<String>().unwrap_or_default())
+        .collect();
+    if !names.iter().map(String::as_str).eq(older.copied()) {
+        return Ok(m.clone());
+    }
+    let out = PyDict::new(py);
+    for k in METRICS {
+        match m.get_item(k)? {
+            Some(v) => out.set_item(k, v)?,
+            None => out.set_item(k, py.None())?,
+        }
+    }
+    Ok(out)
 }
 
 /// The keys of a `Run`'s pickled state besides its [`CHANNELS`].

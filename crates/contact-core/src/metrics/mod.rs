@@ -111,10 +111,28 @@ pub struct Report<T> {
     pub peak_force: T,
     /// Time of the first sample in contact, s.
     pub first_contact: Option<T>,
-    /// Contact losses after first contact.
+    /// Contact losses after first contact, as the samples see them: a sample in contact
+    /// followed by one out of contact. A bounce that leaves the surface and returns between
+    /// two samples is not seen here; [`Report::truth_bounces`] counts it.
     pub bounces: u32,
-    /// Time spent out of contact after first contact, s.
+    /// Time spent out of contact after first contact, s, as the samples see it (each interval
+    /// that starts at a sample out of contact).
     pub time_out_of_contact: T,
+    /// Contact losses counted on the plant's own contact state between samples (every
+    /// crossing out of the surface, located inside the integrator's sub-steps), when the
+    /// record comes from a simulated plant ([`Report::with_truth`]); `None` for a record of
+    /// samples alone (a recording read back, a rig).
+    ///
+    /// It differs from [`Report::bounces`] where the samples miss what happens between
+    /// them: a contact half period of 0.14-0.26 ms (1.8e6-1e7 N/m with the paper's tip) lets
+    /// the tip leave and return between two 1 kHz samples, which only the truth counts. Each
+    /// sampled bounce is a crossing out of the surface, so a record the samples see bounce
+    /// has a truth count of at least one, and a record that never leaves the surface has
+    /// zero of both. The truth also covers the last period, after the last sample.
+    pub truth_bounces: Option<u32>,
+    /// Time off the surface after the plant's first contact, s, summed between the located
+    /// crossings (see [`Report::truth_bounces`]); `None` for a record of samples alone.
+    pub truth_time_out_of_contact: Option<T>,
     /// Dominant (damped) frequency of the transition oscillation, Hz, from the spacing of the
     /// force-error extrema after first contact ([`extrema::oscillation`]).
     pub oscillation_hz: Option<T>,
@@ -145,7 +163,28 @@ pub struct Report<T> {
     pub samples: u64,
 }
 
+/// What the plant's own contact state says of a run, between the samples as well as at them:
+/// the crossings out of the surface and the time off it after the first contact (the
+/// plant's `PlantState::contact_exits` and `PlantState::time_off_surface`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactTruth<T> {
+    /// Crossings out of the surface, located inside the integrator's sub-steps.
+    pub bounces: u32,
+    /// Time off the surface after the first contact, s.
+    pub time_out_of_contact: T,
+}
+
 impl<T: Copy> Report<T> {
+    /// The report with the plant's own contact counts ([`Report::truth_bounces`],
+    /// [`Report::truth_time_out_of_contact`]) beside the sampled ones.
+    pub fn with_truth(self, truth: ContactTruth<T>) -> Self {
+        Self {
+            truth_bounces: Some(truth.bounces),
+            truth_time_out_of_contact: Some(truth.time_out_of_contact),
+            ..self
+        }
+    }
+
     /// The report of a record whose controller latched a fault at time `at` (s): the verdict is
     /// [`Verdict::Fault`], and the figures judged on the settled tail (settling time,
     /// steady-state and RMS error) are `None`, since after the fault the controller commanded
@@ -340,6 +379,8 @@ impl<T: Float> Metrics<T> {
             first_contact: self.first_contact,
             bounces: self.bounces,
             time_out_of_contact: self.time_out,
+            truth_bounces: None,
+            truth_time_out_of_contact: None,
             oscillation_hz: finite(oscillation_hz),
             damping_ratio: finite(damping_ratio),
             settling_time: finite(settling_time),

@@ -152,11 +152,16 @@ impl<T: Float> Eval<T> {
     }
 }
 
-/// What one sub-step saw: time in contact and the largest force.
+/// What one sub-step saw: time in contact, the largest force, the crossings out of the
+/// surface, and the time off it after the first contact.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SubStep<T> {
     pub contact_time: T,
     pub peak: T,
+    /// Located crossings from the contact side to the free side.
+    pub exits: u32,
+    /// Time on the free side once the plant has touched the surface.
+    pub free_time: T,
 }
 
 impl<T: Float> Dynamics<T> {
@@ -339,11 +344,22 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
 
     /// Advances `s` by `h`, switching side (`contact`) at every located crossing. `k1` is the
     /// derivative at `s` on the side `contact` and is left as the derivative at the result.
+    /// `touched` says whether the plant has been on the contact side before; it is set at the
+    /// first crossing into contact, and free time counts only once it is set.
     #[inline(always)]
-    pub fn substep(&self, s: &mut X<T>, contact: &mut bool, k1: &mut Eval<T>, h: T) -> SubStep<T> {
+    pub fn substep(
+        &self,
+        s: &mut X<T>,
+        contact: &mut bool,
+        touched: &mut bool,
+        k1: &mut Eval<T>,
+        h: T,
+    ) -> SubStep<T> {
         let mut out = SubStep {
             contact_time: T::zero(),
             peak: T::neg_infinity(),
+            exits: 0,
+            free_time: T::zero(),
         };
         let mut rem = h;
         let mut crossings = 0;
@@ -352,6 +368,9 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
             if crossings >= MAX_CROSSINGS || self.side(&trial, *contact) >= T::zero() {
                 let k_end = self.eval(&trial, *contact);
                 self.segment(&mut out, s, k1, &trial, &k_end, rem, *contact);
+                if !*contact && *touched {
+                    out.free_time = out.free_time + rem;
+                }
                 *s = trial;
                 *k1 = k_end;
                 break;
@@ -360,8 +379,13 @@ impl<T: Float, F: ForceLaw<T>> Dynamics<T, F> {
             if *contact {
                 let k_end = self.eval(&at, true);
                 self.segment(&mut out, s, k1, &at, &k_end, tau, true);
+                out.exits += 1;
             } else {
                 out.peak = out.peak.max(T::zero());
+                if *touched {
+                    out.free_time = out.free_time + tau;
+                }
+                *touched = true;
             }
             *s = at;
             rem = rem - tau;

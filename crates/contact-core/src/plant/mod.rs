@@ -38,7 +38,7 @@ pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer, MAX_
 use crate::controller::{Kinematics, Measurement};
 use crate::error::{check, Error};
 use crate::rng::Noise;
-use integrate::{Dynamics, Eval, ForceLaw, Law, X};
+use integrate::{Dynamics, Eval, ForceLaw, Law, SubStep, X};
 use num_traits::Float;
 use period::Period;
 
@@ -128,6 +128,15 @@ pub struct PlantState<T> {
     pub peak_f_e: T,
     /// Time in contact during the last period, s (crossings located inside sub-steps).
     pub contact_time: T,
+    /// Crossings out of the surface since the start, each located inside its RK4 sub-step:
+    /// the contacts the plant really lost, whether or not a control sample fell off the
+    /// surface. A tip that leaves and returns between two samples is counted here (at 1 kHz a
+    /// contact half period of 0.14-0.26 ms at 1.8e6-1e7 N/m allows it), and a sampled
+    /// bounce is one of these crossings. Saturates at `u32::MAX`.
+    pub contact_exits: u32,
+    /// Time on the free side of the surface since the first contact, s, summed over the
+    /// located crossings (zero before any contact).
+    pub time_off_surface: T,
     /// Actuator work `E_a = ∫ τ_a θ' dt`, eq. (6), J, since the start.
     pub work_actuator: T,
     /// Work of the reaction force `E_c = ∫ l f_e θ' dt`, eq. (6), J.
@@ -154,6 +163,8 @@ impl<T: Float> Default for PlantState<T> {
             in_contact: false,
             peak_f_e: z,
             contact_time: z,
+            contact_exits: 0,
+            time_off_surface: z,
             work_actuator: z,
             work_contact: z,
             work_friction: z,
@@ -193,6 +204,12 @@ pub struct Plant<T> {
     quiet_periods: u64,
     x: X<T>,
     contact: bool,
+    /// Whether the tip has been on the contact side (at the start or at a located crossing).
+    touched: bool,
+    /// Located crossings out of the surface so far.
+    exits: u32,
+    /// Time on the free side since the first contact, s.
+    time_off: T,
     periods: u64,
     state: PlantState<T>,
     measurement: Measurement<T>,
@@ -350,6 +367,9 @@ impl<T: Float> Plant<T> {
             quiet_periods: 0,
             x,
             contact,
+            touched: contact,
+            exits: 0,
+            time_off: T::zero(),
             periods: 0,
             state: PlantState::default(),
             measurement: Measurement::default(),
@@ -358,7 +378,7 @@ impl<T: Float> Plant<T> {
         // Start the accelerometer filter at rest on the initial acceleration (no transient).
         let alpha0 = plant.dynamics.eval(&plant.x, contact).alpha();
         plant.x[integrate::ACC] = link.length * alpha0;
-        plant.finish_period(T::zero(), T::zero(), T::zero());
+        plant.finish_period(T::zero(), &Advance::default());
         let m = plant.measurement;
         check::finite("gap", m.position)?;
         check::finite("sensors.tachometer.gain", m.velocity)?;
@@ -378,20 +398,23 @@ impl<T: Float> Plant<T> {
         let tau_n = if tau_n.is_finite() { tau_n } else { T::zero() };
         self.dynamics.set_inputs(tau_a, tau_n);
         // One monomorphised loop per force law keeps the sub-step free of dispatch.
-        let (peak, contact_time) = match self.dynamics.law {
+        let period = match self.dynamics.law {
             Law::Clamped(law) => self.advance(&self.dynamics.with_law(law)),
             Law::Literal(law) => self.advance(&self.dynamics.with_law(law)),
             Law::General(law) => self.advance(&self.dynamics.with_law(law)),
         };
         self.periods += 1;
-        self.finish_period(tau_a, peak, contact_time);
+        self.exits = self.exits.saturating_add(period.exits);
+        self.time_off = self.time_off + period.free_time;
+        self.finish_period(tau_a, &period);
         self.measurement
     }
 
     /// Integrates the `substeps` sub-steps of one period with the inputs already held;
-    /// returns the peak force and the time in contact over the period.
+    /// returns what the period did (peak force, time in contact, crossings out, time off the
+    /// surface after the first contact). Sets `touched` at the first crossing into contact.
     #[inline]
-    fn advance<F: ForceLaw<T>>(&mut self, dynamics: &Dynamics<T, F>) -> (T, T) {
+    fn advance<F: ForceLaw<T>>(&mut self, dynamics: &Dynamics<T, F>) -> Advance<T> {
         let h = self.h;
         // The derivative at the current state, carried from each sub-step to the next.
         let k1: Eval<T> = dynamics.eval(&self.x, self.contact);
@@ -410,16 +433,28 @@ impl<T: Float> Plant<T> {
                     self.quiet_periods += 1;
                 }
                 self.x = q.x;
-                return (q.peak, q.contact_time);
+                // A quiet period crosses nothing: it is all on one side.
+                let free_time = if self.contact || !self.touched {
+                    T::zero()
+                } else {
+                    self.period.duration()
+                };
+                return Advance {
+                    peak: q.peak,
+                    contact_time: q.contact_time,
+                    exits: 0,
+                    free_time,
+                };
             }
         }
-        let (mut x, mut contact, mut k) = (self.x, self.contact, k1);
-        let mut peak = self.state.f_e;
-        let mut contact_time = T::zero();
+        let (mut x, mut contact, mut touched, mut k) = (self.x, self.contact, self.touched, k1);
+        let mut out = Advance {
+            peak: self.state.f_e,
+            ..Advance::default()
+        };
         for _ in 0..self.config.substeps {
-            let sub = dynamics.substep(&mut x, &mut contact, &mut k, h);
-            peak = peak.max(sub.peak);
-            contact_time = contact_time + sub.contact_time;
+            let sub = dynamics.substep(&mut x, &mut contact, &mut touched, &mut k, h);
+            out.add(&sub);
         }
         // Every entry is updated as `old + increment`, so a state that went non-finite stays
         // non-finite: checking the end of the period is checking every sub-step. Only then
@@ -427,26 +462,32 @@ impl<T: Float> Plant<T> {
         if all_finite(&x) {
             self.x = x;
             self.contact = contact;
+            self.touched = touched;
         } else {
-            (peak, contact_time) = (self.state.f_e, T::zero());
+            out = Advance {
+                peak: self.state.f_e,
+                ..Advance::default()
+            };
             let mut k1 = k1;
             for _ in 0..self.config.substeps {
-                let (mut x, mut contact, mut k) = (self.x, self.contact, k1);
-                let sub = dynamics.substep(&mut x, &mut contact, &mut k, h);
+                let (mut x, mut contact, mut touched, mut k) =
+                    (self.x, self.contact, self.touched, k1);
+                let sub = dynamics.substep(&mut x, &mut contact, &mut touched, &mut k, h);
                 if all_finite(&x) {
                     self.x = x;
                     self.contact = contact;
+                    self.touched = touched;
                     k1 = k;
-                    peak = peak.max(sub.peak);
-                    contact_time = contact_time + sub.contact_time;
+                    out.add(&sub);
                 }
             }
         }
-        (peak, contact_time)
+        out
     }
 
     /// Fills the state and the measurement from the continuous state.
-    fn finish_period(&mut self, tau_a: T, peak: T, contact_time: T) {
+    fn finish_period(&mut self, tau_a: T, period: &Advance<T>) {
+        let (peak, contact_time) = (period.peak, period.contact_time);
         let l = self.config.link.length;
         let s = &self.x;
         let theta = s[integrate::THETA];
@@ -467,6 +508,8 @@ impl<T: Float> Plant<T> {
             in_contact: x >= T::zero(),
             peak_f_e: peak.max(f_e),
             contact_time,
+            contact_exits: self.exits,
+            time_off_surface: self.time_off,
             work_actuator: s[integrate::E_A],
             work_contact: s[integrate::E_C],
             work_friction: s[integrate::E_F],
@@ -517,6 +560,41 @@ impl<T: Float> Plant<T> {
     }
 }
 
+/// What one period of sub-steps did.
+#[derive(Clone, Copy, Debug)]
+struct Advance<T> {
+    /// Largest force.
+    peak: T,
+    /// Time in contact.
+    contact_time: T,
+    /// Located crossings out of the surface.
+    exits: u32,
+    /// Time off the surface after the first contact.
+    free_time: T,
+}
+
+impl<T: Float> Default for Advance<T> {
+    fn default() -> Self {
+        Self {
+            peak: T::zero(),
+            contact_time: T::zero(),
+            exits: 0,
+            free_time: T::zero(),
+        }
+    }
+}
+
+impl<T: Float> Advance<T> {
+    /// Adds one sub-step.
+    #[inline(always)]
+    fn add(&mut self, sub: &SubStep<T>) {
+        self.peak = self.peak.max(sub.peak);
+        self.contact_time = self.contact_time + sub.contact_time;
+        self.exits = self.exits.saturating_add(sub.exits);
+        self.free_time = self.free_time + sub.free_time;
+    }
+}
+
 /// Whether every entry is finite (`v * 0` is 0 for finite `v`, NaN otherwise).
 #[inline]
 fn all_finite<T: Float>(x: &X<T>) -> bool {
@@ -525,3 +603,5 @@ fn all_finite<T: Float>(x: &X<T>) -> bool {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod truth_tests;

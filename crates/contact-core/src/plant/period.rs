@@ -302,6 +302,12 @@ impl<T: Float> Period<T> {
         }
     }
 
+    /// The period's length as the sub-step loop sums it (`substeps` times `h`).
+    #[inline]
+    pub fn duration(&self) -> T {
+        self.contact_time
+    }
+
     /// The period from `s` (derivative `k1` on the side `contact`) in one map, when the bounds
     /// prove the sub-step loop would give the same (up to rounding); `None` otherwise.
     #[inline]

@@ -613,6 +613,11 @@ fn quiet_against_loop(cfg: &PlantConfig<f64>, commands: &[(f64, f64)]) -> (f64, 
         let (mf, ms) = (fast.step(u, n), slow.step(u, n));
         let (a, b) = (*fast.state(), *slow.state());
         assert_eq!(a.in_contact, b.in_contact, "side differs at t = {}", a.time);
+        assert_eq!(
+            a.contact_exits, b.contact_exits,
+            "exits differ at t = {}",
+            a.time
+        );
         f_scale = f_scale.max(b.f_e.abs()).max(b.peak_f_e.abs());
         // Every work term sets the scale: with no command and no contact yet, the disturbance's
         // work is the only non-zero one, and rounding must be judged against it.
@@ -628,6 +633,7 @@ fn quiet_against_loop(cfg: &PlantConfig<f64>, commands: &[(f64, f64)]) -> (f64, 
             rel(a.f_e, b.f_e, f_scale),
             rel(a.peak_f_e, b.peak_f_e, f_scale),
             rel(a.contact_time, b.contact_time, DT),
+            rel(a.time_off_surface, b.time_off_surface, DT),
             rel(a.work_actuator, b.work_actuator, e_scale),
             rel(a.work_contact, b.work_contact, e_scale),
             rel(a.work_friction, b.work_friction, e_scale),

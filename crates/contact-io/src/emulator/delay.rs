@@ -8,7 +8,7 @@
 use crate::hal::{ErrorType, Rig};
 use crate::sim::Simulated;
 use contact_core::controller::Measurement;
-use contact_core::metrics::EnergyTerms;
+use contact_core::metrics::{ContactTruth, EnergyTerms};
 use contact_core::sim::Truth;
 
 /// The longest delay [`TransportDelay`] models, periods.
@@ -88,6 +88,9 @@ impl<R: Simulated> Simulated for TransportDelay<R> {
     }
     fn energy(&self) -> Option<EnergyTerms<f64>> {
         self.inner.energy()
+    }
+    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
+        self.inner.contact_truth()
     }
 }
 

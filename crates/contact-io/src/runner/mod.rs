@@ -226,7 +226,9 @@ impl Runner {
 
     /// [`Runner::run`] over a simulated backend: each tick also records the backend's ground
     /// truth and disturbance, and the metrics take contact and the energy balance of eqs.
-    /// (5)-(6) from it, as [`contact_core::sim::Simulation`] does.
+    /// (5)-(6) from it, as [`contact_core::sim::Simulation`] does; the report carries the
+    /// backend's own contact counts at the end ([`Simulated::contact_truth`]), as
+    /// `Simulation::report` does.
     pub fn run_simulated<R: Rig + Simulated>(
         &self,
         rig: &mut R,
@@ -234,13 +236,17 @@ impl Runner {
         recorder: Option<Recorder>,
         sink: impl FnMut(&TickRecord<f64>),
     ) -> Result<RunSummary, StartError> {
-        self.run_observed(rig, controller, recorder, sink, |r| {
+        let mut summary = self.run_observed(rig, controller, recorder, sink, |r| {
             Some(Observed {
                 disturbance: r.disturbance(),
                 truth: r.truth(),
                 energy: r.energy(),
             })
-        })
+        })?;
+        if let Some(truth) = rig.contact_truth() {
+            summary.report = summary.report.with_truth(truth);
+        }
+        Ok(summary)
     }
 
     /// The run of both entry points; `observe` reads what the backend knows beyond its sensors.

@@ -88,10 +88,14 @@ pub(super) fn collect<'py>(
     for (j, name) in METRICS.iter().enumerate() {
         // By name, not from a run: an empty sweep has none, and its columns keep their dtypes.
         match *name {
-            "bounces" | "samples" => {
+            // Counts. A sweep simulates every row, so the plant's own count is always known.
+            "bounces" | "truth_bounces" | "samples" => {
                 let v: Vec<u64> = outcomes
                     .iter()
-                    .map(|o| if let Metric::U(x) = o.metric(j) { x } else { 0 })
+                    .map(|o| match o.metric(j) {
+                        Metric::U(x) | Metric::N(Some(x)) => x,
+                        _ => 0,
+                    })
                     .collect();
                 columns.set_item(name, v.into_pyarray(py))?;
             }

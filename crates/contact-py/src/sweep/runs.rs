@@ -5,7 +5,7 @@ use super::grid::Grid;
 use super::pool::drive;
 use crate::budget;
 use crate::fields::FIELDS;
-use crate::metrics::{metrics, Metric};
+use crate::metrics::{metrics, Metric, N_METRICS};
 use crate::scenario::validate;
 use crate::trace::Trace;
 use contact_core::metrics::Report;
@@ -143,7 +143,7 @@ impl Designs {
 
 /// What the run of one grid point keeps: its figures of merit, or its trace and report.
 pub(super) enum Outcome {
-    Metrics(Box<[Metric; 19]>),
+    Metrics(Box<[Metric; N_METRICS]>),
     Traced(Box<(Trace, Report<f64>)>),
 }
 
