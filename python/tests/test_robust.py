@@ -36,9 +36,13 @@ CONTROLLER = (
     "command_min",
     "command_max",
 )
-# Headline figures of docs/robust-law.md.
-MAP_SETTLED_WITHOUT_BOUNCE = 76
-EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 51
+# Headline figures of docs/robust-law.md: the map scored on both counts of bounces (neither
+# the samples nor the plant's truth between them sees one), and the points where only the truth
+# sees a bounce (the tip left and returned between two samples).
+MAP_SETTLED_WITHOUT_BOUNCE = 64
+EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 38
+MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 12
+EQ24_MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 13
 MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
 
 
@@ -120,6 +124,14 @@ def test_the_map_headline_and_stable_linear_loops() -> None:
     eq24 = stability_map.evaluate_map(confs["eq. (24)"], sweeps.one(confs["eq. (24)"]), points)
     assert int(robust.score[0]) == MAP_SETTLED_WITHOUT_BOUNCE
     assert int(eq24.score[0]) == EQ24_MAP_SETTLED_WITHOUT_BOUNCE
+    for m, between in (
+        (robust, MAP_BOUNCED_BETWEEN_SAMPLES_ONLY),
+        (eq24, EQ24_MAP_BOUNCED_BETWEEN_SAMPLES_ONLY),
+    ):
+        assert m.truth_bounces is not None
+        assert int(((m.bounces[0] == 0) & (m.truth_bounces[0] > 0)).sum()) == between
+        # A bounce the samples see is a contact the plant lost.
+        assert not ((m.bounces[0] > 0) & (m.truth_bounces[0] == 0)).any()
     assert (robust.radius < 1.0).all()
 
 
