@@ -10,6 +10,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 import contact_rs as cr
 
@@ -278,6 +279,14 @@ def section_neighbours(ref: FiguresOfMerit, points: list[MapPoint]) -> str:
     return table(["preset with", "x 0.85: map, constraints", "x 1.15: map, constraints"], rows)
 
 
+def no_bounce(m: MapResult, i: int = 0) -> npt.NDArray[np.bool_]:
+    """Per point, no bounce (any verdict): none the samples see, nor the truth where known."""
+    ok = m.bounces[i] == 0
+    if m.truth_bounces is not None:
+        ok = ok & (m.truth_bounces[i] == 0)
+    return np.asarray(ok, bool)
+
+
 def section_bounds(points: list[MapPoint]) -> str:
     """The preset over the map with one property of the rig or the controller changed at a
     time (noise, the accelerometer's corner, the sampling rate)."""
@@ -300,7 +309,7 @@ def section_bounds(points: list[MapPoint]) -> str:
             [
                 name,
                 f"{int(m.score[0])} ({100 * m.score[0] / len(points):.0f} %)",
-                f"{int((m.bounces[0] == 0).sum())}",
+                f"{int(no_bounce(m).sum())}",
                 f"{int(m.settled_no_bounce[0, mid].sum())}/{len(mid)}",
                 f"{int(m.settled_no_bounce[0, stiff].sum())}/{len(stiff)}",
                 f"{int((m.radius[0] >= 1.0).sum())}",
@@ -356,11 +365,14 @@ def section_headline(
     """The headline: the preset's map score against eq. (24) and eq. (15), its constraints and
     its Monte Carlo."""
     r, e24, e15 = (int(maps[k].score[0]) for k in ("robust", "eq. (24)", "eq. (15)"))
+    between = (
+        " (bounces between samples counted)" if maps["robust"].truth_bounces is not None else ""
+    )
     failed = figs["robust"].failed(ref)
     target = "reached" if r >= 0.9 * n else "not reached"
     text = (
         f"**Result.** The target (90 % of the map settled without a bounce) is {target}. The "
-        f"preset settles without a bounce at {r} of the {n} map points ({100 * r / n:.0f} %), against "
+        f"preset settles without a bounce{between} at {r} of the {n} map points ({100 * r / n:.0f} %), against "
         f"{e24} ({100 * e24 / n:.0f} %) for eq. (24) and {e15} ({100 * e15 / n:.0f} %) for eq. (15), "
         f"with every linear loop stable at every point. "
     )
