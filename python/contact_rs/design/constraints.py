@@ -283,6 +283,14 @@ CONTROLLER = (
     "settle_band",
     "command_min",
     "command_max",
+    "settle_min_time",
+    "impact_duration",
+    "impact_gain",
+    "impact_threshold",
+    "impact_release",
+    "gain_window",
+    "loop_gain",
+    "loop_momentum",
 )
 
 
