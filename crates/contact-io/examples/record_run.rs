@@ -19,7 +19,7 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_io::cli::{self, FeedbackArg, PolicyArg, SurfaceArg};
 use contact_io::realtime::{Realtime, RealtimeConfig};
-use contact_io::recorder::{run_metadata, Tap};
+use contact_io::recorder::{run_metadata, Tap, INDEX_HEAP_BYTES_PER_CHUNK};
 use contact_io::serial::SerialRig;
 use contact_io::{
     config_json, controller_for, stop_on_ctrl_c, LoopPacing, RecorderOptions, RunSummary, Runner,
@@ -267,6 +267,7 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
     if let Some(cpu) = args.writer_cpu {
         println!("recorder writer thread on CPU {cpu}");
     }
+    let chunks = s.recording.as_ref().map_or(0, |r| r.chunks);
     println!(
         "recorded {} ({} messages, {} bytes, {} dropped); peak force {:.3}, verdict {}",
         args.out.display(),
@@ -275,6 +276,11 @@ fn run(args: &Args) -> Result<RunSummary, Box<dyn std::error::Error>> {
         s.dropped_records,
         s.report.peak_force,
         s.report.verdict.name()
+    );
+    println!(
+        "{chunks} chunks; the writer held {} bytes of summary index until the end ({} per chunk)",
+        chunks * INDEX_HEAP_BYTES_PER_CHUNK,
+        INDEX_HEAP_BYTES_PER_CHUNK
     );
     Ok(s)
 }

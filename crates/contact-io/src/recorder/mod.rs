@@ -68,7 +68,7 @@ impl Default for Settings {
         Self {
             queue: 16384,
             drain_every: Duration::from_millis(5),
-            flush_every: Duration::from_millis(200),
+            flush_every: Duration::from_secs(1),
             compression: Some(Compression::Zstd),
             compression_level: 3,
             chunk_size: Some(DEFAULT_CHUNK_SIZE),
@@ -80,6 +80,16 @@ impl Default for Settings {
 /// The largest chunk before the writer starts a new one, bytes (default of
 /// [`RecorderOptions::chunk_size`]); a flush ends the chunk sooner.
 pub const DEFAULT_CHUNK_SIZE: u64 = 768 * 1024;
+
+/// Heap bytes the MCAP writer keeps for each chunk until the file is finished: the chunk's
+/// entry of the summary's chunk index (`mcap::records::ChunkIndex`, 104 bytes in a vector),
+/// its map of message index offsets (one 128-byte node) and its compression name (4 bytes).
+/// The summary written at the end needs them, so a recording's heap grows by this much per
+/// chunk, whatever the chunk holds, and by nothing else; a chunk ends at every flush
+/// ([`RecorderOptions::flush_every`]) or at [`RecorderOptions::chunk_size`], whichever comes
+/// first. The allocator adds its own rounding and headers to the resident figure (with glibc,
+/// 280 bytes), and the vector grows by doubling. Checked by the writer's tests.
+pub const INDEX_HEAP_BYTES_PER_CHUNK: u64 = 236;
 
 /// How a recording is made, built as `mcap`'s `WriteOptions` is: start from
 /// [`RecorderOptions::new`] with the run's configuration, change what differs from the
@@ -155,7 +165,10 @@ impl RecorderOptions {
     }
 
     /// Flush period: ends the current chunk, so a killed process leaves a file readable up to
-    /// the last flush (default 200 ms).
+    /// the last flush (default 1 s). Every chunk costs [`INDEX_HEAP_BYTES_PER_CHUNK`] of memory
+    /// until the file is finished, so this period sets how fast a long recording's memory
+    /// grows: at the default, 60 chunks a minute, about 20 KiB (a 200 ms flush would be five
+    /// times that).
     pub fn flush_every(mut self, period: Duration) -> Self {
         self.settings.flush_every = period;
         self
@@ -391,6 +404,8 @@ pub(crate) struct Shared {
     failed: Padded<AtomicBool>,
     written: Padded<AtomicU64>,
     flushed: AtomicU64,
+    /// Chunks in the file, set when it is finished.
+    chunks: AtomicU64,
     /// Bytes the file (or writer) accepted.
     bytes: Arc<AtomicU64>,
     /// Finished, not dropped: an empty recording is kept too.
@@ -446,6 +461,9 @@ pub struct RecorderSummary {
     pub flushed: u64,
     /// Bytes the file (or writer) accepted.
     pub bytes: u64,
+    /// Chunks in the finished file (0 when it was not finished): the writer kept
+    /// [`INDEX_HEAP_BYTES_PER_CHUNK`] bytes for each until the end.
+    pub chunks: u64,
     /// The write error, if writing failed.
     pub error: Option<String>,
 }
@@ -672,6 +690,7 @@ impl Recorder {
             dropped: self.shared.dropped.load(Ordering::Acquire),
             flushed: self.shared.flushed.load(Ordering::Acquire),
             bytes: self.shared.bytes.load(Ordering::Acquire),
+            chunks: self.shared.chunks.load(Ordering::Acquire),
             error: self
                 .shared
                 .error

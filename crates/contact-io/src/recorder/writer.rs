@@ -167,7 +167,10 @@ pub(super) fn run<W: Write + Seek>(
         // Dropped before any message: nothing to put in place.
         Ok(()) if written == 0 && !shared.keep.load(Ordering::Acquire) => drop(target),
         Ok(()) => match finish(open, target.as_mut()) {
-            Ok(()) => shared.flushed.store(written, Ordering::Release),
+            Ok(chunks) => {
+                shared.chunks.store(chunks, Ordering::Release);
+                shared.flushed.store(written, Ordering::Release);
+            }
             Err(e) => fail(shared, e),
         },
         // Stop taking records: the loop sees `failed` and ends the run. What was flushed
@@ -181,15 +184,179 @@ pub(super) fn run<W: Write + Seek>(
 
 /// The footer and summary written, flushed (the MCAP writer leaves the last bytes in the
 /// buffer) and on disk (`sync_data`: a file system that took the bytes and fails to store them
-/// says so here), then the file put in place.
-fn finish<W: Write + Seek>(open: Open<W>, target: Option<&mut Target>) -> Result<(), RecordError> {
+/// says so here), then the file put in place. Returns the chunks in the file.
+fn finish<W: Write + Seek>(open: Open<W>, target: Option<&mut Target>) -> Result<u64, RecordError> {
     let mut writer = open.writer;
-    writer.finish()?;
+    let chunks = writer.finish()?.chunk_indexes.len() as u64;
     let io = |e: std::io::Error| RecordError::Write(e.to_string());
     writer.into_inner().flush().map_err(io)?;
     if let Some(t) = target {
         t.sync().map_err(io)?;
         t.commit()?;
     }
-    Ok(())
+    Ok(chunks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnostics::{Diagnostics, DiagnosticsKind};
+    use crate::recorder::{StateMsg, INDEX_HEAP_BYTES_PER_CHUNK};
+    use contact_core::controller::Feedback;
+    use contact_core::scenario::{paper, Surface};
+    use contact_core::sim::Simulation;
+    use std::io::{self, SeekFrom};
+
+    /// A file that keeps no byte, only its position and length: the heap the test sees is the
+    /// writer's alone.
+    #[derive(Default)]
+    struct Discard {
+        pos: u64,
+        len: u64,
+    }
+
+    impl Write for Discard {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            self.pos += b.len() as u64;
+            self.len = self.len.max(self.pos);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for Discard {
+        fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+            let from = |base: u64, d: i64| {
+                base.checked_add_signed(d)
+                    .ok_or(io::ErrorKind::InvalidInput)
+            };
+            self.pos = match to {
+                SeekFrom::Start(p) => p,
+                SeekFrom::End(d) => from(self.len, d)?,
+                SeekFrom::Current(d) => from(self.pos, d)?,
+            };
+            Ok(self.pos)
+        }
+    }
+
+    /// The recorder's writer (its `open`, its settings) on this thread, writing chunks of
+    /// `per_chunk` messages: a run's state messages, a diagnostics message in every chunk.
+    struct Chunks {
+        open: Open<Discard>,
+        buf: String,
+        seq: [u32; 3],
+        states: Vec<Msg>,
+        next: usize,
+        chunks: u64,
+    }
+
+    impl Chunks {
+        fn new() -> Self {
+            let cfg = paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+            let mut sim = Simulation::new(&cfg).unwrap();
+            let mut states = Vec::new();
+            while let Some(record) = sim.step() {
+                states.push(Msg::State(StateMsg {
+                    record,
+                    has_truth: true,
+                }));
+            }
+            let config = crate::config_json(&cfg);
+            let run = crate::recorder::run_metadata(cfg.dt, &[]);
+            let open = open(Discard::default(), &config, &run, &Settings::default()).unwrap();
+            Self {
+                open,
+                buf: String::with_capacity(1024),
+                seq: [0; 3],
+                states,
+                next: 0,
+                chunks: 0,
+            }
+        }
+
+        /// Write chunks until there are `total`, each of `per_chunk` state messages and one
+        /// diagnostics message, ended by a flush as the writer thread's timer ends them.
+        fn write_until(&mut self, total: u64, per_chunk: usize) {
+            while self.chunks < total {
+                for _ in 0..per_chunk {
+                    let m = self.states[self.next % self.states.len()];
+                    self.next += 1;
+                    write_one(
+                        &mut self.open,
+                        &mut self.buf,
+                        &mut self.seq,
+                        0,
+                        &m,
+                        &mut None,
+                    )
+                    .unwrap();
+                }
+                let d = Msg::Diagnostics(Diagnostics {
+                    tick: self.next as u64,
+                    t: self.next as f64 * 1e-3,
+                    kind: DiagnosticsKind::Periodic,
+                    timing: Default::default(),
+                    dropped: 0,
+                    dropped_events: 0,
+                    realtime: Default::default(),
+                    end: None,
+                    stop_error: None,
+                });
+                write_one(
+                    &mut self.open,
+                    &mut self.buf,
+                    &mut self.seq,
+                    0,
+                    &d,
+                    &mut None,
+                )
+                .unwrap();
+                self.open.writer.flush().unwrap();
+                self.chunks += 1;
+            }
+        }
+
+        /// Heap bytes the writer keeps per chunk from `2^k - 1` chunks to `2^(k+1) - 1`. With
+        /// the chunk [`open`] ends (schemas, channels, metadata), the summary's vector of chunk
+        /// index entries is exactly full at both ends, so its spare capacity does not count.
+        fn kept_per_chunk(&mut self, k: u32, per_chunk: usize) -> i64 {
+            let (from, to) = ((1 << k) - 1, (2 << k) - 1);
+            self.write_until(from, per_chunk);
+            let info = allocation_counter::measure(|| self.write_until(to, per_chunk));
+            info.bytes_current / (to - from) as i64
+        }
+    }
+
+    #[test]
+    fn the_writer_keeps_a_fixed_number_of_bytes_per_chunk_whatever_the_chunk_holds() {
+        // One message a chunk, then 200 (a 200 ms flush at 1 kHz): the message index entries
+        // of a chunk are written after it and freed; only its summary entry stays.
+        let small = Chunks::new().kept_per_chunk(9, 1);
+        let full = Chunks::new().kept_per_chunk(8, 200);
+        assert_eq!(
+            small, full,
+            "bytes kept per chunk depend on the messages in it"
+        );
+        assert_eq!(
+            small, INDEX_HEAP_BYTES_PER_CHUNK as i64,
+            "the MCAP writer keeps {small} bytes per chunk until the file is finished, \
+             not INDEX_HEAP_BYTES_PER_CHUNK (scripts/soak.py subtracts it from the growth)"
+        );
+    }
+
+    #[test]
+    fn what_the_writer_keeps_grows_with_the_chunks_only() {
+        // Twice the chunks, twice the bytes; nothing else grows with the run.
+        let mut w = Chunks::new();
+        w.write_until(255, 20);
+        let a = allocation_counter::measure(|| w.write_until(511, 20));
+        let b = allocation_counter::measure(|| w.write_until(1023, 20));
+        assert_eq!(b.bytes_current, 2 * a.bytes_current);
+        assert_eq!(b.count_current, 2 * a.count_current);
+        // An index entry, its map of message index offsets and its compression name: two
+        // allocations per chunk beside the vector.
+        assert_eq!(a.count_current, 2 * 256);
+    }
 }
