@@ -37,14 +37,17 @@ step "clippy (-D warnings)"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
 step "contact-core and contact-wire for thumbv7em-none-eabihf (no_std, no alloc)"
-# Without features (the controller alone), with the firmware's `sim`, and with everything.
+# Without features (the controller alone, as `hil` links it), with `sim` (the firmware's `steel`
+# and `bench`), and with everything.
 cargo build -p contact-core --release --target thumbv7em-none-eabihf
 cargo build -p contact-core --release --target thumbv7em-none-eabihf --features sim
 cargo build -p contact-core --release --target thumbv7em-none-eabihf --features analysis
 cargo build -p contact-wire --release --target thumbv7em-none-eabihf
 
 step "the library crates' feature combinations (each user's part builds alone, clippy -D warnings)"
-# The libraries only: their tests enable every feature (a dev-dependency on themselves).
+# The libraries only: their tests enable every feature (a dev-dependency on themselves), so a
+# featureless `cargo test` would still build them with every feature; the featureless
+# controller is run by the firmware's `hil` on QEMU instead (scripts/embedded.sh, below).
 for features in "" plant sim; do
     cargo clippy -q -p contact-core --release --no-default-features --features "$features" -- -D warnings
 done
@@ -82,11 +85,11 @@ bash scripts/embedded.sh
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
-step "docs/robust-law.md tables current (scripts/design_search.py evaluate --check)"
-.venv/bin/python scripts/design_search.py evaluate --check
+step "docs/robust-law.md tables current (python -m contact_rs.design evaluate --check)"
+.venv/bin/python -m contact_rs.design evaluate --check
 
-step "docs/robust-law.md bound current (scripts/contact_bound.py --check)"
-.venv/bin/python scripts/contact_bound.py --check
+step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
+.venv/bin/python -m contact_rs.bound --check
 
 step "docs/mujoco.md and the MuJoCo column of docs/reproduction.md current (scripts/mujoco_check.py --check)"
 .venv/bin/python scripts/mujoco_check.py --check
