@@ -4,8 +4,12 @@ CPU 0), recorded, with a live Foxglove WebSocket client subscribed to every chan
 sweep running beside it (one thread, pinned to CPU 0, run after run). It checks that no record
 was dropped, that the file reads back complete with every tick and replays bit for bit
 (`simulate` of its scenario over the same ticks), and that the loop's resident memory is flat
-between minute 1 and the end; the figures go into docs/realtime.md between the soak markers.
-Not a test: it runs for half an hour, and its timing figures are this machine's.
+between minute 1 and the end once the one thing that must grow is taken out: the MCAP
+writer keeps each chunk's summary index entry until the file is finished (the summary needs
+it), a fixed number of heap bytes per chunk that `record_run` reports. The script counts the
+chunks in the file as it grows, so the index's growth over the same span is computed, not
+guessed. The figures go into docs/realtime.md between the soak markers. Not a test: it runs
+for half an hour, and its timing figures are this machine's.
 
 Usage: python scripts/soak.py [--minutes 30] [--port 8799] [--no-doc]
 (from the repository root, with contact_rs installed in the running interpreter; it builds
@@ -33,7 +37,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "realtime.md"
 BEGIN, END = "<!-- soak:begin -->", "<!-- soak:end -->"
-#: Resident memory may move by this much between minute 1 and the end (allocator noise).
+#: Resident memory may move by this much between minute 1 and the end, the summary index's
+#: computed growth taken out (allocator noise: rounding, headers, the index vector's doubling).
 RSS_TOLERANCE = 1 << 20
 #: Seconds between two samples of the loop's resident memory.
 SAMPLE_EVERY = 10.0
@@ -172,7 +177,10 @@ SECTION = """## A soak under load
 `python scripts/soak.py` runs the paced loop for half an hour, recorded, with a live Foxglove
 client connected and a sweep running beside it, then checks that no record was dropped, that
 the file is complete and replays bit for bit, and that the loop's resident memory stayed flat
-between minute 1 and the end. The block below is its output on this machine.
+between minute 1 and the end, once the summary index is taken out: the MCAP writer keeps one
+entry per chunk until the file is finished, 236 heap bytes (`INDEX_HEAP_BYTES_PER_CHUNK`, pinned
+by the recorder's tests), and the recorder ends a chunk every second, so the index grows by
+about 14 KiB a minute and nothing else may grow. The block below is its output on this machine.
 
 """
 
@@ -188,13 +196,49 @@ print(runs)
 """
 
 
-def rss_bytes(pid: int) -> int | None:
+def rss_bytes(pid: int) -> tuple[int, int] | None:
+    """Resident memory of `pid`, bytes: (all, anonymous). The anonymous part is the heap and
+    the stacks; the rest is the program's file pages."""
     try:
         text = Path(f"/proc/{pid}/status").read_text()
     except OSError:
         return None
-    m = re.search(r"^VmRSS:\s+(\d+) kB", text, re.M)
-    return int(m.group(1)) * 1024 if m else None
+    rss = re.search(r"^VmRSS:\s+(\d+) kB", text, re.M)
+    anon = re.search(r"^RssAnon:\s+(\d+) kB", text, re.M)
+    if not (rss and anon):
+        return None
+    return int(rss.group(1)) * 1024, int(anon.group(1)) * 1024
+
+
+class ChunkCounter:
+    """Counts the chunk records of an MCAP file while it is written, reading each new byte once:
+    the records after the 8-byte magic, opcode (1 byte) and length (8 bytes, little-endian)
+    then the body; a record not yet all written is read again next time."""
+
+    CHUNK = 0x06
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.offset = 8
+        self.chunks = 0
+
+    def count(self) -> int:
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(self.offset)
+                data = f.read()
+        except OSError:
+            return self.chunks
+        i = 0
+        while i + 9 <= len(data):
+            op = data[i]
+            length = struct.unpack_from("<Q", data, i + 1)[0]
+            if i + 9 + length > len(data):
+                break
+            self.chunks += op == self.CHUNK
+            i += 9 + length
+        self.offset += i
+        return self.chunks
 
 
 def replays(path: Path) -> tuple[bool, int, str]:
@@ -295,12 +339,14 @@ def main() -> int:
         [sys.executable, "-c", SWEEP, str(seconds)], stdout=subprocess.PIPE, text=True
     )
     t0 = time.monotonic()
-    samples: list[tuple[float, int]] = []
+    # (seconds, resident bytes, anonymous bytes, chunks in the file)
+    samples: list[tuple[float, int, int, int]] = []
+    chunks = ChunkCounter(path)
     try:
         while loop.poll() is None:
             rss = rss_bytes(loop.pid)
             if rss is not None:
-                samples.append((time.monotonic() - t0, rss))
+                samples.append((time.monotonic() - t0, *rss, chunks.count()))
             time.sleep(SAMPLE_EVERY)
         out, err = loop.communicate()
     finally:
@@ -319,18 +365,26 @@ def main() -> int:
     summary = re.search(r"recorded .* \((\d+) messages, .*?(\d+) dropped\)", out)
     misses = re.search(r"deadline misses (\d+) \(longest run (\d+)\)", out)
     jitter = re.search(r"period jitter p50/p99/max ([\d.]+)/([\d.]+)/([\d.]+) us", out)
+    index = re.search(r"(\d+) chunks; .* \((\d+) per chunk\)", out)
     dropped = int(summary.group(2)) if summary else None
-    minute1 = min(samples, key=lambda s: abs(s[0] - 60.0)) if samples else (0.0, 0)
-    last = samples[-1] if samples else (0.0, 0)
-    after1 = [r for t, r in samples if t >= minute1[0]]
+    minute1 = min(samples, key=lambda s: abs(s[0] - 60.0)) if samples else (0.0, 0, 0, 0)
+    last = samples[-1] if samples else (0.0, 0, 0, 0)
+    after1 = [s[1] for s in samples if s[0] >= minute1[0]]
     growth = last[1] - minute1[1]
+    # The summary index's growth over the same span: the chunks the file gained, each kept by
+    # the writer at its heap size (the allocator's rounding is within the tolerance).
+    per_chunk = int(index.group(2)) if index else None
+    new_chunks = last[3] - minute1[3]
+    index_growth = new_chunks * per_chunk if per_chunk is not None else None
+    span_min = (last[0] - minute1[0]) / 60.0
+    residual = growth - index_growth if index_growth is not None else None
     expected = round(seconds * 1000)
     checks = {
         "no dropped record": dropped == 0,
         f"the file complete with all {expected} ticks": complete and ticks == expected,
         "the recording replays bit for bit": complete and not differ,
-        "resident memory flat from minute 1 to the end (within 1 MiB)": abs(growth)
-        <= RSS_TOLERANCE,
+        "resident memory flat from minute 1 to the end, the summary index's computed growth "
+        "taken out (within 1 MiB)": residual is not None and abs(residual) <= RSS_TOLERANCE,
         "the live client connected throughout": client.error is None and client.ticks_seen > 0,
     }
     mib = 1 / (1 << 20)
@@ -354,6 +408,14 @@ def main() -> int:
         f"| resident memory at minute 1 / at the end / max after minute 1, MiB | "
         f"{minute1[1] * mib:.2f} / {last[1] * mib:.2f} / {max(after1, default=0) * mib:.2f} "
         f"({len(samples)} samples, every {SAMPLE_EVERY:g} s) |",
+        f"| of it anonymous (heap, stacks) at minute 1 / at the end, MiB | "
+        f"{minute1[2] * mib:.2f} / {last[2] * mib:.2f} |",
+        f"| chunks in the file at minute 1 / at the end | {minute1[3]} / {last[3]} "
+        f"({new_chunks / span_min if span_min > 0 else 0:.1f} a minute) |",
+        f"| growth from minute 1 to the end: resident / summary index (chunks x "
+        f"{per_chunk if per_chunk is not None else '?'} B) / the rest, KiB | {growth / 1024:.1f} / "
+        f"{index_growth / 1024 if index_growth is not None else float('nan'):.1f} / "
+        f"{residual / 1024 if residual is not None else float('nan'):.1f} |",
         f"| live client: state messages received (gaps, out of order) | {client.ticks_seen} "
         f"({client.gaps}, {client.out_of_order}); all topics {client.counts}"
         f"{'; error: ' + client.error if client.error else ''} |",

@@ -69,6 +69,8 @@ LD_LIBRARY_PATH="$pylib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" cargo test -p cont
 
 step "contact-io live view (feature live: Foxglove WebSocket, a real client on 127.0.0.1)"
 cargo clippy -p contact-io --features live --release --all-targets -- -D warnings
+# Its busy-port test runs record_run with --live.
+cargo build -p contact-io --features live --release --example record_run
 cargo test -p contact-io --features live --release --test live_view
 
 step "cargo package (the library crates, verified from their packaged sources)"

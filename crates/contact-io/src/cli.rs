@@ -76,9 +76,9 @@ impl From<PolicyArg> for Realtime {
     }
 }
 
-/// The most memory the trace of one run may hold, bytes: 4 GiB, the budget the Python
-/// package gives the traces of one call (about six hours of 1 kHz ticks kept whole).
-pub const MAX_TRACE_BYTES: u64 = 4 << 30;
+/// The most memory the trace of one run may hold: the crate's one budget, which the Python
+/// package gives the traces of one call too.
+pub use crate::MAX_TRACE_BYTES;
 
 /// A byte count for people: `4.0 GiB`, `1.8 TiB`.
 fn human(bytes: f64) -> String {

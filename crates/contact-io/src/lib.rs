@@ -67,6 +67,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[cfg(feature = "cli")]
 use std::sync::Arc;
 
+/// The most memory the traces kept by one run, or by one call of the Python package
+/// (`simulate`, or every run of a traced `sweep`), may hold, bytes: 4 GiB. The one budget that
+/// the programs' command lines (`cli`, feature `cli`) and the Python bindings check before
+/// anything is allocated.
+pub const MAX_TRACE_BYTES: u64 = 4 << 30;
+
 /// An error of a contact-io operation.
 #[derive(Debug)]
 #[non_exhaustive]

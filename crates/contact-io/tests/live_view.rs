@@ -1,7 +1,10 @@
 //! The live view with a real WebSocket client: connect to 127.0.0.1 with Foxglove's
 //! subprotocol, subscribe to `/contact/state` from the server's advertisement, and decode the
-//! state messages a host-paced run streams while it runs.
+//! state messages a host-paced run streams while it runs. A port another process holds is
+//! refused, naming it, before any recording exists.
 #![cfg(feature = "live")]
+
+mod common;
 
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
@@ -12,6 +15,9 @@ use contact_io::{
     config_json, controller_for, LoopPacing, RecorderOptions, RunEnd, Runner, RunnerConfig, SimRig,
 };
 use serde_json::Value;
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 use tungstenite::client::IntoClientRequest;
 use tungstenite::Message;
@@ -107,4 +113,106 @@ fn a_websocket_client_decodes_state_messages_during_a_run() {
     let summary = run.join().unwrap();
     assert_eq!(summary.end, RunEnd::Completed);
     drop(live);
+}
+
+/// `record_run` built with the live feature beside the test binaries (`cargo build --release
+/// -p contact-io --features live --example record_run`, as scripts/test_all.sh does).
+fn record_run() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target profile dir");
+    let path = dir.join("examples").join("record_run");
+    assert!(
+        path.exists(),
+        "{} not built: run `cargo build --release -p contact-io --features live --example \
+         record_run` first",
+        path.display()
+    );
+    path
+}
+
+/// Run `record_run` with `args` in `cwd`; killed (and the test failed) past two minutes.
+fn run(args: &[&str], cwd: &Path) -> Output {
+    let mut child = Command::new(record_run())
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("record_run starts");
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("record_run {args:?} outlived its limit (killed)");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+#[test]
+fn a_port_another_process_holds_is_refused_naming_it() {
+    // From the server's side, the test process is another process holding the port.
+    let held = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = held.local_addr().unwrap().port();
+    let e = LiveView::start(port).unwrap_err().to_string();
+    assert!(e.contains(&format!("127.0.0.1:{port}")), "{e}");
+    assert!(e.contains("in use by another process"), "{e}");
+    drop(held);
+}
+
+#[test]
+fn record_run_on_a_busy_port_fails_and_leaves_the_existing_recording_untouched() {
+    let dir = common::tmp_dir("live-busy");
+    let made = run(
+        &["steel", "integral", "keep.mcap", "--seconds", "0.05"],
+        &dir,
+    );
+    assert!(made.status.success(), "{made:?}");
+    let path = dir.join("keep.mcap");
+    let before = std::fs::read(&path).unwrap();
+    assert!(contact_io::read_run(&path).unwrap().complete);
+
+    let held = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = held.local_addr().unwrap().port().to_string();
+    let out = run(
+        &[
+            "steel",
+            "accel_velocity",
+            "keep.mcap",
+            "--seconds",
+            "0.05",
+            "--live",
+            "--live-port",
+            &port,
+        ],
+        &dir,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "a busy port was not refused: {out:?}"
+    );
+    assert!(
+        stderr.contains(&format!("127.0.0.1:{port} is in use by another process")),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        before,
+        "the recording was replaced"
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name())
+        .filter(|n| n != "keep.mcap")
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    drop(held);
 }

@@ -11,10 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
 /// The most memory the traces of one call (`simulate`, or all runs of a traced `sweep`) may
-/// hold: 4 GiB, about ten hours of 1 kHz ticks.
-pub const MAX_TRACE_BYTES: f64 = 4.0 * GIB;
-
-const GIB: f64 = (1u64 << 30) as f64;
+/// hold: contact-io's budget ([`contact_io::MAX_TRACE_BYTES`], 4 GiB), the one the programs'
+/// command lines check too.
+pub const MAX_TRACE_BYTES: f64 = contact_io::MAX_TRACE_BYTES as f64;
 
 /// Ticks of a run, as a float (no saturation, no overflow for any duration and period).
 pub fn ticks(sim: &SimConfig<f64>) -> f64 {
@@ -123,7 +122,7 @@ mod tests {
     #[test]
     fn human_sizes() {
         assert_eq!(human(512.0), "512.0 B");
-        assert_eq!(human(4.0 * GIB), "4.0 GiB");
+        assert_eq!(human(MAX_TRACE_BYTES), "4.0 GiB");
         assert_eq!(human(113e12), "102.8 TiB");
     }
 }

@@ -52,6 +52,7 @@ impl LiveView {
     }
 
     /// Serve on `host` (an address to bind, e.g. `0.0.0.0` to allow other machines) at `port`.
+    /// A port another process holds is refused, naming the address.
     pub fn start_on(host: &str, port: u16) -> Result<Self, LiveError> {
         let err = |e: foxglove::FoxgloveError| LiveError(e.to_string());
         // A context of its own: two live views in one process do not mix their channels.
@@ -85,7 +86,14 @@ impl LiveView {
             .context(&ctx)
             .bind(host, port)
             .start_blocking()
-            .map_err(err)?;
+            .map_err(|e| match e {
+                foxglove::FoxgloveError::Bind(io) if io.kind() == std::io::ErrorKind::AddrInUse => {
+                    LiveError(format!(
+                        "{host}:{port} is in use by another process ({io}); choose another port"
+                    ))
+                }
+                other => LiveError(format!("{host}:{port}: {other}")),
+            })?;
         let port = handle.port();
         Ok(Self {
             handle: Some(handle),

@@ -85,9 +85,11 @@ mod tests {
     #[test]
     fn touching_new_pages_counts_minor_faults() {
         let before = ThreadCounters::now().expect("/proc on Linux");
-        // 64 fresh pages, written once each (not locked: this test does not call mlockall).
-        let mut v = vec![0u8; 64 * 4096 + 4096];
-        for i in (0..v.len()).step_by(4096) {
+        // 64 fresh pages, written once each (not locked: this test does not call mlockall). The
+        // buffer is above the largest threshold glibc raises its mmap threshold to (32 MiB), so
+        // its pages are new whatever other tests of this binary allocated and freed before.
+        let mut v = vec![0u8; (32 << 20) + 64 * 4096 + 4096];
+        for i in (0..64 * 4096 + 4096).step_by(4096) {
             v[i] = 1;
         }
         std::hint::black_box(&mut v);
