@@ -8,7 +8,7 @@ between minute 1 and the end once the one thing that must grow is taken out: the
 writer keeps each chunk's summary index entry until the file is finished (the summary needs
 it), a fixed number of heap bytes per chunk that `record_run` reports. The script counts the
 chunks in the file as it grows, so the index's growth over the same span is computed, not
-guessed. The figures go into docs/realtime.md between the soak markers. Not a test: it runs
+guessed. The figures go into docs/realtime.md, its generated block `soak`. Not a test: it runs
 for half an hour, and its timing figures are this machine's.
 
 Usage: python scripts/soak.py [--minutes 30] [--port 8799] [--no-doc]
@@ -36,7 +36,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "realtime.md"
-BEGIN, END = "<!-- soak:begin -->", "<!-- soak:end -->"
+#: The command that writes the soak block of docs/realtime.md (named in its marker).
+COMMAND = ".venv/bin/python scripts/soak.py"
 #: Resident memory may move by this much between minute 1 and the end, the summary index's
 #: computed growth taken out (allocator noise: rounding, headers, the index vector's doubling).
 RSS_TOLERANCE = 1 << 20
@@ -426,11 +427,13 @@ def main() -> int:
     block = "\n".join(lines)
     print(block)
     if not args.no_doc:
+        from contact_rs import _docblocks
+
         text = DOC.read_text()
-        if BEGIN not in text:
-            text = text.rstrip("\n") + "\n\n" + SECTION + BEGIN + "\n" + END + "\n"
-        i, k = text.index(BEGIN) + len(BEGIN), text.index(END)
-        DOC.write_text(text[:i] + "\n" + block + "\n" + text[k:])
+        if "soak" not in {b.name for b in _docblocks.parse(text, DOC)}:
+            markers = _docblocks.begin_marker("soak", COMMAND), _docblocks.end_marker("soak")
+            DOC.write_text(text.rstrip("\n") + "\n\n" + SECTION + "\n".join(markers) + "\n")
+        _docblocks.replace(DOC, "soak", block + "\n")
     path.unlink(missing_ok=True)
     return 0 if all(checks.values()) else 1
 

@@ -24,13 +24,13 @@ import pathlib
 import pickle
 import subprocess
 import time
-from collections.abc import Callable
 
 import contact_rs as cr
 import numpy as np
+from contact_rs import _docblocks
+from contact_rs.cli import at_least
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-BEGIN, END = "<!-- controller_step:begin -->", "<!-- controller_step:end -->"
 WINDOW = 256
 FEEDBACKS = ("integral", "velocity", "accel_velocity")
 
@@ -192,21 +192,6 @@ def report(first: dict, second: dict, rust: dict, load: list[str], repeats: int)
     return "\n".join(lines)
 
 
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=at_least(1), default=7)
@@ -222,9 +207,7 @@ def main() -> None:
     text = report(first, second, rust, load, args.repeats)
     print(text)
     if args.write:
-        doc = args.write.read_text()
-        start, end = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        args.write.write_text(doc[:start] + "\n" + text + "\n" + doc[end:])
+        _docblocks.replace(args.write, "controller_step", text + "\n")
         print(f"wrote {args.write}")
 
 
