@@ -5,10 +5,10 @@ markers, or checked against the document (the test command's check).
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import contact_rs as cr
+from contact_rs import _docblocks
 
 from .api import evaluate
 from .constraints import velocity_reference
@@ -40,22 +40,29 @@ ROOT = next(
 DOC = ROOT / "docs" / "robust-law.md"
 
 
+#: The commands that write the design's blocks (their markers name them).
+EVALUATE_COMMAND = ".venv/bin/python -m contact_rs.design evaluate --write"
+SEARCH_COMMAND = ".venv/bin/python -m contact_rs.design search --write"
+
+
 def markers(text: str) -> dict[str, str]:
-    """The design's generated blocks of `text`, by marker name."""
-    return dict(
-        re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S)
-    )
+    """The generated blocks of `text` written by the design's commands, by name (each body
+    without its final line end)."""
+    mine = (EVALUATE_COMMAND, SEARCH_COMMAND)
+    return {
+        b.name: b.body.removesuffix("\n")
+        for b in _docblocks.parse(text, "robust-law.md")
+        if b.command in mine
+    }
 
 
 def replace_sections(text: str, sections: dict[str, str]) -> str:
     """`text` with each named block's body replaced (`SystemExit` when its markers are missing)."""
     for name, body in sections.items():
-        pat = re.compile(
-            rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S
-        )
-        if not pat.search(text):
-            raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
-        text = pat.sub(lambda m, body=body: m.group(1) + body + m.group(2), text)  # type: ignore[misc]
+        try:
+            text = _docblocks.render(text, name, body, "robust-law.md")
+        except _docblocks.BlockError as e:
+            raise SystemExit(f"docs/robust-law.md has no markers for {name!r} ({e})") from None
     return text
 
 
@@ -64,7 +71,11 @@ def project_evaluation() -> Evaluation:
     surfaces, the project's map and the held-out map against the rig's 1 kHz bound, the Monte
     Carlo of the evaluation."""
     return evaluate(
-        cr.Scenario.robust("steel"), map=MapSpec(), held_out=MapSpec.held_out(), progress=False
+        cr.Scenario.robust("steel"),
+        map=MapSpec(),
+        held_out=MapSpec.held_out(),
+        bound=("sampled", "causal"),
+        progress=False,
     )
 
 
@@ -79,12 +90,20 @@ def section_tool(ev: Evaluation) -> str:
     z_lo, z_hi = held.points[0].zeta, held.points[-1].zeta
     text += (
         f"\n\nThe held-out map has {len(held.points)} points ({k_lo:.2e}-{k_hi:.2e} N/m, zeta "
-        f"{z_lo:.3f}-{z_hi:.3f}), each between four of the project's map and none on it. The "
+        f"{z_lo:.3f}-{z_hi:.3f}), each amid four points of the project's map and none on it. The "
         f"bound allows a bounce-free contact at {held.allowed} of them; the preset settles without "
         f"a bounce at {held.at_allowed} of those ({100 * (held.share or 0.0):.0f} %), against "
         f"{seen.at_allowed} of {seen.allowed} ({100 * (seen.share or 0.0):.0f} %) on the "
         f"project's map."
     )
+    if "causal" in held.other_bounds and "causal" in seen.other_bounds:
+        hc, sc = held.other_bounds["causal"][0], seen.other_bounds["causal"][0]
+        text += (
+            f" Against the causal bound (the approach's command held until the first sample in "
+            f"contact) it settles without a bounce at {int((held.settled & hc).sum())} of "
+            f"{int(hc.sum())} held-out points ({100 * (held.settled & hc).sum() / max(1, hc.sum()):.0f} %) "
+            f"and at {int((seen.settled & sc).sum())} of {int(sc.sum())} on the project's map."
+        )
     return text
 
 

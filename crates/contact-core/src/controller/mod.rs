@@ -56,6 +56,30 @@ pub struct Controller<T> {
     /// The factor on the force error in the current mode: `post_contact_gain` in post-contact,
     /// else 1 (set on each switch, so the common tick multiplies without a test).
     force_scale: T,
+    /// True when an impact phase is configured (else the tick skips it, bit for bit the same).
+    impact_on: bool,
+    /// Command per unit of sensed force above `impact_threshold` in the impact phase.
+    impact_gain: T,
+    /// Sensed force below which an impact gets no push.
+    impact_threshold: T,
+    /// Factor on the push per tick after the impact phase: `exp(-dt / impact_release)`.
+    impact_decay: T,
+    /// The largest force sensed since contact, while the impact phase lasts.
+    impact_force: T,
+    /// The impact push of the last tick in contact.
+    push: T,
+    /// Ticks of the loop-gain estimate after contact (`gain_window`; 0: none).
+    gain_ticks: u32,
+    /// The nominal force-loop gain `k_s k_amp / l` (`loop_gain`).
+    loop_gain: T,
+    /// The tip's momentum per tachometer unit, in sensed impulse (`loop_momentum`).
+    loop_momentum: T,
+    /// Sums over the window: sensed force, and the command applied over each period.
+    sum_f: T,
+    sum_u: T,
+    /// The force law's factor from the estimate: nominal over estimated loop gain (1 before
+    /// an estimate).
+    gain_scale: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -133,6 +157,29 @@ impl<T: Float + Default> Controller<T> {
             },
             post_contact_gain: to_t("post_contact_gain", config.post_contact_gain)?,
             force_scale: T::one(),
+            impact_on: config.mode.impact_duration > 0.0 && config.impact_gain != 0.0,
+            impact_gain: to_t("impact_gain", config.impact_gain)?,
+            impact_threshold: to_t("impact_threshold", config.impact_threshold)?,
+            impact_decay: to_t(
+                "impact_release",
+                if config.impact_release > 0.0 {
+                    libm::exp(-dt / config.impact_release)
+                } else {
+                    0.0
+                },
+            )?,
+            impact_force: T::zero(),
+            push: T::zero(),
+            gain_ticks: if config.loop_gain > 0.0 {
+                libm::round(config.gain_window / dt).min(u32::MAX as f64) as u32
+            } else {
+                0
+            },
+            loop_gain: to_t("loop_gain", config.loop_gain)?,
+            loop_momentum: to_t("loop_momentum", config.loop_momentum)?,
+            sum_f: T::zero(),
+            sum_u: T::zero(),
+            gain_scale: T::one(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -151,6 +198,12 @@ impl<T: Float + Default> Controller<T> {
     /// The designed discrete laws.
     pub fn laws(&self) -> &DiscreteLaws<T> {
         &self.laws
+    }
+
+    /// G_f's factor from the loop-gain estimate (nominal over estimated gain; 1 before an
+    /// estimate or without one).
+    pub fn loop_gain_factor(&self) -> T {
+        self.gain_scale
     }
 
     /// Ticks run since construction or reset.
@@ -174,6 +227,11 @@ impl<T: Float + Default> Controller<T> {
         self.tick = 0;
         self.fault = None;
         self.force_scale = T::one();
+        self.impact_force = T::zero();
+        self.push = T::zero();
+        self.sum_f = T::zero();
+        self.sum_u = T::zero();
+        self.gain_scale = T::one();
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
@@ -251,9 +309,9 @@ impl<T: Float + Default> Controller<T> {
     fn switched(&mut self, m: &Measurement<T>, f_d: T, from: Mode, cause: Cause) -> Output<T> {
         let mode = self.machine.mode();
         self.force_scale = if mode == Mode::PostContact {
-            self.post_contact_gain
+            self.post_contact_gain * self.gain_scale
         } else {
-            T::one()
+            self.gain_scale
         };
         let event = ModeEvent {
             tick: self.tick,
@@ -280,6 +338,9 @@ impl<T: Float + Default> Controller<T> {
             self.reconnect_feedback();
         }
         let theta_ref = self.advance_reference(sw, entered_free, m.position);
+        // The loop-gain estimate may rescale G_f on this tick, before its error is formed.
+        let estimated = sw.k1 && self.gain_ticks > 0 && self.estimate_gain(m);
+        let switched = event.is_some() || estimated;
         let input = self.errors(sw, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
@@ -292,10 +353,25 @@ impl<T: Float + Default> Controller<T> {
         } else {
             (T::zero(), T::zero(), T::zero())
         };
-        let u_f = if sw.k1 {
-            self.force_law(&input, u_fb, event.is_some())
+        let (g_f, u_f) = if sw.k1 {
+            if self.impact_on {
+                let push = self.impact_push(m.force);
+                let g_f = self.force_law(&input, u_fb, push, switched);
+                // The push fills the command up to its upper limit, never beyond: the demand
+                // stays within the actuator's range.
+                let room = self.command_max - (g_f + u_fb);
+                let push = if push > room {
+                    room.max(T::zero())
+                } else {
+                    push
+                };
+                (g_f, g_f + push)
+            } else {
+                let g_f = self.force_law(&input, u_fb, T::zero(), switched);
+                (g_f, g_f)
+            }
         } else {
-            T::zero()
+            (T::zero(), T::zero())
         };
         let (u_p, theta_ref) = if sw.k2 {
             self.position_law(&input, u_fb, entered_free, m.position, theta_ref)
@@ -312,7 +388,7 @@ impl<T: Float + Default> Controller<T> {
         }
         let command = self.limit(unsaturated);
         self.last_command = command;
-        self.last_u_f = u_f;
+        self.last_u_f = g_f;
         self.tick += 1;
         Output {
             command,
@@ -368,9 +444,10 @@ impl<T: Float + Default> Controller<T> {
     }
 
     /// G_f (K1): bumpless on a mode switch, and anti-windup: a step that would drive a saturated
-    /// command further into its limit is dropped (the state holds). Returns u_f.
+    /// command (with the impact `push`) further into its limit is dropped (the state holds).
+    /// Returns G_f's output.
     #[inline(always)]
-    fn force_law(&mut self, input: &Inputs<T>, u_fb: T, switched: bool) -> T {
+    fn force_law(&mut self, input: &Inputs<T>, u_fb: T, push: T, switched: bool) -> T {
         // Work on a copy so anti-windup can drop the step without saving the old state.
         let mut next = self.states.f;
         if switched {
@@ -380,7 +457,7 @@ impl<T: Float + Default> Controller<T> {
                 .bumpless(&mut next, input.force_error, self.last_command - u_fb);
         }
         let u_f = self.laws.g_f.process(&mut next, input.force_error);
-        let u = u_f + u_fb;
+        let u = u_f + u_fb + push;
         let deeper = (u > self.command_max && u_f > self.last_u_f)
             || (u < self.command_min && u_f < self.last_u_f);
         if deeper && !switched {
@@ -389,6 +466,103 @@ impl<T: Float + Default> Controller<T> {
             self.states.f = next;
             u_f
         }
+    }
+
+    /// The impact push of this tick in contact, added to G_f's output (K1). In the impact phase
+    /// it is `impact_gain` times the largest force sensed since contact above
+    /// `impact_threshold`; after the phase it decays with the time constant `impact_release`,
+    /// so the force law of eq. (15), which runs throughout, takes the command over smoothly.
+    ///
+    /// Why a held push: in contact the tip obeys eq. (1) with eq. (2), and the impact's energy
+    /// `E_i` of eq. (6) must go before the tip can rest. Pushed with a constant `F` from the
+    /// sample at penetration `x_1`, the undamped tip keeps contact exactly when its energy about
+    /// the equilibrium `F / k_e` is below `F^2 / (2 k_e)`, i.e. `F >= E_i / x_1`; with
+    /// `f_1 = k_e x_1` sensed and `E_i = k_e x_1^2 / (2 sin^2 phi_1)` at the phase `phi_1` of the
+    /// contact mode that the sample falls on, that is `F >= f_1 / (2 sin^2 phi_1)`. A push in
+    /// proportion to the sensed impact force is therefore enough where the sample sees the
+    /// impact near its deepest point (the stiff surfaces, whose impact lasts a sample or two),
+    /// and nothing where the surface is soft and the force stays under the threshold (the
+    /// linear laws damp those impacts themselves), so the same gains serve every surface.
+    #[inline(always)]
+    fn impact_push(&mut self, force: T) -> T {
+        if self.machine.in_impact() {
+            self.impact_force = if self.machine.ticks_in_contact() == 0 || force > self.impact_force
+            {
+                force
+            } else {
+                self.impact_force
+            };
+            let excess = self.impact_force - self.impact_threshold;
+            self.push = if excess > T::zero() {
+                self.impact_gain * excess
+            } else {
+                T::zero()
+            };
+        } else {
+            self.push = self.push * self.impact_decay;
+        }
+        self.push
+    }
+
+    /// The force-loop gain over the first `gain_window` after contact: accumulates the sensed
+    /// force and the applied command on each tick of the window, and on its last tick sets
+    /// G_f's factor to the nominal over the estimated gain (true when it did: G_f then takes
+    /// the new factor bumplessly).
+    ///
+    /// The estimate is the tip's momentum balance, exact on any surface whatever its
+    /// stiffness: integrating eq. (1) over the window, `∫ f_e dt = ∫ tau_a / l dt +
+    /// m (v_a - v_b)` (tip mass `m`, tip speed `v_a` at contact and `v_b` at the window's end),
+    /// and with eq. (3)'s `f_f = k_s f_e` and `tau_a = k_amp u`,
+    /// `∫ f_f dt - k_s m (v_a - v_b) = (k_s k_amp / l) ∫ u dt`. The factor `k_s k_amp / l`
+    /// sets the speed of the force loop (eq. (20)'s coefficients scale with it), so G_f
+    /// divided by it runs at its nominal speed on every rig. The approach speed is the
+    /// reference the free motion held; the momentum term uses the nominal `k_s m l / k_t`
+    /// (`loop_momentum`). The factor stays within [1/2, 2]; an estimate with no drive or
+    /// impulse leaves it at 1.
+    #[inline(always)]
+    fn estimate_gain(&mut self, m: &Measurement<T>) -> bool {
+        let k = self.machine.ticks_in_contact();
+        if k >= self.gain_ticks {
+            return false;
+        }
+        if k == 0 {
+            self.sum_f = T::zero();
+            self.sum_u = T::zero();
+        }
+        self.sum_f = self.sum_f + m.force;
+        self.sum_u = self.sum_u + self.last_command;
+        if k + 1 < self.gain_ticks {
+            return false;
+        }
+        self.finish_estimate(m.velocity);
+        true
+    }
+
+    /// The last tick of the estimate's window, out of line: once per contact.
+    #[cold]
+    #[inline(never)]
+    fn finish_estimate(&mut self, velocity: T) {
+        let impulse = self.sum_f * self.dt - self.loop_momentum * (self.velocity_ref - velocity);
+        let drive = self.sum_u * self.dt * self.loop_gain;
+        let two = T::one() + T::one();
+        let half = T::one() / two;
+        self.gain_scale = if impulse > T::zero() && drive > T::zero() {
+            let r = drive / impulse;
+            if r > two {
+                two
+            } else if r < half {
+                half
+            } else {
+                r
+            }
+        } else {
+            T::one()
+        };
+        self.force_scale = if self.machine.mode() == Mode::PostContact {
+            self.post_contact_gain * self.gain_scale
+        } else {
+            self.gain_scale
+        };
     }
 
     /// G_p (K2), bumpless on entering free motion: the reference shifts so the position law
