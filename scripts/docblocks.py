@@ -85,6 +85,19 @@ GENERATORS: tuple[Generator, ...] = (
         ".venv/bin/python scripts/mujoco_check.py --write",
         ".venv/bin/python scripts/mujoco_check.py --check",
     ),
+    Generator(
+        ".venv/bin/python -m contact_rs.design evaluate --write",
+        ".venv/bin/python -m contact_rs.design evaluate --check",
+    ),
+    # The seeded search (minutes); its check also asks that the preset is the law it finds.
+    Generator(
+        ".venv/bin/python -m contact_rs.design search --write",
+        ".venv/bin/python -m contact_rs.design search --check",
+    ),
+    Generator(
+        ".venv/bin/python -m contact_rs.bound --write",
+        ".venv/bin/python -m contact_rs.bound --check",
+    ),
     # QEMU's instruction counts are deterministic; the script fails while the figures are stale.
     Generator("EMBEDDED_UPDATE_DOCS=1 bash scripts/embedded.sh", "bash scripts/embedded.sh"),
     # Measured on the machine that ran them: their blocks record the command and the load.

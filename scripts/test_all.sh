@@ -87,15 +87,12 @@ bash scripts/embedded.sh
 step "python (build, pytest, stubtest)"
 bash scripts/test_python.sh
 
-step "docs/robust-law.md tables current (python -m contact_rs.design evaluate --check)"
-.venv/bin/python -m contact_rs.design evaluate --check
-
-step "docs/robust-law.md bound current (python -m contact_rs.bound --check)"
-.venv/bin/python -m contact_rs.bound --check
-
 step "every generated block of the documents current (scripts/docblocks.py check-all)"
-# The markers of every document, the measured blocks' form, and each generator's check; the Rust
-# tests (docs_current, crate_parts, transport_delay) and scripts/embedded.sh ran above.
-.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh"
+# The markers of every document, the measured blocks' form, and each generator's check (among them
+# docs/robust-law.md's: contact_rs.design evaluate, contact_rs.bound; and scripts/mujoco_check.py).
+# Not run here: the Rust tests (docs_current, crate_parts, transport_delay) and scripts/embedded.sh
+# ran above, and the design's seeded search (minutes) is checked by `check-all` run alone.
+.venv/bin/python scripts/docblocks.py check-all --skip "cargo test" --skip "bash scripts/embedded.sh" \
+    --skip ".venv/bin/python -m contact_rs.design search"
 
 step "all tests passed"

@@ -78,16 +78,18 @@ def end_marker(name: str, path: str | os.PathLike[str] = "x.md") -> str:
 
 def _patterns(
     path: str | os.PathLike[str],
-) -> tuple[re.Pattern[str], re.Pattern[str], re.Pattern[str]]:
-    """The begin and end markers of ``path``'s comment style, and any comment line of that
-    style that mentions a generated block's begin or end (well formed or not)."""
+) -> tuple[re.Pattern[str], re.Pattern[str], re.Pattern[str], re.Pattern[str]]:
+    """The begin and end markers of ``path``'s comment style, any comment line of that style
+    that mentions a generated block's begin or end (well formed or not), and the markers of the
+    styles this grammar replaced (``BEGIN GENERATED name: command``, ``name:begin``)."""
     o, c = (re.escape(s) for s in _comment(path))
     begin = re.compile(
         rf"^\s*{o} generated (?P<name>{_NAME}) by `(?P<command>[^`]+)`: begin{c}\s*$"
     )
     end = re.compile(rf"^\s*{o} generated (?P<name>{_NAME}): end{c}\s*$")
     loose = re.compile(rf"^\s*{o}\s*generated\b.*\b(?:begin|end)\b")
-    return begin, end, loose
+    legacy = re.compile(rf"^\s*{o}\s*(?:(?:BEGIN|END) GENERATED\b|[\w:-]+:(?:begin|end){c}\s*$)")
+    return begin, end, loose, legacy
 
 
 def parse(text: str, path: str | os.PathLike[str] = "<text>") -> list[Block]:
@@ -97,7 +99,7 @@ def parse(text: str, path: str | os.PathLike[str] = "<text>") -> list[Block]:
     the grammar, a marker of the styles it replaced, an end without its begin or of another
     block, a begin inside a block (blocks do not nest), a begin never closed, or a name used
     twice."""
-    begin, end, loose = _patterns(path)
+    begin, end, loose, legacy = _patterns(path)
     where = str(path)
     blocks: list[Block] = []
     seen: dict[str, int] = {}
@@ -137,6 +139,11 @@ def parse(text: str, path: str | os.PathLike[str] = "<text>") -> list[Block]:
             raise BlockError(
                 f"{where}:{number}: malformed marker {bare.strip()!r}; a block is "
                 f"`{o} generated NAME by `COMMAND`: begin{c}` ... `{o} generated NAME: end{c}`"
+            )
+        elif legacy.match(bare):
+            raise BlockError(
+                f"{where}:{number}: old-style marker {bare.strip()!r}; a block is "
+                f"`{begin_marker('NAME', 'COMMAND', path)}` ... `{end_marker('NAME', path)}`"
             )
         offset += len(line)
     if open_ is not None:

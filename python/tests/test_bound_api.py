@@ -100,12 +100,12 @@ def test_bad_arguments_name_themselves(
 
 def test_check_compares_the_whole_block() -> None:
     """The document's block is replaced whole, and any difference in it is stale."""
-    doc = "intro\n<!-- design:oracle:begin -->\nold\n<!-- design:oracle:end -->\nrest\n"
+    doc = "intro\n<!-- generated oracle by `x`: begin -->\nold\n<!-- generated oracle: end -->\nrest\n"
     new = report.write(doc, "new\nlines")
     assert report.markers(new) == "new\nlines"
     assert new.startswith("intro\n") and new.endswith("rest\n")
     assert report.markers(doc) != "new\nlines"
-    with pytest.raises(ValueError, match="markers"):
+    with pytest.raises(ValueError, match="no generated block `oracle`"):
         report.write("no markers", "x")
 
 
@@ -202,7 +202,9 @@ def test_check_fails_on_a_stale_block_and_passes_on_a_current_one(
     document's block differs from what the programs give; ``--write`` makes it current."""
     (tmp_path / "docs").mkdir()
     doc = tmp_path / "docs" / "robust-law.md"
-    doc.write_text("a\n<!-- design:oracle:begin -->\nold\n<!-- design:oracle:end -->\nb\n")
+    doc.write_text(
+        "a\n<!-- generated oracle by `x`: begin -->\nold\n<!-- generated oracle: end -->\nb\n"
+    )
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(report, "compute", lambda progress=None: None)
     monkeypatch.setattr(report, "render", lambda b: "the bound, today")

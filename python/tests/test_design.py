@@ -72,26 +72,29 @@ def test_a_bad_value_exits_2_naming_it(args: list[str], named: str, tmp_path: pa
 
 
 def test_the_document_is_found_from_the_clone() -> None:
+    from contact_rs import _docblocks
     from contact_rs.design import document
 
     assert document.DOC == ROOT / "docs" / "robust-law.md"
-    blocks = document.markers(document.DOC.read_text())
+    blocks = {b.name for b in _docblocks.parse(document.DOC.read_text(), document.DOC)}
     for name in ("headline", "search", "map", "montecarlo", "tool"):
         assert name in blocks, name
 
 
 def test_a_stale_block_fails_the_check_naming_it(tmp_path: pathlib.Path) -> None:
+    from contact_rs import _docblocks
     from contact_rs.design import document
 
     doc = tmp_path / "robust-law.md"
     text = document.DOC.read_text()
-    body = document.markers(text)["preset"]
+    body = _docblocks.body(document.DOC, "preset")
     doc.write_text(text.replace(body, body.replace("0.002", "0.003")))
     sections = {"preset": document.section_preset()}
-    have = document.markers(doc.read_text())
-    assert [k for k, v in sections.items() if have.get(k) != v] == ["preset"]
+    stale = document.write_or_check(doc, sections, write=False)
+    command = ".venv/bin/python -m contact_rs.design evaluate --write"
+    assert len(stale) == 1 and f"block `preset` is stale: run `{command}`" in stale[0], stale
     # Written back, the block is the generator's again, the rest of the document unchanged.
-    doc.write_text(document.replace_sections(doc.read_text(), sections))
+    assert document.write_or_check(doc, sections, write=True) == ["preset"]
     assert doc.read_text() == text
 
 

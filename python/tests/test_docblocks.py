@@ -75,6 +75,9 @@ def test_the_grammar_reads_names_commands_bodies_and_lines() -> None:
         ),
         ("ok\n<!-- generated a: begin -->\n", 2, "malformed marker"),
         ("<!-- generated a by `c`: begin\n", 1, "malformed marker"),
+        ("x\n<!-- BEGIN GENERATED a: cmd -->\n", 2, "old-style marker"),
+        ("x\n\n<!-- design:a:begin -->\n", 3, "old-style marker"),
+        ("<!-- a:end -->\n", 1, "old-style marker"),
     ],
 )
 def test_broken_blocks_are_refused_naming_the_file_and_line(
@@ -153,7 +156,7 @@ def test_every_block_of_the_repository_is_well_formed_and_registered() -> None:
     tool = _tool()
     blocks, errors = db.scan(ROOT)
     assert errors == []
-    assert len(blocks) >= 38
+    assert len(blocks) >= 53
     commands = {g.command for g in tool.GENERATORS}
     assert {b.command for b in blocks} <= commands, {b.command for b in blocks} - commands
     out: list[str] = []

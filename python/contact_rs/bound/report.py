@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 import time
 from collections.abc import Callable
@@ -16,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import Scenario, sweep
+from .. import Scenario, _docblocks, sweep
 from .classes import Approach, Spec, Tier, approach, s0_of, tier, tiers
 from .model import Contact, MapPoint, Rig, at_point, contacts, map_points
 from .programs import (
@@ -418,17 +417,16 @@ def render(b: Bound) -> str:
 
 
 def markers(text: str) -> str | None:
-    """The body of the bound's generated block in ``text`` (None without its markers)."""
-    m = re.search(rf"<!-- design:{MARK}:begin -->\n(.*?)\n<!-- design:{MARK}:end -->", text, re.S)
-    return m.group(1) if m else None
+    """The body of the bound's generated block in ``text`` (None without it), without its final
+    line end (``contact_rs._docblocks``, the repository's one block grammar)."""
+    found = {b.name: b for b in _docblocks.parse(text, DOC)}
+    return found[MARK].body.removesuffix("\n") if MARK in found else None
 
 
 def write(text: str, body: str) -> str:
-    """``text`` with the bound's generated block replaced by ``body``."""
-    pat = re.compile(rf"(<!-- design:{MARK}:begin -->\n).*?(\n<!-- design:{MARK}:end -->)", re.S)
-    if not pat.search(text):
-        raise ValueError(f"docs/robust-law.md has no markers for {MARK!r}")
-    return pat.sub(lambda m: m.group(1) + body + m.group(2), text)
+    """``text`` with the bound's generated block replaced by ``body`` (a ``ValueError`` naming
+    the block when ``text`` has none)."""
+    return _docblocks.render(text, MARK, body, DOC)
 
 
 def figures(b: Bound, path: Path) -> None:
@@ -531,9 +529,10 @@ def main(argv: list[str] | None = None) -> None:
         return
     body = render(b)
     if args.check:
-        if markers(doc.read_text()) != body:
+        stale = _docblocks.check(doc, MARK, body)
+        if stale:
             print(f"--- docs/robust-law.md [{MARK}] is stale; regenerated:\n{body}\n")
-            sys.exit("docs/robust-law.md is stale: run python -m contact_rs.bound --write")
+            sys.exit(stale)
         print(f"docs/robust-law.md: the bound is current ({time.monotonic() - t0:.0f} s)")
     elif args.write:
         doc.write_text(write(doc.read_text(), body))

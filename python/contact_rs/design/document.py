@@ -1,15 +1,15 @@
 """The design's generated blocks of docs/robust-law.md: the evaluation's sections and the
-search's log, written between ``<!-- design:NAME:begin -->`` and ``<!-- design:NAME:end -->``
-markers, or checked against the document (the test command's check).
+search's log, written into the document's generated blocks (``contact_rs._docblocks``, the
+repository's one block grammar), or checked against them (the test command's check).
 """
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import contact_rs as cr
 
+from .. import _docblocks
 from .api import evaluate
 from .constraints import velocity_reference
 from .laws import configurations
@@ -40,23 +40,14 @@ ROOT = next(
 DOC = ROOT / "docs" / "robust-law.md"
 
 
-def markers(text: str) -> dict[str, str]:
-    """The design's generated blocks of `text`, by marker name."""
-    return dict(
-        re.findall(r"<!-- design:(\w+):begin -->\n(.*?)\n<!-- design:\1:end -->", text, re.S)
-    )
-
-
-def replace_sections(text: str, sections: dict[str, str]) -> str:
-    """`text` with each named block's body replaced (`SystemExit` when its markers are missing)."""
-    for name, body in sections.items():
-        pat = re.compile(
-            rf"(<!-- design:{name}:begin -->\n).*?(\n<!-- design:{name}:end -->)", re.S
-        )
-        if not pat.search(text):
-            raise SystemExit(f"docs/robust-law.md has no markers for {name!r}")
-        text = pat.sub(lambda m, body=body: m.group(1) + body + m.group(2), text)  # type: ignore[misc]
-    return text
+def write_or_check(doc: Path, sections: dict[str, str], write: bool) -> list[str]:
+    """Each named block of `doc` rewritten with its section (`write`: returns the names that
+    changed) or checked against it (returns the stale blocks' messages, each naming the command
+    that rewrites it); `SystemExit` naming the file and line when a block is missing or broken."""
+    try:
+        return _docblocks.write_or_check(doc, sections, write)
+    except _docblocks.BlockError as e:
+        raise SystemExit(str(e)) from None
 
 
 def project_evaluation() -> Evaluation:
@@ -113,19 +104,16 @@ def evaluate_document(doc: Path = DOC, write: bool = False, check: bool = False)
     """The evaluation's blocks: printed, written into `doc` (`write`), or checked against it
     (`check`: `SystemExit` naming the stale blocks)."""
     sections = evaluation_sections()
-    text = doc.read_text()
     if check:
-        have = markers(text)
-        stale = [k for k, v in sections.items() if have.get(k) != v]
+        stale = write_or_check(doc, sections, write=False)
         if stale:
-            for k in stale:
-                print(f"--- docs/robust-law.md [{k}] is stale; regenerated:\n{sections[k]}\n")
-            raise SystemExit(
-                f"docs/robust-law.md is stale ({', '.join(stale)}): run python -m contact_rs.design evaluate --write"
-            )
+            for message in stale:
+                name = message.split("`")[1]
+                print(f"--- {message}; regenerated:\n{sections[name]}\n")
+            raise SystemExit("\n".join(stale))
         print("docs/robust-law.md: every table is current")
     elif write:
-        doc.write_text(replace_sections(text, sections))
+        write_or_check(doc, sections, write=True)
         print("docs/robust-law.md: tables written")
     else:
         for k, v in sections.items():
@@ -140,10 +128,10 @@ def search_document(
     c = best.cand
     body = "```\n" + "\n".join(log) + "\n```"
     if write or check:
-        text = doc.read_text()
         if check:
-            if markers(text).get("search") != body:
-                raise SystemExit("docs/robust-law.md: the search section is stale (search --write)")
+            stale = write_or_check(doc, {"search": body}, write=False)
+            if stale:
+                raise SystemExit("\n".join(stale))
             print("docs/robust-law.md: the search section is current")
             preset = cr.Scenario.robust("steel")
             found = tuple(c.controller().values())
@@ -154,4 +142,4 @@ def search_document(
                 )
             print("Laws::robust() is the law the search finds")
         else:
-            doc.write_text(replace_sections(text, {"search": body}))
+            write_or_check(doc, {"search": body}, write=True)
