@@ -72,29 +72,26 @@ def test_a_bad_value_exits_2_naming_it(args: list[str], named: str, tmp_path: pa
 
 
 def test_the_document_is_found_from_the_clone() -> None:
-    from contact_rs import _docblocks
     from contact_rs.design import document
 
     assert document.DOC == ROOT / "docs" / "robust-law.md"
-    blocks = {b.name for b in _docblocks.parse(document.DOC.read_text(), document.DOC)}
+    blocks = document.markers(document.DOC.read_text())
     for name in ("headline", "search", "map", "montecarlo", "tool"):
         assert name in blocks, name
 
 
 def test_a_stale_block_fails_the_check_naming_it(tmp_path: pathlib.Path) -> None:
-    from contact_rs import _docblocks
     from contact_rs.design import document
 
     doc = tmp_path / "robust-law.md"
     text = document.DOC.read_text()
-    body = _docblocks.body(document.DOC, "preset")
+    body = document.markers(text)["preset"]
     doc.write_text(text.replace(body, body.replace("0.002", "0.003")))
     sections = {"preset": document.section_preset()}
-    stale = document.write_or_check(doc, sections, write=False)
-    command = ".venv/bin/python -m contact_rs.design evaluate --write"
-    assert len(stale) == 1 and f"block `preset` is stale: run `{command}`" in stale[0], stale
+    have = document.markers(doc.read_text())
+    assert [k for k, v in sections.items() if have.get(k) != v] == ["preset"]
     # Written back, the block is the generator's again, the rest of the document unchanged.
-    assert document.write_or_check(doc, sections, write=True) == ["preset"]
+    doc.write_text(document.replace_sections(doc.read_text(), sections))
     assert doc.read_text() == text
 
 
@@ -114,7 +111,13 @@ def test_importing_the_tool_needs_none_of_its_extras(tmp_path: pathlib.Path) -> 
 
 @pytest.fixture(scope="module")
 def small() -> crd.Evaluation:
-    return crd.evaluate(cr.Scenario.robust("steel"), map=SMALL, draws=3, progress=False)
+    return crd.evaluate(
+        cr.Scenario.robust("steel"),
+        map=SMALL,
+        draws=3,
+        bound=("sampled", "causal"),
+        progress=False,
+    )
 
 
 def test_evaluate_is_the_design_s_own_figures(small: crd.Evaluation) -> None:
@@ -159,6 +162,12 @@ def test_the_bound_is_counted_where_it_is_known(small: crd.Evaluation) -> None:
     assert m.at_allowed == int((m.settled & m.possible).sum())
     assert m.share is not None and 0.0 <= m.share <= 1.0
     assert f"the bound allows {m.allowed}" in repr(m)
+    # The causal class is inside the sampled one: it allows no more points.
+    assert m.bound_class == "sampled" and set(m.other_bounds) == {"causal"}
+    causal, _ = m.other_bounds["causal"]
+    assert not (causal & ~m.possible).any()
+    assert m.header()[-2:] == ["bound allows (causal)", "settled without a bounce there"]
+    assert m.cells()[-2].isdigit() and len(m.cells()) == len(m.header())
 
 
 def test_the_held_out_map_lies_between_the_project_s_points() -> None:
@@ -280,6 +289,17 @@ def test_a_heavier_link_is_designed_end_to_end() -> None:
             "executor",
             cr.FieldTypeError,
         ),
+        (
+            lambda: crd.evaluate(cr.Scenario.robust("steel"), bound="oracle"),
+            "bound",
+            cr.UnknownNameError,
+        ),
+        (
+            lambda: crd.evaluate(cr.Scenario.robust("steel"), bound=["sampled", "x"]),
+            "bound",
+            cr.UnknownNameError,
+        ),
+        (lambda: crd.design(cr.Scenario.robust("steel"), bound=3), "bound", cr.UnknownNameError),
         (lambda: crd.design(3.0), "rig", cr.FieldTypeError),
         (
             lambda: crd.design(cr.Scenario.robust("steel"), budget="huge"),
@@ -355,3 +375,28 @@ def test_the_map_reports_the_truth_beside_the_samples() -> None:
         "map", points, stability_map.MapResult(settled, sampled, verdicts, np.zeros((1, 3)))
     )
     assert "bounced" in plain.header() and len(plain.cells()) == len(plain.header())
+
+
+def test_the_figures_follow_the_rig_s_desired_force() -> None:
+    s = constraints.with_pulse(cr.Scenario.robust("steel", f_d=2.0))
+    assert s.pulse_amplitude == 2.0 and s.f_d == 2.0
+    run = cr.simulate(s)
+    dev = constraints.pulse_deviation(run)
+    w = (run.t >= constraints.PULSE_START) & (
+        run.t < constraints.PULSE_START + constraints.PULSE_LEN + constraints.PULSE_AFTER
+    )
+    assert dev == float(np.abs(run.force[w] - 2.0).max())
+    assert 0.0 < constraints.grip(run) <= 1.5
+
+
+def test_an_executor_gives_the_same_evaluation() -> None:
+    from concurrent.futures import ProcessPoolExecutor
+
+    law = cr.Scenario.robust("steel")
+    kw = {"map": crd.MapSpec(3, 1), "draws": 1, "bound": False, "progress": False}
+    here = crd.evaluate(law, ["steel"], **kw)  # type: ignore[arg-type]
+    with ProcessPoolExecutor(2) as pool:
+        there = crd.evaluate(law, ["steel"], executor=pool, **kw)  # type: ignore[arg-type]
+    assert there.map.to_rows() == here.map.to_rows()
+    assert there.nominal.to_rows() == here.nominal.to_rows()
+    assert sweeps.SWEEP_KW == {}

@@ -1,6 +1,6 @@
 """The design's generated blocks of docs/robust-law.md: the evaluation's sections and the
-search's log, written into the document's generated blocks (``contact_rs._docblocks``, the
-repository's one block grammar), or checked against them (the test command's check).
+search's log, written between ``<!-- design:NAME:begin -->`` and ``<!-- design:NAME:end -->``
+markers, or checked against the document (the test command's check).
 """
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import contact_rs as cr
+from contact_rs import _docblocks
 
-from .. import _docblocks
 from .api import evaluate
 from .constraints import velocity_reference
 from .laws import configurations
@@ -40,14 +40,30 @@ ROOT = next(
 DOC = ROOT / "docs" / "robust-law.md"
 
 
-def write_or_check(doc: Path, sections: dict[str, str], write: bool) -> list[str]:
-    """Each named block of `doc` rewritten with its section (`write`: returns the names that
-    changed) or checked against it (returns the stale blocks' messages, each naming the command
-    that rewrites it); `SystemExit` naming the file and line when a block is missing or broken."""
-    try:
-        return _docblocks.write_or_check(doc, sections, write)
-    except _docblocks.BlockError as e:
-        raise SystemExit(str(e)) from None
+#: The commands that write the design's blocks (their markers name them).
+EVALUATE_COMMAND = ".venv/bin/python -m contact_rs.design evaluate --write"
+SEARCH_COMMAND = ".venv/bin/python -m contact_rs.design search --write"
+
+
+def markers(text: str) -> dict[str, str]:
+    """The generated blocks of `text` written by the design's commands, by name (each body
+    without its final line end)."""
+    mine = (EVALUATE_COMMAND, SEARCH_COMMAND)
+    return {
+        b.name: b.body.removesuffix("\n")
+        for b in _docblocks.parse(text, "robust-law.md")
+        if b.command in mine
+    }
+
+
+def replace_sections(text: str, sections: dict[str, str]) -> str:
+    """`text` with each named block's body replaced (`SystemExit` when its markers are missing)."""
+    for name, body in sections.items():
+        try:
+            text = _docblocks.render(text, name, body, "robust-law.md")
+        except _docblocks.BlockError as e:
+            raise SystemExit(f"docs/robust-law.md has no markers for {name!r} ({e})") from None
+    return text
 
 
 def project_evaluation() -> Evaluation:
@@ -55,7 +71,11 @@ def project_evaluation() -> Evaluation:
     surfaces, the project's map and the held-out map against the rig's 1 kHz bound, the Monte
     Carlo of the evaluation."""
     return evaluate(
-        cr.Scenario.robust("steel"), map=MapSpec(), held_out=MapSpec.held_out(), progress=False
+        cr.Scenario.robust("steel"),
+        map=MapSpec(),
+        held_out=MapSpec.held_out(),
+        bound=("sampled", "causal"),
+        progress=False,
     )
 
 
@@ -70,12 +90,20 @@ def section_tool(ev: Evaluation) -> str:
     z_lo, z_hi = held.points[0].zeta, held.points[-1].zeta
     text += (
         f"\n\nThe held-out map has {len(held.points)} points ({k_lo:.2e}-{k_hi:.2e} N/m, zeta "
-        f"{z_lo:.3f}-{z_hi:.3f}), each between four of the project's map and none on it. The "
+        f"{z_lo:.3f}-{z_hi:.3f}), each amid four points of the project's map and none on it. The "
         f"bound allows a bounce-free contact at {held.allowed} of them; the preset settles without "
         f"a bounce at {held.at_allowed} of those ({100 * (held.share or 0.0):.0f} %), against "
         f"{seen.at_allowed} of {seen.allowed} ({100 * (seen.share or 0.0):.0f} %) on the "
         f"project's map."
     )
+    if "causal" in held.other_bounds and "causal" in seen.other_bounds:
+        hc, sc = held.other_bounds["causal"][0], seen.other_bounds["causal"][0]
+        text += (
+            f" Against the causal bound (the approach's command held until the first sample in "
+            f"contact) it settles without a bounce at {int((held.settled & hc).sum())} of "
+            f"{int(hc.sum())} held-out points ({100 * (held.settled & hc).sum() / max(1, hc.sum()):.0f} %) "
+            f"and at {int((seen.settled & sc).sum())} of {int(sc.sum())} on the project's map."
+        )
     return text
 
 
@@ -104,16 +132,19 @@ def evaluate_document(doc: Path = DOC, write: bool = False, check: bool = False)
     """The evaluation's blocks: printed, written into `doc` (`write`), or checked against it
     (`check`: `SystemExit` naming the stale blocks)."""
     sections = evaluation_sections()
+    text = doc.read_text()
     if check:
-        stale = write_or_check(doc, sections, write=False)
+        have = markers(text)
+        stale = [k for k, v in sections.items() if have.get(k) != v]
         if stale:
-            for message in stale:
-                name = message.split("`")[1]
-                print(f"--- {message}; regenerated:\n{sections[name]}\n")
-            raise SystemExit("\n".join(stale))
+            for k in stale:
+                print(f"--- docs/robust-law.md [{k}] is stale; regenerated:\n{sections[k]}\n")
+            raise SystemExit(
+                f"docs/robust-law.md is stale ({', '.join(stale)}): run python -m contact_rs.design evaluate --write"
+            )
         print("docs/robust-law.md: every table is current")
     elif write:
-        write_or_check(doc, sections, write=True)
+        doc.write_text(replace_sections(text, sections))
         print("docs/robust-law.md: tables written")
     else:
         for k, v in sections.items():
@@ -128,10 +159,10 @@ def search_document(
     c = best.cand
     body = "```\n" + "\n".join(log) + "\n```"
     if write or check:
+        text = doc.read_text()
         if check:
-            stale = write_or_check(doc, {"search": body}, write=False)
-            if stale:
-                raise SystemExit("\n".join(stale))
+            if markers(text).get("search") != body:
+                raise SystemExit("docs/robust-law.md: the search section is stale (search --write)")
             print("docs/robust-law.md: the search section is current")
             preset = cr.Scenario.robust("steel")
             found = tuple(c.controller().values())
@@ -142,4 +173,4 @@ def search_document(
                 )
             print("Laws::robust() is the law the search finds")
         else:
-            write_or_check(doc, {"search": body}, write=True)
+            doc.write_text(replace_sections(text, {"search": body}))
