@@ -9,6 +9,7 @@ import math
 import contact_rs as cr
 import numpy as np
 import pytest
+from contact_rs import bound
 from contact_rs.bound import certificates, classes, model, programs, witnesses
 
 
@@ -239,3 +240,22 @@ def test_the_contact_model_is_the_plants(k: float, zeta: float) -> None:
     assert lobe.sum() >= 3
     x = s.link_length * run.theta[lobe]
     np.testing.assert_allclose(x / c.scale, c.free(t[lobe])[0] / c.scale, atol=1e-8)
+
+
+def test_no_run_stays_on_a_surface_the_bound_certifies_impossible() -> None:
+    """The bound against the plant's truth: at the stiff points where the robust law's samples
+    see no bounce, the bound certifies that no command within the limit avoids one, and the
+    plant's own contact state confirms it: the tip leaves the surface between two samples."""
+    base = cr.Scenario.robust("steel")
+    pts = [
+        p
+        for p in model.map_points(base)
+        if (p.k_e, round(p.zeta, 3)) in {(1e7, 0.027), (10**6.75, 0.071), (10**6.5, 0.115)}
+    ]
+    assert len(pts) == 3
+    m = bound.classify(base, pts, "any", progress=False)
+    assert m.impossible.all()
+    for p in pts:
+        run = cr.simulate(model.at_point(base, p).replace(duration=0.3))
+        assert run.metrics["bounces"] == 0
+        assert run.metrics["truth_bounces"] >= 1

@@ -74,6 +74,7 @@ class Bound:
     approach: Approach  # the map runs' approach: the causal class's held command
     truth: dict[str, np.ndarray] | None = None  # settled, no contact lost (the plant's truth)
     truth_clean: dict[str, np.ndarray] | None = None  # no contact lost, any verdict
+    causal_phases: list[tuple[float, Tier]] | None = None  # (b') over the 1 kHz phases
 
 
 @dataclass
@@ -143,6 +144,9 @@ def compute(progress: bool | None = None) -> Bound:
     def sampled(dt: float, s0: float) -> Callable[[Contact], Problem]:
         return lambda c: horizon_cells_sampled(c, dt, s0)
 
+    def causal(dt: float, s0: float, f: float) -> Callable[[Contact], Problem]:
+        return lambda c: horizon_cells_causal(c, dt, s0, f)
+
     s0 = {dt: s0_of(t_imp, dt) for dt in (1e-3, 5e-4, 2.5e-4)}
     # The runs' sample grids nest (1 kHz within 2 kHz within 4 kHz, the same impact), so a
     # witness at a slower rate is one at the faster.
@@ -184,7 +188,7 @@ def compute(progress: bool | None = None) -> Bound:
     held = min(max(app.force, r1.f_lo), r1.f_hi)
     bc = tier(
         BC,
-        lambda c: horizon_cells_causal(c, 1e-3, s0[1e-3], held),
+        causal(1e-3, s0[1e-3], held),
         cs[1.0],
         (),
         (b1,),
@@ -203,6 +207,18 @@ def compute(progress: bool | None = None) -> Bound:
             specs.append(Spec(f"s0 = {x}", sampled(dt, x), cs[1.0], (const, *inherit), (a1,)))
         scans[dt] = list(zip(phases, tiers(specs, progress=progress)))
         slower = scans[dt]
+    # The causal class over the 1 kHz phases, inside (b) at the same phase.
+    causal_specs = [
+        Spec(
+            f"causal, s0 = {x}",
+            causal(1e-3, x, held),
+            cs[1.0],
+            (),
+            (t,),
+        )
+        for x, t in scans[1e-3]
+    ]
+    causal_scan = [(x, t) for (x, _), t in zip(scans[1e-3], tiers(causal_specs, progress=progress))]
     sc = law_scores(points, progress)
     return Bound(
         points,
@@ -216,6 +232,7 @@ def compute(progress: bool | None = None) -> Bound:
         app,
         sc.truth_ok,
         sc.truth_clean,
+        causal_scan,
     )
 
 
@@ -255,6 +272,22 @@ def grid_text(b: Bound) -> str:
             row.append(mark.rjust(7))
         lines.append(f"  {z:.3f} " + " ".join(row))
     return "\n".join(lines)
+
+
+def phase_row(label: str, s0: float, scan: list[tuple[float, Tier]]) -> list[str]:
+    """One row of the phase table: a class over the phases of its sample period."""
+    counts = [(int(t.feasible.sum()), x) for x, t in scan]
+    best, worst = max(counts), min(counts)
+    every = np.logical_and.reduce([t.feasible for _, t in scan])
+    some = np.logical_or.reduce([t.feasible for _, t in scan])
+    return [
+        label,
+        f"{s0 * 1e3:.3f} ms",
+        f"{best[0]} (s0 = {best[1] * 1e3:.3f} ms)",
+        f"{worst[0]} (s0 = {worst[1] * 1e3:.3f} ms)",
+        f"{int(some.sum())} / {int(every.sum())}",
+        f"{sum(t.count(None) for _, t in scan)}",
+    ]
 
 
 def causal_text(b: Bound) -> str:
@@ -335,22 +368,12 @@ def render(b: Bound) -> str:
     header += [f"{law}: settled without a bounce, at possible / impossible points" for law in ETA]
     header += ["undecided"]
     text = table(header, rows)
-    ph = []
-    for dt, scan in b.phases.items():
-        counts = [(int(t.feasible.sum()), x) for x, t in scan]
-        best, worst = max(counts), min(counts)
-        every = np.logical_and.reduce([t.feasible for _, t in scan])
-        some = np.logical_or.reduce([t.feasible for _, t in scan])
-        ph.append(
-            [
-                f"{1e-3 / dt:g} kHz",
-                f"{s0_of(b.t_impact, dt) * 1e3:.3f} ms",
-                f"{best[0]} (s0 = {best[1] * 1e3:.3f} ms)",
-                f"{worst[0]} (s0 = {worst[1] * 1e3:.3f} ms)",
-                f"{int(some.sum())} / {int(every.sum())}",
-                f"{sum(t.count(None) for _, t in scan)}",
-            ]
-        )
+    ph = [
+        phase_row(f"{1e-3 / dt:g} kHz", s0_of(b.t_impact, dt), scan)
+        for dt, scan in b.phases.items()
+    ]
+    if b.causal_phases is not None:
+        ph.append(phase_row("1 kHz, causal (b')", s0_of(b.t_impact, 1e-3), b.causal_phases))
     text += (
         f"\n\nA constant command keeps the tip on the surface at {b.constant} points (so does every "
         f"class there). The map runs touch the surface at t = {b.t_impact * 1e3:.3f} ms, their first sample in "
