@@ -59,14 +59,14 @@ fn main() {
     let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
     let map = Map::compute(usize::from(nk), usize::from(nz), workers).expect("a valid grid");
     let mut csv = String::from(
-        "feedback,k_e,zeta,b_e,natural_hz,substeps,verdict,bounces,peak_force,oscillation_hz,damping_ratio,settling_time,spectral_radius\n",
+        "feedback,k_e,zeta,b_e,natural_hz,substeps,verdict,bounces,peak_force,oscillation_hz,damping_ratio,settling_time,spectral_radius,truth_bounces,truth_time_out_of_contact\n",
     );
     for c in &map.cells {
         let r = &c.report;
         let natural = (c.k_e / tip_mass()).sqrt() / core::f64::consts::TAU;
         let _ = writeln!(
             csv,
-            "{},{:.6e},{:.6},{:.6e},{natural:.3},{},{},{},{:.6},{},{},{},{}",
+            "{},{:.6e},{:.6},{:.6e},{natural:.3},{},{},{},{:.6},{},{},{},{},{},{}",
             c.feedback.name(),
             c.k_e,
             c.zeta,
@@ -79,6 +79,8 @@ fn main() {
             opt(r.damping_ratio),
             opt(r.settling_time),
             opt(c.spectral_radius),
+            r.truth_bounces.map_or_else(String::new, |b| b.to_string()),
+            opt(r.truth_time_out_of_contact),
         );
     }
     let path = out.join("stability_map.csv");
@@ -89,7 +91,7 @@ fn main() {
 
     for feedback in Feedback::ALL {
         println!(
-            "\n(rows zeta, columns k_e N/m; verdict/bounces, * rho >= 1)\n{}",
+            "\n(rows zeta, columns k_e N/m; S/O/D/F/- the verdict without a bounce, b bounced, t bounced between samples only, * rho >= 1)\n{}",
             map.grid_text(feedback)
         );
     }

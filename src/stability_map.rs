@@ -5,6 +5,13 @@
 //! verdict, bounces) and, as a linear cross-check, by the spectral radius of the discrete
 //! post-contact force loop (`analysis::Loop::Force`).
 //!
+//! The map counts points, not bounces: a point is settled without a bounce, not settled
+//! without a bounce, or bounced ([`Class`]). A run that bounces is an impact oscillator, whose
+//! bounce count and even verdict move with the last bit of `b_e`; whether it bounces at all
+//! does not. Bounces are counted two ways ([`Score`]): as the 1 kHz samples see them, and on
+//! the plant's own contact state between samples, so that no point is won by a bounce that
+//! falls between two samples.
+//!
 //! The plant's RK4 sub-steps are raised per grid point for accuracy ([`substeps_for`]).
 use contact_core::analysis::{self, Loop};
 use contact_core::controller::Feedback;
@@ -32,6 +39,80 @@ pub struct Cell {
     pub report: Report<f64>,
     /// Spectral radius of the discrete force loop (`None`: not computable).
     pub spectral_radius: Option<f64>,
+}
+
+/// Which count of contact losses a map point is judged on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Score {
+    /// [`Report::bounces`]: what the 1 kHz samples see.
+    Samples,
+    /// [`Report::truth_bounces`]: the plant's own crossings out of the surface, located
+    /// between the samples too.
+    Truth,
+}
+
+impl Score {
+    /// Both counts, the samples' first.
+    pub const ALL: [Score; 2] = [Score::Samples, Score::Truth];
+
+    /// The name the tables use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Score::Samples => "samples",
+            Score::Truth => "truth",
+        }
+    }
+
+    /// The bounces of `report` on this count. A simulated report always carries the truth
+    /// count; a report without it is judged on its samples.
+    pub fn bounces(self, report: &Report<f64>) -> u32 {
+        match self {
+            Score::Samples => report.bounces,
+            Score::Truth => report.truth_bounces.unwrap_or(report.bounces),
+        }
+    }
+}
+
+/// What a map point is, on one [`Score`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Class {
+    /// Settled, with no bounce.
+    SettledWithoutBounce,
+    /// No bounce, but not settled (sustained, diverging, a fault, or no contact).
+    NotSettledWithoutBounce,
+    /// At least one bounce, whatever the verdict.
+    Bounced,
+}
+
+impl Cell {
+    /// The point's class on `score`.
+    pub fn class(&self, score: Score) -> Class {
+        if score.bounces(&self.report) > 0 {
+            Class::Bounced
+        } else if self.report.verdict == Verdict::Settled {
+            Class::SettledWithoutBounce
+        } else {
+            Class::NotSettledWithoutBounce
+        }
+    }
+
+    /// Whether the discrete post-contact force loop is unstable (or not computable).
+    pub fn linear_unstable(&self) -> bool {
+        self.spectral_radius.is_none_or(|r| r >= 1.0)
+    }
+
+    /// The grid letter: the verdict's ([`letter`]) without a bounce on either count, `b` for
+    /// a bounce the samples see, `t` for one only the truth sees (the tip left and returned
+    /// between two samples), then `*` where the linear loop is unstable.
+    pub fn grid_letter(&self) -> String {
+        let c = match (self.class(Score::Samples), self.class(Score::Truth)) {
+            (Class::Bounced, _) => 'b',
+            (_, Class::Bounced) => 't',
+            _ => letter(self.report.verdict),
+        };
+        let star = if self.linear_unstable() { "*" } else { "" };
+        format!("{c}{star}")
+    }
 }
 
 /// RK4 sub-steps per tick for a contact of natural frequency `w_n` (rad/s): the default 20,
@@ -149,9 +230,8 @@ impl Map {
         self.cells.iter().filter(move |c| c.feedback == feedback)
     }
 
-    /// The text table of one configuration: rows zeta, columns k_e; each entry the verdict
-    /// letter (S settled, O sustained, D diverging, F fault, - no contact) and the bounces, `*`
-    /// where the linear loop is unstable.
+    /// The text table of one configuration: rows zeta, columns k_e; each entry the point's
+    /// [`Cell::grid_letter`].
     pub fn grid_text(&self, feedback: Feedback) -> String {
         let mut t = format!("{}\n{:>7}", feedback.name(), "zeta");
         for k in &self.k_e {
@@ -161,13 +241,7 @@ impl Map {
         for &z in &self.zeta {
             let _ = write!(t, "{z:>7.3}");
             for c in self.of(feedback).filter(|c| c.zeta == z) {
-                let v = letter(c.report.verdict);
-                let star = if c.spectral_radius.is_none_or(|r| r >= 1.0) {
-                    "*"
-                } else {
-                    ""
-                };
-                let _ = write!(t, " {:>7}", format!("{v}{}{star}", c.report.bounces));
+                let _ = write!(t, " {:>7}", c.grid_letter());
             }
             t.push('\n');
         }
@@ -180,27 +254,57 @@ impl Map {
         format!("```\n{}```\n", grids.join("\n"))
     }
 
-    /// How many points each configuration settles (without a bounce), sustains, diverges, or
-    /// faults (a reading grew beyond its sensor's valid range).
+    /// How many points of `feedback` are of `class` on `score`.
+    pub fn count(&self, feedback: Feedback, score: Score, class: Class) -> usize {
+        self.of(feedback)
+            .filter(|c| c.class(score) == class)
+            .count()
+    }
+
+    /// The points of `feedback` that the samples score settled without a bounce and the
+    /// truth scores bounced: won by a bounce between two samples.
+    pub fn won_between_samples(&self, feedback: Feedback) -> usize {
+        self.of(feedback)
+            .filter(|c| {
+                c.class(Score::Samples) == Class::SettledWithoutBounce
+                    && c.class(Score::Truth) == Class::Bounced
+            })
+            .count()
+    }
+
+    /// The points of each configuration by class, on both counts of bounces, with the
+    /// linear loop's verdict beside them.
     pub fn counts_block(&self) -> String {
         let n = self.k_e.len() * self.zeta.len();
         let mut t = format!(
-            "Out of the {n} points:\n\n| configuration | settled | sustained | diverging | fault | settled without a bounce | linear loop unstable |\n|---|---|---|---|---|---|---|\n"
+            "Out of the {n} points, with bounces counted by the samples and by the plant's truth:\n\n\
+             | configuration | bounces counted by | settled without a bounce | not settled, no bounce | bounced | linear loop unstable |\n\
+             |---|---|---|---|---|---|\n"
         );
         for f in Feedback::ALL {
-            let count = |p: &dyn Fn(&Cell) -> bool| self.of(f).filter(|c| p(c)).count();
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} | {} | {} | **{}** | {} |",
-                f.name(),
-                count(&|c| c.report.verdict == Verdict::Settled),
-                count(&|c| c.report.verdict == Verdict::SustainedOscillation),
-                count(&|c| c.report.verdict == Verdict::Diverging),
-                count(&|c| c.report.verdict == Verdict::Fault),
-                count(&|c| c.report.verdict == Verdict::Settled && c.report.bounces == 0),
-                count(&|c| c.spectral_radius.is_none_or(|r| r >= 1.0)),
-            );
+            let unstable = self.of(f).filter(|c| c.linear_unstable()).count();
+            for score in Score::ALL {
+                let count = |class| self.count(f, score, class);
+                let _ = writeln!(
+                    t,
+                    "| {} | {} | **{}** | {} | {} | {unstable} |",
+                    f.name(),
+                    score.name(),
+                    count(Class::SettledWithoutBounce),
+                    count(Class::NotSettledWithoutBounce),
+                    count(Class::Bounced),
+                );
+            }
         }
+        let won: Vec<String> = Feedback::ALL
+            .map(|f| format!("{} {}", f.name(), self.won_between_samples(f)))
+            .to_vec();
+        let _ = writeln!(
+            t,
+            "\nPoints the samples score settled without a bounce where the tip left the surface \
+             between two samples: {}.",
+            won.join(", ")
+        );
         t
     }
 

@@ -202,3 +202,21 @@ fn eq15_laws_in_parallel_damp_the_hard_contacts() {
         assert!(r.peak_force < 1.12 * 2.9, "{surface:?}: {r:?}");
     }
 }
+
+/// The map's score counts bounces between samples: at 1e7 N/m, zeta 0.5 the samples see the
+/// integral law settle without a bounce, the plant's truth sees the tip leave the surface, and
+/// the map marks the point `t`, bounced on the truth's count.
+#[test]
+fn a_bounce_between_samples_loses_the_point_on_the_truths_count() {
+    use contact_rs::stability_map::{evaluate, Class, Score};
+    let c = evaluate(Feedback::Integral, 1e7, 0.5).unwrap();
+    assert_eq!(c.report.bounces, 0, "{:?}", c.report);
+    assert!(c.report.truth_bounces.unwrap() > 0, "{:?}", c.report);
+    assert_eq!(c.class(Score::Samples), Class::SettledWithoutBounce);
+    assert_eq!(c.class(Score::Truth), Class::Bounced);
+    assert_eq!(c.grid_letter(), "t");
+    // A soft point keeps contact on both counts.
+    let soft = evaluate(Feedback::AccelVelocity, 1e3, 0.5).unwrap();
+    assert_eq!(soft.class(Score::Truth), Class::SettledWithoutBounce);
+    assert_eq!(soft.grid_letter(), "S");
+}

@@ -12,7 +12,8 @@ it); the sixty sweeps run at once, in chunks on the cluster's workers. Each swee
 written with ``SweepResult.to_parquet`` into one Parquet dataset (a directory, one file per
 stiffness; ``pyarrow.parquet.read_table(dir)`` reads it whole), and a figure shows the verdict
 over (k_e, zeta) for each configuration. On the Rust example's grid (``--nk 17 --nz 9``) every
-cell's verdict and bounce count equal the table of docs/reproduction.md (a test checks it).
+cell's verdict and bounce counts (as the samples see them and on the plant's truth between
+samples) give the table of docs/reproduction.md (a test checks it).
 
     python examples/python/stability_map_dask.py                       # a LocalCluster here
     python examples/python/stability_map_dask.py --scheduler tcp://host:8786
@@ -77,7 +78,8 @@ def compute(
     out: pathlib.Path,
 ) -> dict[str, np.ndarray]:
     """Runs the map, writes the Parquet dataset, returns the grid (``k_e``, ``zeta``) and, per
-    configuration, the verdict codes and the bounces, shaped (damping ratio, stiffness)."""
+    configuration, the verdict codes, the bounces the samples see and the plant's own count
+    (``truth_bounces``), shaped (damping ratio, stiffness)."""
     base = cr.Scenario.paper("steel", "integral", duration=duration)
     stiffness, zetas = log_grid(1e3, 1e7, nk), log_grid(0.01, 0.5, nz)
     dataset = out / "stability_map.parquet"
@@ -85,7 +87,11 @@ def compute(
     for old in dataset.glob("*.parquet"):
         old.unlink()
     codes = {fb: np.zeros((nz, nk), dtype=np.uint8) for fb in FEEDBACKS}
-    bounces = {f"{fb}_bounces": np.zeros((nz, nk), dtype=np.uint64) for fb in FEEDBACKS}
+    bounces = {
+        f"{fb}_{count}": np.zeros((nz, nk), dtype=np.uint64)
+        for fb in FEEDBACKS
+        for count in ("bounces", "truth_bounces")
+    }
     # One sweep per stiffness, all at once: the client threads only wait on the cluster.
     with cf.ThreadPoolExecutor(max_workers=16) as client_threads:
         futures = {
@@ -98,7 +104,8 @@ def compute(
             res.to_parquet(dataset / f"k_e_{j:03d}.parquet")
             for i, fb in enumerate(FEEDBACKS):
                 codes[fb][:, j] = res.columns["verdict_code"][i * nz : (i + 1) * nz]
-                bounces[f"{fb}_bounces"][:, j] = res.columns["bounces"][i * nz : (i + 1) * nz]
+                for count in ("bounces", "truth_bounces"):
+                    bounces[f"{fb}_{count}"][:, j] = res.columns[count][i * nz : (i + 1) * nz]
     return {"k_e": np.array(stiffness), "zeta": np.array(zetas), **codes, **bounces}
 
 

@@ -76,7 +76,8 @@ def test_the_dask_benchmark_fills_its_table(tmp_path: pathlib.Path) -> None:
 
 def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib.Path) -> None:
     """On the Rust example's 17 x 9 grid, the Python map (chunked sweeps on an executor) gives
-    the verdict and bounce count of every cell of the table in docs/reproduction.md."""
+    every cell of the table in docs/reproduction.md: the verdict without a bounce, `b` where
+    the samples see a bounce, `t` where only the plant's truth does, `*` kept apart."""
     import concurrent.futures as cf
     import importlib.util
     import re
@@ -96,7 +97,7 @@ def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib
     for part in block.strip().split("\n\n"):
         name, _header, *rows = part.splitlines()
         tables[name] = [
-            [re.match(r"([A-Z-])(\d+)", cell).groups() for cell in row.split()[1:]] for row in rows
+            [re.match(r"([A-Zbt-])\*?$", cell).group(1) for cell in row.split()[1:]] for row in rows
         ]  # type: ignore[union-attr]
     letters = {
         "settled": "S",
@@ -109,8 +110,8 @@ def test_the_python_map_on_the_rust_grid_is_the_documented_map(tmp_path: pathlib
         cells = example.compute(pool, 17, 9, 1.0, 40, tmp_path)
     for fb in example.FEEDBACKS:
         got = [
-            [(letters[cr.VERDICTS[c]], str(b)) for c, b in zip(crow, brow)]
-            for crow, brow in zip(cells[fb], cells[f"{fb}_bounces"])
+            ["b" if b else "t" if t else letters[cr.VERDICTS[c]] for c, b, t in zip(*row)]
+            for row in zip(cells[fb], cells[f"{fb}_bounces"], cells[f"{fb}_truth_bounces"])
         ]
         assert got == tables[fb], fb
 
