@@ -167,3 +167,35 @@ fn the_recorder_table_names_the_benches_of_today() {
     }
     assert_eq!(named.len(), 4, "{named:?}");
 }
+
+#[test]
+fn the_soak_section_states_the_recorders_index_figures_of_today() {
+    use contact_io::recorder::{RecorderOptions, INDEX_HEAP_BYTES_PER_CHUNK};
+    let doc = read("docs/realtime.md");
+    // One chunk a second (the default flush), the index entry's heap bytes each.
+    let options = format!("{:?}", RecorderOptions::new(""));
+    assert!(options.contains("flush_every: 1s"), "{options}");
+    let per_minute_kib = (INDEX_HEAP_BYTES_PER_CHUNK * 60) as f64 / 1024.0;
+    let per_hour_mib = (INDEX_HEAP_BYTES_PER_CHUNK * 3600) as f64 / f64::from(1 << 20);
+    for stated in [
+        format!("{INDEX_HEAP_BYTES_PER_CHUNK} heap bytes (`INDEX_HEAP_BYTES_PER_CHUNK`"),
+        format!("about {per_minute_kib:.0} KiB a minute"),
+        format!("about {per_hour_mib:.1} MiB an hour"),
+    ] {
+        assert!(
+            doc.contains(&stated),
+            "docs/realtime.md does not say {stated:?}"
+        );
+    }
+    // The soak's block subtracts the same figure.
+    let b = block("docs/realtime.md", "soak");
+    let row = format!("summary index (chunks x {INDEX_HEAP_BYTES_PER_CHUNK} B)");
+    assert!(
+        b.contains(&row),
+        "the soak block is not today's soak.py output: {b}"
+    );
+    let verdicts = b
+        .lines()
+        .filter(|l| l.starts_with("- PASS: ") || l.starts_with("- FAIL: "));
+    assert_eq!(verdicts.count(), 5, "{b}");
+}
