@@ -244,10 +244,24 @@ impl<T: Float + Default> Controller<T> {
         match self.machine.update(m.force, f_d) {
             None => {
                 let mode = self.machine.mode();
-                self.run(m, f_d, mode, None)
+                // The loop-gain estimate's window runs on the common tick; the one tick that
+                // ends it rescales G_f and goes out of line, so the common tick keeps no
+                // bumpless code.
+                if self.gain_ticks > 0 && mode != Mode::Free && self.estimate_gain(m) {
+                    return self.rescaled(m, f_d, mode);
+                }
+                self.run(m, f_d, mode, None, false)
             }
             Some((from, cause)) => self.switched(m, f_d, from, cause),
         }
+    }
+
+    /// The tick on which the loop-gain estimate ends: G_f takes its new factor bumplessly.
+    /// Out of line: once per contact.
+    #[cold]
+    #[inline(never)]
+    fn rescaled(&mut self, m: &Measurement<T>, f_d: T, mode: Mode) -> Output<T> {
+        self.run(m, f_d, mode, None, true)
     }
 
     /// Every reading (and `f_d`) within its range. The ranges are finite, so NaN and infinity
@@ -319,11 +333,17 @@ impl<T: Float + Default> Controller<T> {
             to: mode,
             cause,
         };
-        self.run(m, f_d, mode, Some(event))
+        // The estimate's window counts this tick too (the first in contact starts it); G_f is
+        // re-initialised on a switch anyway.
+        if self.gain_ticks > 0 && mode != Mode::Free {
+            self.estimate_gain(m);
+        }
+        self.run(m, f_d, mode, Some(event), true)
     }
 
     /// The laws, switches and limits of one tick in `mode` (after the mode machine). Inlined
-    /// into both callers, so the common no-event tick compiles without the bumpless code.
+    /// into every caller, so the common tick (`switched` false) compiles without the bumpless
+    /// code.
     #[inline(always)]
     fn run(
         &mut self,
@@ -331,6 +351,7 @@ impl<T: Float + Default> Controller<T> {
         f_d: T,
         mode: Mode,
         event: Option<ModeEvent>,
+        switched: bool,
     ) -> Output<T> {
         let sw = Switches::for_mode(mode == Mode::Free, self.feedback);
         let entered_free = event.is_some() && mode == Mode::Free;
@@ -338,9 +359,6 @@ impl<T: Float + Default> Controller<T> {
             self.reconnect_feedback();
         }
         let theta_ref = self.advance_reference(sw, entered_free, m.position);
-        // The loop-gain estimate may rescale G_f on this tick, before its error is formed.
-        let estimated = sw.k1 && self.gain_ticks > 0 && self.estimate_gain(m);
-        let switched = event.is_some() || estimated;
         let input = self.errors(sw, m, f_d, theta_ref);
         let (u_v, u_a, u_fb) = if sw.k3 {
             feedback_terms(
