@@ -17,6 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import Scenario
+from .._map import MapPoint as MapPoint
+from .._map import at_point as at_point
+from .._map import map_points as grid
+from .._map import substeps_for as substeps_for
 from .errors import argument_error
 
 
@@ -159,50 +163,13 @@ def undamped_speed_limit(rig: Rig, k: float) -> float:
 # The stability map's points (as examples/stability_map.rs builds them).
 
 
-def substeps_for(w_n: float, dt: float) -> int:
-    """The plant's sub-steps per control period for a contact of natural frequency ``w_n``
-    (rad/s): doubled from 20 until a sub-step is at most a tenth of a radian."""
-    n = 20
-    while w_n * dt / n > 0.1:
-        n *= 2
-    return n
-
-
-@dataclass(frozen=True)
-class MapPoint:
-    """One point of the stability map: the surface's stiffness ``k_e`` (N/m), its damping
-    ratio ``zeta`` on the rig's tip mass, the damping ``b_e = 2 zeta sqrt(k_e m)`` (N s/m), and
-    the sub-steps the plant integrates it with."""
-
-    k_e: float
-    zeta: float
-    b_e: float
-    substeps: int
-
-
 def map_points(base: Scenario, nk: int = 17, nz: int = 9) -> list[MapPoint]:
     """The map's grid on ``base``'s rig: ``nk`` stiffnesses from 1e3 to 1e7 N/m by ``nz``
     damping ratios from 0.01 to 0.5, both geometric, the damping ratio the slow index."""
     for name, n in (("nk", nk), ("nz", nz)):
         if not isinstance(n, int) or isinstance(n, bool) or n < 2:
             raise argument_error(name, n, f"{name} must be an integer of at least 2, got {n!r}")
-    m = base.inertia / base.link_length**2
-    out = []
-    for z in np.geomspace(0.01, 0.5, nz):
-        for k in np.geomspace(1e3, 1e7, nk):
-            w_n = math.sqrt(k / m)
-            out.append(
-                MapPoint(
-                    float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)
-                )
-            )
-    return out
-
-
-def at_point(s: Scenario, p: MapPoint) -> Scenario:
-    """``s`` in contact with the map point's environment, sub-steps raised for its stiffness."""
-    m = s.inertia / s.link_length**2
-    return s.replace(k_e=p.k_e, b_e=p.b_e, substeps=substeps_for(math.sqrt(p.k_e / m), s.dt))
+    return grid(base, nk, nz)
 
 
 def contacts(points: list[MapPoint], rig: Rig) -> list[Contact]:

@@ -17,28 +17,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from concurrent.futures import Executor
 from pathlib import Path
 
+from ..cli import at_least
 from .document import DOC, ROOT, evaluate_document, search_document
 from .montecarlo import SEED
 from .sweeps import using
-
-
-def at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: an integer of at least ``low`` (argparse names the flag and exits 2)."""
-
-    def parse(v: str) -> int:
-        try:
-            n = int(v)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{v!r} is not an integer") from None
-        if n < low:
-            raise argparse.ArgumentTypeError(f"{v} is less than {low}")
-        return n
-
-    return parse
 
 
 def parser() -> argparse.ArgumentParser:

@@ -17,55 +17,11 @@ import numpy.typing as npt
 
 import contact_rs as cr
 
+from .._map import MapPoint as MapPoint
+from .._map import at_point as at_point
+from .._map import map_points as map_points
+from .._map import substeps_for as substeps_for
 from .sweeps import Grid, run_sweep
-
-
-def substeps_for(w_n: float, dt: float) -> int:
-    """Plant sub-steps per control period for a contact mode of `w_n` rad/s: at least 20, and
-    doubled until one sub-step spans at most 0.1 rad of the mode."""
-    n = 20
-    while w_n * dt / n > 0.1:
-        n *= 2
-    return n
-
-
-@dataclass(frozen=True)
-class MapPoint:
-    """One surface of the map: stiffness `k_e` (N/m), damping ratio `zeta` with the rig's tip
-    mass, its damping `b_e` (N s/m), and the plant sub-steps its contact mode needs."""
-
-    k_e: float
-    zeta: float
-    b_e: float
-    substeps: int
-
-
-def map_points(
-    base: cr.Scenario,
-    nk: int = 17,
-    nz: int = 9,
-    k_range: tuple[float, float] = (1e3, 1e7),
-    zeta_range: tuple[float, float] = (0.01, 0.5),
-) -> list[MapPoint]:
-    """The map for the rig of `base`: `nk` stiffnesses log-spaced over `k_range` (N/m) times
-    `nz` damping ratios log-spaced over `zeta_range`, stiffness fastest."""
-    m = base.inertia / base.link_length**2
-    out = []
-    for z in np.geomspace(*zeta_range, nz):
-        for k in np.geomspace(*k_range, nk):
-            w_n = math.sqrt(k / m)
-            out.append(
-                MapPoint(
-                    float(k), float(z), float(2 * z * math.sqrt(k * m)), substeps_for(w_n, base.dt)
-                )
-            )
-    return out
-
-
-def at_point(s: cr.Scenario, p: MapPoint) -> cr.Scenario:
-    """`s` in contact with the map point's environment, sub-steps raised for its stiffness."""
-    m = s.inertia / s.link_length**2
-    return s.replace(k_e=p.k_e, b_e=p.b_e, substeps=substeps_for(math.sqrt(p.k_e / m), s.dt))
 
 
 def post_contact_view(s: cr.Scenario) -> cr.Scenario:
