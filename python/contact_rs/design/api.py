@@ -145,6 +145,18 @@ def spec_of(surfaces: Surfaces, rig: cr.Scenario | None = None) -> Spec:
     return spec
 
 
+def _checked_spec(surfaces: Surfaces, rig: cr.Scenario) -> Spec:
+    """:func:`spec_of` with every surface's scenario on `rig` validated, an invalid one
+    refused as the argument `surfaces`."""
+    spec = spec_of(surfaces, rig)
+    for name in spec.names:
+        try:
+            spec.on(rig, name).validate()
+        except cr.ConfigError as e:
+            raise _bad(type(e), "surfaces", surfaces, f"{name!r}: {e}") from e
+    return spec
+
+
 def _points(m: Map, rig: cr.Scenario, argument: str) -> list[MapPoint]:
     if m is None:
         return MapSpec().points(rig)
@@ -255,12 +267,7 @@ def evaluate(
     given; `progress` shows tqdm bars on stderr (only on a terminal). Errors are
     ``ValueError`` subclasses naming the argument."""
     law = _check_rig(law, "law")
-    spec = spec_of(surfaces, law)
-    for name in spec.names:
-        try:
-            spec.on(law, name).validate()
-        except cr.ConfigError as e:
-            raise _bad(type(e), "surfaces", surfaces, f"{name!r}: {e}") from e
+    spec = _checked_spec(surfaces, law)
     points = _points(map, law, "map")
     held = None if held_out is None else _points(held_out, law, "held_out")
     if isinstance(draws, bool) or not isinstance(draws, int) or draws < 0:
@@ -311,12 +318,7 @@ def design(
     Carlo draws per surface and the `held_out` map. The same `seed` gives the same law.
     `verbose` prints the search's log as it goes (``Design.log`` keeps it)."""
     rig = _check_rig(rig, "rig")
-    spec = spec_of(surfaces, rig)
-    for name in spec.names:
-        try:
-            spec.on(rig, name).validate()
-        except cr.ConfigError as e:
-            raise _bad(type(e), "surfaces", surfaces, f"{name!r}: {e}") from e
+    spec = _checked_spec(surfaces, rig)
     points = _points(map, rig, "map")
     if held_out is not None:
         _points(held_out, rig, "held_out")
