@@ -1,5 +1,5 @@
 //! The robust law (docs/robust-law.md): `Laws::robust()` and `scenario::robust`, pinned at the
-//! headline numbers that `scripts/design_search.py evaluate` writes into the document.
+//! headline numbers that `python -m contact_rs.design evaluate` writes into the document.
 
 use contact_core::analysis::{self, Loop};
 use contact_core::controller::{ControllerConfig, Feedback, Laws, Mode};
@@ -9,9 +9,11 @@ use contact_core::plant::Environment;
 use contact_core::scenario::{paper, robust, tip_mass, Surface, F_D};
 use contact_core::sim::{SimConfig, Simulation};
 
-/// Bounce-free settled points of the 153-point stability map under the robust law
-/// (docs/robust-law.md, "The stability map"; eq. (24): 51).
+/// Bounce-free settled points of the 153-point stability map under the robust law, the bounces
+/// the 1 kHz samples see (docs/robust-law.md, "The stability map"; eq. (24): 51).
 const MAP_SETTLED_WITHOUT_BOUNCE: usize = 115;
+/// The same on the plant's own count (the truth: no contact lost between samples either).
+const MAP_SETTLED_WITHOUT_BOUNCE_TRUTH: usize = 94;
 
 /// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
 fn substeps_for(w_n: f64, dt: f64) -> u32 {
@@ -52,6 +54,14 @@ fn post_contact(cfg: &SimConfig<f64>) -> SimConfig<f64> {
     let mut post = *cfg;
     post.controller = cfg.controller.post_contact();
     post
+}
+
+/// The transition's force loop where the loop-gain estimate saw the tip stop (G_f times the
+/// stopped gain).
+fn stopped(cfg: &SimConfig<f64>) -> SimConfig<f64> {
+    let mut c = *cfg;
+    c.controller = cfg.controller.stopped();
+    c
 }
 
 #[test]
@@ -148,21 +158,25 @@ fn paper_surfaces_settle_without_a_bounce() {
 #[test]
 fn the_stability_map_headline() {
     let (ks, zs) = (log_grid(1e3, 1e7, 17), log_grid(0.01, 0.5, 9));
-    let mut settled_without_bounce = 0;
+    let (mut settled_without_bounce, mut on_the_truth) = (0, 0);
     for &z in &zs {
         for &k in &ks {
             let cfg = at_point(k, z);
             let r = run(&cfg);
             if r.verdict == Verdict::Settled && r.bounces == 0 {
                 settled_without_bounce += 1;
+                on_the_truth += usize::from(r.truth_bounces == Some(0));
             }
             let (stable, radius) = force_loop_stable(&cfg);
             assert!(stable, "k_e {k:.3e}, zeta {z:.3}: {radius}");
+            let (stable, radius) = force_loop_stable(&stopped(&cfg));
+            assert!(stable, "k_e {k:.3e}, zeta {z:.3}: stopped {radius}");
             let (stable, radius) = force_loop_stable(&post_contact(&cfg));
             assert!(stable, "k_e {k:.3e}, zeta {z:.3}: post-contact {radius}");
         }
     }
     assert_eq!(settled_without_bounce, MAP_SETTLED_WITHOUT_BOUNCE);
+    assert_eq!(on_the_truth, MAP_SETTLED_WITHOUT_BOUNCE_TRUTH);
 }
 
 #[test]

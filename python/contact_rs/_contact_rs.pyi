@@ -195,6 +195,8 @@ class Scenario:
     """Nominal force-loop gain k_s k_amp / l of the estimate (0: none). Unit: sensed units per command unit. Range: >= 0."""
     loop_momentum: float
     """Nominal tip momentum per tachometer unit k_s m l / k_t of the estimate. Unit: sensed units s per tachometer unit. Range: finite."""
+    stopped_gain: float
+    """Factor on G_f in the transition after the gain estimate's window where the tip stopped within it (1: none). Range: > 0."""
     sensor_range_position: float
     """Largest valid |position| reading; beyond it the controller faults. Unit: rad. Range: > 0."""
     sensor_range_velocity: float

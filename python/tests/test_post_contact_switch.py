@@ -18,8 +18,8 @@ SPREAD = 0.3
 FIELDS = ("inertia", "amplifier_gain", "force_gain", "tachometer_gain", "accelerometer_gain")
 NOISE = {"force": 0.02, "velocity": 0.005, "acceleration": 0.1}
 DWELL = 0.002
-# The law that showed the early switches: the robust laws with a 2 ms dwell, no impact push and
-# no least time.
+# The law that showed the early switches: the robust laws of the time with a 2 ms dwell, no
+# impact push, no loop-gain estimate and no least time.
 EARLIER = {
     "g_f": ((108.25214511950172,), (1.0, 0.0)),
     "g_a": ((16739.577974487078,), (1.0, 209.65258771803147)),
@@ -30,6 +30,7 @@ EARLIER = {
     "command_min": -20.0,
     "command_max": 20.0,
     "impact_duration": 0.0,
+    "gain_window": 0.0,
     "settle_min_time": 0.0,
 }
 # What the spike leaves in the force after a switch taken on it: the force falls 2 N and more

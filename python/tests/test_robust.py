@@ -38,6 +38,10 @@ CONTROLLER = (
     "impact_gain",
     "impact_threshold",
     "impact_release",
+    "gain_window",
+    "loop_gain",
+    "loop_momentum",
+    "stopped_gain",
     "command_min",
     "command_max",
 )
@@ -49,6 +53,7 @@ EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 38
 MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 21
 EQ24_MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 13
 MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
+MC_STEEL_MEETING_EVERY_LIMIT = 200
 
 
 def test_one_controller_on_every_surface() -> None:
@@ -119,6 +124,10 @@ def test_the_monte_carlo_headline_on_steel() -> None:
     figs = [montecarlo.draw_figures_of_merit(d) for d in draws]
     ok = sum(f.verdict["steel"] == "settled" and f.bounces["steel"] == 0 for f in figs)
     assert ok == MC_STEEL_SETTLED_WITHOUT_BOUNCE
+    # On the plant's own count too, and every limit in as many draws as the document says.
+    assert sum(f.bounce_free("steel") for f in figs) == MC_STEEL_SETTLED_WITHOUT_BOUNCE
+    ref = constraints.velocity_reference()
+    assert sum(f.meets("steel", ref) for f in figs) == MC_STEEL_MEETING_EVERY_LIMIT
 
 
 def test_the_map_headline_and_stable_linear_loops() -> None:
@@ -202,11 +211,14 @@ def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map() -> 
     assert ranked == [timely, with_margin, better_map, robust, fragile, infeasible, unstable]
     # A bounce-free draw more on the worst surface outranks any timing.
     assert search.Scored.key(scored(0.0, (24, 24, 24), 40)) > search.Scored.key(timely)
-    # The timing counts every surface's draws together: more draws in time on steel outrank one
-    # more on the sponge.
-    sponge = scored(0.0, (24, 24, 24), 50, timely=(2, 10, 10))
-    steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 12))
+    # The timing is the least count over the hard surfaces: the sponge's count does not rank,
+    # and a draw more on the worse of cardboard and steel outranks many on the better.
+    sponge = scored(0.0, (24, 24, 24), 50, timely=(20, 10, 10))
+    steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 11))
     assert search.Scored.key(steel) > search.Scored.key(sponge)
+    both = scored(0.0, (24, 24, 24), 50, timely=(0, 11, 11))
+    one = scored(0.0, (24, 24, 24), 50, timely=(0, 10, 24))
+    assert search.Scored.key(both) > search.Scored.key(one)
 
 
 def test_a_draw_meets_every_limit_only_in_time() -> None:
@@ -253,3 +265,46 @@ def test_a_bounce_costs_more_the_longer_the_tip_is_off() -> None:
     f.time_out["steel"] = 0.004
     assert 1.0 < short < f.violation(ref)
     assert f.slack(ref) == -1.0
+
+
+def test_the_stopped_gain_speeds_the_hard_surfaces_and_leaves_the_sponge() -> None:
+    # The transition's G_f takes the stopped gain only where the estimate's window saw the tip
+    # stop: not on the sponge, which is still yielding 20 ms after contact (its run is the same
+    # bit for bit without it), and on cardboard and steel, which switch sooner with it.
+    s = cr.Scenario.robust("steel")
+    assert s.gain_window > 0 and s.stopped_gain > 1.0
+    for env in SURFACES:
+        with_gain = cr.simulate(cr.Scenario.robust(env))
+        without = cr.simulate(cr.Scenario.robust(env, stopped_gain=1.0))
+        if env == "sponge":
+            assert with_gain.force.tobytes() == without.force.tobytes()
+        else:
+            assert constraints.post_time(with_gain) < constraints.post_time(without) - 0.01, env
+
+
+def test_the_estimate_nominals_are_the_presets() -> None:
+    s = cr.Scenario.robust("steel")
+    assert candidates.estimate_nominals(s) == {
+        "loop_gain": s.loop_gain,
+        "loop_momentum": s.loop_momentum,
+    }
+    assert s.loop_gain == pytest.approx(15.0 / 48.0)
+
+
+def test_the_linear_loops_include_the_stopped_gain() -> None:
+    s = cr.Scenario.robust("steel")
+    views = stability_map.views(s)
+    assert views[1].g_f[0][0] == pytest.approx(s.g_f[0][0] * s.stopped_gain)
+    assert stability_map.stopped_view(s.replace(gain_window=0.0)) == s.replace(gain_window=0.0)
+    assert stability_map.worst_radius(s) < 1.0
+
+
+def test_a_bounce_between_samples_counts_in_the_monte_carlo() -> None:
+    ref = constraints.velocity_reference()
+    s = cr.Scenario.robust("steel")
+    f = constraints.evaluate_constraints(s, sweeps.one(s))[0]
+    assert f.bounce_free("steel") and f.meets("steel", ref)
+    f.truth["steel"] = 1
+    assert f.bounces["steel"] == 0 and f.lost("steel") == 1
+    assert not f.bounce_free("steel") and not f.meets("steel", ref)
+    assert f.violation(ref) >= 1.0

@@ -206,8 +206,8 @@ pub type SavedState = (
     ContactState,
 );
 /// The saved state of the contact: ticks since contact, the impact phase's peak force and push,
-/// the loop-gain estimate's sums and factor.
-type ContactState = (u32, f64, f64, f64, f64, f64);
+/// the loop-gain estimate's sums and factor, and G_f's factor in the transition.
+type ContactState = (u32, f64, f64, f64, f64, f64, f64);
 
 pub fn save(s: &ControllerState<f64>) -> SavedState {
     (
@@ -234,6 +234,7 @@ pub fn save(s: &ControllerState<f64>) -> SavedState {
             s.gain[0],
             s.gain[1],
             s.gain[2],
+            s.gain[3],
         ),
     )
 }
@@ -249,7 +250,7 @@ pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>>
         last_u_f,
         tick,
         fault,
-        (contact, impact_force, push, sum_f, sum_u, scale),
+        (contact, impact_force, push, sum_f, sum_u, scale, transition),
     ) = saved;
     let mut l = [[0.0; 3]; 4];
     if laws.len() != 12 {
@@ -275,7 +276,7 @@ pub fn load(py: Python<'_>, saved: SavedState) -> PyResult<ControllerState<f64>>
         contact,
         impact_force,
         push,
-        gain: [sum_f, sum_u, scale],
+        gain: [sum_f, sum_u, scale, transition],
         laws: l,
         theta_ref,
         last_command,

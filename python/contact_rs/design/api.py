@@ -22,7 +22,7 @@ import contact_rs as cr
 
 from ..exceptions import FieldTypeError, NotPositiveError, OutOfRangeError, UnknownNameError
 from . import _bound
-from .candidates import ANCHOR, Candidate
+from .candidates import ANCHOR, Candidate, estimate_nominals
 from .constraints import (
     COMMAND_LIMIT,
     HARD_SURFACES,
@@ -356,7 +356,7 @@ def design(
             )
         finally:
             bar.close()
-    law = rig.replace(**best.cand.controller())
+    law = rig.replace(**estimate_nominals(rig), **best.cand.controller())
     ev = None
     if evaluate_law:
         ev = evaluate(

@@ -1,6 +1,7 @@
 """The law families of the search (docs/robust-law.md, "The structure and the law families"):
 a :class:`Candidate` is one controller inside Fig. 2 (G_f, G_a, G_v of at most second order,
-the post-contact factor and the switch criterion), and the product designs of the search's
+the post-contact factor, the switch criterion, and the loop-gain estimate with its factor on a
+surface that stopped the tip), and the product designs of the search's
 stages are built here: random ones (:func:`random_axes`), perturbations around a candidate
 (:func:`around`) and grids of scaled gains (:func:`scaled_grid`), with :func:`grid_of` turning
 them into ``sweep`` grids and :func:`candidates_of` into candidates in the grid's row order.
@@ -22,6 +23,16 @@ Axes = dict[str, list[Any]]
 # dwell.
 DWELLS = (0.0, 0.002, 0.005, 0.01, 0.02)
 BANDS = (0.05, 0.065, 0.08)
+# The refinements' bands: narrower too, so that the slow post-contact loop takes over nearer f_d
+# (where a fast transition reaches the band in time).
+FINE_BANDS = (0.03, 0.035, 0.04, 0.05)
+# The loop-gain estimate's window, s (0: none): 20 ms after contact, long enough that the
+# momentum balance's correction (the tip's lost approach speed) stays a small part of the
+# impulse, short enough to leave the force loop most of the 100 ms to post-contact.
+GAIN_WINDOW = 0.02
+# The factors on the transition's G_f where the window saw the tip stop (1: none) of the grid
+# stage.
+STOPPED_GAINS = (1.0, 1.5, 2.0)
 
 
 def tf(num: list[float], den: list[float]) -> TF:
@@ -47,6 +58,8 @@ class Candidate:
     post_contact_gain: float
     settle_dwell: float = 0.02  # s in the settle band before the switch to post-contact
     settle_band: float = 0.05  # the band, a fraction of f_d
+    gain_window: float = 0.0  # s of the loop-gain estimate after contact (0: none)
+    stopped_gain: float = 1.0  # G_f's factor in the transition where the window saw the tip stop
 
     def g_f(self) -> TF:
         """G_f as a Scenario field."""
@@ -82,7 +95,19 @@ class Candidate:
             "post_contact_gain": self.post_contact_gain,
             "settle_dwell": self.settle_dwell,
             "settle_band": self.settle_band,
+            "gain_window": self.gain_window,
+            "stopped_gain": self.stopped_gain,
         }
+
+
+def estimate_nominals(rig: Any) -> dict[str, float]:
+    """The loop-gain estimate's nominal values for `rig` (a Scenario): the force-loop gain
+    `k_s k_amp / l` (`loop_gain`) and the tip's momentum per tachometer unit `k_s m l / k_t`
+    with `m = J / l^2` (`loop_momentum`), as the robust preset holds them for the paper's rig."""
+    return {
+        "loop_gain": rig.force_gain * rig.amplifier_gain / rig.link_length,
+        "loop_momentum": rig.force_gain * rig.inertia / (rig.link_length * rig.tachometer_gain),
+    }
 
 
 #: The nominal optimum of the earlier search (constraints on the nominal rig only, 10 ms dwell).
@@ -181,6 +206,8 @@ def random_axes(rng: np.random.Generator, n_f: int, n_a: int, n_v: int, n_p: int
         "post_contact_gain": [log_uniform(rng, 0.02, 0.5) for _ in range(n_p)],
         "settle_dwell": list(DWELLS[1:4]),
         "settle_band": list(BANDS[:2]),
+        "gain_window": [0.0],
+        "stopped_gain": [1.0],
     }
 
 
@@ -193,7 +220,11 @@ def candidates_of(axes: Axes) -> list[Candidate]:
                 for pg in axes["post_contact_gain"]:
                     for dwell in axes["settle_dwell"]:
                         for band in axes["settle_band"]:
-                            out.append(Candidate(*f, *a, *v, pg, dwell, band))  # type: ignore[call-arg]
+                            for w in axes["gain_window"]:
+                                for sg in axes["stopped_gain"]:
+                                    out.append(
+                                        Candidate(*f, *a, *v, pg, dwell, band, w, sg)  # type: ignore[call-arg]
+                                    )
     return out
 
 
@@ -214,12 +245,15 @@ def grid_of(axes: Axes) -> Axes:
         "post_contact_gain": list(axes["post_contact_gain"]),
         "settle_dwell": list(axes["settle_dwell"]),
         "settle_band": list(axes["settle_band"]),
+        "gain_window": list(axes["gain_window"]),
+        "stopped_gain": list(axes["stopped_gain"]),
     }
 
 
 def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> Axes:
     """A product design of log-normal perturbations of `c` in its own families (the first
-    value of each axis is `c` itself), with every switch criterion."""
+    value of each axis is `c` itself), with every dwell and band (the narrower bands where the
+    loop-gain estimate is on, its stopped gain then perturbed too)."""
 
     def jitter(x: float) -> float:
         return x * float(np.exp(rng.normal(0.0, sigma))) if x > 0 else 0.0
@@ -247,14 +281,17 @@ def around(rng: np.random.Generator, c: Candidate, n: int, sigma: float) -> Axes
         "post_contact_gain": [c.post_contact_gain]
         + [min(1.0, jitter(c.post_contact_gain)) for _ in range(max(1, n // 2))],
         "settle_dwell": list(DWELLS),
-        "settle_band": list(BANDS),
+        "settle_band": list(FINE_BANDS if c.gain_window > 0 else BANDS),
+        "gain_window": [c.gain_window],
+        "stopped_gain": [c.stopped_gain] + ([jitter(c.stopped_gain)] if c.gain_window > 0 else []),
     }
 
 
 def scaled_grid(c: Candidate) -> Axes:
     """A grid around `c` in its own families: the gains and corners of its laws scaled by
     fixed factors (more acceleration damping from a lower corner, less velocity damping, a
-    faster force law with a slower post-contact one), with every switch criterion."""
+    faster force law with a slower post-contact one), with the switch criteria of a few dwells
+    and the narrower bands, and the loop-gain estimate on with each of `STOPPED_GAINS`."""
     return {
         "g_f": [(c.k_f * x, c.z_f, c.p_f) for x in (1.0, 1.15, 1.3)],
         "g_a": [
@@ -264,6 +301,8 @@ def scaled_grid(c: Candidate) -> Axes:
         ],
         "g_v": [(c.k_v * x, c.w_v, c.w_hv) for x in (0.6, 0.8, 1.0)],
         "post_contact_gain": [c.post_contact_gain * x for x in (0.75, 0.87, 1.0)],
-        "settle_dwell": list(DWELLS),
-        "settle_band": list(BANDS),
+        "settle_dwell": list(DWELLS[1:4]),
+        "settle_band": list(FINE_BANDS),
+        "gain_window": [GAIN_WINDOW],
+        "stopped_gain": list(STOPPED_GAINS),
     }

@@ -142,6 +142,8 @@ class FiguresOfMerit:
 
     settle: dict[str, float] = field(default_factory=dict)
     bounces: dict[str, int] = field(default_factory=dict)
+    # the plant's own count of contacts lost, between samples too (at least `bounces`)
+    truth: dict[str, int] = field(default_factory=dict)
     time_out: dict[str, float] = field(default_factory=dict)  # s out of contact after first contact
     grip: dict[str, float] = field(default_factory=dict)  # least force after the impact peak / f_d
     verdict: dict[str, str] = field(default_factory=dict)
@@ -156,11 +158,11 @@ class FiguresOfMerit:
         out = []
         for e in self.spec.names:
             if (
-                self.bounces[e]
+                self.lost(e)
                 or self.verdict[e] != "settled"
                 or self.settle[e] > self.spec.settle_max
             ):
-                out.append(f"{e} settle {self.settle[e]:.3f} s, {self.bounces[e]} bounces")
+                out.append(f"{e} settle {self.settle[e]:.3f} s, {self.lost(e)} bounces")
             if self.post[e] > self.spec.post_max:
                 out.append(f"{e} post {self.post[e]:.3f} s")
         for e in self.spec.hard_surfaces:
@@ -179,12 +181,23 @@ class FiguresOfMerit:
         st = m["settling_time"]
         self.settle[env] = st if st is not None else math.inf
         self.bounces[env] = int(m["bounces"])
+        truth = m.get("truth_bounces")
+        self.truth[env] = self.bounces[env] if truth is None else int(truth)
         self.time_out[env] = float(m["time_out_of_contact"])
         self.grip[env] = grip(run)
         self.verdict[env] = m["verdict"]
         self.post[env] = post_time(run)
         self.osc[env] = osc_rms(run)
         self.command = max(self.command, peak_command(run))
+
+    def lost(self, env: str) -> int:
+        """The bounces on `env`: the plant's own count (between samples too) where the run
+        reports it, else the samples'."""
+        return max(self.bounces[env], self.truth.get(env, 0))
+
+    def bounce_free(self, env: str) -> bool:
+        """Settled on `env` without a bounce, the samples' and the plant's own count."""
+        return self.verdict[env] == "settled" and self.lost(env) == 0
 
     def slack(self, ref: FiguresOfMerit) -> float:
         """The least relative margin to a limit (negative when one is missed; -1 per bounce or
@@ -196,7 +209,7 @@ class FiguresOfMerit:
                 1.0 - self.settle[e] / self.spec.settle_max,
                 1.0 - self.post[e] / self.spec.post_max,
             ]
-            m.append(-float(self.bounces[e] + (self.verdict[e] != "settled")) or self.grip[e])
+            m.append(-float(self.lost(e) + (self.verdict[e] != "settled")) or self.grip[e])
         m += [
             1.0 - self.osc[e] / (self.spec.osc_ratio * ref.osc[e]) for e in self.spec.hard_surfaces
         ]
@@ -215,9 +228,9 @@ class FiguresOfMerit:
 
     def meets(self, env: str, ref: FiguresOfMerit) -> bool:
         """Whether the run on `env` meets every limit one surface is judged on: settled without
-        a bounce within the settle limit, post-contact within the post limit, and, where they apply, the
-        oscillation and pulse limits."""
-        ok = self.verdict[env] == "settled" and self.bounces[env] == 0
+        a bounce (on the plant's own count too) within the settle limit, post-contact within the
+        post limit, and, where they apply, the oscillation and pulse limits."""
+        ok = self.bounce_free(env)
         ok = (
             ok and self.settle[env] <= self.spec.settle_max and self.post[env] <= self.spec.post_max
         )
@@ -234,7 +247,7 @@ class FiguresOfMerit:
             v += max(0.0, self.settle[e] / self.spec.settle_max - 1.0)
             # A bounce costs 1, and more the longer the tip is off the surface, so the search
             # sees a shorter bounce as progress.
-            v += self.bounces[e] + self.time_out[e] / BOUNCE_SCALE + (self.verdict[e] != "settled")
+            v += self.lost(e) + self.time_out[e] / BOUNCE_SCALE + (self.verdict[e] != "settled")
             v += max(0.0, self.post[e] / self.spec.post_max - 1.0)
         for e in self.spec.hard_surfaces:
             v += max(0.0, self.osc[e] / (self.spec.osc_ratio * ref.osc[e]) - 1.0)
@@ -291,6 +304,7 @@ CONTROLLER = (
     "gain_window",
     "loop_gain",
     "loop_momentum",
+    "stopped_gain",
 )
 
 

@@ -136,27 +136,32 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
 
 
 def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns]:
-    """The Monte Carlo table, the bounce-free counts with noise on, and the noisy draws with
-    their figures (for the timing section)."""
+    """The Monte Carlo table (the bounces counted on the samples and on the plant's truth), the
+    bounce-free counts on the truth with noise on, and the noisy draws with their figures (for
+    the timing section)."""
     rows = []
     counts: dict[str, int] = {}
     runs: MCRuns = {}
     for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
         rigs = mc_draws(env, SEED + n, noise)
         figs = [draw_figures_of_merit(s) for s in rigs]
-        ok = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
+        sampled = [f.verdict[env] == "settled" and f.bounces[env] == 0 for f in figs]
+        ok = [f.bounce_free(env) for f in figs]
         fast = [f.settle[env] <= SETTLE_MAX for f in figs]
         post = np.array([f.post[env] for f in figs])
         settle = np.array([f.settle[env] for f in figs])
         bounces = np.array([f.bounces[env] for f in figs])
+        lost = np.array([f.lost(env) for f in figs])
         cells = [
             env if noise else f"{env}, no noise",
+            f"{sum(sampled)}/{len(figs)}",
             f"{sum(ok)}/{len(figs)}",
+            f"{sum(f.meets(env, ref) for f in figs)}/{len(figs)}",
             f"{sum(a and b for a, b in zip(ok, fast))}/{len(figs)}",
             f"{fmt_s(float(np.median(settle)))} / {fmt_s(float(np.max(settle)))}",
             f"{int((post <= POST_MAX).sum())}/{len(figs)}",
             f"{fmt_s(float(np.median(post)))} / {fmt_s(float(np.max(post)))}",
-            f"{int(bounces.max())}",
+            f"{int(bounces.max())} / {int(lost.max())}",
         ]
         if env in ("cardboard", "steel"):
             osc = np.array([f.osc[env] for f in figs])
@@ -181,12 +186,14 @@ def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns
             steel = (rigs, figs)
     header = [
         "surface",
-        "settled, no bounce",
-        "... within 150 ms",
+        "settled, no bounce (samples)",
+        "... (truth)",
+        "meeting every limit",
+        "settled, no bounce, within 150 ms",
         "settle median / worst",
         "post within 100 ms",
         "post median / worst",
-        "most bounces",
+        "most bounces (samples / truth)",
         "osc. rms median / worst (limit)",
         "pulse dev. median / worst (limit)",
         "peak demand",
@@ -195,11 +202,17 @@ def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns
     # post-contact later than the limit): the mean factor of those draws against the others.
     draws, figs = steel
     nominal = cr.Scenario.robust("steel")
-    bounced = np.array([f.bounces["steel"] > 0 for f in figs])
+    bounced = np.array([f.lost("steel") > 0 for f in figs])
     what = "bounce"
     if not bounced.any():
         bounced = np.array([f.post["steel"] > POST_MAX for f in figs])
         what = "switch to post-contact later than 100 ms"
+    if not bounced.any():
+        note = (
+            f"\n\nOn steel without noise, none of the {len(draws)} draws bounces or switches to "
+            "post-contact later than 100 ms."
+        )
+        return table(header, rows) + note, counts, runs
     parts = []
     for k in MC_FIELDS:
         x = np.array([getattr(d, k) / getattr(nominal, k) for d in draws])
@@ -436,6 +449,10 @@ def section_preset() -> str:
             "impact_gain",
             "impact_threshold",
             "impact_release",
+            "gain_window",
+            "loop_gain",
+            "loop_momentum",
+            "stopped_gain",
             "command_min",
             "command_max",
         )

@@ -294,16 +294,20 @@ class MonteCarloReport:
     reference: FiguresOfMerit
 
     def counts(self, surface: str) -> dict[str, int]:
-        """The draws on `surface` settled without a bounce; also within the settle limit;
-        switched to post-contact within the post limit; meeting every limit."""
+        """The draws on `surface` settled without a bounce the samples see; settled without a
+        bounce on the plant's own count (its truth, between the samples too); also within the
+        settle limit; switched to post-contact within the post limit; meeting every limit. The
+        last three count the truth's bounces."""
         figs = self.figures[surface]
         ref = self.reference
-        ok = [f.verdict[surface] == "settled" and f.bounces[surface] == 0 for f in figs]
+        sampled = [f.verdict[surface] == "settled" and f.bounces[surface] == 0 for f in figs]
+        ok = [f.bounce_free(surface) for f in figs]
         spec = figs[0].spec if figs else None
         settle_max = spec.settle_max if spec else math.inf
         post_max = spec.post_max if spec else math.inf
         return {
-            "bounce_free": sum(ok),
+            "bounce_free": sum(sampled),
+            "bounce_free_truth": sum(ok),
             "in_time": sum(a and f.settle[surface] <= settle_max for a, f in zip(ok, figs)),
             "post_in_time": sum(f.post[surface] <= post_max for f in figs),
             "every_limit": sum(f.meets(surface, ref) for f in figs),
@@ -311,7 +315,7 @@ class MonteCarloReport:
 
     def to_rows(self) -> list[dict[str, Any]]:
         """One row per surface: the draws and the counts of :meth:`counts`, the median and
-        worst settle times, the most bounces."""
+        worst settle times, the most bounces (the samples' and the truth's)."""
         rows = []
         for e, figs in self.figures.items():
             settle = np.array([f.settle[e] for f in figs])
@@ -323,6 +327,7 @@ class MonteCarloReport:
                     "settle_median": float(np.median(settle)),
                     "settle_worst": float(np.max(settle)),
                     "most_bounces": int(max(f.bounces[e] for f in figs)),
+                    "most_bounces_truth": int(max(f.lost(e) for f in figs)),
                 }
             )
         return rows
@@ -336,27 +341,29 @@ class MonteCarloReport:
                 [
                     r["surface"],
                     f"{r['bounce_free']}/{n}",
+                    f"{r['bounce_free_truth']}/{n}",
                     f"{r['in_time']}/{n}",
                     f"{r['post_in_time']}/{n}",
                     f"{r['every_limit']}/{n}",
                     f"{fmt_s(r['settle_median'])} / {fmt_s(r['settle_worst'])}",
-                    f"{r['most_bounces']}",
+                    f"{r['most_bounces']} / {r['most_bounces_truth']}",
                 ]
             )
         header = [
             "surface",
-            "settled, no bounce",
+            "settled, no bounce (samples)",
+            "... (truth)",
             "... in time",
             "post-contact in time",
             "every limit",
             "settle median / worst",
-            "most bounces",
+            "most bounces (samples / truth)",
         ]
         return table(header, out)
 
     def __repr__(self) -> str:
         parts = ", ".join(
-            f"{e} {self.counts(e)['bounce_free']}/{len(f)}" for e, f in self.figures.items()
+            f"{e} {self.counts(e)['bounce_free_truth']}/{len(f)}" for e, f in self.figures.items()
         )
         noise = "noise on" if self.noise else "no noise"
         return f"MonteCarloReport({self.draws} draws per surface, {noise}, seed {self.seed}: settled without a bounce {parts})"
@@ -430,7 +437,8 @@ class Design:
         law = (
             f"G_f = {c.g_f()}, G_a = {c.g_a()}, G_v = {c.g_v()}, post_contact_gain = "
             f"{c.post_contact_gain:.4g}, settle_dwell = {c.settle_dwell:g}, settle_band = "
-            f"{c.settle_band:g}"
+            f"{c.settle_band:g}, gain_window = {c.gain_window:g}, stopped_gain = "
+            f"{c.stopped_gain:.4g}"
         )
         text = f"Design({law})"
         if self.evaluation is not None:

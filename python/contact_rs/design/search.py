@@ -6,7 +6,6 @@ Carlo of the evaluation. :func:`run_search` returns the best law and the search'
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -23,13 +22,14 @@ from .candidates import (
     Candidate,
     around,
     candidates_of,
+    estimate_nominals,
     grid_of,
     random_axes,
     scaled_grid,
 )
 from .constraints import PROJECT, FiguresOfMerit, Spec, evaluate_constraints, velocity_reference
 from .montecarlo import MC_DRAWS, SEED, monte_carlo
-from .stability_map import MapPoint, at_point, evaluate_map, map_points, post_contact_view
+from .stability_map import MapPoint, at_point, evaluate_map, map_points, worst_radius
 from .sweeps import Grid, one, run_sweep
 
 # The Monte Carlo of the selection: draws per surface and their seeds (distinct from the
@@ -41,8 +41,9 @@ MC_REQUIRED = 0.95
 # The timing over the spread: a finalist's reduced Monte Carlo also counts, per surface, the
 # draws that meet every limit one draw is judged on (settled without a bounce within
 # `SETTLE_MAX`, post-contact within `POST_MAX`, the oscillation and pulse limits), ranked after
-# the bounce and before the map, as a fraction of all the draws (the sponge's count stays near
-# zero for every law, so a least count over the surfaces would rank by noise). The nominal timing aims
+# the bounce and before the map, as the least fraction over the hard surfaces (cardboard and
+# steel: the sponge's count stays near zero for every law, docs/robust-law.md says why, so it
+# would rank by noise). The nominal timing aims
 # at a margin: every settle and post time `TIMING_MARGIN` (a fraction of its limit) inside it,
 # so that the law the rig's spread moves is not chosen at the edge.
 TIMING_MARGIN = 0.15
@@ -111,14 +112,17 @@ class Scored:
     timing_slack: float = 0.0
     points: int = 153  # the map's points
     surfaces: tuple[str, ...] = PROJECT.names
+    hard: tuple[str, ...] = PROJECT.hard_surfaces  # the surfaces whose timing ranks
 
     def key(self) -> tuple[Any, ...]:
         """Stable loops, then the least nominal violation (0: every constraint), then the Monte
-        Carlo's bounce-free draws on the worst surface, then, for laws at `MC_REQUIRED` or more
-        there, the draws meeting every limit (the timing) of all surfaces' draws, the nominal
-        timing margin up to `TIMING_MARGIN` and the map, then the rest of the Monte Carlo."""
+        Carlo's bounce-free draws (the plant's own count) on the worst surface, then, for laws at
+        `MC_REQUIRED` or more there, the draws meeting every limit (the timing) on the worst
+        hard surface, the nominal timing margin up to `TIMING_MARGIN` and the map, then the rest
+        of the Monte Carlo."""
         worst = min(self.mc_ok) / self.draws
-        timely = sum(self.mc_timely) / (len(self.mc_timely) * self.draws)
+        hard = [n for e, n in zip(self.surfaces, self.mc_timely) if e in self.hard]
+        timely = min(hard or list(self.mc_timely)) / self.draws
         return (
             self.stable,
             -round(self.violation, 6),
@@ -157,9 +161,7 @@ def score_candidate(
     f = fig if fig is not None else evaluate_constraints(s, one(s), spec)[0]
     mc = monte_carlo(s, draws, seed, noise=True, spec=spec)
     mres = evaluate_map(base, {k: [v] for k, v in c.controller().items()}, points)
-    ok = tuple(
-        sum(g.verdict[e] == "settled" and g.bounces[e] == 0 for g in mc[e]) for e in spec.names
-    )
+    ok = tuple(sum(g.bounce_free(e) for g in mc[e]) for e in spec.names)
     timely = tuple(sum(g.meets(e, ref) for g in mc[e]) for e in spec.names)
     return Scored(
         c,
@@ -173,6 +175,7 @@ def score_candidate(
         f.timing_slack(),
         len(points),
         spec.names,
+        spec.hard_surfaces,
     )
 
 
@@ -201,19 +204,14 @@ STABLE: dict[tuple[Any, ...], bool] = {}
 
 
 def linear_loops_stable(base: cr.Scenario, c: Candidate, points: list[MapPoint]) -> bool:
-    """The discrete force loop stable at every map point, with the transition's G_f and with
-    the post-contact one (the switch criterion does not enter the linear loop)."""
-    law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, repr(base), tuple(points))
+    """The discrete force loop stable at every map point, with the transition's G_f (also
+    times the stopped gain, where the loop-gain estimate is on) and with the post-contact one
+    (the switch criterion does not enter the linear loop)."""
+    stopped = c.stopped_gain if c.gain_window > 0 else 1.0
+    law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, stopped, repr(base), tuple(points))
     if law not in STABLE:
         s = base.replace(**c.controller())
-        radius = 0.0
-        for p in points:
-            q = at_point(s, p)
-            for r in (
-                cr.spectral_radius(q, "force"),
-                cr.spectral_radius(post_contact_view(q), "force"),
-            ):
-                radius = max(radius, r if r is not None else math.inf)
+        radius = max(worst_radius(at_point(s, p)) for p in points)
         STABLE[law] = radius < 1.0
     return STABLE[law]
 
@@ -245,7 +243,7 @@ def run_stage(
     per_law: dict[tuple[Any, ...], int] = {}
     for i in np.lexsort((-slack, -timing, -corner, np.round(viol, 6))):
         c = cands[i]
-        law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain)
+        law = (c.g_f(), c.g_a(), c.g_v(), c.post_contact_gain, c.stopped_gain)
         if per_law.get(law, 0) >= PER_LAW or not linear_loops_stable(base, c, points):
             continue
         per_law[law] = per_law.get(law, 0) + 1
@@ -271,7 +269,8 @@ def describe(c: Candidate) -> str:
     return (
         f"G_f = {c.g_f()}, G_a = {c.g_a()}, G_v = {c.g_v()}, "
         f"post_contact_gain = {c.post_contact_gain:.4g}, settle_dwell = {c.settle_dwell:g}, "
-        f"settle_band = {c.settle_band:g}"
+        f"settle_band = {c.settle_band:g}, gain_window = {c.gain_window:g}, "
+        f"stopped_gain = {c.stopped_gain:.4g}"
     )
 
 
@@ -323,6 +322,8 @@ def _search(
 
     rng = np.random.default_rng(seed)
     base = search_base() if rig is None else rig
+    # The loop-gain estimate's nominal values are the rig's (a candidate switches it on).
+    base = base.replace(**estimate_nominals(base))
     ref = velocity_reference(None if rig is None else rig, spec)
     points = map_points(base) if points is None else points
     stage("stage 1")

@@ -30,6 +30,29 @@ def post_contact_view(s: cr.Scenario) -> cr.Scenario:
     return s.replace(g_f=(tuple(x * s.post_contact_gain for x in num), den))
 
 
+def stopped_view(s: cr.Scenario) -> cr.Scenario:
+    """The same scenario with the transition's factor where the loop-gain estimate's window saw
+    the tip stop (`stopped_gain`) folded into G_f, for the linear loop (the scenario itself
+    when the estimate is off)."""
+    if s.gain_window <= 0 or s.loop_gain <= 0 or s.stopped_gain == 1.0:
+        return s
+    num, den = s.g_f
+    return s.replace(g_f=(tuple(x * s.stopped_gain for x in num), den))
+
+
+def views(s: cr.Scenario) -> tuple[cr.Scenario, ...]:
+    """The scenario's linear force loops: the transition's G_f, the one where the window saw
+    the tip stop, and the post-contact one."""
+    return (s, stopped_view(s), post_contact_view(s))
+
+
+def worst_radius(s: cr.Scenario) -> float:
+    """The largest spectral radius of the scenario's linear force loops (`views`; inf where one
+    has none)."""
+    r = [cr.spectral_radius(v, "force") for v in views(s)]
+    return max(x if x is not None else math.inf for x in r)
+
+
 @dataclass
 class MapResult:
     """Every candidate (rows) at every map point (columns): settled without a bounce, the
@@ -70,7 +93,5 @@ def evaluate_map(base: cr.Scenario, grid: Grid, points: list[MapPoint]) -> MapRe
     for i in range(n):
         s = res.scenario(i).replace(duration=base.duration)
         for j, p in enumerate(points):
-            q = at_point(s, p)
-            r = [cr.spectral_radius(q, "force"), cr.spectral_radius(post_contact_view(q), "force")]
-            radius[i, j] = max(x if x is not None else math.inf for x in r)
+            radius[i, j] = worst_radius(at_point(s, p))
     return MapResult(ok, bounces, verdicts, radius, truth)

@@ -41,6 +41,12 @@ def spread_above(q: float) -> float:
     return float(np.mean(np.clip((hi - q / u) / (hi - lo), 0.0, 1.0)))
 
 
+def without_estimate(s: cr.Scenario) -> cr.Scenario:
+    """`s` without the loop-gain estimate (and so without the stopped gain): its transition's
+    G_f alone, as the preset ran before the estimate was switched on."""
+    return s.replace(gain_window=0.0)
+
+
 def speed_scaled(s: cr.Scenario, g: float, h: float = 1.0) -> cr.Scenario:
     """`s` with the transition's force law `g` times faster and the post-contact force loop `h`
     times faster (its factor times `h / g`)."""
@@ -55,10 +61,7 @@ def timing_counts(
 ) -> tuple[int, int, int]:
     """Draws settled without a bounce within `SETTLE_MAX`, post-contact within `POST_MAX`, and
     meeting every limit."""
-    settle = sum(
-        f.verdict[env] == "settled" and f.bounces[env] == 0 and f.settle[env] <= SETTLE_MAX
-        for f in figs
-    )
+    settle = sum(f.bounce_free(env) and f.settle[env] <= SETTLE_MAX for f in figs)
     return settle, sum(f.post[env] <= POST_MAX for f in figs), sum(f.meets(env, ref) for f in figs)
 
 
@@ -105,19 +108,40 @@ def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) ->
         ],
         rows,
     )
-    # On the hard surfaces the switch comes at about C / p: the post time times the factor.
-    parts = []
-    for env, c in hard.items():
-        c = c[np.isfinite(c)]
+    # On the hard surfaces, without the loop-gain estimate, the switch comes at about C / p: the
+    # post time times the factor. With it, the post time no longer follows the factor.
+    parts, spread_with, spread_without = [], [], []
+    for env in SURFACES:
+        if env not in hard:
+            continue
+        rigs, figs = runs[env]
+        factor = np.array([loop_factor(s, nominal) for s in rigs])
+        post0 = np.array([draw_figures_of_merit(without_estimate(s)).post[env] for s in rigs])
+        c = (post0 * factor)[np.isfinite(post0)]
         q = float(np.median(c)) / POST_MAX
         parts.append(
             f"{env} {np.median(c) * 1000:.0f} ms (5-95 %: {np.percentile(c, 5) * 1000:.0f}-"
             f"{np.percentile(c, 95) * 1000:.0f} ms), so post-contact within 100 ms needs a factor of "
             f"{q:.2f} or more, {100 * spread_above(q):.0f} % of the spread"
         )
+        post = np.array([f.post[env] for f in figs])
+        for out, x in ((spread_with, post), (spread_without, post0)):
+            x = x[np.isfinite(x)]
+            out.append(
+                f"{env} {np.percentile(x, 5) * 1000:.0f}-{np.percentile(x, 95) * 1000:.0f} ms"
+            )
     text += (
-        "\n\nOn cardboard and steel the switch to post-contact comes at about C / p for a draw of "
-        "factor p: the post time times the factor has a median of " + "; ".join(parts) + "."
+        "\n\nOn cardboard and steel, without the loop-gain estimate (the preset with "
+        "`gain_window` 0: its transition's G_f alone), the switch to post-contact comes at about "
+        "C / p for a draw of factor p: the post time times the factor has a median of "
+        + "; ".join(parts)
+        + ". With the estimate, and the stopped gain where its window saw the tip stop, the "
+        "post time no longer follows the factor: from first contact, 5-95 % of the draws switch "
+        "within "
+        + ", ".join(spread_with)
+        + ", against "
+        + ", ".join(spread_without)
+        + " without it."
     )
     # The same law with its transition's and its post-contact force loops faster or slower: the
     # most of the spread any speeds of the two loops cover.
@@ -162,11 +186,14 @@ def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) ->
     rows = []
     laws: tuple[tuple[str, Candidate | None], ...] = (
         ("preset", None),
+        ("preset without the loop-gain estimate (`gain_window` 0)", None),
         ("earlier preset (bounce-free, then the map)", INCUMBENT),
-        ("the check's timeliest finalist (`k_a` x 0.8)", TIMELIER),
+        ("the earlier check's timeliest finalist (`k_a` x 0.8)", TIMELIER),
     )
-    for name, cand in laws:
+    for k, (name, cand) in enumerate(laws):
         s = nominal if cand is None else nominal.replace(**cand.controller())
+        if k == 1:
+            s = without_estimate(nominal)
         m = evaluate_map(s, one(s), points)
         f = evaluate_constraints(s, one(s))[0]
         cells = [
@@ -178,10 +205,10 @@ def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) ->
         for n, env in enumerate(SURFACES):
             figs = (
                 runs[env][1]
-                if cand is None
+                if k == 0
                 else [draw_figures_of_merit(d) for d in mc_draws(env, SEED + n, True, s)]
             )
-            ok = sum(g.verdict[env] == "settled" and g.bounces[env] == 0 for g in figs)
+            ok = sum(g.bounce_free(env) for g in figs)
             cells.append(f"{ok} / {timing_counts(figs, env, ref)[2]}")
         rows.append(cells)
     header = ["law", "map: settled, no bounce", "nominal sponge settle", "nominal timing slack"]

@@ -98,8 +98,8 @@ pub struct ControllerConfig {
     /// sensed since contact above `impact_threshold`, and fills the command at most up to
     /// `command_max`. 0: no push (the paper).
     pub impact_gain: f64,
-    /// Sensed force below which an impact gets no push (sensed units): a soft surface's slow
-    /// rise stays under it and is left to the linear laws.
+    /// Sensed force below which an impact gets no push (sensed units): a contact whose first
+    /// sample stays under it gets no push at all (its rise is slow enough for the linear laws).
     pub impact_threshold: f64,
     /// Time constant of the push's release after the impact phase, s (0: released at once).
     pub impact_release: f64,
@@ -113,6 +113,12 @@ pub struct ControllerConfig {
     /// The nominal tip momentum per tachometer unit, in sensed impulse: `k_s m l / k_t`
     /// (sensed force x s per tachometer unit), the momentum balance's correction.
     pub loop_momentum: f64,
+    /// Factor on G_f in the transition from the end of the loop-gain estimate's window, where
+    /// the surface stopped the tip within it (its speed at the window's end below half the
+    /// approach speed): a contact mode faster than the window, on which the sensed force
+    /// follows the command quasi-statically and the force loop may run faster than on a soft
+    /// surface still yielding. Post-contact keeps its own factor. 1: none (the paper).
+    pub stopped_gain: f64,
 }
 
 /// The valid range of each sensor reading, in the sensor's units: a reading `r` is valid when
@@ -182,6 +188,7 @@ impl ControllerConfig {
             gain_window: 0.0,
             loop_gain: 0.0,
             loop_momentum: 0.0,
+            stopped_gain: 1.0,
         }
     }
 
@@ -226,6 +233,7 @@ impl ControllerConfig {
         check::non_negative("gain_window", self.gain_window)?;
         check::non_negative("loop_gain", self.loop_gain)?;
         check::finite("loop_momentum", self.loop_momentum)?;
+        check::positive("stopped_gain", self.stopped_gain)?;
         Ok(())
     }
 }

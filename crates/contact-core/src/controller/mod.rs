@@ -70,6 +70,9 @@ pub struct Controller<T> {
     push: T,
     /// Ticks of the loop-gain estimate after contact (`gain_window`; 0: none).
     gain_ticks: u32,
+    /// True from the first tick in contact until the estimate's window ends (or the contact
+    /// does), so that the common tick after the window tests one flag.
+    estimating: bool,
     /// The nominal force-loop gain `k_s k_amp / l` (`loop_gain`).
     loop_gain: T,
     /// The tip's momentum per tachometer unit, in sensed impulse (`loop_momentum`).
@@ -80,6 +83,11 @@ pub struct Controller<T> {
     /// The force law's factor from the estimate: nominal over estimated loop gain (1 before
     /// an estimate).
     gain_scale: T,
+    /// Factor on G_f in the transition once the window saw the tip stop (`stopped_gain`).
+    stopped_gain: T,
+    /// G_f's factor in the transition: `gain_scale`, times `stopped_gain` when the window saw
+    /// the tip stop.
+    transition_scale: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -175,11 +183,14 @@ impl<T: Float + Default> Controller<T> {
             } else {
                 0
             },
+            estimating: false,
             loop_gain: to_t("loop_gain", config.loop_gain)?,
             loop_momentum: to_t("loop_momentum", config.loop_momentum)?,
             sum_f: T::zero(),
             sum_u: T::zero(),
             gain_scale: T::one(),
+            stopped_gain: to_t("stopped_gain", config.stopped_gain)?,
+            transition_scale: T::one(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -204,6 +215,12 @@ impl<T: Float + Default> Controller<T> {
     /// estimate or without one).
     pub fn loop_gain_factor(&self) -> T {
         self.gain_scale
+    }
+
+    /// G_f's factor in the transition: [`Controller::loop_gain_factor`], times `stopped_gain`
+    /// once the estimate's window saw the tip stop (1 before an estimate or without one).
+    pub fn transition_gain_factor(&self) -> T {
+        self.transition_scale
     }
 
     /// Ticks run since construction or reset.
@@ -232,6 +249,8 @@ impl<T: Float + Default> Controller<T> {
         self.sum_f = T::zero();
         self.sum_u = T::zero();
         self.gain_scale = T::one();
+        self.transition_scale = T::one();
+        self.estimating = false;
     }
 
     /// One control period: read the state `m` and the desired force `f_d`, return the command.
@@ -246,8 +265,8 @@ impl<T: Float + Default> Controller<T> {
                 let mode = self.machine.mode();
                 // The loop-gain estimate's window runs on the common tick; the one tick that
                 // ends it rescales G_f and goes out of line, so the common tick keeps no
-                // bumpless code.
-                if self.gain_ticks > 0 && mode != Mode::Free && self.estimate_gain(m) {
+                // bumpless code, and after it the tick tests one flag.
+                if self.estimating && self.estimate_gain(m) {
                     return self.rescaled(m, f_d, mode);
                 }
                 self.run(m, f_d, mode, None, false)
@@ -325,7 +344,7 @@ impl<T: Float + Default> Controller<T> {
         self.force_scale = if mode == Mode::PostContact {
             self.post_contact_gain * self.gain_scale
         } else {
-            self.gain_scale
+            self.transition_scale
         };
         let event = ModeEvent {
             tick: self.tick,
@@ -334,8 +353,13 @@ impl<T: Float + Default> Controller<T> {
             cause,
         };
         // The estimate's window counts this tick too (the first in contact starts it); G_f is
-        // re-initialised on a switch anyway.
-        if self.gain_ticks > 0 && mode != Mode::Free {
+        // re-initialised on a switch anyway. Free motion ends it.
+        if mode == Mode::Free {
+            self.estimating = false;
+        } else if from == Mode::Free {
+            self.estimating = self.gain_ticks > 0;
+        }
+        if self.estimating {
             self.estimate_gain(m);
         }
         self.run(m, f_d, mode, Some(event), true)
@@ -488,8 +512,17 @@ impl<T: Float + Default> Controller<T> {
 
     /// The impact push of this tick in contact, added to G_f's output (K1). In the impact phase
     /// it is `impact_gain` times the largest force sensed since contact above
-    /// `impact_threshold`; after the phase it decays with the time constant `impact_release`,
-    /// so the force law of eq. (15), which runs throughout, takes the command over smoothly.
+    /// `impact_threshold`, provided the first sample in contact is already above it; after the
+    /// phase it decays with the time constant `impact_release`, so the force law of eq. (15),
+    /// which runs throughout, takes the command over smoothly.
+    ///
+    /// Why the first sample decides: contact is declared at `epsilon`, so the first sample in
+    /// contact is at most the force's rise over one period, `k_s k_e v_0 dt` (to the peak).
+    /// On a surface whose impact lasts one to three samples that alone exceeds the threshold;
+    /// on a slower surface (the paper's steel: under 1.6 N on every rig of the spread) it does
+    /// not, although the peak a few samples later may, on a rig with a strong force sensor.
+    /// The linear laws damp those impacts themselves, and a push there only holds the force
+    /// above f_d until it has been released.
     ///
     /// Why a held push: in contact the tip obeys eq. (1) with eq. (2), and the impact's energy
     /// `E_i` of eq. (6) must go before the tip can rest. Pushed with a constant `F` from the
@@ -504,7 +537,11 @@ impl<T: Float + Default> Controller<T> {
     #[inline(always)]
     fn impact_push(&mut self, force: T) -> T {
         if self.machine.in_impact() {
-            self.impact_force = if self.machine.ticks_in_contact() == 0 || force > self.impact_force
+            // The first sample arms the push: it follows the largest force sensed since contact
+            // only when that sample already exceeds the threshold, else it stays off for the
+            // whole contact.
+            self.impact_force = if self.machine.ticks_in_contact() == 0
+                || (force > self.impact_force && self.impact_force > self.impact_threshold)
             {
                 force
             } else {
@@ -536,7 +573,9 @@ impl<T: Float + Default> Controller<T> {
     /// divided by it runs at its nominal speed on every rig. The approach speed is the
     /// reference the free motion held; the momentum term uses the nominal `k_s m l / k_t`
     /// (`loop_momentum`). The factor stays within [1/2, 2]; an estimate with no drive or
-    /// impulse leaves it at 1.
+    /// impulse leaves it at 1. Where the tip's speed at the window's end is below half the
+    /// approach speed, the surface stopped it within the window, and the transition's G_f
+    /// takes `stopped_gain` besides (post-contact keeps `post_contact_gain`).
     #[inline(always)]
     fn estimate_gain(&mut self, m: &Measurement<T>) -> bool {
         let k = self.machine.ticks_in_contact();
@@ -560,6 +599,7 @@ impl<T: Float + Default> Controller<T> {
     #[cold]
     #[inline(never)]
     fn finish_estimate(&mut self, velocity: T) {
+        self.estimating = false;
         let impulse = self.sum_f * self.dt - self.loop_momentum * (self.velocity_ref - velocity);
         let drive = self.sum_u * self.dt * self.loop_gain;
         let two = T::one() + T::one();
@@ -576,10 +616,15 @@ impl<T: Float + Default> Controller<T> {
         } else {
             T::one()
         };
+        self.transition_scale = if velocity + velocity < self.velocity_ref {
+            self.gain_scale * self.stopped_gain
+        } else {
+            self.gain_scale
+        };
         self.force_scale = if self.machine.mode() == Mode::PostContact {
             self.post_contact_gain * self.gain_scale
         } else {
-            self.gain_scale
+            self.transition_scale
         };
     }
 

@@ -24,8 +24,10 @@ pub struct ControllerState<T> {
     pub impact_force: T,
     /// The impact push of the last tick in contact.
     pub push: T,
-    /// The loop-gain estimate's sums (sensed force, applied command) and its factor on G_f.
-    pub gain: [T; 3],
+    /// The loop-gain estimate's sums (sensed force, applied command), its factor on G_f, and
+    /// G_f's factor in the transition (times the stopped gain where the window saw the tip
+    /// stop).
+    pub gain: [T; 4],
     /// The delay lines of G_f, G_a, G_v and G_p, in that order.
     pub laws: [[T; LAW_LEN]; 4],
     /// The free-motion position reference (`None` before the first tick).
@@ -52,7 +54,12 @@ impl<T: Float + Default> Controller<T> {
             contact,
             impact_force: self.impact_force,
             push: self.push,
-            gain: [self.sum_f, self.sum_u, self.gain_scale],
+            gain: [
+                self.sum_f,
+                self.sum_u,
+                self.gain_scale,
+                self.transition_scale,
+            ],
             laws: [
                 *s.f.as_array(),
                 *s.a.as_array(),
@@ -75,7 +82,12 @@ impl<T: Float + Default> Controller<T> {
             .restore(state.mode, state.below, state.inside, state.contact);
         self.impact_force = state.impact_force;
         self.push = state.push;
-        [self.sum_f, self.sum_u, self.gain_scale] = state.gain;
+        [
+            self.sum_f,
+            self.sum_u,
+            self.gain_scale,
+            self.transition_scale,
+        ] = state.gain;
         let [f, a, v, p] = state.laws;
         self.states.f = LawState::from_array(f);
         self.states.a = LawState::from_array(a);
@@ -86,12 +98,16 @@ impl<T: Float + Default> Controller<T> {
         self.last_u_f = state.last_u_f;
         self.tick = state.tick;
         self.fault = state.fault;
-        // Set on each switch: the post-contact gain in post-contact, else 1, times the
-        // loop-gain estimate's factor.
+        // Within the estimate's window: in contact, and the window's last tick (the count's
+        // `gain_ticks - 1`) still to come.
+        self.estimating = matches!(state.mode, Mode::Transition | Mode::PostContact)
+            && state.contact.saturating_add(1) < self.gain_ticks;
+        // Set on each switch: the post-contact gain times the loop-gain estimate's factor in
+        // post-contact, else the transition's factor.
         self.force_scale = if state.mode == Mode::PostContact {
             self.post_contact_gain * self.gain_scale
         } else {
-            self.gain_scale
+            self.transition_scale
         };
     }
 }

@@ -563,6 +563,7 @@ fn a_restored_state_continues_bit_for_bit() {
         config.gain_window = 30e-3;
         config.loop_gain = 0.3;
         config.loop_momentum = 0.01;
+        config.stopped_gain = 1.5;
         let mut a = Controller::new(&config, &KIN, DT).unwrap();
         let force = |k: usize| match k {
             0..=20 => 0.0,
@@ -655,6 +656,35 @@ fn impact_phase_adds_a_push_on_the_peak_force_then_releases_it() {
         let u = out.terms.unsaturated;
         assert!(u <= 200.0 && u > 200.0 - 1e-9, "{fb:?}: {u}");
         assert_eq!(out.command, u);
+    }
+}
+
+#[test]
+fn impact_push_is_armed_by_the_first_sample_in_contact() {
+    // The first sample in contact below the threshold: no push for the whole contact, even
+    // when the force exceeds the threshold later in the impact phase.
+    for fb in Feedback::ALL {
+        let with = impact_config(fb, 3.0, 2.0);
+        let without = ControllerConfig {
+            impact_gain: 0.0,
+            ..with
+        };
+        let mut a = Controller::new(&with, &KIN, DT).unwrap();
+        let mut b = Controller::new(&without, &KIN, DT).unwrap();
+        let free = m(0.0, 0.3, 0.0, 0.0);
+        for _ in 0..20 {
+            a.update(&free, F_D);
+            b.update(&free, F_D);
+        }
+        for (k, f) in [0.5, 4.0, 6.0, 3.0, 3.0].into_iter().enumerate() {
+            let r = m(0.01, 0.03 * k as f64, 0.0, f);
+            let (oa, ob) = (a.update(&r, F_D), b.update(&r, F_D));
+            assert_eq!(
+                oa.command.to_bits(),
+                ob.command.to_bits(),
+                "{fb:?} tick {k}"
+            );
+        }
     }
 }
 
@@ -768,6 +798,43 @@ fn loop_gain_factor_stays_within_a_factor_of_two() {
     assert_eq!(none, 1.0);
 }
 
+/// Free motion, then contact with the force answering the applied command (`f_k = u_(k-1)`)
+/// and the tachometer reading `velocity` (0: the surface stopped the tip); the loop-gain and
+/// transition factors after `ticks`.
+fn factors_at_speed(config: &ControllerConfig, velocity: f64, ticks: usize) -> (f64, f64) {
+    let mut c = Controller::new(config, &KIN, DT).unwrap();
+    let v_ref = 0.195 / KIN.link_length;
+    let mut u = 0.0;
+    for _ in 0..30 {
+        u = c.update(&m(0.0, v_ref, 0.0, 0.0), F_D).command;
+    }
+    for _ in 0..ticks {
+        u = c.update(&m(0.0, velocity, 0.0, u.max(0.5)), F_D).command;
+    }
+    (c.loop_gain_factor(), c.transition_gain_factor())
+}
+
+#[test]
+fn the_stopped_gain_acts_only_where_the_window_saw_the_tip_stop() {
+    let mut config = estimating(10.0, 1.0, 0.0);
+    config.stopped_gain = 1.5;
+    let v_ref = 0.195 / KIN.link_length;
+    // Before the window's end: 1; after it, on a surface that stopped the tip: the estimate's
+    // factor times the stopped gain.
+    assert_eq!(factors_at_speed(&config, 0.0, 9), (1.0, 1.0));
+    let (factor, transition) = factors_at_speed(&config, 0.0, 12);
+    assert_eq!(transition, factor * 1.5);
+    // Still moving at more than half the approach speed (a soft surface yielding): none.
+    let (factor, transition) = factors_at_speed(&config, 0.6 * v_ref, 12);
+    assert_eq!(transition, factor);
+    let (factor, transition) = factors_at_speed(&config, 0.4 * v_ref, 12);
+    assert_eq!(transition, factor * 1.5);
+    // Without an estimate the stopped gain does nothing.
+    let mut off = config;
+    off.gain_window = 0.0;
+    assert_eq!(factors_at_speed(&off, 0.0, 20), (1.0, 1.0));
+}
+
 #[test]
 fn loop_gain_settings_are_validated_by_name() {
     for (name, set) in [
@@ -780,6 +847,12 @@ fn loop_gain_settings_are_validated_by_name() {
         }),
         ("loop_momentum", |c: &mut ControllerConfig| {
             c.loop_momentum = f64::INFINITY
+        }),
+        ("stopped_gain", |c: &mut ControllerConfig| {
+            c.stopped_gain = 0.0
+        }),
+        ("stopped_gain", |c: &mut ControllerConfig| {
+            c.stopped_gain = f64::NAN
         }),
     ] {
         let mut config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);

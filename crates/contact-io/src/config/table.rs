@@ -237,6 +237,7 @@ pub static FIELDS: &[Field] = &[
     float!("gain_window", "controller.gain_window", "s", Range::NonNegative, "Window after contact of the force-loop gain estimate that G_f is divided by (0: none).", |c| c.sim.controller.gain_window),
     float!("loop_gain", "controller.loop_gain", "sensed units per command unit", Range::NonNegative, "Nominal force-loop gain k_s k_amp / l of the estimate (0: none).", |c| c.sim.controller.loop_gain),
     float!("loop_momentum", "controller.loop_momentum", "sensed units s per tachometer unit", Range::Finite, "Nominal tip momentum per tachometer unit k_s m l / k_t of the estimate.", |c| c.sim.controller.loop_momentum),
+    float!("stopped_gain", "controller.stopped_gain", "", Range::Positive, "Factor on G_f in the transition after the gain estimate's window where the tip stopped within it (1: none).", |c| c.sim.controller.stopped_gain),
     float!("sensor_range_position", "controller.sensor_range.position", "rad", Range::Positive, "Largest valid |position| reading; beyond it the controller faults.", |c| c.sim.controller.sensor_range.position),
     float!("sensor_range_velocity", "controller.sensor_range.velocity", "tachometer units", Range::Positive, "Largest valid |velocity| reading.", |c| c.sim.controller.sensor_range.velocity),
     float!("sensor_range_acceleration", "controller.sensor_range.acceleration", "accelerometer units", Range::Positive, "Largest valid |acceleration| reading.", |c| c.sim.controller.sensor_range.acceleration),
