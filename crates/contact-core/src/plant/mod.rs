@@ -206,11 +206,9 @@ pub struct Plant<T> {
     contact: bool,
     /// Whether the tip has been on the contact side (at the start or at a located crossing).
     touched: bool,
-    /// Located crossings out of the surface so far.
-    exits: u32,
-    /// Time on the free side since the first contact, s.
-    time_off: T,
     periods: u64,
+    /// The true state; its running contact counts (`contact_exits`, `time_off_surface`) are
+    /// kept here only, each period adding its own.
     state: PlantState<T>,
     measurement: Measurement<T>,
     noise: Noise,
@@ -368,8 +366,6 @@ impl<T: Float> Plant<T> {
             x,
             contact,
             touched: contact,
-            exits: 0,
-            time_off: T::zero(),
             periods: 0,
             state: PlantState::default(),
             measurement: Measurement::default(),
@@ -404,8 +400,6 @@ impl<T: Float> Plant<T> {
             Law::General(law) => self.advance(&self.dynamics.with_law(law)),
         };
         self.periods += 1;
-        self.exits = self.exits.saturating_add(period.exits);
-        self.time_off = self.time_off + period.free_time;
         self.finish_period(tau_a, &period);
         self.measurement
     }
@@ -485,7 +479,8 @@ impl<T: Float> Plant<T> {
         out
     }
 
-    /// Fills the state and the measurement from the continuous state.
+    /// Fills the state and the measurement from the continuous state, adding the period's
+    /// crossings out and time off the surface to the state's running counts.
     fn finish_period(&mut self, tau_a: T, period: &Advance<T>) {
         let (peak, contact_time) = (period.peak, period.contact_time);
         let l = self.config.link.length;
@@ -508,8 +503,8 @@ impl<T: Float> Plant<T> {
             in_contact: x >= T::zero(),
             peak_f_e: peak.max(f_e),
             contact_time,
-            contact_exits: self.exits,
-            time_off_surface: self.time_off,
+            contact_exits: self.state.contact_exits.saturating_add(period.exits),
+            time_off_surface: self.state.time_off_surface + period.free_time,
             work_actuator: s[integrate::E_A],
             work_contact: s[integrate::E_C],
             work_friction: s[integrate::E_F],
