@@ -510,14 +510,16 @@ impl fmt::Debug for Recorder {
     }
 }
 
-/// A message as large as a slot (its largest variant), written into slots that are then
-/// popped at once ([`prefault`]) or never committed ([`Recorder::prepare`]): every line of the
-/// slot is touched, and the writer never encodes it.
+/// A periodic diagnostics message at `tick`, time `t` (s), with nothing to report: a message as
+/// large as a slot (its largest variant). At tick 0 it is written into slots that are then
+/// popped at once ([`prefault`]) or never committed ([`Recorder::prepare`]), so every line of
+/// the slot is touched and the writer never encodes it; the writer's tests encode it as a
+/// chunk's diagnostics.
 #[inline]
-fn filler() -> Msg {
+fn filler(tick: u64, t: f64) -> Msg {
     Msg::Diagnostics(Diagnostics {
-        tick: 0,
-        t: 0.0,
+        tick,
+        t,
         kind: crate::diagnostics::DiagnosticsKind::Periodic,
         timing: Default::default(),
         dropped: 0,
@@ -532,7 +534,7 @@ fn filler() -> Msg {
 /// pages are mapped before the first tick: a tick's push never takes a page fault, locked
 /// memory or not.
 fn prefault(tx: &mut rtrb::Producer<Msg>, rx: &mut rtrb::Consumer<Msg>) {
-    while tx.push(filler()).is_ok() {}
+    while tx.push(filler(0, 0.0)).is_ok() {}
     while rx.pop().is_ok() {}
 }
 
@@ -625,7 +627,7 @@ impl Recorder {
             let (slot, _) = chunk.as_mut_slices();
             if let Some(slot) = slot.first_mut() {
                 // Overwritten by the next push; never committed, so never read.
-                slot.write(filler());
+                slot.write(filler(0, 0.0));
             }
             // Committing nothing stores the ring's write index unchanged: its cache line comes
             // to this CPU now (the writer reads it every drain), not in the push.

@@ -200,7 +200,6 @@ fn finish<W: Write + Seek>(open: Open<W>, target: Option<&mut Target>) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diagnostics::{Diagnostics, DiagnosticsKind};
     use crate::recorder::{StateMsg, INDEX_HEAP_BYTES_PER_CHUNK};
     use contact_core::controller::Feedback;
     use contact_core::scenario::{paper, Surface};
@@ -293,17 +292,7 @@ mod tests {
                     )
                     .unwrap();
                 }
-                let d = Msg::Diagnostics(Diagnostics {
-                    tick: self.next as u64,
-                    t: self.next as f64 * 1e-3,
-                    kind: DiagnosticsKind::Periodic,
-                    timing: Default::default(),
-                    dropped: 0,
-                    dropped_events: 0,
-                    realtime: Default::default(),
-                    end: None,
-                    stop_error: None,
-                });
+                let d = crate::recorder::filler(self.next as u64, self.next as f64 * 1e-3);
                 write_one(
                     &mut self.open,
                     &mut self.buf,
