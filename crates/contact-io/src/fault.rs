@@ -1,12 +1,9 @@
 //! Fault injection for tests: a [`Rig`] wrapper that fails, returns NaN or stalls on cue, and
 //! records what the runner commanded, so a test can check that a fault ends in zero torque. It
-//! passes a simulated rig's [`Simulated`] capability through.
+//! passes a simulated rig's [`Simulated`](crate::sim::Simulated) capability through.
 
 use crate::hal::{Error, ErrorKind, ErrorType, Rig};
-use crate::sim::Simulated;
 use contact_core::controller::Measurement;
-use contact_core::metrics::{ContactTruth, EnergyTerms};
-use contact_core::sim::Truth;
 use core::fmt;
 use std::time::Duration;
 
@@ -157,17 +154,4 @@ impl<R: Rig> Rig for FaultRig<R> {
     }
 }
 
-impl<R: Simulated> Simulated for FaultRig<R> {
-    fn disturbance(&self) -> f64 {
-        self.inner.disturbance()
-    }
-    fn truth(&self) -> Truth<f64> {
-        self.inner.truth()
-    }
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
-        self.inner.energy()
-    }
-    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
-        self.inner.contact_truth()
-    }
-}
+crate::sim::simulated_by_inner!(FaultRig);

@@ -51,6 +51,31 @@ impl<T: Simulated + ?Sized> Simulated for &mut T {
     }
 }
 
+/// Implements [`Simulated`] for a wrapper backend `$wrapper<R>` by the backend in its field
+/// `inner`, method by method, so every wrapper passes every capability through (a method
+/// added to the trait is forwarded here once, not left at its default in one wrapper).
+#[cfg(any(feature = "fault", feature = "serial"))]
+macro_rules! simulated_by_inner {
+    ($wrapper:ident) => {
+        impl<R: $crate::sim::Simulated> $crate::sim::Simulated for $wrapper<R> {
+            fn disturbance(&self) -> f64 {
+                $crate::sim::Simulated::disturbance(&self.inner)
+            }
+            fn truth(&self) -> contact_core::sim::Truth<f64> {
+                $crate::sim::Simulated::truth(&self.inner)
+            }
+            fn energy(&self) -> Option<contact_core::metrics::EnergyTerms<f64>> {
+                $crate::sim::Simulated::energy(&self.inner)
+            }
+            fn contact_truth(&self) -> Option<contact_core::metrics::ContactTruth<f64>> {
+                $crate::sim::Simulated::contact_truth(&self.inner)
+            }
+        }
+    };
+}
+#[cfg(any(feature = "fault", feature = "serial"))]
+pub(crate) use simulated_by_inner;
+
 /// The simulated rig: a [`Plant`] built from a [`SimConfig`], with its disturbance pulse.
 #[derive(Clone, Debug)]
 pub struct SimRig {

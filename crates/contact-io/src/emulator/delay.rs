@@ -6,10 +6,7 @@
 //! experiment (the generated table of `docs/wire-protocol.md`).
 
 use crate::hal::{ErrorType, Rig};
-use crate::sim::Simulated;
 use contact_core::controller::Measurement;
-use contact_core::metrics::{ContactTruth, EnergyTerms};
-use contact_core::sim::Truth;
 
 /// The longest delay [`TransportDelay`] models, periods.
 pub const MAX_DELAY: usize = 8;
@@ -79,20 +76,7 @@ impl<R: Rig> Rig for TransportDelay<R> {
     }
 }
 
-impl<R: Simulated> Simulated for TransportDelay<R> {
-    fn disturbance(&self) -> f64 {
-        self.inner.disturbance()
-    }
-    fn truth(&self) -> Truth<f64> {
-        self.inner.truth()
-    }
-    fn energy(&self) -> Option<EnergyTerms<f64>> {
-        self.inner.energy()
-    }
-    fn contact_truth(&self) -> Option<ContactTruth<f64>> {
-        self.inner.contact_truth()
-    }
-}
+crate::sim::simulated_by_inner!(TransportDelay);
 
 #[cfg(test)]
 mod tests {
