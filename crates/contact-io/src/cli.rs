@@ -80,19 +80,6 @@ impl From<PolicyArg> for Realtime {
 /// package gives the traces of one call too.
 pub use crate::MAX_TRACE_BYTES;
 
-/// A byte count for people: `4.0 GiB`, `1.8 TiB`.
-fn human(bytes: f64) -> String {
-    const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut x = bytes;
-    for unit in UNITS {
-        if x < 1024.0 {
-            return format!("{x:.1} {unit}");
-        }
-        x /= 1024.0;
-    }
-    format!("{bytes:.3e} B")
-}
-
 /// The ticks of a run of `text` seconds at period `dt`: refused unless the number is finite and
 /// positive and rounds to at least one tick, and to no more than a `u64` counts.
 pub fn run_ticks(text: &str, dt: f64) -> Result<u64, String> {
@@ -129,8 +116,8 @@ pub fn kept_run_ticks(text: &str, dt: f64, bytes_per_tick: usize) -> Result<u64,
         return Err(format!(
             "{text} s is {ticks} ticks (dt = {dt} s), a trace of {}, above the {} a run may \
              hold",
-            human(bytes),
-            human(MAX_TRACE_BYTES as f64)
+            crate::human_bytes(bytes),
+            crate::human_bytes(MAX_TRACE_BYTES as f64)
         ));
     }
     Ok(ticks)

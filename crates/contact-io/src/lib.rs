@@ -73,6 +73,29 @@ use std::sync::Arc;
 /// anything is allocated.
 pub const MAX_TRACE_BYTES: u64 = 4 << 30;
 
+/// A byte count for people, in binary units with one decimal (`4.0 GiB`, `1.8 TiB`): how the
+/// refusals of a trace above [`MAX_TRACE_BYTES`] (the programs' and the Python bindings') say
+/// what it would need.
+///
+/// ```
+/// use contact_io::{human_bytes, MAX_TRACE_BYTES};
+///
+/// assert_eq!(human_bytes(512.0), "512.0 B");
+/// assert_eq!(human_bytes(MAX_TRACE_BYTES as f64), "4.0 GiB");
+/// assert_eq!(human_bytes(113e12), "102.8 TiB");
+/// ```
+pub fn human_bytes(bytes: f64) -> String {
+    const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = bytes;
+    for unit in UNITS {
+        if x < 1024.0 {
+            return format!("{x:.1} {unit}");
+        }
+        x /= 1024.0;
+    }
+    format!("{bytes:.3e} B")
+}
+
 /// An error of a contact-io operation.
 #[derive(Debug)]
 #[non_exhaustive]

@@ -7,6 +7,7 @@ use crate::errors::{self, Exc};
 use crate::fields::Config;
 use crate::trace::BYTES_PER_TICK;
 use contact_core::sim::SimConfig;
+use contact_io::human_bytes;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
@@ -25,19 +26,6 @@ pub fn trace_bytes(sim: &SimConfig<f64>) -> f64 {
     ticks(sim) * BYTES_PER_TICK as f64
 }
 
-/// A byte count for people: `113.0 TB`, `4.0 GiB`.
-pub fn human(bytes: f64) -> String {
-    const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut x = bytes;
-    for unit in UNITS {
-        if x < 1024.0 {
-            return format!("{x:.1} {unit}");
-        }
-        x /= 1024.0;
-    }
-    format!("{bytes:.3e} B")
-}
-
 /// Refuses traces of `bytes` in total above [`MAX_TRACE_BYTES`], naming `duration` (of `c`)
 /// and what they would need; `runs` is how many runs share the bytes (1 for `simulate`).
 pub fn check_traces(py: Python<'_>, c: &Config, bytes: f64, runs: usize) -> PyResult<()> {
@@ -51,10 +39,10 @@ pub fn check_traces(py: Python<'_>, c: &Config, bytes: f64, runs: usize) -> PyRe
             "a run of {:.3e} ticks (dt = {}) keeps a trace of {}",
             ticks(sim),
             sim.dt,
-            human(bytes)
+            human_bytes(bytes)
         )
     } else {
-        format!("the traces of {runs} runs need {}", human(bytes))
+        format!("the traces of {runs} runs need {}", human_bytes(bytes))
     };
     Err(errors::raise(
         py,
@@ -63,7 +51,7 @@ pub fn check_traces(py: Python<'_>, c: &Config, bytes: f64, runs: usize) -> PyRe
             "duration = {}: {what}, above the {} a call may hold; shorten the run, raise dt, \
              or sweep without traces",
             errors::shown(&duration),
-            human(MAX_TRACE_BYTES)
+            human_bytes(MAX_TRACE_BYTES)
         ),
         Some("duration"),
         Some(duration.into_any().unbind()),
@@ -96,7 +84,7 @@ pub fn out_of_memory(c: &Config, bytes: f64) -> PyErr {
     pyo3::exceptions::PyMemoryError::new_err(format!(
         "duration = {:?}: cannot allocate the {} trace of this run",
         c.sim.duration,
-        human(bytes)
+        human_bytes(bytes)
     ))
 }
 
@@ -117,12 +105,5 @@ mod tests {
         assert!(trace_bytes(&sim).is_finite() && trace_bytes(&sim) > MAX_TRACE_BYTES);
         sim.duration = 1e9;
         assert!(trace_bytes(&sim) > MAX_TRACE_BYTES);
-    }
-
-    #[test]
-    fn human_sizes() {
-        assert_eq!(human(512.0), "512.0 B");
-        assert_eq!(human(MAX_TRACE_BYTES), "4.0 GiB");
-        assert_eq!(human(113e12), "102.8 TiB");
     }
 }

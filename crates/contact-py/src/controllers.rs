@@ -11,6 +11,7 @@ use crate::filters::float_vector;
 use crate::scenario::{config_error, PyScenario};
 use contact_core::controller::{Controller, Measurement, ModeEvent};
 use contact_core::sim::ForceProfile;
+use contact_io::human_bytes;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
@@ -144,8 +145,8 @@ impl PyControllers {
                 Exc::OutOfRange,
                 format!(
                     "{n} controllers would need {}, above the {} one call may hold",
-                    budget::human(bytes),
-                    budget::human(budget::MAX_TRACE_BYTES)
+                    human_bytes(bytes),
+                    human_bytes(budget::MAX_TRACE_BYTES)
                 ),
                 Some("n"),
                 Some(n.into_py_any(py)?),
