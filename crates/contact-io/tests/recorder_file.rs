@@ -11,9 +11,8 @@ use contact_io::recorder::{run_metadata, Compression, RecordError};
 use contact_io::{
     config_json, controller_for, read_run, RecorderOptions, RunEnd, Runner, RunnerConfig, SimRig,
 };
-use std::io::{self, Cursor, Seek, SeekFrom, Write};
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 fn cfg() -> SimConfig<f64> {
     paper::<f64>(Surface::Cardboard, Feedback::AccelVelocity)
@@ -139,42 +138,12 @@ fn a_directory_or_device_as_the_path_is_refused_and_left_alone() {
     assert!(sub.is_dir() && others(&dir, "sub.mcap").is_empty());
 }
 
-/// A disk that takes `limit` bytes, then fails every write.
-#[derive(Clone)]
-struct Disk {
-    data: Arc<Mutex<Cursor<Vec<u8>>>>,
-    limit: u64,
-}
-
-impl Write for Disk {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let mut d = self.data.lock().unwrap();
-        let room = self.limit.saturating_sub(d.position()) as usize;
-        if room == 0 {
-            return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full"));
-        }
-        d.write(&buf[..buf.len().min(room)])
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Seek for Disk {
-    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
-        self.data.lock().unwrap().seek(pos)
-    }
-}
-
 #[test]
 fn a_full_disk_is_an_error_with_the_account() {
     // Unpaced and short: the disk fills when a chunk is written or at the end; either way the
     // summary is an error that says how much the disk took.
     let c = cfg();
-    let disk = Disk {
-        data: Arc::new(Mutex::new(Cursor::new(Vec::new()))),
-        limit: 40 * 1024,
-    };
+    let disk = common::Disk::new(40 * 1024, Duration::ZERO);
     let recorder = options(&c).create_writer(disk.clone()).unwrap();
     let mut rig = SimRig::new(&c).unwrap();
     let mut ctl = controller_for(&c).unwrap();
@@ -191,7 +160,7 @@ fn a_full_disk_is_an_error_with_the_account() {
         "{text}"
     );
     assert!(matches!(e, RecordError::Incomplete { bytes, .. } if bytes == 40 * 1024));
-    let back = contact_io::reader::read_bytes(&disk.data.lock().unwrap().get_ref().clone());
+    let back = contact_io::reader::read_bytes(&disk.bytes());
     match back {
         Ok(run) => assert!(!run.complete),
         Err(e) => assert!(!e.to_string().is_empty()),

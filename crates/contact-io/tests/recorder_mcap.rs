@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::Disk;
 use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{SimConfig, TickRecord};
@@ -15,8 +16,7 @@ use contact_io::{
     RecorderOptions, RunEnd, RunSummary, Runner, RunnerConfig, SimRig,
 };
 use serde_json::Value;
-use std::io::{self, Cursor, Seek, SeekFrom, Write};
-use std::sync::{Arc, Mutex};
+use std::io;
 use std::time::Duration;
 
 fn cfg() -> SimConfig<f64> {
@@ -203,56 +203,6 @@ fn an_uncreatable_recording_path_fails_before_the_run() {
         other => panic!("expected a create error, got {other:?}"),
     }
     assert!(!path.exists());
-}
-
-/// An in-memory disk that fills up after `limit` bytes.
-#[derive(Clone)]
-struct Disk {
-    data: Arc<Mutex<Cursor<Vec<u8>>>>,
-    limit: u64,
-    /// Sleep per write call once past the header (a slow disk), for the first few calls.
-    slow: Duration,
-    slow_calls: Arc<std::sync::atomic::AtomicU32>,
-}
-
-impl Disk {
-    fn new(limit: u64, slow: Duration) -> Self {
-        Self {
-            data: Arc::default(),
-            limit,
-            slow,
-            slow_calls: Arc::new(5.into()),
-        }
-    }
-    fn bytes(&self) -> Vec<u8> {
-        self.data.lock().unwrap().get_ref().clone()
-    }
-}
-
-impl Write for Disk {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let mut d = self.data.lock().unwrap();
-        let pos = d.position();
-        use std::sync::atomic::Ordering::SeqCst;
-        if pos > 4096 && self.slow_calls.load(SeqCst) > 0 {
-            self.slow_calls.fetch_sub(1, SeqCst);
-            std::thread::sleep(self.slow);
-        }
-        let room = self.limit.saturating_sub(pos) as usize;
-        if room == 0 {
-            return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full"));
-        }
-        d.write(&buf[..buf.len().min(room)])
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Seek for Disk {
-    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
-        self.data.lock().unwrap().seek(pos)
-    }
 }
 
 fn options(c: &SimConfig<f64>) -> RecorderOptions {

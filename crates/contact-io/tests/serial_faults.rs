@@ -33,16 +33,23 @@ fn start(config: EmulatorConfig) -> (EmulatorHandle, SerialRig) {
     (emulator, rig)
 }
 
-/// A plain read -> write loop with a constant command until the first error; on it, STOP
-/// (as the runner does). Returns the tick of the error, the error, and the stop's result.
-fn run_until_fault(rig: &mut SerialRig, max: u64) -> (u64, SerialError, Result<(), SerialError>) {
+/// A plain read -> write loop with a constant command until the first error. Returns the tick
+/// of the error and the error.
+fn read_until_fault(rig: &mut SerialRig, max: u64) -> (u64, SerialError) {
     for tick in 0..max {
         match rig.read() {
             Ok(_) => rig.write(0.01).unwrap(),
-            Err(e) => return (tick, e, rig.stop()),
+            Err(e) => return (tick, e),
         }
     }
     panic!("no fault in {max} ticks");
+}
+
+/// [`read_until_fault`], then at once STOP (as the runner does). Returns the tick of the
+/// error, the error, and the stop's result.
+fn run_until_fault(rig: &mut SerialRig, max: u64) -> (u64, SerialError, Result<(), SerialError>) {
+    let (tick, e) = read_until_fault(rig, max);
+    (tick, e, rig.stop())
 }
 
 fn stopped(report: &EmulatorReport) {
@@ -111,19 +118,7 @@ fn free_running_truncated_frame_costs_one_frame() {
         ..Faults::default()
     };
     let (emulator, mut rig) = start(EmulatorConfig::free_running().with_faults(faults));
-    let (tick, e, _) = {
-        let mut r = None;
-        for tick in 0..1000 {
-            match rig.read() {
-                Ok(_) => rig.write(0.01).unwrap(),
-                Err(e) => {
-                    r = Some((tick, e, ()));
-                    break;
-                }
-            }
-        }
-        r.expect("a fault")
-    };
+    let (tick, e) = read_until_fault(&mut rig, 1000);
     assert_eq!((tick, e.kind()), (20, ErrorKind::Framing), "{e:?}");
     assert_eq!(
         rig.read().unwrap_err(),

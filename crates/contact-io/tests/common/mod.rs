@@ -2,8 +2,12 @@
 #![allow(dead_code)]
 
 use contact_core::sim::TickRecord;
+use std::io::{self, Cursor, Seek, SeekFrom, Write};
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::atomic::{AtomicU32, Ordering::SeqCst};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 /// Every f64 of a tick record with its name, for bit-for-bit comparison.
 pub fn fields(r: &TickRecord<f64>) -> [(&'static str, f64); 21] {
@@ -61,6 +65,60 @@ pub fn assert_bits_eq(a: &TickRecord<f64>, b: &TickRecord<f64>, what: &str) {
         "{what}: saturated at tick {}",
         a.tick
     );
+}
+
+/// An in-memory disk that fills up after `limit` bytes (every write then fails with
+/// `StorageFull`, "disk full"), and that can be slow: once past the first 4 KiB, its first
+/// five write calls sleep `slow` each. Clones share the bytes.
+#[derive(Clone)]
+pub struct Disk {
+    data: Arc<Mutex<Cursor<Vec<u8>>>>,
+    limit: u64,
+    /// Sleep per write call once past the header (a slow disk), for the first few calls.
+    slow: Duration,
+    slow_calls: Arc<AtomicU32>,
+}
+
+impl Disk {
+    /// An empty disk of `limit` bytes whose first slow writes take `slow` each.
+    pub fn new(limit: u64, slow: Duration) -> Self {
+        Self {
+            data: Arc::default(),
+            limit,
+            slow,
+            slow_calls: Arc::new(5.into()),
+        }
+    }
+
+    /// The bytes written so far.
+    pub fn bytes(&self) -> Vec<u8> {
+        self.data.lock().unwrap().get_ref().clone()
+    }
+}
+
+impl Write for Disk {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let mut d = self.data.lock().unwrap();
+        let pos = d.position();
+        if pos > 4096 && self.slow_calls.load(SeqCst) > 0 {
+            self.slow_calls.fetch_sub(1, SeqCst);
+            std::thread::sleep(self.slow);
+        }
+        let room = self.limit.saturating_sub(pos) as usize;
+        if room == 0 {
+            return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full"));
+        }
+        d.write(&buf[..buf.len().min(room)])
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for Disk {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        self.data.lock().unwrap().seek(pos)
+    }
 }
 
 /// A fresh temporary directory for this test.
