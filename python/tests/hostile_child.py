@@ -5,12 +5,14 @@ reported as a hang, a case that crashes is reported with its signal, never the t
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
 import sys
 import textwrap
 from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass
@@ -76,3 +78,9 @@ def ok(code: str, *args: str, timeout: float = 60.0) -> str:
     o = run(code, *args, timeout=timeout)
     assert not o.hung and o.code == 0, o.explain()
     return o.out
+
+
+def ok_json(code: str, *args: str, timeout: float = 60.0) -> dict[str, Any]:
+    """Runs the case as :func:`ok` does; the last line of its stdout, read as JSON."""
+    result: dict[str, Any] = json.loads(ok(code, *args, timeout=timeout).strip().splitlines()[-1])
+    return result

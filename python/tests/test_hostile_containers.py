@@ -7,10 +7,8 @@ under a time limit and a 3 GiB address-space cap (see hostile_child.py)."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
-from hostile_child import run
+from hostile_child import ok_json
 
 PRELUDE = """
     import itertools, json, resource, sys, traceback
@@ -86,10 +84,7 @@ LIARS = {
 
 
 def case(code: str, timeout: float = 60.0) -> dict[str, object]:
-    o = run(PRELUDE + f"\n    print(json.dumps(outcome(lambda: {code})))\n", timeout=timeout)
-    assert not o.hung and o.code == 0, o.explain()
-    result: dict[str, object] = json.loads(o.out.strip().splitlines()[-1])
-    return result
+    return ok_json(PRELUDE + f"\n    print(json.dumps(outcome(lambda: {code})))\n", timeout=timeout)
 
 
 @pytest.mark.parametrize("liar", sorted(LIARS))

@@ -7,10 +7,8 @@ process group under a time limit (see hostile_child.py)."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
-from hostile_child import run
+from hostile_child import ok_json
 
 PRELUDE = """
     import json, threading, time, multiprocessing, warnings
@@ -60,10 +58,7 @@ PRELUDE = """
 
 
 def case(code: str, timeout: float = 90.0) -> dict[str, object]:
-    o = run(PRELUDE + f"\n    print(json.dumps({code}))\n", timeout=timeout)
-    assert not o.hung and o.code == 0, o.explain()
-    result: dict[str, object] = json.loads(o.out.strip().splitlines()[-1])
-    return result
+    return ok_json(PRELUDE + f"\n    print(json.dumps({code}))\n", timeout=timeout)
 
 
 TAMPERS = {
@@ -196,9 +191,7 @@ def test_a_pool_shut_down_with_cancel_futures_ends_the_sweep(pool: str) -> None:
         " chunk_size=2, progress=shut_down_from_another_thread(pool)))"
         "\n    pool.shutdown(wait=True)"
     )
-    o = run(PRELUDE + code + "\n    print(json.dumps(r))\n", timeout=120)
-    assert not o.hung and o.code == 0, o.explain()
-    r = json.loads(o.out.strip().splitlines()[-1])
+    r = ok_json(PRELUDE + code + "\n    print(json.dumps(r))\n", timeout=120)
     assert r["class"] == "ChunkError" and "cancelled by the executor" in r["message"], r
 
 

@@ -7,11 +7,10 @@ own process group under a time limit (see hostile_child.py)."""
 
 from __future__ import annotations
 
-import json
 import pathlib
 
 import pytest
-from hostile_child import run
+from hostile_child import ok_json
 
 PRELUDE = """
     import json, pickle, copyreg, math, itertools
@@ -49,10 +48,7 @@ PRELUDE = """
 
 
 def case(code: str, timeout: float = 60.0) -> dict[str, object]:
-    o = run(PRELUDE + f"\n    print(json.dumps(outcome(lambda: {code})))\n", timeout=timeout)
-    assert not o.hung and o.code == 0, o.explain()
-    result: dict[str, object] = json.loads(o.out.strip().splitlines()[-1])
-    return result
+    return ok_json(PRELUDE + f"\n    print(json.dumps(outcome(lambda: {code})))\n", timeout=timeout)
 
 
 COMPLEX = ["np.complex128(2.0)", "np.complex64(2.0)", "np.array(2.0 + 0j)", "np.clongdouble(2)"]
@@ -204,11 +200,9 @@ RUN_STATE = """
     ],
 )
 def test_a_run_state_no_run_can_have_is_refused(change: str, field: str) -> None:
-    o = run(
+    r = ok_json(
         PRELUDE + RUN_STATE + f"\n    print(json.dumps(outcome(lambda: run_state({change}))))\n"
     )
-    assert not o.hung and o.code == 0, o.explain()
-    r = json.loads(o.out.strip().splitlines()[-1])
     assert r["config"] and str(r["field"]) == field.strip("'"), r
 
 
@@ -246,11 +240,9 @@ SWEEP_STATE = """
     ],
 )
 def test_a_sweep_result_state_that_is_not_its_grids_runs_is_refused(change: str) -> None:
-    o = run(
+    r = ok_json(
         PRELUDE + SWEEP_STATE + f"\n    print(json.dumps(outcome(lambda: sweep_state({change}))))\n"
     )
-    assert not o.hung and o.code == 0, o.explain()
-    r = json.loads(o.out.strip().splitlines()[-1])
     assert r["config"], r
 
 
@@ -259,9 +251,7 @@ def test_a_traced_sweep_result_state_with_another_scenarios_runs_is_refused() ->
         "sweep_state(lambda s, g, r, c, t: (s, g, r, c, cr.sweep(s.replace(f_d=4.0),"
         " g, traces=True).traces), traces=True)"
     )
-    o = run(PRELUDE + SWEEP_STATE + f"\n    print(json.dumps(outcome(lambda: {code})))\n")
-    assert not o.hung and o.code == 0, o.explain()
-    r = json.loads(o.out.strip().splitlines()[-1])
+    r = ok_json(PRELUDE + SWEEP_STATE + f"\n    print(json.dumps(outcome(lambda: {code})))\n")
     assert r["config"] and r["field"] == "traces", r
 
 
@@ -291,8 +281,6 @@ def test_a_recorded_value_a_scenario_refuses_is_refused_at_read(
         except Exception as e:
             print(json.dumps({{"class": type(e).__name__, "field": getattr(e, "field", None)}}))
     """
-    o = run(code)
-    assert not o.hung and o.code == 0, o.explain()
-    r = json.loads(o.out.strip().splitlines()[-1])
+    r = ok_json(code)
     # contact-io's reader may refuse it first, naming the recorded path (plant.substeps).
     assert r["class"] == "RecordingError" and str(r["field"]).split(".")[-1] == field, r

@@ -5,13 +5,12 @@ runs in a child process of its own process group, killed whole past its time lim
 
 from __future__ import annotations
 
-import json
 import pathlib
 from typing import Any
 
 import contact_rs as cr
 import pytest
-from hostile_child import run as run_code
+from hostile_child import ok_json
 
 LIMIT_S = 120.0
 
@@ -19,12 +18,7 @@ LIMIT_S = 120.0
 def in_child(code: str, *args: str) -> dict[str, Any]:
     """Run `code` in a child process (own process group, killed whole past the limit); its
     last line of output is JSON."""
-    o = run_code(code, *args, timeout=LIMIT_S)
-    if o.hung:
-        pytest.fail(f"the child outlived {LIMIT_S} s; its process group was killed")
-    assert o.code == 0, o.err
-    result: dict[str, Any] = json.loads(o.out.strip().splitlines()[-1])
-    return result
+    return ok_json(code, *args, timeout=LIMIT_S)
 
 
 FULL_DISK = """

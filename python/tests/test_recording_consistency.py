@@ -23,7 +23,7 @@ from typing import Any
 import contact_rs as cr
 import numpy as np
 import pytest
-from hostile_child import run as run_code
+from hostile_child import ok_json
 
 mcap_reader = pytest.importorskip("mcap.reader")
 mcap_writer = pytest.importorskip("mcap.writer")
@@ -51,12 +51,7 @@ READ = textwrap.dedent(
 
 def read_in_child(path: pathlib.Path) -> dict[str, Any]:
     """`read_run(path)` in a child process (own process group, killed whole past the limit)."""
-    o = run_code(READ, str(path), timeout=LIMIT_S)
-    if o.hung:
-        pytest.fail(f"read_run({path.name}) outlived {LIMIT_S} s; its process group was killed")
-    assert o.code == 0, o.err
-    result: dict[str, Any] = json.loads(o.out.strip().splitlines()[-1])
-    return result
+    return ok_json(READ, str(path), timeout=LIMIT_S)
 
 
 class Msg:
