@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import importlib.util
+import signal
 import sys
 from pathlib import Path
 from types import ModuleType
 
 import contact_rs as cr
 import pytest
+
+# The Ctrl-C tests send SIGINT to the suite and to its children. A shell without job control
+# starts a background command with SIGINT ignored, and Python keeps an ignored SIGINT (as do
+# the children it executes). Python's own handler here restores what a terminal's user gets:
+# this process raises KeyboardInterrupt, and every child starts with the default disposition,
+# because exec resets a handled signal to its default.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture
