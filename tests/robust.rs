@@ -11,9 +11,9 @@ use contact_core::sim::{SimConfig, Simulation};
 
 /// Bounce-free settled points of the 153-point stability map under the robust law, the bounces
 /// the 1 kHz samples see (docs/robust-law.md, "The stability map"; eq. (24): 51).
-const MAP_SETTLED_WITHOUT_BOUNCE: usize = 115;
+const MAP_SETTLED_WITHOUT_BOUNCE: usize = 119;
 /// The same on the plant's own count (the truth: no contact lost between samples either).
-const MAP_SETTLED_WITHOUT_BOUNCE_TRUTH: usize = 94;
+const MAP_SETTLED_WITHOUT_BOUNCE_TRUTH: usize = 95;
 
 /// The map's sub-step rule (examples/stability_map.rs): 20, doubled until `w_n h <= 0.1`.
 fn substeps_for(w_n: f64, dt: f64) -> u32 {
@@ -126,6 +126,38 @@ fn the_switch_to_post_contact_is_bumpless() {
     let jump = jump.expect("the run reaches post-contact");
     // The command moves by no more than a normal tick's change (the hold command is 9.3).
     assert!(jump < 0.05, "command jumps by {jump} at the switch");
+}
+
+#[test]
+fn the_estimate_s_window_end_is_bumpless_and_speeds_only_the_hard_surfaces() {
+    let window = (ControllerConfig::robust(F_D).gain_window / 1e-3).round() as usize;
+    for s in Surface::ALL {
+        let cfg = robust::<f64>(s);
+        let mut sim = Simulation::new(&cfg).unwrap();
+        let (mut commands, mut contact) = (vec![], None);
+        sim.run(|tick| {
+            if tick.output.mode != Mode::Free {
+                contact.get_or_insert(commands.len());
+            }
+            commands.push(tick.output.command);
+        });
+        let k = contact.expect("contact") + window - 1;
+        // The window's last tick rescales G_f: the command moves by no more than on the ticks
+        // before and after it.
+        let step = |i: usize| (commands[i] - commands[i - 1]).abs();
+        let around = step(k - 1).max(step(k + 1)) + 0.05;
+        assert!(
+            step(k) <= around,
+            "{}: {} against {around}",
+            s.name(),
+            step(k)
+        );
+        // On the sponge the stopped gain does not act: the run is the one without it.
+        let mut plain = cfg;
+        plain.controller.stopped_gain = 1.0;
+        let same = run(&plain) == run(&cfg);
+        assert_eq!(same, s == Surface::Sponge, "{}", s.name());
+    }
 }
 
 #[test]

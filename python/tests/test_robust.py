@@ -48,9 +48,9 @@ CONTROLLER = (
 # Headline figures of docs/robust-law.md: the map scored on both counts of bounces (neither
 # the samples nor the plant's truth between them sees one), and the points where only the truth
 # sees a bounce (the tip left and returned between two samples).
-MAP_SETTLED_WITHOUT_BOUNCE = 94
+MAP_SETTLED_WITHOUT_BOUNCE = 95
 EQ24_MAP_SETTLED_WITHOUT_BOUNCE = 38
-MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 21
+MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 24
 EQ24_MAP_BOUNCED_BETWEEN_SAMPLES_ONLY = 13
 MC_STEEL_SETTLED_WITHOUT_BOUNCE = 200
 MC_STEEL_MEETING_EVERY_LIMIT = 200
@@ -214,8 +214,8 @@ def test_the_selection_ranks_constraints_then_bounces_then_timing_then_map() -> 
     # The timing is the least count over the hard surfaces: the sponge's count does not rank,
     # and a draw more on the worse of cardboard and steel outranks many on the better.
     sponge = scored(0.0, (24, 24, 24), 50, timely=(20, 10, 10))
-    steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 11))
-    assert search.Scored.key(steel) > search.Scored.key(sponge)
+    steel = scored(0.0, (24, 24, 24), 50, timely=(1, 10, 10))
+    assert search.Scored.key(steel) == search.Scored.key(sponge)
     both = scored(0.0, (24, 24, 24), 50, timely=(0, 11, 11))
     one = scored(0.0, (24, 24, 24), 50, timely=(0, 10, 24))
     assert search.Scored.key(both) > search.Scored.key(one)

@@ -135,12 +135,14 @@ def section_figures(confs: dict[str, cr.Scenario]) -> str:
     return table(["laws, feedback", "surface", "verdict", "bounces", "peak force", "settles"], rows)
 
 
-def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns]:
+def section_montecarlo(
+    ref: FiguresOfMerit,
+) -> tuple[str, dict[str, tuple[int, int]], MCRuns]:
     """The Monte Carlo table (the bounces counted on the samples and on the plant's truth), the
     bounce-free counts on the truth with noise on, and the noisy draws with their figures (for
     the timing section)."""
     rows = []
-    counts: dict[str, int] = {}
+    counts: dict[str, tuple[int, int]] = {}
     runs: MCRuns = {}
     for n, env, noise in [(n, e, x) for x in (True, False) for n, e in enumerate(SURFACES)]:
         rigs = mc_draws(env, SEED + n, noise)
@@ -180,7 +182,7 @@ def section_montecarlo(ref: FiguresOfMerit) -> tuple[str, dict[str, int], MCRuns
         cells.append(f"{max(f.command for f in figs):.1f}")
         rows.append(cells)
         if noise:
-            counts[env] = sum(ok)
+            counts[env] = (sum(ok), sum(f.meets(env, ref) for f in figs))
             runs[env] = (rigs, figs)
         if env == "steel" and not noise:
             steel = (rigs, figs)
@@ -373,7 +375,7 @@ def section_headline(
     figs: dict[str, FiguresOfMerit],
     ref: FiguresOfMerit,
     n: int,
-    mc: dict[str, int],
+    mc: dict[str, tuple[int, int]],
 ) -> str:
     """The headline: the preset's map score against eq. (24) and eq. (15), its constraints and
     its Monte Carlo."""
@@ -393,8 +395,13 @@ def section_headline(
         text += "Of the constraints it meets all but: " + "; ".join(failed) + "."
     else:
         text += "It meets every constraint on the nominal rig."
-    draws = ", ".join(f"{e} {mc[e]}/{MC_DRAWS}" for e in SURFACES)
-    text += f" Over the rig's spread (Monte Carlo, noise on) it settles without a bounce in {draws} draws."
+    draws = ", ".join(f"{e} {mc[e][0]}/{MC_DRAWS}" for e in SURFACES)
+    timely = ", ".join(f"{e} {mc[e][1]}/{MC_DRAWS}" for e in SURFACES)
+    text += (
+        f" Over the rig's spread (Monte Carlo, noise on) it settles without a bounce (on the "
+        f"plant's own count) in {draws} draws, and meets every limit of a draw (settled within "
+        f"150 ms, post-contact within 100 ms, the oscillation and the pulse) in {timely}."
+    )
     e15_failed = figs["eq. (15)"].failed(ref)
     more = "more" if e15 > r else "fewer"
     text += (

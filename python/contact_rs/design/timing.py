@@ -22,6 +22,8 @@ MCRuns = dict[str, tuple[list[cr.Scenario], list[FiguresOfMerit]]]
 #: speeds of the transition's force law tried on the draws (`k_f` scaled, the post-contact loop
 #: kept).
 LOOP_BINS = (0.49, 0.7, 0.85, 1.0, 1.15, 1.3, 1.69)
+#: The settling time's band about f_d, a fraction of it (the metric's, not the switch's).
+SETTLED_BAND = 0.05
 LOOP_SCALES = tuple(float(x) for x in np.geomspace(0.63, 2.0, 6))
 POST_SCALES = tuple(float(x) for x in np.geomspace(0.5, 2.0, 5))
 
@@ -173,7 +175,7 @@ def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) ->
     )
     sponge = cr.Scenario.robust("sponge")
     travel = F_D / sponge.k_e
-    band = nominal.settle_band * F_D / sponge.k_e
+    band = SETTLED_BAND * F_D / sponge.k_e
     text += (
         f" On the sponge, the force reaches f_d at the approach speed "
         f"{travel / sponge.approach_speed * 1000:.0f} ms after contact, so a law meets the 100 ms "

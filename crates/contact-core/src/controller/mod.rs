@@ -83,11 +83,6 @@ pub struct Controller<T> {
     /// The force law's factor from the estimate: nominal over estimated loop gain (1 before
     /// an estimate).
     gain_scale: T,
-    /// Factor on G_f in the transition once the window saw the tip stop (`stopped_gain`).
-    stopped_gain: T,
-    /// G_f's factor in the transition: `gain_scale`, times `stopped_gain` when the window saw
-    /// the tip stop.
-    transition_scale: T,
     machine: ModeMachine<T>,
     states: LawStates<T>,
     theta_ref: Option<T>,
@@ -95,6 +90,12 @@ pub struct Controller<T> {
     last_u_f: T,
     tick: u64,
     fault: Option<ModeEvent>,
+    // Read once per contact (the window's end, a switch): after the hot fields.
+    /// Factor on G_f in the transition once the window saw the tip stop (`stopped_gain`).
+    stopped_gain: T,
+    /// G_f's factor in the transition: `gain_scale`, times `stopped_gain` when the window saw
+    /// the tip stop.
+    transition_scale: T,
 }
 
 /// [`SensorRange`] in the sample type.
@@ -189,8 +190,6 @@ impl<T: Float + Default> Controller<T> {
             sum_f: T::zero(),
             sum_u: T::zero(),
             gain_scale: T::one(),
-            stopped_gain: to_t("stopped_gain", config.stopped_gain)?,
-            transition_scale: T::one(),
             machine: ModeMachine::new(&config.mode, dt)?,
             states: LawStates::default(),
             theta_ref: None,
@@ -198,6 +197,8 @@ impl<T: Float + Default> Controller<T> {
             last_u_f: T::zero(),
             tick: 0,
             fault: None,
+            stopped_gain: to_t("stopped_gain", config.stopped_gain)?,
+            transition_scale: T::one(),
         })
     }
 
