@@ -14,20 +14,21 @@ use std::process::Command;
 
 /// Length of the target's runs, s (as in `firmware/src/bin/bench.rs`).
 const DURATION: f64 = 0.5;
-/// The flash and stack budgets of the firmware.
+/// The flash and stack budgets of every firmware program.
 const FLASH_LIMIT: u64 = 64 * 1024;
-/// The flash budget of `bench`, the measurement harness (never deployed): it links the plant
-/// at opt-level 3 beside twelve configurations, which no longer fits 64 KiB once the plant
-/// counts its contact crossings and the controller has its impact phase. The deployable `hil`
-/// and the self-contained `steel` keep the 64 KiB budget.
-const BENCH_FLASH_LIMIT: u64 = 96 * 1024;
 const STACK_LIMIT: u64 = 8 * 1024;
-/// The budget of one `Controller::update` (f32) in instructions: the mean over a phase (free
-/// motion, contact) of the worst configuration. The robust preset's impact phase and its release
-/// cost about 30 instructions a tick in contact beyond the paper's configurations (which stay
-/// within about 200), so the budget is 240.
+/// The budget of the mean `Controller::update` (f32) in instructions over a phase (free
+/// motion, contact), for every configuration `bench` measures: its SysTick mean and its exact
+/// mean both.
 /// QEMU's `-icount` counts instructions exactly, so this is a deterministic check, not a timing.
-const INSN_LIMIT: u64 = 240;
+const INSN_LIMIT: u64 = 200;
+/// The budget of the worst single `Controller::update` call (its exact count), for every
+/// configuration.
+const WORST_LIMIT: u64 = 300;
+/// The largest difference between an update's SysTick mean (quantised to 40 instructions a
+/// reading, averaged over the run's ticks) and its exact mean, instructions: the two
+/// measurements on the target agree.
+const MEAN_AGREEMENT: f64 = 12.0;
 
 fn repo() -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -69,7 +70,11 @@ fn qemu_bench(bin: &str) -> String {
         .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
         .args(["-monitor", "none", "-serial", "null"])
         .args(["-icount", "shift=0,sleep=off"])
-        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .args([
+            "-semihosting-config",
+            "enable=on,target=native,arg=bench",
+            "-kernel",
+        ])
         .arg(elf(bin))
         .output()
         .expect("qemu-system-arm runs (scripts/embedded.sh installs it)");
@@ -270,11 +275,20 @@ fn footprint(path: &Path) -> (u64, u64, u64) {
     (flash, ram, core)
 }
 
-/// Instruction figures from the bench output: per configuration (surface, feedback) the mean
-/// instructions of a free and an in-contact controller update and of a plant period.
+/// The figures of one phase (free motion or contact) of one configuration: the SysTick mean
+/// of an update, the exact mean, the worst single update (exact) and its tick.
+struct Phase {
+    mean: f64,
+    exact: f64,
+    worst: u64,
+    worst_tick: u64,
+}
+
+/// Instruction figures from the bench output, per configuration (surface, feedback): a free
+/// and an in-contact controller update, and the mean plant period.
 struct Costs {
     per_step: f64,
-    rows: Vec<(String, String, f64, f64, f64)>,
+    rows: Vec<(String, String, Phase, Phase, f64)>,
 }
 
 fn costs(text: &str) -> Costs {
@@ -282,10 +296,23 @@ fn costs(text: &str) -> Costs {
     let per_step = num(cal, "instructions") as f64 / num(cal, "steps") as f64;
     let oh = &lines(text, "overhead")[0];
     let overhead = num(oh, "steps") as f64 / num(oh, "n") as f64;
+    // The exact length of an empty bracket: the SysTick reads themselves.
+    let empty = num(oh, "exact");
     let mean = |m: &BTreeMap<String, String>, k: &str| {
         let n = num(m, &format!("{k}_n"));
         assert!(n > 0, "no {k} ticks in {m:?}");
         (num(m, &format!("{k}_steps")) as f64 / n as f64 - overhead) * per_step
+    };
+    let phase = |m: &BTreeMap<String, String>, k: &str| {
+        let n = num(m, &format!("{k}_n"));
+        let worst = num(m, &format!("{k}_exact_max"));
+        assert!(worst > empty, "{k}: {m:?}");
+        Phase {
+            mean: mean(m, k),
+            exact: num(m, &format!("{k}_exact")) as f64 / n as f64 - empty as f64,
+            worst: worst - empty,
+            worst_tick: num(m, &format!("{k}_exact_max_tick")),
+        }
     };
     let rows = lines(text, "cost")
         .iter()
@@ -293,8 +320,8 @@ fn costs(text: &str) -> Costs {
             (
                 m["surface"].clone(),
                 m["feedback"].clone(),
-                mean(m, "free"),
-                mean(m, "contact"),
+                phase(m, "free"),
+                phase(m, "contact"),
                 mean(m, "plant"),
             )
         })
@@ -342,30 +369,49 @@ fn target_run_equals_host_and_fits() {
         "SysTick step {} instructions",
         c.per_step
     );
-    // The paper's nine configurations and the robust preset on each surface.
-    assert_eq!(c.rows.len(), 12);
-    let worst = c
-        .rows
-        .iter()
-        .map(|r| r.2.max(r.3))
-        .fold(0.0f64, f64::max)
-        .round() as u64;
-    assert!(
-        worst <= INSN_LIMIT,
-        "Controller::update {worst} instructions > {INSN_LIMIT}"
-    );
+    // The paper's nine configurations, the robust preset on each surface, the robust preset
+    // with the loop-gain estimate.
+    assert_eq!(c.rows.len(), 13);
+    let (mut worst_mean, mut worst_call) = (0.0f64, 0u64);
+    for (surface, feedback, free, contact, _) in &c.rows {
+        for (name, p) in [("free", free), ("contact", contact)] {
+            let what = format!("{surface} {feedback}, {name}");
+            assert!(
+                p.mean.round() as u64 <= INSN_LIMIT && p.exact.round() as u64 <= INSN_LIMIT,
+                "{what}: Controller::update {:.1} (SysTick) / {:.1} (exact) instructions a \
+                 call > {INSN_LIMIT}",
+                p.mean,
+                p.exact
+            );
+            assert!(
+                p.worst <= WORST_LIMIT,
+                "{what}: worst Controller::update {} instructions (tick {}) > {WORST_LIMIT}",
+                p.worst,
+                p.worst_tick
+            );
+            assert!(
+                (p.mean - p.exact).abs() <= MEAN_AGREEMENT,
+                "{what}: SysTick mean {:.1} and exact mean {:.1} disagree",
+                p.mean,
+                p.exact
+            );
+            // The worst call is one of the calls the mean is taken over.
+            assert!(p.worst as f64 >= p.exact, "{what}");
+            worst_mean = worst_mean.max(p.mean).max(p.exact);
+            worst_call = worst_call.max(p.worst);
+        }
+    }
+    let worst = worst_mean.round() as u64;
     let bench_stack = num(&lines(&text, "stack")[0], "high_water");
 
     // Every program within budget (hil's stack is checked in its sessions).
     let mut rows = Vec::new();
     for (bin, profile, features) in PROGRAMS {
         let (flash, ram, core) = footprint(&elf(bin));
-        let limit = if bin == "bench" {
-            BENCH_FLASH_LIMIT
-        } else {
-            FLASH_LIMIT
-        };
-        assert!(flash <= limit, "{bin} flash {flash} B > {limit} B");
+        assert!(
+            flash <= FLASH_LIMIT,
+            "{bin} flash {flash} B > {FLASH_LIMIT} B"
+        );
         let stack = match bin {
             "bench" => Some(bench_stack),
             "steel" => Some(steel_stack),
@@ -382,7 +428,7 @@ fn target_run_equals_host_and_fits() {
     let (flash, ram, _) = footprint(&elf("hil"));
     let summary = format!(
         "target_hash={target_hash:016x} host_hash={host_hash:016x} insn_per_tick={worst} \
-         bench_stack={} flash={flash} ram={ram}",
+         insn_worst={worst_call} bench_stack={} flash={flash} ram={ram}",
         bench_stack.max(steel_stack)
     );
     std::fs::write(summary_path().with_extension("bench"), &summary).unwrap();
@@ -399,24 +445,37 @@ type FootprintRow<'a> = (&'a str, &'a str, &'a [&'a str], u64, u64, u64, Option<
 
 fn docs_table(c: &Costs, rows: &[FootprintRow]) -> String {
     let mut t = String::new();
-    t.push_str("Instructions (mean per call, QEMU `-icount shift=0`, SysTick step ");
-    t.push_str(&format!("{:.1} instructions):\n\n", c.per_step));
-    t.push_str("| surface | feedback | `Controller::update`, free | `Controller::update`, in contact | plant period |\n");
-    t.push_str("|---|---|---:|---:|---:|\n");
+    t.push_str("Instructions of `Controller::update` (QEMU `-icount shift=0`, SysTick step ");
+    t.push_str(&format!(
+        "{:.1} instructions): the mean per call from SysTick, the exact mean, and the worst \
+         single call (exact; its tick in brackets), in free motion and in contact; and the mean \
+         plant period:\n\n",
+        c.per_step
+    ));
+    t.push_str(
+        "| surface | feedback | free: mean | free: exact mean | free: worst | contact: mean \
+         | contact: exact mean | contact: worst | plant period |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
     for (surface, feedback, free, contact, plant) in &c.rows {
-        t.push_str(&format!(
-            "| {surface} | {feedback} | {free:.0} | {contact:.0} | {plant:.0} |\n"
-        ));
+        t.push_str(&format!("| {surface} | {feedback} |"));
+        for p in [free, contact] {
+            t.push_str(&format!(
+                " {:.0} | {:.1} | {} ({}) |",
+                p.mean, p.exact, p.worst, p.worst_tick
+            ));
+        }
+        t.push_str(&format!(" {plant:.0} |\n"));
     }
     t.push_str(
         "\nFootprint (bytes; flash = vectors + text + rodata + data image, RAM = data + bss; \
-         budget 64 KiB flash for `hil` and `steel`, 96 KiB for the `bench` harness, 8 KiB stack):\n\n\
+         budget 64 KiB flash, 8 KiB stack):\n\n\
          | program | profile | firmware features | flash | RAM | contact-core symbols in flash | stack high-water mark |\n\
          |---|---|---|---:|---:|---:|---:|\n",
     );
     for (bin, profile, features, flash, ram, core, stack) in rows {
         let what = match *bin {
-            "bench" => "`bench` (instruction counts: controller + plant, twelve runs)",
+            "bench" => "`bench` (instruction counts: controller + plant, thirteen runs)",
             "hil" => "`hil` (controller + codec; the deployable part)",
             _ => "`steel` (self-contained run: controller + plant + metrics)",
         };
@@ -508,9 +567,9 @@ fn cycles(text: &str) -> (u32, u32, &'static str) {
     }
 }
 
-/// The dynamic instruction mix of `Controller::update` (every call of the bench: twelve
-/// configurations plus the self-contained run), from QEMU's per-instruction trace restricted
-/// to the controller's functions; cross-checked against the SysTick count.
+/// The dynamic instruction mix of `Controller::update` (every call of the bench's thirteen
+/// configurations), from QEMU's per-instruction trace restricted to the controller's
+/// functions; cross-checked against the exact count on the target.
 #[test]
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn target_instruction_mix_gives_cycle_estimate() {
@@ -553,7 +612,12 @@ fn target_instruction_mix_gives_cycle_estimate() {
         .args(["-d", "in_asm,exec,nochain", "-dfilter", &ranges.join(",")])
         .arg("-D")
         .arg(&log)
-        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        // Without the exact counts, which run every update forty times more.
+        .args([
+            "-semihosting-config",
+            "enable=on,target=native,arg=bench,arg=no-exact",
+            "-kernel",
+        ])
         .arg(&bench)
         .output()
         .unwrap();
@@ -612,7 +676,10 @@ fn target_instruction_mix_gives_cycle_estimate() {
         hi += u64::from(b) * n;
         *classes.entry(class).or_default() += n;
     }
-    // The SysTick figure (which includes controller_tick's own instructions) agrees.
+    // The exact count on the target agrees: its bracket holds the wrapper's call and the
+    // second SysTick read, its empty bracket the two reads, so the difference is the call
+    // instruction, which the trace does not see, against the one read, which the empty
+    // bracket takes off twice over.
     let bench_text = qemu_bench("bench");
     let c = costs(&bench_text);
     let rows = lines(&bench_text, "cost");
@@ -620,26 +687,24 @@ fn target_instruction_mix_gives_cycle_estimate() {
         .iter()
         .map(|m| num(m, "free_n") + num(m, "contact_n"))
         .sum();
-    let systick: f64 = c
+    let exact: f64 = c
         .rows
         .iter()
         .zip(&rows)
-        .map(|(r, m)| r.2 * num(m, "free_n") as f64 + r.3 * num(m, "contact_n") as f64)
+        .map(|(r, m)| r.2.exact * num(m, "free_n") as f64 + r.3.exact * num(m, "contact_n") as f64)
         .sum::<f64>()
         / n as f64;
-    // SysTick brackets the call in the bench loop: its argument set-up and the copy of the
-    // returned `Output` come on top of everything the trace sees in the wrapper and below.
     let traced = total as f64 / tick_calls as f64;
     assert!(
-        traced <= systick + 1.0 && systick - traced <= 16.0,
-        "trace {traced:.1} vs SysTick {systick:.1} instructions per update"
+        (exact - traced).abs() <= 1.0,
+        "trace {traced:.1} vs exact count {exact:.1} instructions per update"
     );
     let (lo, hi) = (lo as f64 / calls as f64, hi as f64 / calls as f64);
     let mut t = format!(
         "Instruction mix of `Controller::update` over its {calls} calls in `bench` (QEMU \
          `-singlestep -d in_asm,exec` restricted to the controller's functions): \
-         {per_update:.1} instructions per call inside the controller's functions (SysTick, with \
-         the bench loop's call and result copy: {systick:.1}).\n\n\
+         {per_update:.1} instructions per call inside the controller's functions (the exact \
+         count on the target, the wrapper's call included: {exact:.1}).\n\n\
          | class | share |\n|---|---:|\n"
     );
     for (class, k) in &classes {

@@ -24,7 +24,9 @@ impl Console {
         self
     }
 
-    /// Write an unsigned integer in decimal.
+    /// Write an unsigned integer in decimal. Out of line: inlined into each caller it is most
+    /// of a KiB each time.
+    #[inline(never)]
     pub fn dec(&mut self, v: u64) -> &mut Self {
         // Long division by 10 over 16-bit limbs, so only the core's 32-bit `udiv` is used:
         // a `u64 % 10` would link compiler-rt's 64-bit division (most of a KiB of flash).
@@ -82,6 +84,7 @@ impl Console {
     }
 
     /// Write ` key=<decimal>`.
+    #[inline(never)]
     pub fn kv(&mut self, key: &str, v: u64) -> &mut Self {
         self.str(" ").str(key).str("=").dec(v)
     }

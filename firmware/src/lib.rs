@@ -1,5 +1,6 @@
 //! Board support for running contact-core on QEMU's `mps2-an386` (a Cortex-M4F): text output
-//! and exit through semihosting, instruction counting with SysTick, a painted stack, UART0
+//! and exit through semihosting, the command line QEMU passes, instruction counting with SysTick
+//! (means, and exact counts of single calls), a painted stack, UART0
 //! for the wire protocol, the interrupt vectors of the board, the FNV-1a hash of a run's commands, and the limits a user sets at
 //! build time.
 //!
@@ -15,6 +16,7 @@
     clippy::indexing_slicing
 )]
 
+pub mod args;
 pub mod config;
 pub mod console;
 pub mod count;

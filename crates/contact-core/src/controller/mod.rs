@@ -44,6 +44,10 @@ use num_traits::Float;
 #[derive(Clone, Debug)]
 pub struct Controller<T> {
     laws: DiscreteLaws<T>,
+    /// The DC gains of G_f and G_p ([`Iir::dc_gain`](crate::filter::Iir::dc_gain)), kept from
+    /// construction for the bumpless switches.
+    dc_f: Option<T>,
+    dc_p: Option<T>,
     feedback: Feedback,
     topology: Topology,
     dt: T,
@@ -141,6 +145,8 @@ impl<T: Float + Default> Controller<T> {
         )?;
         let r = &config.sensor_range;
         Ok(Self {
+            dc_f: laws.g_f.dc_gain(),
+            dc_p: laws.g_p.dc_gain(),
             laws,
             feedback: config.feedback,
             topology: config.topology,
@@ -377,9 +383,15 @@ impl<T: Float + Default> Controller<T> {
                 let g_f = self.force_law(&input, u_fb, push, switched);
                 // The push fills the command up to its upper limit, never beyond: the demand
                 // stays within the actuator's range.
+                // `room` is not NaN where `push > room` holds, so the two compares are
+                // `room.max(0)` bit for bit, without a call to the soft `fmaxf`.
                 let room = self.command_max - (g_f + u_fb);
                 let push = if push > room {
-                    room.max(T::zero())
+                    if room < T::zero() {
+                        T::zero()
+                    } else {
+                        room
+                    }
                 } else {
                     push
                 };
@@ -470,14 +482,22 @@ impl<T: Float + Default> Controller<T> {
         let mut next = self.states.f;
         if switched {
             // Bumpless: the integrator takes up whatever keeps the command continuous.
-            self.laws
-                .g_f
-                .bumpless(&mut next, input.force_error, self.last_command - u_fb);
+            self.laws.g_f.bumpless_with(
+                &mut next,
+                input.force_error,
+                self.last_command - u_fb,
+                self.dc_f,
+            );
         }
         let u_f = self.laws.g_f.process(&mut next, input.force_error);
         let u = u_f + u_fb + push;
-        let deeper = (u > self.command_max && u_f > self.last_u_f)
-            || (u < self.command_min && u_f < self.last_u_f);
+        // `(u > max && u_f > last) || (u < min && u_f < last)`, with the step's direction
+        // tested first: then one limit is compared, not both.
+        let deeper = if u_f > self.last_u_f {
+            u > self.command_max
+        } else {
+            u_f < self.last_u_f && u < self.command_min
+        };
         if deeper && !switched {
             self.last_u_f
         } else {
@@ -598,13 +618,16 @@ impl<T: Float + Default> Controller<T> {
         let mut theta_ref = theta_ref;
         if entered_free {
             let needed = self.last_command - u_fb;
-            match self.laws.g_p.dc_gain() {
+            match self.dc_p {
                 Some(g) if g.abs() > T::epsilon() => {
                     ep = needed / g;
                     theta_ref = position + ep;
                     self.laws.g_p.init_steady(&mut self.states.p, ep, needed);
                 }
-                _ => self.laws.g_p.bumpless(&mut self.states.p, ep, needed),
+                _ => self
+                    .laws
+                    .g_p
+                    .bumpless_with(&mut self.states.p, ep, needed, self.dc_p),
             }
         }
         (self.laws.g_p.process(&mut self.states.p, ep), theta_ref)

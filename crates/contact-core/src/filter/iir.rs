@@ -183,7 +183,14 @@ impl<T: Float, const M: usize> Iir<T, M> {
     /// `y / dc_gain` (or 0 when the DC gain is zero, infinite or absent) and output `y`; then
     /// the first element is corrected to hit `y` exactly with the next input `x`.
     pub fn bumpless(&self, state: &mut IirState<T, M>, x: T, y: T) {
-        let x_ss = match self.dc_gain() {
+        self.bumpless_with(state, x, y, self.dc_gain());
+    }
+
+    /// [`Iir::bumpless`] with the filter's [`Iir::dc_gain`] computed beforehand (a controller
+    /// keeps it from construction, so a mode switch does not sum the coefficients again).
+    #[inline]
+    pub(crate) fn bumpless_with(&self, state: &mut IirState<T, M>, x: T, y: T, dc: Option<T>) {
+        let x_ss = match dc {
             Some(g) if g != T::zero() && (y / g).is_finite() => y / g,
             _ => T::zero(),
         };

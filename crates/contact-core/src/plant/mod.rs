@@ -38,7 +38,9 @@ pub use sensors::{Accelerometer, Encoder, ForceSensor, Sensors, Tachometer, MAX_
 use crate::controller::{Kinematics, Measurement};
 use crate::error::{check, Error};
 use crate::rng::Noise;
-use integrate::{Dynamics, Eval, ForceLaw, Law, SubStep, X};
+#[cfg(not(target_os = "none"))]
+use integrate::Law;
+use integrate::{Dynamics, Eval, ForceLaw, SubStep, X};
 use num_traits::Float;
 use period::Period;
 
@@ -397,11 +399,19 @@ impl<T: Float> Plant<T> {
         let tau_a = self.config.actuator.torque(command);
         let tau_n = if tau_n.is_finite() { tau_n } else { T::zero() };
         self.dynamics.set_inputs(tau_a, tau_n);
-        // One monomorphised loop per force law keeps the sub-step free of dispatch.
+        // One monomorphised loop per force law keeps the sub-step free of dispatch. On a
+        // microcontroller (no OS) one loop dispatches on the law at each evaluation instead:
+        // the same arithmetic in a third of the flash.
+        #[cfg(not(target_os = "none"))]
         let period = match self.dynamics.law {
             Law::Clamped(law) => self.advance(&self.dynamics.with_law(law)),
             Law::Literal(law) => self.advance(&self.dynamics.with_law(law)),
             Law::General(law) => self.advance(&self.dynamics.with_law(law)),
+        };
+        #[cfg(target_os = "none")]
+        let period = {
+            let dynamics = self.dynamics;
+            self.advance(&dynamics)
         };
         self.periods += 1;
         self.exits = self.exits.saturating_add(period.exits);
