@@ -628,6 +628,9 @@ fn target_instruction_mix_gives_cycle_estimate() {
     // "Trace 0: 0x... [00800400/000009c0/...] symbol" once per execution.
     let mut disasm: BTreeMap<u64, String> = BTreeMap::new();
     let mut executed: BTreeMap<u64, u64> = BTreeMap::new();
+    // Instructions from one entry of the wrapper to the next: one call each; the longest.
+    let entry = tick.address & !1;
+    let (mut call, mut longest) = (0u64, 0u64);
     for line in text.lines() {
         if let Some(rest) = line.strip_prefix("0x") {
             if let Some((addr, ins)) = rest.split_once(":  ") {
@@ -646,11 +649,16 @@ fn target_instruction_mix_gives_cycle_estimate() {
                 .nth(1)
                 .and_then(|r| r.split('/').nth(1))
                 .unwrap();
-            *executed
-                .entry(u64::from_str_radix(pc, 16).unwrap())
-                .or_default() += 1;
+            let pc = u64::from_str_radix(pc, 16).unwrap();
+            if pc == entry {
+                longest = longest.max(call);
+                call = 0;
+            }
+            call += 1;
+            *executed.entry(pc).or_default() += 1;
         }
     }
+    let longest = longest.max(call);
     let tick_calls = executed[&(tick.address & !1)];
     let calls = update.map_or(tick_calls, |u| executed[&(u.address & !1)]);
     let wrapper = tick.address & !1..(tick.address & !1) + tick.size;
@@ -698,6 +706,12 @@ fn target_instruction_mix_gives_cycle_estimate() {
     assert!(
         (exact - traced).abs() <= 1.0,
         "trace {traced:.1} vs exact count {exact:.1} instructions per update"
+    );
+    // And so does the worst single call.
+    let worst = c.rows.iter().map(|r| r.2.worst.max(r.3.worst)).max();
+    assert!(
+        worst.is_some_and(|w| w.abs_diff(longest) <= 1),
+        "longest traced call {longest} vs worst exact count {worst:?} instructions"
     );
     let (lo, hi) = (lo as f64 / calls as f64, hi as f64 / calls as f64);
     let mut t = format!(
