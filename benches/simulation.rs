@@ -8,7 +8,7 @@ use contact_core::controller::Feedback;
 use contact_core::scenario::{paper, Surface};
 use contact_core::sim::{SimConfig, Simulation};
 use criterion::measurement::Measurement as Clock;
-use criterion::{black_box, BatchSize, BenchmarkId, Criterion};
+use criterion::{black_box, BatchSize, Bencher, BenchmarkId, Criterion};
 use num_traits::Float;
 use std::time::Duration;
 
@@ -16,6 +16,20 @@ mod common;
 
 fn sim<T: Float + Default>(config: &SimConfig<T>) -> Simulation<T> {
     Simulation::new(config).expect("the paper's configuration is valid")
+}
+
+/// Times whole runs from `start` to their end, every tick handed to the sink (each run a fresh
+/// clone, made outside the timing).
+fn whole_runs<T: Float + Default, M: Clock>(b: &mut Bencher<'_, M>, start: &Simulation<T>) {
+    b.iter_batched_ref(
+        || start.clone(),
+        |s| {
+            black_box(s.run(|r| {
+                black_box(r);
+            }))
+        },
+        BatchSize::SmallInput,
+    )
 }
 
 /// One tick of the steel run, averaged over the whole second (the simulation restarts when
@@ -42,17 +56,7 @@ fn bench_impact<T: Float + Default, M: Clock + 'static>(c: &mut Criterion<M>, ty
     for feedback in Feedback::ALL {
         let start = sim(&paper::<T>(Surface::Steel, feedback));
         assert_eq!(start.ticks(), 1000);
-        group.bench_function(feedback.name(), |b| {
-            b.iter_batched_ref(
-                || start.clone(),
-                |s| {
-                    black_box(s.run(|r| {
-                        black_box(r);
-                    }))
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        group.bench_function(feedback.name(), |b| whole_runs(b, &start));
     }
     group.finish();
 }
@@ -74,17 +78,7 @@ fn bench_substeps<M: Clock + 'static>(c: &mut Criterion<M>) {
                 continue;
             }
         };
-        group.bench_with_input(BenchmarkId::from_parameter(substeps), &start, |b, start| {
-            b.iter_batched_ref(
-                || start.clone(),
-                |s| {
-                    black_box(s.run(|r| {
-                        black_box(r);
-                    }))
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        group.bench_with_input(BenchmarkId::from_parameter(substeps), &start, whole_runs);
     }
     group.finish();
 }
