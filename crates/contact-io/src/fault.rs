@@ -143,15 +143,7 @@ impl<R: Rig> Rig for FaultRig<R> {
         Ok(())
     }
 
-    fn drives_clock(&self) -> bool {
-        self.inner.drives_clock()
-    }
-    fn late_commands(&self) -> u64 {
-        self.inner.late_commands()
-    }
-    fn time(&self) -> Option<f64> {
-        self.inner.time()
-    }
+    crate::hal::rig_clock_by_inner!();
 }
 
 crate::sim::simulated_by_inner!(FaultRig);

@@ -182,6 +182,28 @@ pub trait Rig: ErrorType {
     }
 }
 
+/// Inside a wrapper backend's `impl Rig`: the clock methods ([`Rig::drives_clock`],
+/// [`Rig::late_commands`], [`Rig::time`]) of the backend in its field `inner`, so every wrapper
+/// passes the device's clock through (a clock method added to the trait is forwarded here
+/// once, not left at its default in one wrapper). The wrapper writes `read`, `write` and
+/// `stop` itself.
+#[cfg(any(feature = "fault", feature = "serial"))]
+macro_rules! rig_clock_by_inner {
+    () => {
+        fn drives_clock(&self) -> bool {
+            $crate::hal::Rig::drives_clock(&self.inner)
+        }
+        fn late_commands(&self) -> u64 {
+            $crate::hal::Rig::late_commands(&self.inner)
+        }
+        fn time(&self) -> Option<f64> {
+            $crate::hal::Rig::time(&self.inner)
+        }
+    };
+}
+#[cfg(any(feature = "fault", feature = "serial"))]
+pub(crate) use rig_clock_by_inner;
+
 impl<T: Rig + ?Sized> Rig for &mut T {
     #[inline]
     fn read(&mut self) -> Result<Measurement<f64>, Self::Error> {
