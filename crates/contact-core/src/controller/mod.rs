@@ -250,6 +250,11 @@ impl<T: Float + Default> Controller<T> {
         match self.machine.update(m.force, f_d) {
             None => {
                 let mode = self.machine.mode();
+                // Free motion and contact each get their own copy of the tick, with the
+                // switches K1-K3 of the mode folded in, rather than one that works them out.
+                if mode == Mode::Free {
+                    return self.run(m, f_d, Mode::Free, None, false);
+                }
                 // The loop-gain estimate's window runs on the common tick; the one tick that
                 // ends it rescales G_f and goes out of line, so the common tick keeps no
                 // bumpless code.
