@@ -15,7 +15,8 @@ impl Console {
         }
     }
 
-    /// Write text.
+    /// Write text. Out of line, as the other writers.
+    #[inline(never)]
     pub fn str(&mut self, s: &str) -> &mut Self {
         if let Some(out) = self.out.as_mut() {
             // A lost line cannot be reported anywhere else; the host notices missing keys.
