@@ -15,7 +15,8 @@ impl Console {
         }
     }
 
-    /// Write text.
+    /// Write text. Out of line, as the other writers.
+    #[inline(never)]
     pub fn str(&mut self, s: &str) -> &mut Self {
         if let Some(out) = self.out.as_mut() {
             // A lost line cannot be reported anywhere else; the host notices missing keys.
@@ -24,7 +25,9 @@ impl Console {
         self
     }
 
-    /// Write an unsigned integer in decimal.
+    /// Write an unsigned integer in decimal. Out of line: inlined into each caller it is most
+    /// of a KiB each time.
+    #[inline(never)]
     pub fn dec(&mut self, v: u64) -> &mut Self {
         // Long division by 10 over 16-bit limbs, so only the core's 32-bit `udiv` is used:
         // a `u64 % 10` would link compiler-rt's 64-bit division (most of a KiB of flash).
@@ -82,6 +85,7 @@ impl Console {
     }
 
     /// Write ` key=<decimal>`.
+    #[inline(never)]
     pub fn kv(&mut self, key: &str, v: u64) -> &mut Self {
         self.str(" ").str(key).str("=").dec(v)
     }
