@@ -28,7 +28,8 @@ pub const ROBUST_SETTLE_DWELL: f64 = 0.002;
 /// Settle band of the switch to post-contact, a fraction of f_d (the paper's machine: 5 %): the
 /// fast transition on a hard surface enters the 5 % band soon, and a slow post-contact loop
 /// handed the force at the band's edge crawls along it while the force noise takes it out
-/// again; at 3 % it takes the force over nearer f_d, and the switch still comes within 80 ms.
+/// again; at 3 % it takes the force over nearer f_d, and the switch still comes 84 ms after
+/// contact on the nominal steel (98 ms at the latest over the Monte Carlo's draws).
 pub const ROBUST_SETTLE_BAND: f64 = 0.03;
 /// Least time from contact before the switch to post-contact, s: past the impact spike, which
 /// on the paper's cardboard passes through the settle band 4-6 ms after contact (a contact half
@@ -63,10 +64,11 @@ pub const ROBUST_LOOP_GAIN: f64 = AMPLIFIER_GAIN / LINK_LENGTH;
 pub const ROBUST_LOOP_MOMENTUM: f64 = INERTIA / (LINK_LENGTH * TACHOMETER_GAIN);
 /// Factor on G_f in the transition once the estimate's window saw the surface stop the tip: on
 /// cardboard and steel the sensed force follows the command quasi-statically, so their switch
-/// to post-contact is a force-loop time, which this shortens by a third; the sponge, still
-/// yielding at the window's end, keeps the transition speed its 150 ms settling needs (the
-/// search's grid of 1, 1.5 and 2: 1.5 and 2 meet every limit on all the Monte Carlo's
-/// cardboard and steel draws, 1.5 with the wider nominal margin).
+/// to post-contact is a force-loop time, which this shortens from 114 to 84 ms on the nominal
+/// steel (with the 3 % band); the sponge, still yielding at the window's end, keeps the
+/// transition speed its 150 ms settling needs. Of the search's grid (1, 1.5, 2), 1.5 and 2
+/// meet every limit on all of the Monte Carlo's cardboard and steel draws, and the check's
+/// tie-break (`python -m contact_rs.design search`) keeps 1.5.
 pub const ROBUST_STOPPED_GAIN: f64 = 1.5;
 /// The amplifier's command range, +- command units: 2.15x the command that holds the paper's
 /// f_d = 2.9 N on the calibrated rig.
