@@ -112,7 +112,9 @@ def section_timing(ref: FiguresOfMerit, runs: MCRuns, points: list[MapPoint]) ->
     )
     # On the hard surfaces, without the loop-gain estimate, the switch comes at about C / p: the
     # post time times the factor. With it, the post time no longer follows the factor.
-    parts, spread_with, spread_without = [], [], []
+    parts: list[str] = []
+    spread_with: list[str] = []
+    spread_without: list[str] = []
     for env in SURFACES:
         if env not in hard:
             continue
