@@ -9,8 +9,9 @@
 //!    feedbacks; the robust preset on each surface; the robust preset with the loop-gain
 //!    estimate): the loop of `Simulation::step` written out so SysTick can bracket
 //!    `Controller::update` and the plant period separately: SysTick steps summed over
-//!    free-motion and in-contact ticks. Before each tick's update, a copy of the controller
-//!    runs the same update once from each start phase of a SysTick step ([`count::delay`]):
+//!    free-motion and in-contact ticks. Then the same run again (it is deterministic), in
+//!    which before each tick's update a copy of the controller runs the same update once from
+//!    each start phase of a SysTick step ([`Counter::anchor`], [`count::delay`]):
 //!    the steps summed over the phases are the bracket's exact length in instructions
 //!    ([`count`] explains why), of which the line gives the sum and the largest, with its tick,
 //!    in free motion and in contact (`contact_exact`, `contact_exact_max`,
