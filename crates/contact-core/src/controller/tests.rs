@@ -603,21 +603,28 @@ fn impact_config(feedback: Feedback, ticks: f64, gain: f64) -> ControllerConfig 
     config
 }
 
+/// Two controllers, with a 3-tick impact phase of push gain 2 and without any push, after 20
+/// ticks of the same free motion: the next tick is the first in contact.
+fn approached_with_and_without_push(feedback: Feedback) -> (Controller<f64>, Controller<f64>) {
+    let with = impact_config(feedback, 3.0, 2.0);
+    let without = ControllerConfig {
+        impact_gain: 0.0,
+        ..with
+    };
+    let mut a = Controller::new(&with, &KIN, DT).unwrap();
+    let mut b = Controller::new(&without, &KIN, DT).unwrap();
+    let free = m(0.0, 0.3, 0.0, 0.0);
+    for _ in 0..20 {
+        a.update(&free, F_D);
+        b.update(&free, F_D);
+    }
+    (a, b)
+}
+
 #[test]
 fn impact_phase_adds_a_push_on_the_peak_force_then_releases_it() {
     for fb in Feedback::ALL {
-        let with = impact_config(fb, 3.0, 2.0);
-        let without = ControllerConfig {
-            impact_gain: 0.0,
-            ..with
-        };
-        let mut a = Controller::new(&with, &KIN, DT).unwrap();
-        let mut b = Controller::new(&without, &KIN, DT).unwrap();
-        let free = m(0.0, 0.3, 0.0, 0.0);
-        for _ in 0..20 {
-            a.update(&free, F_D);
-            b.update(&free, F_D);
-        }
+        let (mut a, mut b) = approached_with_and_without_push(fb);
         // The impact: the force rises over two samples and falls on the third, then rests.
         let forces = [1.5, 4.0, 3.0, 3.0, 3.0, 3.0];
         let decay = (-0.5f64).exp();
@@ -651,7 +658,7 @@ fn impact_phase_adds_a_push_on_the_peak_force_then_releases_it() {
         }
         // A push fills the command up to its upper limit and no further.
         let mut c = Controller::new(&impact_config(fb, 2.0, 1000.0), &KIN, DT).unwrap();
-        c.update(&free, F_D);
+        c.update(&m(0.0, 0.3, 0.0, 0.0), F_D);
         let out = c.update(&m(0.0, 0.3, 0.0, 5.0), F_D);
         let u = out.terms.unsaturated;
         assert!(u <= 200.0 && u > 200.0 - 1e-9, "{fb:?}: {u}");
@@ -664,18 +671,7 @@ fn impact_push_is_armed_by_the_first_sample_in_contact() {
     // The first sample in contact below the threshold: no push for the whole contact, even
     // when the force exceeds the threshold later in the impact phase.
     for fb in Feedback::ALL {
-        let with = impact_config(fb, 3.0, 2.0);
-        let without = ControllerConfig {
-            impact_gain: 0.0,
-            ..with
-        };
-        let mut a = Controller::new(&with, &KIN, DT).unwrap();
-        let mut b = Controller::new(&without, &KIN, DT).unwrap();
-        let free = m(0.0, 0.3, 0.0, 0.0);
-        for _ in 0..20 {
-            a.update(&free, F_D);
-            b.update(&free, F_D);
-        }
+        let (mut a, mut b) = approached_with_and_without_push(fb);
         for (k, f) in [0.5, 4.0, 6.0, 3.0, 3.0].into_iter().enumerate() {
             let r = m(0.01, 0.03 * k as f64, 0.0, f);
             let (oa, ob) = (a.update(&r, F_D), b.update(&r, F_D));
