@@ -11,10 +11,11 @@
 #   * instructions per controller update and per plant period (QEMU -icount), flash, RAM and
 #     the painted stack's high-water mark of every program, within budget (64 KiB flash,
 #     8 KiB stack);
-#   * the figures in docs/embedded.md are the ones measured (EMBEDDED_UPDATE_DOCS=1 rewrites them).
+#   * the figures in docs/embedded.md, and the robust preset's in docs/robust-law.md, are the
+#     ones measured (EMBEDDED_UPDATE_DOCS=1 rewrites them).
 # Installs what is missing (the Rust target, qemu-system-arm with apt-get). The last line it
 # prints is the summary:
-#   embedded: target_hash=<hex> host_hash=<hex> hil=<equal|differ> insn_per_tick=<n> flash=<bytes> ram=<bytes> stack=<bytes> elf=<path>
+#   embedded: target_hash=<hex>,<hex> host_hash=<hex>,<hex> hil=<equal|differ> insn_per_tick=<n> flash=<bytes> ram=<bytes> stack=<bytes> elf=<path>
 # Usage: bash scripts/embedded.sh          (everything)
 #        bash scripts/embedded.sh hil      (only the hardware-in-the-loop run, recorded to MCAP)
 set -euo pipefail
@@ -60,7 +61,8 @@ cp "$release/hil" "$release/hil-lost3"
 (cd firmware && cargo fmt --check)
 elf_hil="$root/firmware/target/thumbv7em-none-eabihf/release/hil"
 summary="$root/firmware/target/embedded-summary"
-rm -f "$summary".bench "$summary".hil "$summary".table "$summary".mix "$summary".figures
+rm -f "$summary".bench "$summary".hil "$summary".table "$summary".mix "$summary".figures \
+    "$summary".robust
 
 step "on QEMU, against the host"
 filter=()
@@ -94,6 +96,27 @@ else
 fi
 
 b="$summary.bench" h="$summary.hil"
+if [ -f "$summary.table" ]; then
+    # docs/robust-law.md's view of the same figures: the robust preset's rows, the hashes, the
+    # HIL verdict and the footprint.
+    step "docs/robust-law.md firmware figures"
+    {
+        echo "The robust preset on QEMU's Cortex-M4F, as \`Laws::robust()\` and \`scenario::robust\` define it (docs/embedded.md has every configuration and how each figure is measured). The self-contained 0.5 s steel runs of \`steel\` (the paper's accel_velocity, then the robust preset), trace hashes on the target: $(field "$b" target_hash); on the host: $(field "$b" host_hash). The HIL run (the robust preset on the target, the rig on the host over the serial line) against the in-process run: $(field "$h" hil) bit for bit."
+        echo
+        echo "Instructions of \`Controller::update\` (QEMU \`-icount\`; budgets: a mean of 200 in each phase, 300 for the worst single call):"
+        echo
+        awk '/^\| surface \|/ || /^\|---\|---\|---:/ || /^\| [a-z]+ \| robust/ {print}' "$summary.table"
+        echo
+        sed -n '/^Footprint/,$p' "$summary.table"
+    } >"$summary.robust"
+    if [ "${EMBEDDED_UPDATE_DOCS:-0}" = 1 ]; then
+        python3 scripts/docblocks.py write docs/robust-law.md firmware <"$summary.robust" || status=1
+    elif python3 scripts/docblocks.py check docs/robust-law.md firmware <"$summary.robust"; then
+        echo "docs/robust-law.md: firmware figures up to date"
+    else
+        status=1
+    fi
+fi
 stack_bench=$(field "$b" bench_stack) stack_hil=$(field "$h" hil_stack)
 stack=$(( ${stack_bench:-0} > ${stack_hil:-0} ? ${stack_bench:-0} : ${stack_hil:-0} ))
 echo "embedded: target_hash=$(field "$b" target_hash) host_hash=$(field "$b" host_hash) hil=$(field "$h" hil) insn_per_tick=$(field "$b" insn_per_tick) flash=$(field "$b" flash) ram=$(field "$b" ram) stack=$stack elf=$elf_hil"

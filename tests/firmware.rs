@@ -124,15 +124,24 @@ fn fnv1a(commands: impl IntoIterator<Item = f32>) -> u64 {
     h
 }
 
-fn steel_f32() -> SimConfig<f32> {
-    let mut c = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
+/// The laws of `steel`'s self-contained runs, by the name its lines carry: the paper's
+/// acceleration and velocity feedback, and the robust preset (impact phase, loop-gain estimate).
+const STEEL_LAWS: [&str; 2] = ["accel_velocity", "robust"];
+
+/// The steel scenario of `law` (one of [`STEEL_LAWS`]) in `f32`, as the target runs it.
+fn steel_f32(law: &str) -> SimConfig<f32> {
+    let mut c = if law == "robust" {
+        scenario::robust::<f32>(Surface::Steel)
+    } else {
+        scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity)
+    };
     c.duration = DURATION;
     c
 }
 
-/// The host's run of the target's scenario: hash and the metrics report.
-fn host_run() -> (u64, contact_core::metrics::Report<f32>) {
-    let mut sim = Simulation::new(&steel_f32()).unwrap();
+/// The host's run of `law`'s scenario: hash and the metrics report.
+fn host_run(law: &str) -> (u64, contact_core::metrics::Report<f32>) {
+    let mut sim = Simulation::new(&steel_f32(law)).unwrap();
     let mut commands = Vec::new();
     let report = sim.run(|r| commands.push(r.output.command));
     (fnv1a(commands), report)
@@ -339,27 +348,45 @@ fn summary_path() -> PathBuf {
 #[ignore = "needs the firmware and qemu-system-arm: run by scripts/embedded.sh"]
 fn target_run_equals_host_and_fits() {
     let text = qemu_bench("steel");
-    let run = &lines(&text, "run")[0];
-    let target_hash = num(run, "hash");
-    let (host_hash, report) = host_run();
-    assert_eq!(num(run, "ticks"), steel_f32().ticks());
-    assert_eq!(
-        target_hash, host_hash,
-        "command bits differ between the Cortex-M4F and the host"
-    );
-    // The metrics agree bit for bit too.
-    let m = &lines(&text, "metrics")[0];
-    assert_eq!(
-        f32_of(m, "peak_force").to_bits(),
-        report.peak_force.to_bits()
-    );
-    assert_eq!(f32_of(m, "overshoot").to_bits(), report.overshoot.to_bits());
-    assert_eq!(
-        f32_of(m, "settling_time").to_bits(),
-        report.settling_time.unwrap_or(f32::NAN).to_bits()
-    );
-    assert_eq!(num(m, "bounces"), u64::from(report.bounces));
-    assert_eq!(m["verdict"], report.verdict.name());
+    let (runs, metrics) = (lines(&text, "run"), lines(&text, "metrics"));
+    assert_eq!(runs.len(), STEEL_LAWS.len(), "{text}");
+    let (mut target_hashes, mut host_hashes) = (Vec::new(), Vec::new());
+    for law in STEEL_LAWS {
+        let of_law = |l: &Vec<BTreeMap<String, String>>| {
+            l.iter()
+                .find(|m| m.get("feedback").map(String::as_str) == Some(law))
+                .unwrap_or_else(|| panic!("no line of {law} in {text}"))
+                .clone()
+        };
+        let (run, m) = (of_law(&runs), of_law(&metrics));
+        let target_hash = num(&run, "hash");
+        let (host_hash, report) = host_run(law);
+        assert_eq!(num(&run, "ticks"), steel_f32(law).ticks(), "{law}");
+        assert_eq!(
+            target_hash, host_hash,
+            "{law}: command bits differ between the Cortex-M4F and the host"
+        );
+        // The metrics agree bit for bit too.
+        assert_eq!(
+            f32_of(&m, "peak_force").to_bits(),
+            report.peak_force.to_bits(),
+            "{law}"
+        );
+        assert_eq!(
+            f32_of(&m, "overshoot").to_bits(),
+            report.overshoot.to_bits(),
+            "{law}"
+        );
+        assert_eq!(
+            f32_of(&m, "settling_time").to_bits(),
+            report.settling_time.unwrap_or(f32::NAN).to_bits(),
+            "{law}"
+        );
+        assert_eq!(num(&m, "bounces"), u64::from(report.bounces), "{law}");
+        assert_eq!(m["verdict"], report.verdict.name(), "{law}");
+        target_hashes.push(format!("{target_hash:016x}"));
+        host_hashes.push(format!("{host_hash:016x}"));
+    }
     let steel_stack = num(&lines(&text, "stack")[0], "high_water");
 
     let text = qemu_bench("bench");
@@ -427,8 +454,10 @@ fn target_run_equals_host_and_fits() {
     }
     let (flash, ram, _) = footprint(&elf("hil"));
     let summary = format!(
-        "target_hash={target_hash:016x} host_hash={host_hash:016x} insn_per_tick={worst} \
+        "target_hash={} host_hash={} insn_per_tick={worst} \
          insn_worst={worst_call} bench_stack={} flash={flash} ram={ram}",
+        target_hashes.join(","),
+        host_hashes.join(","),
         bench_stack.max(steel_stack)
     );
     std::fs::write(summary_path().with_extension("bench"), &summary).unwrap();
@@ -808,9 +837,10 @@ impl<P: Port> Port for Tap<P> {
     }
 }
 
-/// The rig the emulator serves: the paper's steel impact (`f64` plant).
+/// The rig the emulator serves: the steel impact of the robust preset, which `hil` runs
+/// (`f64` plant; the plant is the paper's, the controller the recording names is the preset).
 fn rig_f64() -> SimConfig<f64> {
-    let mut c = scenario::paper::<f64>(Surface::Steel, Feedback::AccelVelocity);
+    let mut c = scenario::robust::<f64>(Surface::Steel);
     c.duration = DURATION;
     c
 }
@@ -935,7 +965,7 @@ fn hil_session_of(
 /// emulator does): one per tick acted on, over `ticks` device ticks.
 fn commands_missing(ticks: u64, missed: &[u64]) -> Vec<f64> {
     let rig = rig_f64();
-    let cfg = steel_f32();
+    let cfg = steel_f32("robust");
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
     let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
@@ -962,7 +992,7 @@ fn commands_missing(ticks: u64, missed: &[u64]) -> Vec<f64> {
 /// measurement, the command, and the record for the recording.
 fn in_process(ticks: usize) -> Vec<(Measurement<f64>, f64, TickRecord<f64>)> {
     let rig = rig_f64();
-    let cfg = steel_f32();
+    let cfg = steel_f32("robust");
     let mut plant = Plant::new(&rig.plant, rig.dt).unwrap();
     let kinematics = cfg.plant.kinematics();
     let mut controller = Controller::<f32>::new(&cfg.controller, &kinematics, cfg.dt).unwrap();
@@ -1014,7 +1044,7 @@ fn same_measurement(s: &SensorFrame, m: &Measurement<f64>) -> bool {
         .all(|(a, b)| a.to_bits() == b.to_bits())
 }
 
-/// The paper's arrangement over a real (emulated) serial line: the Cortex-M4F runs the
+/// The robust preset over a real (emulated) serial line: the Cortex-M4F runs the
 /// controller, the host's emulator the rig. Every command equals the in-process simulation's
 /// bit for bit; the run is recorded to MCAP and reads back.
 #[test]

@@ -21,7 +21,7 @@
 #![no_main]
 
 use contact_core::calibration::{self, DT, F_D};
-use contact_core::controller::{Controller, ControllerConfig, Feedback, Measurement};
+use contact_core::controller::{Controller, ControllerConfig, Measurement};
 use contact_firmware::config::{LOST_PERIODS, SILENT_PERIODS};
 use contact_firmware::console::Console;
 use contact_firmware::hash::Fnv1a;
@@ -150,9 +150,9 @@ fn main() -> ! {
     };
     let mut uart = Uart0::new();
 
-    // The paper's controller for the calibrated rig (the steel run of the host's
-    // `scenario::paper` without its plant, which is the device's).
-    let config = ControllerConfig::paper(Feedback::AccelVelocity, F_D);
+    // The robust preset for the calibrated rig (the steel run of the host's
+    // `scenario::robust` without its plant, which is the device's).
+    let config = ControllerConfig::robust(F_D);
     let kinematics = calibration::kinematics::<f32>();
     let Ok(mut controller) = Controller::<f32>::new(&config, &kinematics, DT) else {
         out.str("hil error=controller_config\n");

@@ -1,8 +1,10 @@
 //! The self-contained run on the target: controller and plant both on the Cortex-M4F.
 //!
-//! The steel impact under `accel_velocity` feedback, `f32`, 0.5 s through
-//! `contact_core::sim::Simulation`: prints the metrics and the FNV-1a hash of every tick's
-//! command bits (the host runs the same scenario and must get the same hash), then the painted
+//! The steel impact, `f32`, 0.5 s through `contact_core::sim::Simulation`, under two laws one
+//! after the other: the paper's `accel_velocity` feedback and the robust preset
+//! (`scenario::robust`, with its impact phase and loop-gain estimate). For each it prints the
+//! metrics and the FNV-1a hash of every tick's command bits (the host runs the same scenarios
+//! and must get the same hashes), then the painted
 //! stack's high-water mark. The instruction counts are `bench`'s job: this program is built for
 //! size (the `release-size` profile), `bench` for speed.
 //!
@@ -34,7 +36,11 @@ const DURATION: f64 = 0.5;
 fn main() -> ! {
     stack::paint();
     let mut out = Console::new();
-    let ok = self_contained(&mut out);
+    // One configuration at a time, so the stack holds one simulation.
+    let mut ok = true;
+    for law in LAWS {
+        ok &= self_contained(&mut out, law);
+    }
     out.str("stack")
         .kv("high_water", stack::high_water() as u64)
         .kv("room", stack::room() as u64)
@@ -43,16 +49,24 @@ fn main() -> ! {
     exit(ok)
 }
 
-fn config() -> SimConfig<f32> {
-    let mut c = scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity);
+/// The laws of the runs, by the name each run's lines carry.
+const LAWS: [&str; 2] = ["accel_velocity", "robust"];
+
+/// The steel scenario of `law` (one of [`LAWS`]), shortened to [`DURATION`].
+fn config(law: &str) -> SimConfig<f32> {
+    let mut c = if law == "robust" {
+        scenario::robust::<f32>(Surface::Steel)
+    } else {
+        scenario::paper::<f32>(Surface::Steel, Feedback::AccelVelocity)
+    };
     c.duration = DURATION;
     c
 }
 
-/// `Simulation<f32>` as the host runs it; prints the hash and the metrics.
+/// `Simulation<f32>` of `law` as the host runs it; prints the hash and the metrics.
 #[inline(never)]
-fn self_contained(out: &mut Console) -> bool {
-    let Ok(mut sim) = Simulation::new(&config()) else {
+fn self_contained(out: &mut Console, law: &str) -> bool {
+    let Ok(mut sim) = Simulation::new(&config(law)) else {
         out.str("error simulation refused the configuration\n");
         return false;
     };
@@ -63,12 +77,14 @@ fn self_contained(out: &mut Console) -> bool {
         ticks += 1;
     }
     let report = sim.report();
-    out.str("run surface=steel feedback=accel_velocity")
+    out.str("run surface=steel feedback=")
+        .str(law)
         .kv("ticks", ticks)
         .str(" hash=")
         .hex(hash.0, 16)
         .str("\n");
-    out.str("metrics")
+    out.str("metrics feedback=")
+        .str(law)
         .f32_bits("peak_force", report.peak_force)
         .kv("bounces", u64::from(report.bounces))
         .f32_bits("time_out_of_contact", report.time_out_of_contact)

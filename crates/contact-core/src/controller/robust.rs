@@ -79,8 +79,10 @@ impl Laws {
     /// integrator band-limited, so its damping acts at the contact modes and its apparent
     /// inertia stays below the link's), `G_v = k_v`, `G_p` = [`DEFAULT_K_P`].
     pub fn robust() -> Self {
+        // Cannot fail: the laws are proper (the unit tests pin them). A zero filter instead of
+        // a panic keeps the firmware's panic-free link, as in `Laws::paper`.
         let tf = |num: &[f64], den: &[f64]| {
-            TransferFunction::new(num, den).expect("the robust laws are proper")
+            TransferFunction::new(num, den).unwrap_or_else(|_| TransferFunction::gain(0.0))
         };
         Self {
             g_f: tf(&[ROBUST_K_F], &[1.0, 0.0]),
@@ -174,6 +176,27 @@ mod tests {
         assert_eq!(p.post_contact_gain, 1.0);
         assert_eq!((p.gain_window, p.stopped_gain), (0.0, 1.0));
         assert!((r.loop_gain - 15.0 / 48.0).abs() < 1e-15, "{}", r.loop_gain);
+    }
+
+    #[test]
+    fn the_robust_laws_are_the_constants_not_the_zero_fallback() {
+        let l = Laws::robust();
+        assert_eq!(
+            l.g_f.num,
+            TransferFunction::new(&[ROBUST_K_F], &[1.0, 0.0])
+                .unwrap()
+                .num
+        );
+        assert_eq!(
+            l.g_f.den,
+            TransferFunction::new(&[ROBUST_K_F], &[1.0, 0.0])
+                .unwrap()
+                .den
+        );
+        let g_a = TransferFunction::new(&[ROBUST_K_A], &[1.0, ROBUST_W_A]).unwrap();
+        assert_eq!((l.g_a.num, l.g_a.den), (g_a.num, g_a.den));
+        let g_v = TransferFunction::new(&[ROBUST_K_V], &[1.0]).unwrap();
+        assert_eq!((l.g_v.num, l.g_v.den), (g_v.num, g_v.den));
     }
 
     #[test]
