@@ -17,6 +17,7 @@ import contact_rs as cr
 from .candidates import TF
 from .constraints import (
     COMMAND_LIMIT,
+    CONTROLLER,
     F_D,
     OSC_RATIO,
     POST_MAX,
@@ -437,31 +438,8 @@ def section_compare(maps: dict[str, MapResult], points: list[MapPoint]) -> str:
 
 
 def section_preset() -> str:
-    """The preset's controller fields, as `Scenario.robust` gives them."""
+    """The preset's controller fields (`CONTROLLER`, what a law sets), as `Scenario.robust`
+    gives them."""
     s = cr.Scenario.robust("steel")
-    rows = [
-        [f"`{k}`", f"`{getattr(s, k)!r}`"]
-        for k in (
-            "g_f",
-            "g_a",
-            "g_v",
-            "g_p",
-            "feedback",
-            "topology",
-            "post_contact_gain",
-            "settle_dwell",
-            "settle_band",
-            "settle_min_time",
-            "impact_duration",
-            "impact_gain",
-            "impact_threshold",
-            "impact_release",
-            "gain_window",
-            "loop_gain",
-            "loop_momentum",
-            "stopped_gain",
-            "command_min",
-            "command_max",
-        )
-    ]
+    rows = [[f"`{k}`", f"`{getattr(s, k)!r}`"] for k in CONTROLLER]
     return table(["field", "value (`Scenario.robust`)"], rows)
